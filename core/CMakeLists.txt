@@ -1,0 +1,14 @@
+add_library(nfp_core
+  error.cc
+  file_io.cc
+  grid.cc
+  patch.cc
+  synthetic.cc)
+add_library(nfp::core ALIAS nfp_core)
+target_include_directories(nfp_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(nfp_core PUBLIC Eigen3::Eigen PRIVATE nfp_warnings)
+
+nfp_add_test(core_test
+  SOURCES grid_test.cc patch_test.cc file_io_test.cc
+  LIBS nfp::core
+  LABELS core)

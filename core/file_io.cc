@@ -1,0 +1,84 @@
+#include "nfp/core/file_io.h"
+
+#include <fcntl.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+#include <fstream>
+#include <vector>
+
+#include "nfp/core/error.h"
+
+namespace nfp {
+namespace {
+
+[[noreturn]] void ThrowSystem(const std::filesystem::path& path, const std::string& call) {
+  throw Error({.file = path.string(), .rule = call + " failed: " + std::strerror(errno)});
+}
+
+}  // namespace
+
+void WriteFileAtomic(const std::filesystem::path& path, std::span<const char> bytes) {
+  const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
+  std::string tmpl = (dir / ("." + path.filename().string() + ".tmp.XXXXXX")).string();
+  std::vector<char> name(tmpl.begin(), tmpl.end());
+  name.push_back('\0');
+  const int fd = ::mkstemp(name.data());
+  if (fd < 0) ThrowSystem(path, "mkstemp in " + dir.string());
+  const std::string tmp(name.data());
+  auto fail = [&](const std::string& call) {
+    const int saved = errno;
+    ::close(fd);
+    ::unlink(tmp.c_str());
+    errno = saved;
+    ThrowSystem(path, call);
+  };
+  size_t done = 0;
+  while (done < bytes.size()) {
+    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      fail("write");
+    }
+    done += static_cast<size_t>(n);
+  }
+  if (::fchmod(fd, 0644) != 0) fail("fchmod");
+  if (::fsync(fd) != 0) fail("fsync");
+  if (::close(fd) != 0) {
+    const int saved = errno;
+    ::unlink(tmp.c_str());
+    errno = saved;
+    ThrowSystem(path, "close");
+  }
+  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+    const int saved = errno;
+    ::unlink(tmp.c_str());
+    errno = saved;
+    ThrowSystem(path, "rename");
+  }
+  const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
+  if (dfd >= 0) {
+    ::fsync(dfd);  // best effort: some filesystems refuse fsync on directories
+    ::close(dfd);
+  }
+}
+
+std::string ReadFile(const std::filesystem::path& path, uint64_t max_bytes) {
+  std::ifstream in(path, std::ios::binary | std::ios::ate);
+  if (!in) throw Error({.file = path.string(), .rule = "cannot open for reading"});
+  const std::streamoff size = in.tellg();
+  if (size < 0) throw Error({.file = path.string(), .rule = "cannot determine the file size"});
+  if (static_cast<uint64_t>(size) > max_bytes) {
+    throw Error({.file = path.string(),
+                 .value = std::to_string(size) + " bytes",
+                 .rule = "larger than the limit of " + std::to_string(max_bytes) + " bytes"});
+  }
+  std::string bytes(static_cast<size_t>(size), '\0');
+  in.seekg(0);
+  if (!in.read(bytes.data(), size)) throw Error({.file = path.string(), .rule = "read failed"});
+  return bytes;
+}
+
+}  // namespace nfp
