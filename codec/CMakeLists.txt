@@ -1,11 +1,17 @@
 add_library(nfp_codec
   haar.cc
-  tree.cc)
+  tree.cc
+  wlf.cc)
 add_library(nfp::codec ALIAS nfp_codec)
 target_include_directories(nfp_codec PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(nfp_codec PUBLIC nfp::core PRIVATE ${NFP_ZSTD} PkgConfig::XXHASH Threads::Threads nfp_warnings)
 
+# wlf_test.cc uses wlf_testing.h (XXH64) and parses fuzz/regressions/.
 nfp_add_test(codec_test
-  SOURCES haar_test.cc tree_test.cc
-  LIBS nfp::codec
+  SOURCES haar_test.cc tree_test.cc wlf_test.cc
+  LIBS nfp::codec PkgConfig::XXHASH
   LABELS codec)
+if(TARGET codec_test)
+  target_compile_definitions(codec_test PRIVATE
+    NFP_WLF_REGRESSIONS_DIR="${PROJECT_SOURCE_DIR}/fuzz/regressions")
+endif()

@@ -22,15 +22,32 @@ namespace nfp::codec {
 
 inline constexpr uint32_t kWlfVersion = 1;
 
+// Limits a reader enforces before allocating (docs/wlf-format.md, "Limits").
+inline constexpr uint32_t kWlfMaxSections = 64;
+inline constexpr uint64_t kWlfMaxFileBytes = uint64_t{4} << 30;  // ReadWlf refuses larger files
+inline constexpr uint32_t kWlfMaxNameBytes = 256;                // patch name
+inline constexpr uint32_t kWlfMaxUnitsBytes = 64;                // units string
+inline constexpr uint64_t kWlfMaxHeadBytes = 8192;               // HEAD raw size
+// zstd's format cannot expand more than 128 KiB per 4-byte RLE block (32768:1,
+// its smallest block); a section whose raw size claims more is corrupt,
+// whatever its checksum says. Bounds every allocation by a multiple of the
+// file size.
+inline constexpr uint64_t kWlfMaxZstdExpansion = 32768;
+
+// Section flags.
+inline constexpr uint32_t kWlfFlagZstd = 1u << 0;      // stored bytes are one zstd frame
+inline constexpr uint32_t kWlfFlagOptional = 1u << 1;  // a reader that does not know the tag skips it
+
 // The file's bytes. zstd_level in [1, 22].
 std::string SerializeWlf(const CompressedLightField& field, int zstd_level = 19);
 
 // Parses a .wlf image. Throws nfp::Error naming `source` (a path, for
 // messages) and the section for anything truncated, corrupt, inconsistent,
-// over a limit, or of a newer format version.
+// over a limit, or of a newer format version. The result's
+// stats().file_bytes is bytes.size().
 CompressedLightField ParseWlf(std::string_view bytes, const std::string& source);
 
-// Atomic write; sets field.stats().file_bytes is not touched. Returns the size.
+// Atomic write (field.stats().file_bytes is not touched). Returns the size.
 uint64_t WriteWlf(const std::filesystem::path& path, const CompressedLightField& field,
                   int zstd_level = 19);
 CompressedLightField ReadWlf(const std::filesystem::path& path);
