@@ -48,7 +48,8 @@ INSTANTIATE_TEST_SUITE_P(Shapes, HaarRoundTrip,
                                          GridShape{{2, 2, 2, 2}}, GridShape{{4, 4, 4, 4}},
                                          GridShape{{8, 4, 2, 1}}, GridShape{{1, 2, 4, 8}},
                                          GridShape{{16, 16, 4, 4}}, GridShape{{2, 32, 1, 8}},
-                                         GridShape{{32, 32, 32, 32}}, GridShape{{64, 1, 1, 1}}),
+                                         GridShape{{32, 32, 32, 32}}, GridShape{{64, 64, 64, 64}},
+                                         GridShape{{64, 1, 1, 1}}),
                          ShapeName);
 
 TEST(Haar, OneHotSampleSpreadsOverItsAncestors) {
