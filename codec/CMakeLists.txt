@@ -1,5 +1,8 @@
 add_library(nfp_codec
+  codec.cc
   haar.cc
+  photometry.cc
+  slice.cc
   tree.cc
   wlf.cc)
 add_library(nfp::codec ALIAS nfp_codec)
@@ -8,7 +11,7 @@ target_link_libraries(nfp_codec PUBLIC nfp::core PRIVATE ${NFP_ZSTD} PkgConfig::
 
 # wlf_test.cc uses wlf_testing.h (XXH64) and parses fuzz/regressions/.
 nfp_add_test(codec_test
-  SOURCES haar_test.cc tree_test.cc wlf_test.cc
+  SOURCES codec_test.cc haar_test.cc photometry_test.cc slice_test.cc tree_test.cc wlf_test.cc
   LIBS nfp::codec PkgConfig::XXHASH
   LABELS codec)
 if(TARGET codec_test)
