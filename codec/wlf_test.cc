@@ -115,7 +115,7 @@ INSTANTIATE_TEST_SUITE_P(
                       WlfCase{"rgb_joint_quantized", 3, ColourMode::kJoint, true},
                       WlfCase{"rgb_opponent_float", 3, ColourMode::kLumaOpponent, false},
                       WlfCase{"rgb_opponent_quantized", 3, ColourMode::kLumaOpponent, true}),
-    [](const ::testing::TestParamInfo<WlfCase>& info) { return info.param.name; });
+    [](const ::testing::TestParamInfo<WlfCase>& p) { return p.param.name; });
 
 TEST(Wlf, UniformStepRoundTripsAndFileRoundTrips) {
   EncodeOptions options;
