@@ -23,6 +23,14 @@ if(NFP_SANITIZE)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+if(NFP_FUZZ)
+  # Every library gets coverage instrumentation and the sanitizers; only the
+  # harnesses in fuzz/ link libFuzzer itself (-fsanitize=fuzzer).
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -fno-sanitize-recover=all)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
 if(NFP_BUILD_TESTS)
   enable_testing()
   include(GoogleTest)
