@@ -1,0 +1,21 @@
+#!/usr/bin/env bash
+# Quick start, command 2: install what is needed, build, run every test:
+# the full suite, then the codec and core suites again under ASan + UBSan,
+# then a short libFuzzer run over the .wlf reader.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+bash scripts/setup.sh
+bash scripts/build.sh
+ctest --test-dir build --output-on-failure --parallel "$(nproc)"
+
+echo "== sanitizer build (ASan + UBSan): codec and core tests"
+cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNFP_SANITIZE=ON \
+  -DNFP_BUILD_BENCH=OFF -DNFP_WERROR="${NFP_WERROR:-OFF}" >/dev/null
+cmake --build build-asan --parallel "$(nproc)" --target codec_test core_test
+ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
+  ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" -L 'codec|core'
+
+if [ -x scripts/fuzz.sh ]; then
+  echo "== libFuzzer smoke run over the .wlf reader"
+  bash scripts/fuzz.sh "${NFP_FUZZ_SECONDS:-30}"
+fi
