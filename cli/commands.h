@@ -1,0 +1,19 @@
+// The nfp subcommands. Each registers its options on a CLI11 subcommand and
+// sets `run` to the function that does the work; main.cc holds the table.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <functional>
+
+namespace nfp::cli {
+
+using Run = std::function<int()>;
+
+void SetupEncode(CLI::App& app, Run& run);
+void SetupDecode(CLI::App& app, Run& run);
+void SetupInfo(CLI::App& app, Run& run);
+void SetupEval(CLI::App& app, Run& run);
+void SetupSlice(CLI::App& app, Run& run);
+void SetupDemo(CLI::App& app, Run& run);
+
+}  // namespace nfp::cli

@@ -1,0 +1,52 @@
+// nfp: the nearfield command-line tool. It parses arguments and calls the
+// libraries; the work is theirs. Errors in the input exit with status 1 and
+// one message; usage errors with CLI11's status.
+#include <cstdio>
+#include <exception>
+
+#include "cli/commands.h"
+#include "nfp/core/error.h"
+
+namespace {
+
+struct Command {
+  const char* name;
+  const char* help;
+  void (*setup)(CLI::App&, nfp::cli::Run&);
+};
+
+constexpr Command kCommands[] = {
+    {"demo", "Encode the built-in lamp light field and write what it made", nfp::cli::SetupDemo},
+    {"encode", "Compress a dense light field (.npy or .exr atlas) into a .wlf file", nfp::cli::SetupEncode},
+    {"decode", "Expand a .wlf file into a dense light field (.npy or .exr atlas)", nfp::cli::SetupDecode},
+    {"info", "Describe a .wlf file: grid, coefficients, bytes, error, flux", nfp::cli::SetupInfo},
+    {"eval", "Evaluate a .wlf file at points (u, v, kappa, lambda) from a .npy", nfp::cli::SetupEval},
+    {"slice", "Reconstruct one direction's (or one point's) image from a .wlf file", nfp::cli::SetupSlice},
+};
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  CLI::App app{"nearfield: near-field photometry of luminaires"};
+  app.require_subcommand(1);
+  app.set_version_flag("--version", "nfp 0.1.0");
+  nfp::cli::Run run;
+  for (const Command& command : kCommands) {
+    CLI::App* sub = app.add_subcommand(command.name, command.help);
+    command.setup(*sub, run);
+  }
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    return app.exit(e);
+  }
+  try {
+    return run();
+  } catch (const nfp::Error& e) {
+    std::fprintf(stderr, "nfp: error: %s\n", e.what());
+    return 1;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "nfp: internal error: %s\n", e.what());
+    return 3;
+  }
+}

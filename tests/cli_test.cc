@@ -1,0 +1,149 @@
+// End-to-end tests of the nfp command-line tool: real files, real processes.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <string>
+
+#include "nfp/codec/wlf.h"
+#include "nfp/core/file_io.h"
+#include "nfp/core/synthetic.h"
+#include "nfp/io/npy.h"
+
+namespace nfp {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct Result {
+  int status;
+  std::string output;  // stdout and stderr together
+};
+
+Result Nfp(const std::string& args) {
+  const std::string command = std::string(NFP_BINARY) + " " + args + " 2>&1";
+  FILE* pipe = popen(command.c_str(), "r");
+  EXPECT_NE(pipe, nullptr);
+  std::string output;
+  char buffer[4096];
+  size_t n;
+  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, n);
+  const int status = pclose(pipe);
+  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+}
+
+class Cli : public testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("nfp_cli_test_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    field_ = BaffledLampLightField(GridShape{{8, 8, 16, 16}}, 3);
+    io::WriteLightFieldNpy(dir_ / "in.npy", field_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string Path(const std::string& name) const { return (dir_ / name).string(); }
+
+  fs::path dir_;
+  LightField field_;
+};
+
+TEST_F(Cli, EncodeInfoDecodeEvalSliceRoundTrip) {
+  Result r = Nfp("encode " + Path("in.npy") + " -o " + Path("a.wlf") + " --rel-rms 0.05 --quant-auto --patch-size 0.6 0.3");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("relative"), std::string::npos);
+
+  r = Nfp("info " + Path("a.wlf") + " --json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json info = nlohmann::json::parse(r.output);
+  EXPECT_LE(info["predicted_relative_rms"].get<double>(), 0.05);
+  EXPECT_EQ(info["bytes"].get<uint64_t>(), fs::file_size(Path("a.wlf")));
+  EXPECT_EQ(info["grid"]["nk"].get<int>(), 16);
+  EXPECT_NEAR(info["patch"]["width_m"].get<double>(), 0.6, 1e-12);
+
+  r = Nfp("decode " + Path("a.wlf") + " -o " + Path("out.npy"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const LightField decoded = io::ReadLightFieldNpy(Path("out.npy"));
+  const double measured = RmsDifference(field_, decoded);
+  // The file's exact error account against a real decode (equation 5).
+  EXPECT_NEAR(measured, info["predicted_rms"].get<double>(), 1e-4 * measured + 1e-6 * field_.Rms());
+
+  // eval at cell centres equals the decoded cells.
+  std::vector<float> points = {0.5f / 8, 1.5f / 8, 3.5f / 16, 7.5f / 16, 6.5f / 8, 0.5f / 8, 12.5f / 16, 2.5f / 16};
+  io::WriteNpy(Path("p.npy"), std::vector<int64_t>{2, 4}, points);
+  r = Nfp("eval " + Path("a.wlf") + " --points " + Path("p.npy") + " -o " + Path("v.npy"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const io::NpyArray values = io::ReadNpy(Path("v.npy"));
+  ASSERT_EQ(values.shape, (std::vector<int64_t>{2, 3}));
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(values.data[c], decoded.at(0, 1, 3, 7, c), 1e-3);
+    EXPECT_NEAR(values.data[3 + c], decoded.at(6, 0, 12, 2, c), 1e-3);
+  }
+
+  r = Nfp("slice " + Path("a.wlf") + " --kappa 0.5 --lambda 0.5 -o " + Path("s.png"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_TRUE(fs::exists(Path("s.png")));
+  r = Nfp("slice " + Path("a.wlf") + " --u 0.5 --v 0.5 --level 2 -o " + Path("s.exr"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("4x4"), std::string::npos) << r.output;
+}
+
+TEST_F(Cli, ByteBudgetIsRespected) {
+  const Result r = Nfp("encode " + Path("in.npy") + " -o " + Path("b.wlf") + " --bytes 3000 --quant-bits 10");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_LE(fs::file_size(Path("b.wlf")), 3000u);
+}
+
+TEST_F(Cli, BadInputIsOneClearMessageAndLeavesOutputsAlone) {
+  WriteFileAtomic(Path("keep.wlf"), std::string("old contents"));
+  // A missing input.
+  Result r = Nfp("encode " + Path("missing.npy") + " -o " + Path("keep.wlf"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("missing.npy"), std::string::npos) << r.output;
+  EXPECT_EQ(ReadFile(Path("keep.wlf"), 100), "old contents");
+  // A corrupt .wlf names the file.
+  r = Nfp("info " + Path("keep.wlf"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("keep.wlf"), std::string::npos) << r.output;
+  // NaN in the input names the sample.
+  LightField bad = field_;
+  bad.at(1, 2, 3, 4, 1) = std::nanf("");
+  io::WriteLightFieldNpy(Path("nan.npy"), bad);
+  r = Nfp("encode " + Path("nan.npy") + " -o " + Path("keep.wlf"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("NaN"), std::string::npos) << r.output;
+  EXPECT_EQ(ReadFile(Path("keep.wlf"), 100), "old contents");
+  // Two budgets at once is a usage error.
+  r = Nfp("encode " + Path("in.npy") + " -o " + Path("c.wlf") + " --rms 1 --keep 5");
+  EXPECT_NE(r.status, 0);
+  EXPECT_FALSE(fs::exists(Path("c.wlf")));
+  // Points outside [0, 1] name the row.
+  Nfp("encode " + Path("in.npy") + " -o " + Path("d.wlf"));
+  io::WriteNpy(Path("p.npy"), std::vector<int64_t>{2, 4}, std::vector<float>{0, 0, 0, 0, 0.5f, 1.5f, 0, 0});
+  r = Nfp("eval " + Path("d.wlf") + " --points " + Path("p.npy") + " -o " + Path("v.npy"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("row 1, column 1"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Path("v.npy")));
+}
+
+TEST(CliDemo, WritesItsOutputsAndAgreesWithItself) {
+  const fs::path dir = fs::temp_directory_path() / ("nfp_demo_test_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  const Result r = Nfp("demo --size 16 -o " + dir.string());
+  ASSERT_EQ(r.status, 0) << r.output;
+  for (const char* name : {"lamp.npy", "lamp.wlf", "lamp.json", "slice_nadir.png", "angular_centre.png", "intensity.exr"}) {
+    EXPECT_TRUE(fs::exists(dir / name)) << name;
+  }
+  const nlohmann::json j = nlohmann::json::parse(ReadFile(dir / "lamp.json", 1 << 20));
+  EXPECT_NEAR(j["measured_rms"].get<double>(), j["predicted_rms"].get<double>(),
+              1e-4 * j["predicted_rms"].get<double>() + 1e-6 * j["data_rms"].get<double>());
+  EXPECT_NEAR(j["flux"]["luminous_lm"].get<double>(), j["dense_luminous_flux_lm"].get<double>(),
+              1e-3 * j["dense_luminous_flux_lm"].get<double>());
+  fs::remove_all(dir);
+}
+
+}  // namespace
+}  // namespace nfp
