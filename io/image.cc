@@ -1,0 +1,88 @@
+#include "nfp/io/image.h"
+
+#include <OpenImageIO/imageio.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cmath>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "nfp/core/error.h"
+#include "nfp/core/grid.h"
+#include "nfp/io/exr_atlas.h"
+#include "oiio_write.h"
+
+namespace nfp::io {
+namespace {
+
+// The largest 16-bit PNG level.
+constexpr double kPngMaxLevel = 65535.0;
+
+std::string LowerExtension(const std::filesystem::path& path) {
+  std::string ext = path.extension().string();
+  std::transform(ext.begin(), ext.end(), ext.begin(),
+                 [](unsigned char c) { return static_cast<char>(std::tolower(c)); });
+  return ext;
+}
+
+}  // namespace
+
+void WriteImage(const std::filesystem::path& path, const float* data, int width, int height,
+                int channels, bool normalise) {
+  const std::string file = path.string();
+  if (width < 1 || height < 1) {
+    throw Error({.file = file, .field = "size",
+                 .value = std::to_string(width) + " x " + std::to_string(height),
+                 .rule = "width and height must be at least 1"});
+  }
+  if (channels < 1 || channels > kMaxChannels) {
+    throw Error({.file = file, .field = "channels", .value = std::to_string(channels),
+                 .rule = "must be in [1, " + std::to_string(kMaxChannels) + "]"});
+  }
+  NFP_CHECK(data != nullptr);
+  const std::string ext = LowerExtension(path);
+  const size_t count = static_cast<size_t>(width) * static_cast<size_t>(height) * channels;
+  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::FLOAT);
+  spec.channelnames = AtlasChannelNames(channels);
+  spec.alpha_channel = channels == 4 ? 3 : -1;
+
+  if (ext == ".exr") {
+    spec.attribute("compression", "zip");
+    internal::WriteImageAtomic(path, spec, OIIO::TypeDesc::FLOAT, data);
+    return;
+  }
+  if (ext != ".png") {
+    throw Error({.file = file, .field = "extension", .value = ext.empty() ? "(none)" : ext,
+                 .rule = "unknown image type; use .exr or .png"});
+  }
+
+  for (size_t i = 0; i < count; ++i) {
+    if (!std::isfinite(data[i])) {
+      const size_t pixel = i / channels;
+      throw Error({.file = file,
+                   .field = "pixel (x=" + std::to_string(pixel % width) +
+                            ", y=" + std::to_string(pixel / width) +
+                            ", channel=" + std::to_string(i % channels) + ")",
+                   .value = std::isnan(data[i]) ? "NaN" : "Inf",
+                   .rule = "PNG output needs finite values"});
+    }
+  }
+  double scale = 1.0;
+  if (normalise) {
+    const float max = *std::max_element(data, data + count);
+    if (max > 0.0f) scale = 1.0 / max;
+  }
+  std::vector<uint16_t> levels(count);
+  for (size_t i = 0; i < count; ++i) {
+    const double x = std::clamp(data[i] * scale, 0.0, 1.0);
+    levels[i] = static_cast<uint16_t>(std::lround(x * kPngMaxLevel));
+  }
+  spec.set_format(OIIO::TypeDesc::UINT16);
+  // The values are not premultiplied; stop OpenImageIO from un-associating them.
+  spec.attribute("oiio:UnassociatedAlpha", 1);
+  internal::WriteImageAtomic(path, spec, OIIO::TypeDesc::UINT16, levels.data());
+}
+
+}  // namespace nfp::io
