@@ -4,6 +4,7 @@
 #include <bit>
 #include <cmath>
 #include <numeric>
+#include <thread>
 
 #include "nfp/codec/wlf.h"
 #include "nfp/core/error.h"
@@ -536,10 +537,19 @@ void CompressedLightField::EvalBatch(std::span<const float> points, Interpolatio
   NFP_CHECK_EQ(points.size() % 4, size_t{0});
   const size_t n = points.size() / 4;
   NFP_CHECK_EQ(out.size(), n * channels_);
-  for (size_t i = 0; i < n; ++i) {
-    const std::array<double, 4> q = {points[4 * i], points[4 * i + 1], points[4 * i + 2], points[4 * i + 3]};
-    Eval(q, interpolation, &out[i * channels_]);
-  }
+  auto run = [&](size_t begin, size_t end) {
+    for (size_t i = begin; i < end; ++i) {
+      const std::array<double, 4> q = {points[4 * i], points[4 * i + 1], points[4 * i + 2], points[4 * i + 3]};
+      Eval(q, interpolation, &out[i * channels_]);
+    }
+  };
+  // Threads pay off only for large batches: a walk costs well under a microsecond.
+  constexpr size_t kPointsPerThread = 1 << 16;
+  const size_t threads = std::min<size_t>(std::max(1u, std::thread::hardware_concurrency()), n / kPointsPerThread);
+  if (threads <= 1) return run(0, n);
+  std::vector<std::thread> pool;
+  for (size_t t = 0; t < threads; ++t) pool.emplace_back(run, n * t / threads, n * (t + 1) / threads);
+  for (std::thread& thread : pool) thread.join();
 }
 
 }  // namespace nfp::codec
