@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Builds the .wlf reader fuzzer (clang, libFuzzer, ASan + UBSan) in build-fuzz/
+# Builds the .wlf and .npy reader fuzzers (clang, libFuzzer, ASan + UBSan) in build-fuzz/
 # and runs it on a copy of fuzz/corpus/ plus fuzz/regressions/.
 # Usage: scripts/fuzz.sh [seconds=60]
 # A crash leaves its input in build-fuzz/artifacts/; commit it to
@@ -12,7 +12,7 @@ build="$root/build-fuzz"
 
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DNFP_FUZZ=ON -DNFP_BUILD_TESTS=OFF -DNFP_BUILD_BENCH=OFF >/dev/null
-ninja -C "$build" wlf_reader_fuzzer make_wlf_corpus
+ninja -C "$build" wlf_reader_fuzzer make_wlf_corpus npy_reader_fuzzer
 
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
@@ -28,3 +28,10 @@ mkdir -p "$build/artifacts"
 "$build/fuzz/wlf_reader_fuzzer" -max_total_time="$seconds" -max_len=16384 -rss_limit_mb=2048 \
   -timeout=10 -print_final_stats=1 -artifact_prefix="$build/artifacts/" \
   "$work" "$root/fuzz/regressions"
+
+# The .npy reader: half the time again, on its own seed corpus.
+npy_work="$(mktemp -d)"
+trap 'rm -rf "$work" "$npy_work"' EXIT
+cp "$root"/fuzz/corpus_npy/*.npy "$npy_work"/
+"$build/fuzz/npy_reader_fuzzer" -max_total_time="$(( (seconds + 1) / 2 ))" -max_len=4096 -rss_limit_mb=2048 \
+  -timeout=10 -print_final_stats=1 -artifact_prefix="$build/artifacts/" "$npy_work"
