@@ -12,6 +12,9 @@ if(NFP_BUILD_TESTS)
 endif()
 if(NFP_BUILD_BENCH)
   find_package(benchmark 1.7 REQUIRED CONFIG)
+  # Debian's zfp-config.cmake runs find_package(OpenMP COMPONENTS C), which needs
+  # the C language enabled; the project itself is C++ only.
+  enable_language(C)
   find_package(zfp 1.0 REQUIRED CONFIG)
 endif()
 
