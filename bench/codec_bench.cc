@@ -69,6 +69,9 @@ void BM_PointEval_Dense(benchmark::State& state) {
   }
   state.SetItemsProcessed(state.iterations() * kPointsPerBatch);
   state.counters["rms"] = 0.0;
+  // Points where the lamp is zero (outside the direction disk): the tree's walk stops early there.
+  state.counters["zero_fraction"] =
+      double(std::count(out.begin(), out.end(), 0.0f)) / kPointsPerBatch;
 }
 
 void BM_PointEval_ZfpConstArray4(benchmark::State& state) {
