@@ -29,6 +29,9 @@ class Slicer {
       size_[i] = 1 << (log2[a] - pixel_log2_[i]);
     }
     free_bits_ = static_cast<unsigned>((1u << free_[0]) | (1u << free_[1]));
+    for (unsigned nu = 0; nu < 16; ++nu)
+      free_pattern_[nu] = static_cast<uint8_t>(((nu >> free_[0]) & 1u) | (((nu >> free_[1]) & 1u) << 1));
+    for (int level = 0; level < levels_.levels(); ++level) fixed_half_[level] = FixedHalves(level);
   }
 
   Image Run() {
@@ -110,15 +113,51 @@ class Slicer {
     return v;
   }
 
+  // The node's contribution to each of its (up to) four free-axis sub-cells,
+  // indexed by free pattern, in one pass over its values: sum the values of
+  // each free pattern signed by the fixed half, then a 2x2 Hadamard
+  // butterfly gives every sub-cell (instead of one pass per sub-cell).
+  void SubCellValues(uint32_t node, int level, std::array<Value, 4>& out) const {
+    // Zeroed channel by channel: a 128-byte `{}` became `rep stos`, slow for short runs.
+    std::array<Value, 4> g;
+    for (Value& x : g)
+      for (int c = 0; c < channels_; ++c) x[c] = 0.0;
+    const unsigned fixed_half = fixed_half_[level];
+    uint32_t slot = tree_.first_value()[node];
+    const float* values = tree_.values().data();
+    for (unsigned bits = tree_.value_masks()[node]; bits; bits &= bits - 1, ++slot) {
+      const unsigned nu = static_cast<unsigned>(std::countr_zero(bits));
+      Value& acc = g[free_pattern_[nu]];
+      const float* x = &values[static_cast<size_t>(slot) * channels_];
+      if (std::popcount(nu & fixed_half) & 1) {
+        for (int c = 0; c < channels_; ++c) acc[c] -= x[c];
+      } else {
+        for (int c = 0; c < channels_; ++c) acc[c] += x[c];
+      }
+    }
+    const double scale = levels_.basis_scale(level);
+    for (int c = 0; c < channels_; ++c) {
+      const double h0 = g[0][c] + g[1][c], h1 = g[0][c] - g[1][c];
+      const double h2 = g[2][c] + g[3][c], h3 = g[2][c] - g[3][c];
+      out[0][c] = scale * (h0 + h2);
+      out[1][c] = scale * (h1 + h3);
+      out[2][c] = scale * (h0 - h2);
+      out[3][c] = scale * (h1 - h3);
+    }
+  }
+
   void Visit(const Item& item, int level, std::vector<Item>& next) {
     const unsigned active = levels_.active(level);
-    const unsigned fixed_half = FixedHalves(level);
+    const unsigned fixed_half = fixed_half_[level];
     const unsigned free_active = active & free_bits_;
     const unsigned cmask = tree_.child_masks()[item.node];
+    std::array<Value, 4> sub_value;
+    SubCellValues(item.node, level, sub_value);
     for (unsigned sub = free_active;; sub = (sub - 1) & free_active) {
       const unsigned half = sub | fixed_half;
       Value v = item.value;
-      AddValues(item.node, level, half, 0u, v);
+      const Value& add = sub_value[free_pattern_[sub]];
+      for (int c = 0; c < channels_; ++c) v[c] += add[c];
       // The sub-cell's origin, in samples, along the free axes.
       std::array<int, 2> origin{}, width{};
       for (int i = 0; i < 2; ++i) {
@@ -167,6 +206,8 @@ class Slicer {
   int j_ = 0, stop_ = 0;
   std::array<int, 2> pixel_log2_{}, size_{};
   unsigned free_bits_ = 0;
+  std::array<uint8_t, 16> free_pattern_{};  // nu -> its bits on free_[0], free_[1] as bits 0, 1
+  std::array<unsigned, kMaxAxisLog2 + 1> fixed_half_{};  // FixedHalves per level
   Image* image_ = nullptr;
 };
 
