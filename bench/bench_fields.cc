@@ -75,6 +75,7 @@ ZfpMatch ZfpForRms(const LightField& field, double target_rms) {
   int lo = top - kToleranceExponentsBelowMax, hi = top + kToleranceExponentsAboveMax;
   ZfpMatch best = ZfpAtTolerance(field, std::ldexp(1.0, lo));
   NFP_CHECK(best.rms <= target_rms);
+  ZfpMatch above = ZfpAtTolerance(field, std::ldexp(1.0, hi));
   while (hi - lo > 1) {
     const int mid = (lo + hi) / 2;
     ZfpMatch m = ZfpAtTolerance(field, std::ldexp(1.0, mid));
@@ -83,8 +84,11 @@ ZfpMatch ZfpForRms(const LightField& field, double target_rms) {
       best = m;
     } else {
       hi = mid;
+      above = m;
     }
   }
+  best.rms_above = above.rms;
+  best.bytes_above = above.bytes;
   return best;
 }
 

@@ -37,6 +37,10 @@ struct ZfpMatch {
   double tolerance = 0.0;  // the power of two used
   double rms = 0.0;        // measured over all samples and channels
   uint64_t bytes = 0;      // zfp_compress stream bytes, summed over channels
+  // The next power of two up, whose RMS exceeds the target: with the match
+  // it brackets zfp's size at exactly the target RMS.
+  double rms_above = 0.0;
+  uint64_t bytes_above = 0;
 };
 
 // Compresses each channel of `field` as a 4D zfp stream at `tolerance` and

@@ -75,6 +75,8 @@ void BM_Bytes_WlfVsZfp(benchmark::State& state) {
   state.counters["zfp_bytes"] = double(c.zfp.bytes);
   state.counters["zfp_rms"] = c.zfp.rms;
   state.counters["zfp_tolerance"] = c.zfp.tolerance;
+  state.counters["zfp_bytes_above"] = double(c.zfp.bytes_above);
+  state.counters["zfp_rms_above"] = c.zfp.rms_above;
   state.counters["ratio"] = double(c.wlf.bytes) / double(c.zfp.bytes);
   state.counters["wlf_float_bytes"] = double(c.wlf_float.bytes);
   state.counters["wlf_float_rms"] = c.wlf_float.rms;

@@ -240,7 +240,8 @@ def render(data, medians, root, wall_s, command):
         a = dict(args)
         rows.append([a["n"], a["channels"], f"{a['rel_rms_permille'] / 1000:g}",
                      f"{e['wlf_bytes']:.0f}", f"{e['wlf_rms']:.4g}", f"{e['zfp_bytes']:.0f}",
-                     f"{e['zfp_rms']:.4g}", f"{e['zfp_tolerance']:g}", f"{e['ratio']:.3f}",
+                     f"{e['zfp_rms']:.4g}", f"{e['zfp_tolerance']:g}",
+                     f"{e['zfp_bytes_above']:.0f} (RMS {e['zfp_rms_above']:.4g})", f"{e['ratio']:.3f}",
                      f"{e['wlf_float_bytes']:.0f}", f"{e['wlf_float_rms']:.4g}",
                      f"{e['zfp_bytes_at_float_rms']:.0f}", f"{e['ratio_float']:.3f}"])
     w("## Bytes at equal RMS\n")
@@ -248,10 +249,11 @@ def render(data, medians, root, wall_s, command):
         w(".wlf (the codec's default colour mode, zstd level 19) with auto-step quantization, and with "
           "float32 values for reference, against zfp fixed-accuracy streams (`zfp_compress` on the 4D "
           "field, per channel). RMS values are measured (the .wlf by parsing the file and decoding), in "
-          "cd/m^2; zfp's tolerance is the largest power of two whose RMS is at most the .wlf's. "
-          "Ratio = wlf bytes / zfp bytes.\n")
+          "cd/m^2; zfp's tolerance is the largest power of two whose RMS is at most the .wlf's; the next "
+          "power of two up (RMS above the .wlf's) is shown too, bracketing zfp at exactly equal RMS. "
+          "Ratio = wlf bytes / zfp bytes (at the matched tolerance).\n")
         w(table(["n", "channels", "target rel. RMS", "wlf bytes", "wlf RMS", "zfp bytes", "zfp RMS",
-                 "zfp tolerance", "ratio", "wlf float bytes", "wlf float RMS", "zfp bytes at float RMS",
+                 "zfp tolerance", "zfp at 2x tolerance", "ratio", "wlf float bytes", "wlf float RMS", "zfp bytes at float RMS",
                  "float ratio"], rows))
     else:
         w("Not measured: this build of `codec_bench` has no bytes benchmarks (they need `SerializeWlf`).")
