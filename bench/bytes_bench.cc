@@ -1,5 +1,5 @@
 // File size at equal measured RMS: .wlf against zfp fixed accuracy, and the
-// three colour modes against each other. Sizes are deterministic, so each
+// colour modes against each other. Sizes are deterministic, so each
 // case is measured once per process and repetitions report the same
 // counters; the time column of these benchmarks means nothing.
 //
@@ -148,7 +148,7 @@ void ColourArgs(benchmark::internal::Benchmark* b) {
   b->ArgNames({"n", "rel_rms_permille", "mode"});
   for (int p : {kPermilleFine, kPermilleMid, kPermilleCoarse})
     for (codec::ColourMode m : {codec::ColourMode::kSeparate, codec::ColourMode::kJoint,
-                                codec::ColourMode::kLumaOpponent})
+                                codec::ColourMode::kLumaOpponent, codec::ColourMode::kJointOpponent})
       b->Args({32, p, static_cast<int>(m)});
 }
 

@@ -51,7 +51,7 @@ struct EncodeArgs {
   double quant_step = 0;
   bool quant_auto = false;
   double quant_share = 0.25;
-  std::string colour = "opponent";
+  std::string colour = "joint";
   double chroma_weight = 1.0;
   std::vector<double> patch_size = {1.0, 1.0};
   std::string units = "cd/m^2";
@@ -181,8 +181,8 @@ void SetupEncode(CLI::App& app, Run& run) {
   quant->require_option(0, 1);
   app.add_option("--quant-share", a->quant_share, "share of the squared-error budget given to rounding (--quant-auto)")
       ->check(CLI::Range(0.0, 1.0));
-  app.add_option("--colour", a->colour, "separate, joint or opponent (RGB only)")
-      ->check(CLI::IsMember({"separate", "joint", "opponent"}));
+  app.add_option("--colour", a->colour, "separate, joint, opponent or joint-opponent (the last two RGB only)")
+      ->check(CLI::IsMember({"separate", "joint", "opponent", "joint-opponent"}));
   app.add_option("--chroma-weight", a->chroma_weight, "ranking weight of channels 1 and 2 (opponent chroma)")
       ->check(CLI::PositiveNumber);
   app.add_option("--patch-size", a->patch_size, "patch width and height in metres")->expected(2);

@@ -49,7 +49,7 @@ int RunDemo(const DemoArgs& a) {
   CompressedLightField compressed = CompressedLightField::Encode(field, options);
   const fs::path wlf = dir / "lamp.wlf";
   compressed.mutable_stats().file_bytes = codec::WriteWlf(wlf, compressed, options.zstd_level);
-  std::printf("2. encode       relative RMS budget %.3f, opponent colour, automatic quantization (%.2f s)\n",
+  std::printf("2. encode       relative RMS budget %.3f, joint colour tree, automatic quantization (%.2f s)\n",
               a.rel_rms, SecondsSince(t));
   PrintSummary(compressed, stdout);
 

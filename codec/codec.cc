@@ -22,6 +22,7 @@ Basis Identity() {
 
 ColourMode EffectiveColourMode(ColourMode requested, int channels) {
   if (requested == ColourMode::kLumaOpponent && channels != 3) return ColourMode::kSeparate;
+  if (requested == ColourMode::kJointOpponent && channels != 3) return ColourMode::kJoint;
   return requested;
 }
 
@@ -118,7 +119,7 @@ struct Tree {
 
 std::vector<Tree> TreeLayout(ColourMode mode, int channels) {
   std::vector<Tree> trees;
-  if (mode == ColourMode::kJoint) return {{0, channels}};
+  if (IsJoint(mode)) return {{0, channels}};
   for (int c = 0; c < channels; ++c) trees.push_back({c, 1});
   return trees;
 }
@@ -144,6 +145,7 @@ const char* ColourModeName(ColourMode mode) {
     case ColourMode::kSeparate: return "separate";
     case ColourMode::kJoint: return "joint";
     case ColourMode::kLumaOpponent: return "opponent";
+    case ColourMode::kJointOpponent: return "joint-opponent";
   }
   return "unknown";
 }
@@ -152,7 +154,8 @@ ColourMode ParseColourMode(const std::string& name) {
   if (name == "separate") return ColourMode::kSeparate;
   if (name == "joint") return ColourMode::kJoint;
   if (name == "opponent") return ColourMode::kLumaOpponent;
-  throw Error({.field = "colour", .value = name, .rule = "must be separate, joint or opponent"});
+  if (name == "joint-opponent") return ColourMode::kJointOpponent;
+  throw Error({.field = "colour", .value = name, .rule = "must be separate, joint, opponent or joint-opponent"});
 }
 
 std::array<std::array<double, 3>, 3> LumaOpponentBasis() {
@@ -224,7 +227,7 @@ CompressedLightField CompressedLightField::Encode(const LightField& field,
   const int channels = field.channels();
   const int64_t samples = shape.samples();
   const ColourMode mode = EffectiveColourMode(options.colour, channels);
-  const bool joint = mode == ColourMode::kJoint;
+  const bool joint = IsJoint(mode);
 
   CompressedLightField out;
   out.shape_ = shape;
@@ -238,7 +241,7 @@ CompressedLightField CompressedLightField::Encode(const LightField& field,
   Coefficients coef{shape, channels, std::vector<float>(field.data().size())};
   double data_energy = 0.0;
   for (float x : field.data()) data_energy += double{x} * x;
-  if (mode == ColourMode::kLumaOpponent) {
+  if (IsOpponent(mode)) {
     for (int64_t i = 0; i < samples; ++i)
       for (int j = 0; j < channels; ++j) {
         double y = 0.0;
@@ -443,7 +446,7 @@ CompressedLightField CompressedLightField::Encode(const LightField& field,
 
 void CompressedLightField::SetColourBasis() {
   coded_from_input_ = Identity();
-  if (colour_ == ColourMode::kLumaOpponent) {
+  if (IsOpponent(colour_)) {
     const auto b = LumaOpponentBasis();
     for (int j = 0; j < 3; ++j)
       for (int i = 0; i < 3; ++i) coded_from_input_[j][i] = b[j][i];
@@ -459,7 +462,7 @@ CompressedLightField CompressedLightField::FromParts(const GridShape& shape, int
   auto fail = [&](const std::string& rule) { throw Error({.section = section, .rule = rule}); };
   ValidateGridShape(shape);
   if (channels < 1 || channels > kMaxChannels) fail("channel count out of range");
-  if (colour == ColourMode::kLumaOpponent && channels != 3) fail("the opponent colour basis needs 3 channels");
+  if (IsOpponent(colour) && channels != 3) fail("the opponent colour basis needs 3 channels");
   const std::vector<Tree> layout = TreeLayout(colour, channels);
   if (trees.size() != layout.size()) fail("tree count does not match the colour mode");
   if (quantization.size() != trees.size()) fail("one quantization table per tree is needed");
@@ -499,7 +502,7 @@ LightField CompressedLightField::Decode() const {
     trees_[t].Scatter(planes);
   }
   for (int c = 0; c < channels_; ++c) InverseHaar(shape_, coded.channel(c));
-  if (colour_ != ColourMode::kLumaOpponent) return coded;
+  if (!IsOpponent(colour_)) return coded;
   LightField out(shape_, channels_);
   double v[kMaxChannels];
   for (int64_t i = 0; i < samples; ++i) {
@@ -511,7 +514,7 @@ LightField CompressedLightField::Decode() const {
 }
 
 void CompressedLightField::CodedToInput(double* values) const {
-  if (colour_ != ColourMode::kLumaOpponent) return;
+  if (!IsOpponent(colour_)) return;
   double in[kMaxChannels] = {0, 0, 0, 0};
   for (int i = 0; i < channels_; ++i)
     for (int j = 0; j < channels_; ++j) in[i] += coded_from_input_[j][i] * values[j];
@@ -519,7 +522,7 @@ void CompressedLightField::CodedToInput(double* values) const {
 }
 
 void CompressedLightField::CodedToInput(float* values) const {
-  if (colour_ != ColourMode::kLumaOpponent) return;
+  if (!IsOpponent(colour_)) return;
   double v[kMaxChannels];
   for (int c = 0; c < channels_; ++c) v[c] = values[c];
   CodedToInput(v);

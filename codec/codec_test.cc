@@ -71,11 +71,14 @@ INSTANTIATE_TEST_SUITE_P(
         Case{"bits16_opponent", ColourMode::kLumaOpponent, Budget::KeepCount(20000), Bits(16)},
         Case{"step_opponent", ColourMode::kLumaOpponent, Budget::RelativeRms(0.05), Step(20.0)},
         Case{"auto_opponent", ColourMode::kLumaOpponent, Budget::RelativeRms(0.05), AutoStep()},
-        Case{"auto_joint", ColourMode::kJoint, Budget::Rms(30.0), AutoStep()}),
+        Case{"auto_joint", ColourMode::kJoint, Budget::Rms(30.0), AutoStep()},
+        Case{"keep_joint_opponent", ColourMode::kJointOpponent, Budget::KeepCount(5000), {}},
+        Case{"auto_joint_opponent", ColourMode::kJointOpponent, Budget::RelativeRms(0.05), AutoStep()}),
     [](const testing::TestParamInfo<Case>& p) { return p.param.name; });
 
 TEST(Encode, LosslessReconstructsEveryModeToFloatPrecision) {
-  for (ColourMode mode : {ColourMode::kSeparate, ColourMode::kJoint, ColourMode::kLumaOpponent}) {
+  for (ColourMode mode : {ColourMode::kSeparate, ColourMode::kJoint, ColourMode::kLumaOpponent,
+                          ColourMode::kJointOpponent}) {
     const LightField field = Lamp(8);
     EncodeOptions options;
     options.colour = mode;

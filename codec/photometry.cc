@@ -34,8 +34,8 @@ std::vector<double> TreeSpatialMean(const CoefficientTree& tree) {
                           patch_samples;
     const int width = cells(level, kAxisKappa);
     const bool split_k = (active >> kAxisKappa) & 1u, split_l = (active >> kAxisLambda) & 1u;
-    uint32_t slot = tree.first_value()[node];
-    for (unsigned bits = tree.value_masks()[node]; bits; bits &= bits - 1, ++slot) {
+    uint32_t slot = tree.first_value(node);
+    for (unsigned bits = tree.value_mask(node); bits; bits &= bits - 1, ++slot) {
       const unsigned nu = static_cast<unsigned>(std::countr_zero(bits));
       if (nu & kSpatialAxes) continue;
       const float* x = &tree.values()[static_cast<size_t>(slot) * channels];
@@ -70,7 +70,7 @@ Flux TotalFlux(const CompressedLightField& field) {
   double mean[kMaxChannels] = {0, 0, 0, 0};
   for (size_t t = 0; t < field.trees().size(); ++t) {
     const CoefficientTree& tree = field.trees()[t];
-    if (!(tree.value_masks()[0] & 1u)) continue;  // no smooth coefficient: mean 0
+    if (!(tree.value_mask(0) & 1u)) continue;  // no smooth coefficient: mean 0
     for (int c = 0; c < tree.channels(); ++c) {
       mean[field.tree_first_channel(t) + c] = tree.levels().basis_scale(0) * tree.values()[c];
     }

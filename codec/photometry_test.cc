@@ -49,7 +49,8 @@ TEST(Photometry, LambertianPanelFluxIsPiLA) {
 TEST(Photometry, SpatialMeanAndIntensityMatchTheDenseField) {
   const GridShape shape{{8, 16, 16, 8}};
   const LightField field = BaffledLampLightField(shape, 3);
-  for (ColourMode mode : {ColourMode::kSeparate, ColourMode::kJoint, ColourMode::kLumaOpponent}) {
+  for (ColourMode mode : {ColourMode::kSeparate, ColourMode::kJoint, ColourMode::kLumaOpponent,
+                          ColourMode::kJointOpponent}) {
     EncodeOptions options;
     options.patch = BaffledLampPatch();
     options.colour = mode;

@@ -43,7 +43,7 @@ class Slicer {
       Value v{};
       if (filter_ == SliceFilter::kMipmap) {
         v = MeanExcess(0, 0);
-      } else if (tree_.value_masks()[0] & 1u) {
+      } else if (tree_.value_mask(0) & 1u) {
         for (int c = 0; c < channels_; ++c) v[c] = levels_.basis_scale(0) * tree_.values()[c];
       }
       Fill({0, 0}, {1 << (pixel_log2_[0]), 1 << (pixel_log2_[1])}, v);
@@ -82,8 +82,8 @@ class Slicer {
   // Adds node's values with selectors in `nu_filter` at the sub-cell `half` into v.
   void AddValues(uint32_t node, int level, unsigned half, unsigned nu_filter_out, Value& v) const {
     const double scale = levels_.basis_scale(level);
-    uint32_t slot = tree_.first_value()[node];
-    for (unsigned bits = tree_.value_masks()[node]; bits; bits &= bits - 1, ++slot) {
+    uint32_t slot = tree_.first_value(node);
+    for (unsigned bits = tree_.value_mask(node); bits; bits &= bits - 1, ++slot) {
       const unsigned nu = static_cast<unsigned>(std::countr_zero(bits));
       if (nu & nu_filter_out) continue;
       const double s = (std::popcount(nu & half) & 1) ? -scale : scale;
@@ -98,12 +98,12 @@ class Slicer {
     Value v{};
     const unsigned half = FixedHalves(level);
     AddValues(node, level, half, free_bits_, v);
-    const unsigned cmask = tree_.child_masks()[node];
+    const unsigned cmask = tree_.child_mask(node);
     if (!cmask) return v;
     const unsigned active = levels_.active(level);
     const unsigned fixed_active = active & ~free_bits_;
     const double share = 1.0 / (1u << std::popcount(active & free_bits_));
-    uint32_t child = tree_.first_child()[node];
+    uint32_t child = tree_.first_child(node);
     for (unsigned bits = cmask; bits; bits &= bits - 1, ++child) {
       const unsigned b = static_cast<unsigned>(std::countr_zero(bits));
       if ((b & fixed_active) != half) continue;
@@ -123,9 +123,9 @@ class Slicer {
     for (Value& x : g)
       for (int c = 0; c < channels_; ++c) x[c] = 0.0;
     const unsigned fixed_half = fixed_half_[level];
-    uint32_t slot = tree_.first_value()[node];
+    uint32_t slot = tree_.first_value(node);
     const float* values = tree_.values().data();
-    for (unsigned bits = tree_.value_masks()[node]; bits; bits &= bits - 1, ++slot) {
+    for (unsigned bits = tree_.value_mask(node); bits; bits &= bits - 1, ++slot) {
       const unsigned nu = static_cast<unsigned>(std::countr_zero(bits));
       Value& acc = g[free_pattern_[nu]];
       const float* x = &values[static_cast<size_t>(slot) * channels_];
@@ -150,7 +150,7 @@ class Slicer {
     const unsigned active = levels_.active(level);
     const unsigned fixed_half = fixed_half_[level];
     const unsigned free_active = active & free_bits_;
-    const unsigned cmask = tree_.child_masks()[item.node];
+    const unsigned cmask = tree_.child_mask(item.node);
     std::array<Value, 4> sub_value;
     SubCellValues(item.node, level, sub_value);
     for (unsigned sub = free_active;; sub = (sub - 1) & free_active) {
@@ -169,7 +169,7 @@ class Slicer {
       }
       const bool has_child = (cmask >> half) & 1u;
       const uint32_t child =
-          has_child ? tree_.first_child()[item.node] + static_cast<uint32_t>(std::popcount(cmask & ((1u << half) - 1u)))
+          has_child ? tree_.first_child(item.node) + static_cast<uint32_t>(std::popcount(cmask & ((1u << half) - 1u)))
                     : 0;
       if (level + 1 < stop_ && has_child) {
         Item c{child, {}, v};

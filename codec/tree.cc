@@ -109,13 +109,14 @@ CoefficientTree CoefficientTree::Build(const GridShape& shape, int channels,
   }
 
   // Breadth-first emission; the root is always present.
+  std::vector<uint16_t> value_masks, child_masks;
   std::vector<std::array<int, 4>> offset = {{0, 0, 0, 0}};
   std::vector<uint8_t> level_of = {0};
   for (size_t i = 0; i < offset.size(); ++i) {
     const int level = level_of[i];
     const std::array<int, 4> m = offset[i];
     const uint16_t vmask = value_mask_of(level, m);
-    tree.value_mask_.push_back(vmask);
+    value_masks.push_back(vmask);
     for (unsigned bits = vmask; bits; bits &= bits - 1) {
       const int64_t index = levels.CoefficientIndex(level, m, static_cast<unsigned>(std::countr_zero(bits)));
       for (int c = 0; c < channels; ++c) tree.values_.push_back(coefficients[c * samples + index]);
@@ -130,9 +131,9 @@ CoefficientTree CoefficientTree::Build(const GridShape& shape, int channels,
         level_of.push_back(static_cast<uint8_t>(level + 1));
       }
     }
-    tree.child_mask_.push_back(cmask);
+    child_masks.push_back(cmask);
   }
-  tree.FinishIndices();
+  tree.FinishIndices(value_masks, child_masks);
   return tree;
 }
 
@@ -152,7 +153,7 @@ CoefficientTree CoefficientTree::FromMasks(const GridShape& shape, int channels,
   if (n == 0) fail("a tree needs at least its root node");
   if (static_cast<int64_t>(n) > shape.samples()) fail("more nodes than the grid has samples");
 
-  tree.child_mask_.assign(n, 0);
+  std::vector<uint16_t> all_child_masks(n, 0);
   tree.node_level_.assign(n, 0);
   size_t next_child = 1, next_internal = 0;
   uint64_t slots = 0;
@@ -169,7 +170,7 @@ CoefficientTree CoefficientTree::FromMasks(const GridShape& shape, int channels,
       if (cmask & ~AllowedChildMask(levels, level)) {
         fail("node " + std::to_string(i) + " has a child its level cannot have");
       }
-      tree.child_mask_[i] = cmask;
+      all_child_masks[i] = cmask;
       const size_t kids = static_cast<size_t>(std::popcount(cmask));
       if (next_child + kids > n) fail("child masks name more nodes than the tree has");
       for (size_t c = 0; c < kids; ++c) tree.node_level_[next_child + c] = static_cast<uint8_t>(level + 1);
@@ -184,23 +185,22 @@ CoefficientTree CoefficientTree::FromMasks(const GridShape& shape, int channels,
   }
   for (float x : values)
     if (!std::isfinite(x)) fail("a coefficient is NaN or Inf");
-  tree.value_mask_ = std::move(value_masks);
   tree.values_ = std::move(values);
-  tree.FinishIndices();
+  tree.FinishIndices(value_masks, all_child_masks);
   return tree;
 }
 
-void CoefficientTree::FinishIndices() {
-  const size_t n = value_mask_.size();
-  first_child_.assign(n, 0);
-  first_value_.assign(n, 0);
+void CoefficientTree::FinishIndices(std::span<const uint16_t> value_masks,
+                                    std::span<const uint16_t> child_masks) {
+  const size_t n = value_masks.size();
+  NFP_CHECK_EQ(child_masks.size(), n);
+  nodes_.assign(n, Node{});
   node_level_.resize(n);
   uint32_t next_child = 1, next_value = 0;
   for (size_t i = 0; i < n; ++i) {
-    first_value_[i] = next_value;
-    next_value += static_cast<uint32_t>(std::popcount(value_mask_[i]));
-    first_child_[i] = next_child;
-    const uint32_t kids = static_cast<uint32_t>(std::popcount(child_mask_[i]));
+    nodes_[i] = {value_masks[i], child_masks[i], next_child, next_value};
+    next_value += static_cast<uint32_t>(std::popcount(value_masks[i]));
+    const uint32_t kids = static_cast<uint32_t>(std::popcount(child_masks[i]));
     for (uint32_t c = 0; c < kids; ++c) node_level_[next_child + c] = static_cast<uint8_t>(node_level_[i] + 1);
     next_child += kids;
   }
@@ -209,6 +209,7 @@ void CoefficientTree::FinishIndices() {
     for (int a = 0; a < kNumAxes; ++a) {
       half_shift_[level][a] =
           ((levels_.active(level) >> a) & 1u) ? levels_.shift(level, a) - 1 : kInactive;
+      // kInactive shifts every index (< 2^kMaxAxisLog2) down to 0: no branch in the walk.
     }
   }
 }
@@ -218,8 +219,8 @@ void CoefficientTree::Scatter(std::span<float> coefficients) const {
   NFP_CHECK_EQ(static_cast<int64_t>(coefficients.size()), channels_ * samples);
   std::fill(coefficients.begin(), coefficients.end(), 0.0f);
   ForEachNode([&](size_t node, int level, const std::array<int, 4>& m) {
-    uint32_t slot = first_value_[node];
-    for (unsigned bits = value_mask_[node]; bits; bits &= bits - 1, ++slot) {
+    uint32_t slot = nodes_[node].first_value;
+    for (unsigned bits = nodes_[node].value_mask; bits; bits &= bits - 1, ++slot) {
       const int64_t index = levels_.CoefficientIndex(level, m, static_cast<unsigned>(std::countr_zero(bits)));
       for (int c = 0; c < channels_; ++c) coefficients[c * samples + index] = values_[slot * channels_ + c];
     }
@@ -231,21 +232,19 @@ void CoefficientTree::EvalSample(const std::array<int, 4>& index, float* out) co
   uint32_t node = 0;
   for (int level = 0;; ++level) {
     unsigned half = 0;
-    for (int a = 0; a < kNumAxes; ++a) {
-      const int s = half_shift_[level][a];
-      if (s != kInactive) half |= static_cast<unsigned>((index[a] >> s) & 1) << a;
-    }
+    for (int a = 0; a < kNumAxes; ++a) half |= static_cast<unsigned>((index[a] >> half_shift_[level][a]) & 1) << a;
+    const Node& record = nodes_[node];
     const double scale = levels_.basis_scale(level);
-    uint32_t slot = first_value_[node];
-    for (unsigned bits = value_mask_[node]; bits; bits &= bits - 1, ++slot) {
+    uint32_t slot = record.first_value;
+    for (unsigned bits = record.value_mask; bits; bits &= bits - 1, ++slot) {
       const unsigned nu = static_cast<unsigned>(std::countr_zero(bits));
       const double signed_scale = (std::popcount(nu & half) & 1) ? -scale : scale;
       const float* v = &values_[static_cast<size_t>(slot) * channels_];
       for (int c = 0; c < channels_; ++c) acc[c] += signed_scale * v[c];
     }
-    const unsigned cmask = child_mask_[node];
+    const unsigned cmask = record.child_mask;
     if (!((cmask >> half) & 1u)) break;
-    node = first_child_[node] + static_cast<uint32_t>(std::popcount(cmask & ((1u << half) - 1u)));
+    node = record.first_child + static_cast<uint32_t>(std::popcount(cmask & ((1u << half) - 1u)));
   }
   for (int c = 0; c < channels_; ++c) out[c] = static_cast<float>(acc[c]);
 }
@@ -302,9 +301,88 @@ void CoefficientTree::EvalBatch(std::span<const float> points, Interpolation int
   NFP_CHECK_EQ(points.size() % 4, size_t{0});
   const size_t n = points.size() / 4;
   NFP_CHECK_EQ(out.size(), n * channels_);
-  for (size_t i = 0; i < n; ++i) {
-    const std::array<double, 4> q = {points[4 * i], points[4 * i + 1], points[4 * i + 2], points[4 * i + 3]};
-    Eval(q, interpolation, &out[i * channels_]);
+  if (interpolation != Interpolation::kNearest) {
+    for (size_t i = 0; i < n; ++i) {
+      const std::array<double, 4> q = {points[4 * i], points[4 * i + 1], points[4 * i + 2], points[4 * i + 3]};
+      Eval(q, interpolation, &out[i * channels_]);
+    }
+    return;
+  }
+  for (size_t begin = 0; begin < n; begin += kWalkGroup) {
+    const size_t count = std::min(kWalkGroup, n - begin);
+    const std::span<const float> p = points.subspan(4 * begin);
+    const std::span<float> o = out.subspan(begin * channels_);
+    switch (channels_) {
+      case 1: EvalGroup<1>(p, count, o); break;
+      case 2: EvalGroup<2>(p, count, o); break;
+      case 3: EvalGroup<3>(p, count, o); break;
+      default: EvalGroup<4>(p, count, o); break;
+    }
+  }
+}
+
+// Walks up to kWalkGroup points down the tree in lockstep, one level at a
+// time. Once the tree outgrows the caches every level of a walk is a cache
+// miss on the node and another on its values; interleaving independent walks
+// and prefetching each walker's next node and values overlaps those misses.
+template <int kChannels>
+void CoefficientTree::EvalGroup(std::span<const float> points, size_t count, std::span<float> out) const {
+  static_assert(kChannels >= 1 && kChannels <= kMaxChannels);
+  struct Walker {
+    uint32_t node;
+    std::array<int, 4> index;
+    double acc[kChannels];
+  };
+  std::array<Walker, kWalkGroup> walkers;
+  std::array<uint32_t, kWalkGroup> live;  // indices into walkers still walking
+  size_t n_live = 0;
+  const GridShape& grid = shape();
+  for (size_t i = 0; i < count; ++i) {
+    const float* q = &points[4 * i];
+    float* o = &out[i * kChannels];
+    bool nan = false, outside = false;
+    for (int a = 0; a < kNumAxes; ++a) {
+      nan |= std::isnan(q[a]);
+      outside |= !(q[a] >= 0.0f && q[a] <= 1.0f);
+    }
+    if (nan || outside) {
+      std::fill(o, o + kChannels, nan ? std::numeric_limits<float>::quiet_NaN() : 0.0f);
+      continue;
+    }
+    Walker& w = walkers[i];
+    w.node = 0;
+    for (int a = 0; a < kNumAxes; ++a)
+      w.index[a] = std::min(grid.size[a] - 1, static_cast<int>(double{q[a]} * grid.size[a]));
+    std::fill(w.acc, w.acc + kChannels, 0.0);
+    live[n_live++] = static_cast<uint32_t>(i);
+  }
+  for (int level = 0; n_live > 0; ++level) {
+    const double scale = levels_.basis_scale(level);
+    for (size_t k = 0; k < n_live; ++k) __builtin_prefetch(&values_[size_t{nodes_[walkers[live[k]].node].first_value} * kChannels]);
+    size_t still = 0;
+    for (size_t k = 0; k < n_live; ++k) {
+      Walker& w = walkers[live[k]];
+      const Node& record = nodes_[w.node];
+      unsigned half = 0;
+      for (int a = 0; a < kNumAxes; ++a) half |= static_cast<unsigned>((w.index[a] >> half_shift_[level][a]) & 1) << a;
+      uint32_t slot = record.first_value;
+      for (unsigned bits = record.value_mask; bits; bits &= bits - 1, ++slot) {
+        const unsigned nu = static_cast<unsigned>(std::countr_zero(bits));
+        const double signed_scale = (std::popcount(nu & half) & 1) ? -scale : scale;
+        const float* v = &values_[static_cast<size_t>(slot) * kChannels];
+        for (int c = 0; c < kChannels; ++c) w.acc[c] += signed_scale * v[c];
+      }
+      const unsigned cmask = record.child_mask;
+      if ((cmask >> half) & 1u) {
+        w.node = record.first_child + static_cast<uint32_t>(std::popcount(cmask & ((1u << half) - 1u)));
+        __builtin_prefetch(&nodes_[w.node]);
+        live[still++] = live[k];
+      } else {
+        float* o = &out[live[k] * kChannels];
+        for (int c = 0; c < kChannels; ++c) o[c] = static_cast<float>(w.acc[c]);
+      }
+    }
+    n_live = still;
   }
 }
 

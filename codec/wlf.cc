@@ -166,10 +166,10 @@ std::string EncodeHead(const CompressedLightField& field) {
 
 std::string EncodeTopo(const CoefficientTree& tree) {
   ByteWriter w;
-  for (uint16_t m : tree.value_masks()) w.U16(m);
+  for (const CoefficientTree::Node& node : tree.node_records()) w.U16(node.value_mask);
   const int finest = tree.levels().levels() - 1;
   for (size_t i = 0; i < tree.nodes(); ++i)
-    if (tree.node_levels()[i] < finest) w.U16(tree.child_masks()[i]);
+    if (tree.node_level(i) < finest) w.U16(tree.child_mask(i));
   return std::move(w.str());
 }
 
@@ -182,9 +182,9 @@ std::string EncodeVals(const CoefficientTree& tree, const std::vector<double>& s
   std::vector<uint32_t> floats;
   zigzag.reserve(tree.values().size());
   for (size_t node = 0; node < tree.nodes(); ++node) {
-    const double step = steps[tree.node_levels()[node]];
-    const size_t first = tree.first_value()[node];
-    const size_t count = static_cast<size_t>(std::popcount(tree.value_masks()[node]));
+    const double step = steps[tree.node_level(node)];
+    const size_t first = tree.first_value(node);
+    const size_t count = static_cast<size_t>(std::popcount(tree.value_mask(node)));
     for (size_t k = first * channels; k < (first + count) * channels; ++k) {
       const float value = tree.values()[k];
       if (step > 0.0) {
@@ -327,12 +327,12 @@ Head DecodeHead(std::string_view raw, const Context& ctx) {
              "must be 1 to " + std::to_string(kMaxChannels));
   }
   const uint32_t colour = r.U8("colour_mode");
-  if (colour > static_cast<uint32_t>(ColourMode::kLumaOpponent)) {
-    ctx.Fail("colour_mode", std::to_string(colour), "unknown colour mode (0, 1, 2 are defined)");
+  if (colour > static_cast<uint32_t>(ColourMode::kJointOpponent)) {
+    ctx.Fail("colour_mode", std::to_string(colour), "unknown colour mode (0 to 3 are defined)");
   }
   h.colour = static_cast<ColourMode>(colour);
-  if (h.colour == ColourMode::kLumaOpponent && h.channels != 3) {
-    ctx.Fail("colour_mode", "opponent", "needs 3 channels, the file has " + std::to_string(h.channels));
+  if (IsOpponent(h.colour) && h.channels != 3) {
+    ctx.Fail("colour_mode", ColourModeName(h.colour), "needs 3 channels, the file has " + std::to_string(h.channels));
   }
   for (int i = 0; i < kMaxChannels; ++i)
     for (int j = 0; j < kMaxChannels; ++j)
@@ -400,10 +400,10 @@ Head DecodeHead(std::string_view raw, const Context& ctx) {
                  std::to_string(h.channels) + " channels");
   }
   const bool one_per_channel = h.trees.size() == static_cast<size_t>(h.channels);
-  if (h.colour == ColourMode::kJoint ? h.trees.size() != 1 : !one_per_channel) {
+  if (IsJoint(h.colour) ? h.trees.size() != 1 : !one_per_channel) {
     ctx.Fail("tree_count", std::to_string(n_trees),
              std::string("colour mode ") + ColourModeName(h.colour) +
-                 (h.colour == ColourMode::kJoint ? " has one tree" : " has one tree per channel"));
+                 (IsJoint(h.colour) ? " has one tree" : " has one tree per channel"));
   }
 
   EncodeStats& s = h.stats;
@@ -581,8 +581,8 @@ std::vector<float> DecodeVals(const std::string& raw, const CoefficientTree& sha
   const int channels = head.channels;
   uint64_t quantized = 0, floats = 0;
   for (size_t node = 0; node < shape_tree.nodes(); ++node) {
-    const uint64_t n = static_cast<uint64_t>(std::popcount(shape_tree.value_masks()[node])) * channels;
-    (head.level_step[shape_tree.node_levels()[node]] > 0.0 ? quantized : floats) += n;
+    const uint64_t n = static_cast<uint64_t>(std::popcount(shape_tree.value_mask(node))) * channels;
+    (head.level_step[shape_tree.node_level(node)] > 0.0 ? quantized : floats) += n;
   }
   if (raw.empty()) ctx.Fail("width", "missing: the section is empty");
   const auto* p = reinterpret_cast<const unsigned char*>(raw.data());
@@ -599,10 +599,10 @@ std::vector<float> DecodeVals(const std::string& raw, const CoefficientTree& sha
   std::vector<float> values(shape_tree.slots() * channels);
   size_t qi = 0, fi = 0;
   for (size_t node = 0; node < shape_tree.nodes(); ++node) {
-    const int level = shape_tree.node_levels()[node];
+    const int level = shape_tree.node_level(node);
     const double step = head.level_step[level];
-    const size_t first = shape_tree.first_value()[node];
-    const size_t count = static_cast<size_t>(std::popcount(shape_tree.value_masks()[node]));
+    const size_t first = shape_tree.first_value(node);
+    const size_t count = static_cast<size_t>(std::popcount(shape_tree.value_mask(node)));
     for (size_t k = first * channels; k < (first + count) * channels; ++k) {
       if (step > 0.0) {
         uint64_t z = 0;

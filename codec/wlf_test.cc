@@ -65,8 +65,7 @@ void ExpectSameField(const CompressedLightField& a, const CompressedLightField& 
     const CoefficientTree& y = b.trees()[t];
     EXPECT_EQ(a.tree_first_channel(t), b.tree_first_channel(t));
     EXPECT_EQ(x.channels(), y.channels());
-    EXPECT_TRUE(std::ranges::equal(x.value_masks(), y.value_masks()));
-    EXPECT_TRUE(std::ranges::equal(x.child_masks(), y.child_masks()));
+    EXPECT_TRUE(std::ranges::equal(x.node_records(), y.node_records()));
     EXPECT_TRUE(std::ranges::equal(x.values(), y.values()));
     EXPECT_EQ(a.quantization()[t].level_step, b.quantization()[t].level_step);
   }
@@ -114,7 +113,9 @@ INSTANTIATE_TEST_SUITE_P(
                       WlfCase{"rgb_joint_float", 3, ColourMode::kJoint, false},
                       WlfCase{"rgb_joint_quantized", 3, ColourMode::kJoint, true},
                       WlfCase{"rgb_opponent_float", 3, ColourMode::kLumaOpponent, false},
-                      WlfCase{"rgb_opponent_quantized", 3, ColourMode::kLumaOpponent, true}),
+                      WlfCase{"rgb_opponent_quantized", 3, ColourMode::kLumaOpponent, true},
+                      WlfCase{"rgb_joint_opponent_float", 3, ColourMode::kJointOpponent, false},
+                      WlfCase{"rgb_joint_opponent_quantized", 3, ColourMode::kJointOpponent, true}),
     [](const ::testing::TestParamInfo<WlfCase>& p) { return p.param.name; });
 
 TEST(Wlf, UniformStepRoundTripsAndFileRoundTrips) {

@@ -39,7 +39,7 @@ BASELINE = {
     "BM_Slice_Zfp_Positional": "BM_Slice_DenseCopy_Positional",
     "BM_Encode": "BM_ForwardHaar",
 }
-COLOUR_MODES = {0: "separate", 1: "joint", 2: "opponent"}
+COLOUR_MODES = {0: "separate", 1: "joint", 2: "opponent", 3: "joint-opponent"}
 
 
 def parse_name(run_name):

@@ -25,9 +25,14 @@ enum class ColourMode : uint8_t {
   kSeparate = 0,      // one tree per channel
   kJoint = 1,         // one tree, every slot holds all channels
   kLumaOpponent = 2,  // RGB only: orthonormal basis (luminance, two opponents), one tree each
+  kJointOpponent = 3,  // RGB only: that basis, in one joint tree
 };
+inline bool IsJoint(ColourMode m) { return m == ColourMode::kJoint || m == ColourMode::kJointOpponent; }
+inline bool IsOpponent(ColourMode m) {
+  return m == ColourMode::kLumaOpponent || m == ColourMode::kJointOpponent;
+}
 const char* ColourModeName(ColourMode mode);
-ColourMode ParseColourMode(const std::string& name);  // "separate", "joint", "opponent"
+ColourMode ParseColourMode(const std::string& name);  // "separate", "joint", "opponent", "joint-opponent"
 
 // What to keep. Thresholding always keeps the largest (weighted) magnitudes.
 struct Budget {
@@ -59,7 +64,10 @@ struct Quantization {
 struct EncodeOptions {
   Budget budget;
   Quantization quantization;
-  ColourMode colour = ColourMode::kLumaOpponent;  // falls back to kSeparate unless 3 channels
+  // kJoint is the default: it was the smallest at equal RGB error on the RGB
+  // lamp (docs/benchmarks.md, "Colour modes"). The opponent modes fall back
+  // to their RGB-basis twins unless there are 3 channels.
+  ColourMode colour = ColourMode::kJoint;
   // Ranking weight per coded channel: a coefficient competes with magnitude
   // |c| * weight. 1 everywhere minimises the total RMS; a chroma weight below
   // 1 spends the budget on luminance (per-channel budgets).

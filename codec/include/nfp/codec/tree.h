@@ -44,15 +44,24 @@ class CoefficientTree {
   const GridShape& shape() const { return levels_.shape(); }
   const HaarLevels& levels() const { return levels_; }
   int channels() const { return channels_; }
-  size_t nodes() const { return value_mask_.size(); }
+  size_t nodes() const { return nodes_.size(); }
   size_t slots() const { return values_.size() / channels_; }  // stored (level, m, nu)
 
-  std::span<const uint16_t> value_masks() const { return value_mask_; }
-  std::span<const uint16_t> child_masks() const { return child_mask_; }
-  std::span<const uint32_t> first_child() const { return first_child_; }
-  std::span<const uint32_t> first_value() const { return first_value_; }
+  // One record per node, so that a walk touches one cache line per level.
+  struct Node {
+    uint16_t value_mask;   // bit nu: selector nu is stored
+    uint16_t child_mask;   // bit b: child (level + 1, 2 m + b) exists; 0 at the finest level
+    uint32_t first_child;  // index of the first child (valid when child_mask != 0)
+    uint32_t first_value;  // slot index of the first stored value
+    bool operator==(const Node&) const = default;
+  };
+  std::span<const Node> node_records() const { return nodes_; }
+  uint16_t value_mask(size_t node) const { return nodes_[node].value_mask; }
+  uint16_t child_mask(size_t node) const { return nodes_[node].child_mask; }
+  uint32_t first_child(size_t node) const { return nodes_[node].first_child; }
+  uint32_t first_value(size_t node) const { return nodes_[node].first_value; }
+  int node_level(size_t node) const { return node_level_[node]; }
   std::span<const float> values() const { return values_; }
-  std::span<const uint8_t> node_levels() const { return node_level_; }
 
   // Visits every node breadth-first: fn(node, level, m).
   template <typename Fn>
@@ -75,19 +84,20 @@ class CoefficientTree {
                  std::span<float> out) const;
 
  private:
-  void FinishIndices();
+  static constexpr size_t kWalkGroup = 32;
+  template <int kChannels>
+  void EvalGroup(std::span<const float> points, size_t count, std::span<float> out) const;
+  // Fills the records from the masks, breadth-first.
+  void FinishIndices(std::span<const uint16_t> value_masks, std::span<const uint16_t> child_masks);
 
   HaarLevels levels_{GridShape{}};
   int channels_ = 1;
-  std::vector<uint16_t> value_mask_;
-  std::vector<uint16_t> child_mask_;   // one per node; 0 for nodes at the finest level
-  std::vector<uint32_t> first_child_;  // index of the first child (valid when child_mask_ != 0)
-  std::vector<uint32_t> first_value_;  // slot index of the first stored value
+  std::vector<Node> nodes_;
   std::vector<uint8_t> node_level_;
   std::vector<float> values_;          // slots() * channels, slot-major
   // Per level and axis: which bit of a sample index picks the half of a
   // node's support, or kInactive where the axis does not split.
-  static constexpr int kInactive = -1;
+  static constexpr int kInactive = 31;
   std::array<std::array<int, 4>, kMaxAxisLog2 + 1> half_shift_{};
 };
 
@@ -99,8 +109,8 @@ void CoefficientTree::ForEachNode(Fn&& fn) const {
   for (size_t i = 0; i < nodes(); ++i) {
     const int level = node_level_[i];
     fn(i, level, m[i]);
-    unsigned mask = child_mask_[i];
-    uint32_t child = first_child_[i];
+    unsigned mask = nodes_[i].child_mask;
+    uint32_t child = nodes_[i].first_child;
     const unsigned active = levels_.active(level);
     while (mask) {
       const unsigned b = static_cast<unsigned>(__builtin_ctz(mask));
