@@ -9,13 +9,18 @@ bash scripts/build.sh
 ctest --test-dir build --output-on-failure --parallel "$(nproc)"
 
 echo "== sanitizer build (ASan + UBSan): codec and core tests"
+werror=OFF
+[ "${CI:-}" = "true" ] && werror=ON
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNFP_SANITIZE=ON \
-  -DNFP_BUILD_BENCH=OFF -DNFP_WERROR="${NFP_WERROR:-OFF}" >/dev/null
+  -DNFP_BUILD_BENCH=OFF -DNFP_WERROR="${NFP_WERROR:-$werror}" >/dev/null
 cmake --build build-asan --parallel "$(nproc)" --target codec_test core_test
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" -L 'codec|core'
 
-if [ -x scripts/fuzz.sh ]; then
-  echo "== libFuzzer smoke run over the .wlf reader"
-  bash scripts/fuzz.sh "${NFP_FUZZ_SECONDS:-30}"
+echo "== libFuzzer smoke run over the .wlf and .npy readers (log: build-fuzz.log)"
+if ! bash scripts/fuzz.sh "${NFP_FUZZ_SECONDS:-30}" > build-fuzz.log 2>&1; then
+  tail -n 60 build-fuzz.log
+  echo "fuzzing failed: see build-fuzz.log and build-fuzz/artifacts/"
+  exit 1
 fi
+grep -E "^(Done|stat::number_of_executed_units|stat::peak_rss_mb)" build-fuzz.log
