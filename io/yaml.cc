@@ -1,0 +1,199 @@
+#include "nfp/io/yaml.h"
+
+#include <cmath>
+
+#include "nfp/core/error.h"
+#include "nfp/core/file_io.h"
+
+namespace nfp::io {
+namespace {
+
+void CheckFlowDepth(const std::string& text, const std::string& name) {
+  int depth = 0, line = 1;
+  for (char c : text) {
+    if (c == '\n') ++line;
+    if (c == '[' || c == '{') {
+      if (++depth > kMaxYamlFlowDepth) {
+        throw Error({.file = name, .line = line,
+                     .rule = "nested deeper than " + std::to_string(kMaxYamlFlowDepth) + " levels"});
+      }
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+}
+
+}  // namespace
+
+YamlMap::YamlMap(YAML::Node node, std::shared_ptr<State> state, std::string path)
+    : node_(std::move(node)), state_(std::move(state)), path_(std::move(path)) {}
+
+YamlMap YamlMap::LoadString(const std::string& text, const std::string& name) {
+  CheckFlowDepth(text, name);
+  YAML::Node root;
+  try {
+    root = YAML::Load(text);
+  } catch (const YAML::Exception& e) {
+    throw Error({.file = name, .line = e.mark.line + 1, .column = e.mark.column + 1, .rule = e.msg});
+  }
+  if (!root.IsMap()) throw Error({.file = name, .line = 1, .rule = "the top level must be a mapping"});
+  auto state = std::make_shared<State>();
+  state->file = name;
+  return YamlMap(root, state, "");
+}
+
+YamlMap YamlMap::LoadFile(const std::filesystem::path& path) {
+  return LoadString(ReadFile(path, kMaxYamlBytes), path.string());
+}
+
+std::string YamlMap::FieldPath(const std::string& key) const {
+  return path_.empty() ? key : (key.empty() ? path_ : path_ + "." + key);
+}
+
+void YamlMap::FailAt(const YAML::Node& node, const std::string& key, const std::string& value,
+                     const std::string& rule) const {
+  const YAML::Mark mark = node.IsDefined() ? node.Mark() : node_.Mark();
+  throw Error({.file = state_->file,
+               .line = mark.line >= 0 ? mark.line + 1 : 0,
+               .column = mark.column >= 0 ? mark.column + 1 : 0,
+               .field = FieldPath(key),
+               .value = value,
+               .rule = rule});
+}
+
+void YamlMap::Fail(const std::string& key, const std::string& rule) const {
+  const YAML::Node node = key.empty() ? node_ : node_[key];
+  FailAt(node, key, "", rule);
+}
+
+bool YamlMap::Has(const std::string& key) const { return static_cast<bool>(node_[key]); }
+
+YAML::Node YamlMap::Get(const std::string& key) const {
+  const YAML::Node node = node_[key];
+  if (!node) FailAt(node_, key, "", "is required");
+  state_->used.insert(FieldPath(key));
+  return node;
+}
+
+double YamlMap::Number(const std::string& key, double lo, double hi) const {
+  const YAML::Node node = Get(key);
+  double x = 0;
+  if (!node.IsScalar() || !YAML::convert<double>::decode(node, x)) {
+    FailAt(node, key, node.IsScalar() ? node.Scalar() : "", "must be a number");
+  }
+  if (!std::isfinite(x)) FailAt(node, key, node.Scalar(), "must be finite");
+  if (x < lo || x > hi) {
+    FailAt(node, key, node.Scalar(), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return x;
+}
+
+int YamlMap::Integer(const std::string& key, int lo, int hi) const {
+  const YAML::Node node = Get(key);
+  long long x = 0;
+  if (!node.IsScalar() || !YAML::convert<long long>::decode(node, x)) {
+    FailAt(node, key, node.IsScalar() ? node.Scalar() : "", "must be a whole number");
+  }
+  if (x < lo || x > hi) {
+    FailAt(node, key, node.Scalar(), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+  }
+  return static_cast<int>(x);
+}
+
+bool YamlMap::Bool(const std::string& key) const {
+  const YAML::Node node = Get(key);
+  bool x = false;
+  if (!node.IsScalar() || !YAML::convert<bool>::decode(node, x)) {
+    FailAt(node, key, node.IsScalar() ? node.Scalar() : "", "must be true or false");
+  }
+  return x;
+}
+
+std::string YamlMap::String(const std::string& key) const {
+  const YAML::Node node = Get(key);
+  if (!node.IsScalar()) FailAt(node, key, "", "must be a string");
+  return node.Scalar();
+}
+
+std::string YamlMap::Choice(const std::string& key, const std::vector<std::string>& choices) const {
+  const std::string s = String(key);
+  for (const std::string& c : choices)
+    if (s == c) return s;
+  std::string list;
+  for (const std::string& c : choices) list += (list.empty() ? "" : ", ") + c;
+  FailAt(node_[key], key, s, "must be one of: " + list);
+}
+
+std::vector<double> YamlMap::Numbers(const std::string& key, int n) const {
+  const YAML::Node node = Get(key);
+  if (!node.IsSequence()) FailAt(node, key, "", "must be a list of numbers");
+  if (n >= 0 && static_cast<int>(node.size()) != n) {
+    FailAt(node, key, std::to_string(node.size()) + " values", "must have " + std::to_string(n) + " values");
+  }
+  std::vector<double> out;
+  for (size_t i = 0; i < node.size(); ++i) {
+    double x = 0;
+    const YAML::Node item = node[i];
+    if (!item.IsScalar() || !YAML::convert<double>::decode(item, x)) {
+      FailAt(item, key + "[" + std::to_string(i) + "]", item.IsScalar() ? item.Scalar() : "", "must be a number");
+    }
+    if (!std::isfinite(x)) FailAt(item, key + "[" + std::to_string(i) + "]", item.Scalar(), "must be finite");
+    out.push_back(x);
+  }
+  return out;
+}
+
+Eigen::Vector3d YamlMap::Vector3(const std::string& key) const {
+  const std::vector<double> v = Numbers(key, 3);
+  return {v[0], v[1], v[2]};
+}
+
+double YamlMap::Number(const std::string& key, double fallback, double lo, double hi) const {
+  return Has(key) ? Number(key, lo, hi) : fallback;
+}
+
+int YamlMap::Integer(const std::string& key, int fallback, int lo, int hi) const {
+  return Has(key) ? Integer(key, lo, hi) : fallback;
+}
+
+bool YamlMap::Bool(const std::string& key, bool fallback) const { return Has(key) ? Bool(key) : fallback; }
+
+std::string YamlMap::String(const std::string& key, const std::string& fallback) const {
+  return Has(key) ? String(key) : fallback;
+}
+
+YamlMap YamlMap::Map(const std::string& key) const {
+  const YAML::Node node = Get(key);
+  if (!node.IsMap()) FailAt(node, key, "", "must be a mapping");
+  return YamlMap(node, state_, FieldPath(key));
+}
+
+std::vector<YamlMap> YamlMap::MapList(const std::string& key) const {
+  const YAML::Node node = Get(key);
+  if (!node.IsSequence()) FailAt(node, key, "", "must be a list");
+  std::vector<YamlMap> out;
+  for (size_t i = 0; i < node.size(); ++i) {
+    const std::string item_key = key + "[" + std::to_string(i) + "]";
+    if (!node[i].IsMap()) FailAt(node[i], item_key, "", "must be a mapping");
+    state_->used.insert(FieldPath(item_key));
+    out.push_back(YamlMap(node[i], state_, FieldPath(item_key)));
+  }
+  return out;
+}
+
+void YamlMap::CheckAllKeysUsed() const {
+  for (auto it = node_.begin(); it != node_.end(); ++it) {
+    const std::string key = it->first.as<std::string>();
+    const std::string full = FieldPath(key);
+    if (!state_->used.count(full)) FailAt(it->first, key, "", "unknown key");
+    if (it->second.IsMap()) {
+      YamlMap(it->second, state_, full).CheckAllKeysUsed();
+    } else if (it->second.IsSequence()) {
+      for (size_t i = 0; i < it->second.size(); ++i) {
+        if (it->second[i].IsMap()) YamlMap(it->second[i], state_, full + "[" + std::to_string(i) + "]").CheckAllKeysUsed();
+      }
+    }
+  }
+}
+
+}  // namespace nfp::io

@@ -1,0 +1,88 @@
+#include "nfp/io/yaml.h"
+
+#include <gtest/gtest.h>
+
+#include "nfp/core/error.h"
+
+namespace nfp::io {
+namespace {
+
+ErrorInfo ErrorOf(const std::function<void()>& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.info();
+  }
+  ADD_FAILURE() << "no error";
+  return {};
+}
+
+TEST(YamlMap, ReadsTypedValuesAndNestedMaps) {
+  const YamlMap m = YamlMap::LoadString(
+      "name: lamp\nsize: 0.5\ncount: 3\non: true\ncolour: [1, 0.5, 0.25]\n"
+      "patch:\n  width: 2\nitems:\n  - {k: 1}\n  - {k: 2}\n",
+      "scene.yaml");
+  EXPECT_EQ(m.String("name"), "lamp");
+  EXPECT_EQ(m.Number("size", 0.0, 1.0), 0.5);
+  EXPECT_EQ(m.Integer("count"), 3);
+  EXPECT_TRUE(m.Bool("on"));
+  EXPECT_EQ(m.Vector3("colour"), Eigen::Vector3d(1, 0.5, 0.25));
+  EXPECT_EQ(m.Map("patch").Number("width"), 2.0);
+  const auto items = m.MapList("items");
+  ASSERT_EQ(items.size(), 2u);
+  EXPECT_EQ(items[1].Integer("k"), 2);
+  EXPECT_EQ(items[0].Integer("k"), 1);
+  EXPECT_EQ(m.Number("missing", 7.0, 0.0, 10.0), 7.0);
+  EXPECT_NO_THROW(m.CheckAllKeysUsed());
+}
+
+TEST(YamlMap, ErrorsNameFileLineColumnAndField) {
+  const YamlMap m = YamlMap::LoadString("a: 1\nb:\n  c: .nan\n  d: [1, 2]\n  e: x\n", "rig.yaml");
+  ErrorInfo e = ErrorOf([&] { m.Map("b").Number("c"); });
+  EXPECT_EQ(e.file, "rig.yaml");
+  EXPECT_EQ(e.line, 3);
+  EXPECT_EQ(e.column, 6);
+  EXPECT_EQ(e.field, "b.c");
+  EXPECT_EQ(e.rule, "must be finite");
+  e = ErrorOf([&] { m.Map("b").Vector3("d"); });
+  EXPECT_EQ(e.field, "b.d");
+  e = ErrorOf([&] { m.Map("b").Number("e"); });
+  EXPECT_EQ(e.rule, "must be a number");
+  e = ErrorOf([&] { m.Number("a", 2.0, 3.0); });
+  EXPECT_EQ(e.line, 1);
+  e = ErrorOf([&] { m.Number("zzz"); });
+  EXPECT_EQ(e.rule, "is required");
+  EXPECT_EQ(e.field, "zzz");
+}
+
+TEST(YamlMap, UnknownKeysAreErrors) {
+  const YamlMap m = YamlMap::LoadString("a: 1\nnested:\n  x: 1\n  typo: 2\n", "c.yaml");
+  m.Number("a");
+  m.Map("nested").Number("x");
+  const ErrorInfo e = ErrorOf([&] { m.CheckAllKeysUsed(); });
+  EXPECT_EQ(e.field, "nested.typo");
+  EXPECT_EQ(e.line, 4);
+  EXPECT_EQ(e.rule, "unknown key");
+}
+
+TEST(YamlMap, SyntaxErrorsAndHostileInput) {
+  ErrorInfo e = ErrorOf([] { YamlMap::LoadString("a: [1, 2\nb: 3\n", "bad.yaml"); });
+  EXPECT_EQ(e.file, "bad.yaml");
+  EXPECT_GT(e.line, 0);
+  e = ErrorOf([] { YamlMap::LoadString(std::string(100, '[') + std::string(100, ']'), "deep.yaml"); });
+  EXPECT_NE(e.rule.find("nested deeper"), std::string::npos);
+  e = ErrorOf([] { YamlMap::LoadString("- 1\n- 2\n", "list.yaml"); });
+  EXPECT_EQ(e.rule, "the top level must be a mapping");
+  e = ErrorOf([] { YamlMap::LoadFile("/nonexistent/x.yaml"); });
+  EXPECT_EQ(e.file, "/nonexistent/x.yaml");
+}
+
+TEST(YamlMap, ChoiceListsTheChoices) {
+  const YamlMap m = YamlMap::LoadString("kind: spehre\n", "s.yaml");
+  const ErrorInfo e = ErrorOf([&] { m.Choice("kind", {"sphere", "box"}); });
+  EXPECT_EQ(e.value, "spehre");
+  EXPECT_EQ(e.rule, "must be one of: sphere, box");
+}
+
+}  // namespace
+}  // namespace nfp::io
