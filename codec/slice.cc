@@ -9,13 +9,17 @@
 namespace nfp::codec {
 namespace {
 
-// A 2D slice over the `free` axes at fixed sample indices on the other two.
+// A 2D slice over the `free` axes at fixed sample indices on the other two,
+// for a tree of kChannels channels (a compile-time count keeps the inner
+// loops tight).
+template <int kChannels>
 class Slicer {
  public:
   Slicer(const CoefficientTree& tree, std::array<int, 2> free_axes, std::array<int, 2> fixed_axes,
          std::array<int, 2> fixed_index, const SliceOptions& options)
       : tree_(tree), levels_(tree.levels()), free_(free_axes), fixed_(fixed_axes),
-        fixed_index_(fixed_index), channels_(tree.channels()), filter_(options.filter) {
+        fixed_index_(fixed_index), filter_(options.filter) {
+    NFP_CHECK_EQ(tree.channels(), kChannels);
     const auto log2 = tree.shape().log2();
     j_ = *std::max_element(log2.begin(), log2.end());
     stop_ = options.level < 0 ? j_ : options.level;
@@ -35,8 +39,8 @@ class Slicer {
   }
 
   Image Run() {
-    Image image{size_[0], size_[1], channels_,
-                std::vector<float>(static_cast<size_t>(size_[0]) * size_[1] * channels_, 0.0f)};
+    Image image{size_[0], size_[1], kChannels,
+                std::vector<float>(static_cast<size_t>(size_[0]) * size_[1] * kChannels, 0.0f)};
     image_ = &image;
     Value zero{};
     if (stop_ == 0) {
@@ -44,7 +48,7 @@ class Slicer {
       if (filter_ == SliceFilter::kMipmap) {
         v = MeanExcess(0, 0);
       } else if (tree_.value_mask(0) & 1u) {
-        for (int c = 0; c < channels_; ++c) v[c] = levels_.basis_scale(0) * tree_.values()[c];
+        for (int c = 0; c < kChannels; ++c) v[c] = levels_.basis_scale(0) * tree_.values()[c];
       }
       Fill({0, 0}, {1 << (pixel_log2_[0]), 1 << (pixel_log2_[1])}, v);
       return image;
@@ -59,7 +63,7 @@ class Slicer {
   }
 
  private:
-  using Value = std::array<double, kMaxChannels>;
+  using Value = std::array<double, kChannels>;
   struct Item {
     uint32_t node;
     std::array<int, 4> m;
@@ -87,8 +91,8 @@ class Slicer {
       const unsigned nu = static_cast<unsigned>(std::countr_zero(bits));
       if (nu & nu_filter_out) continue;
       const double s = (std::popcount(nu & half) & 1) ? -scale : scale;
-      const float* x = &tree_.values()[static_cast<size_t>(slot) * channels_];
-      for (int c = 0; c < channels_; ++c) v[c] += s * x[c];
+      const float* x = &tree_.values()[static_cast<size_t>(slot) * kChannels];
+      for (int c = 0; c < kChannels; ++c) v[c] += s * x[c];
     }
   }
 
@@ -108,7 +112,7 @@ class Slicer {
       const unsigned b = static_cast<unsigned>(std::countr_zero(bits));
       if ((b & fixed_active) != half) continue;
       const Value e = MeanExcess(child, level + 1);
-      for (int c = 0; c < channels_; ++c) v[c] += share * e[c];
+      for (int c = 0; c < kChannels; ++c) v[c] += share * e[c];
     }
     return v;
   }
@@ -121,22 +125,22 @@ class Slicer {
     // Zeroed channel by channel: a 128-byte `{}` became `rep stos`, slow for short runs.
     std::array<Value, 4> g;
     for (Value& x : g)
-      for (int c = 0; c < channels_; ++c) x[c] = 0.0;
+      for (int c = 0; c < kChannels; ++c) x[c] = 0.0;
     const unsigned fixed_half = fixed_half_[level];
     uint32_t slot = tree_.first_value(node);
     const float* values = tree_.values().data();
     for (unsigned bits = tree_.value_mask(node); bits; bits &= bits - 1, ++slot) {
       const unsigned nu = static_cast<unsigned>(std::countr_zero(bits));
       Value& acc = g[free_pattern_[nu]];
-      const float* x = &values[static_cast<size_t>(slot) * channels_];
+      const float* x = &values[static_cast<size_t>(slot) * kChannels];
       if (std::popcount(nu & fixed_half) & 1) {
-        for (int c = 0; c < channels_; ++c) acc[c] -= x[c];
+        for (int c = 0; c < kChannels; ++c) acc[c] -= x[c];
       } else {
-        for (int c = 0; c < channels_; ++c) acc[c] += x[c];
+        for (int c = 0; c < kChannels; ++c) acc[c] += x[c];
       }
     }
     const double scale = levels_.basis_scale(level);
-    for (int c = 0; c < channels_; ++c) {
+    for (int c = 0; c < kChannels; ++c) {
       const double h0 = g[0][c] + g[1][c], h1 = g[0][c] - g[1][c];
       const double h2 = g[2][c] + g[3][c], h3 = g[2][c] - g[3][c];
       out[0][c] = scale * (h0 + h2);
@@ -157,7 +161,7 @@ class Slicer {
       const unsigned half = sub | fixed_half;
       Value v = item.value;
       const Value& add = sub_value[free_pattern_[sub]];
-      for (int c = 0; c < channels_; ++c) v[c] += add[c];
+      for (int c = 0; c < kChannels; ++c) v[c] += add[c];
       // The sub-cell's origin, in samples, along the free axes.
       std::array<int, 2> origin{}, width{};
       for (int i = 0; i < 2; ++i) {
@@ -179,7 +183,7 @@ class Slicer {
       } else {
         if (level + 1 == stop_ && has_child && filter_ == SliceFilter::kMipmap) {
           const Value e = MeanExcess(child, level + 1);
-          for (int c = 0; c < channels_; ++c) v[c] += e[c];
+          for (int c = 0; c < kChannels; ++c) v[c] += e[c];
         }
         Fill(origin, width, v);
       }
@@ -193,15 +197,14 @@ class Slicer {
     const int y0 = origin[1] >> pixel_log2_[1], y1 = (origin[1] + width[1]) >> pixel_log2_[1];
     for (int y = y0; y < y1; ++y)
       for (int x = x0; x < x1; ++x) {
-        float* p = &image_->data[(static_cast<size_t>(y) * size_[0] + x) * channels_];
-        for (int c = 0; c < channels_; ++c) p[c] = static_cast<float>(v[c]);
+        float* p = &image_->data[(static_cast<size_t>(y) * size_[0] + x) * kChannels];
+        for (int c = 0; c < kChannels; ++c) p[c] = static_cast<float>(v[c]);
       }
   }
 
   const CoefficientTree& tree_;
   const HaarLevels& levels_;
   std::array<int, 2> free_, fixed_, fixed_index_;
-  int channels_;
   SliceFilter filter_;
   int j_ = 0, stop_ = 0;
   std::array<int, 2> pixel_log2_{}, size_{};
@@ -210,6 +213,16 @@ class Slicer {
   std::array<unsigned, kMaxAxisLog2 + 1> fixed_half_{};  // FixedHalves per level
   Image* image_ = nullptr;
 };
+
+Image RunSlicer(const CoefficientTree& tree, std::array<int, 2> free_axes, std::array<int, 2> fixed_axes,
+                std::array<int, 2> fixed_index, const SliceOptions& options) {
+  switch (tree.channels()) {
+    case 1: return Slicer<1>(tree, free_axes, fixed_axes, fixed_index, options).Run();
+    case 2: return Slicer<2>(tree, free_axes, fixed_axes, fixed_index, options).Run();
+    case 3: return Slicer<3>(tree, free_axes, fixed_axes, fixed_index, options).Run();
+    default: return Slicer<4>(tree, free_axes, fixed_axes, fixed_index, options).Run();
+  }
+}
 
 int CellIndex(double x, int n, const char* field) {
   if (!(x >= 0.0 && x <= 1.0)) {
@@ -237,16 +250,14 @@ Image Combine(const CompressedLightField& field, const std::vector<Image>& parts
 Image DirectionalSlice(const CoefficientTree& tree, double kappa, double lambda,
                        const SliceOptions& options) {
   const GridShape& s = tree.shape();
-  return Slicer(tree, {kAxisU, kAxisV}, {kAxisKappa, kAxisLambda},
-                {CellIndex(kappa, s.nk(), "kappa"), CellIndex(lambda, s.nl(), "lambda")}, options)
-      .Run();
+  return RunSlicer(tree, {kAxisU, kAxisV}, {kAxisKappa, kAxisLambda},
+                   {CellIndex(kappa, s.nk(), "kappa"), CellIndex(lambda, s.nl(), "lambda")}, options);
 }
 
 Image PositionalSlice(const CoefficientTree& tree, double u, double v, const SliceOptions& options) {
   const GridShape& s = tree.shape();
-  return Slicer(tree, {kAxisKappa, kAxisLambda}, {kAxisU, kAxisV},
-                {CellIndex(u, s.nu(), "u"), CellIndex(v, s.nv(), "v")}, options)
-      .Run();
+  return RunSlicer(tree, {kAxisKappa, kAxisLambda}, {kAxisU, kAxisV},
+                   {CellIndex(u, s.nu(), "u"), CellIndex(v, s.nv(), "v")}, options);
 }
 
 Image DirectionalSlice(const CompressedLightField& field, double kappa, double lambda,
