@@ -159,6 +159,9 @@ std::vector<double> ExposureBracket(double base_s, int count, double ratio) {
 
 double DnToRadianceScale(const CameraIntrinsics& camera, const SensorModel& sensor, double exposure_s,
                          double x_px, double y_px) {
+  if (!(exposure_s > 0) || !std::isfinite(exposure_s)) {
+    throw Error({.field = "exposure_s", .value = std::to_string(exposure_s), .rule = "must be positive and finite"});
+  }
   return sensor.gain_e_per_dn / (sensor.responsivity * exposure_s * Vignetting(camera, sensor, x_px, y_px));
 }
 

@@ -22,14 +22,18 @@ struct CameraIntrinsics {
   double fx = 0, fy = 0, cx = 0, cy = 0;  // pixels
   std::array<double, kDistortionCoefficients> distortion{};  // OpenCV order
 
-  // Pixel of a point in the camera frame (z > 0), with distortion.
+  // Pixel of a point in the camera frame (z > 0), with distortion. For z <= 0
+  // the result is meaningless (inf or a mirrored pixel, as cv::projectPoints
+  // gives): callers cull points behind the camera first. Not checked, as this
+  // runs once per ray.
   Eigen::Vector2d Project(const Eigen::Vector3d& p_in_camera) const;
   // Normalised image point (x/z, y/z) after distortion, before fx, fy, cx, cy.
   Eigen::Vector2d Distort(const Eigen::Vector2d& undistorted) const;
   // Inverse of Distort by Newton iteration; throws nfp::Error if it does not
   // converge to 1e-12 (a lens model that folds over, outside its valid field).
   Eigen::Vector2d Undistort(const Eigen::Vector2d& distorted) const;
-  // Unit ray in the camera frame through pixel (x, y).
+  // Unit ray in the camera frame through pixel (x, y), z > 0. Throws nfp::Error
+  // naming the pixel where Undistort fails.
   Eigen::Vector3d Unproject(const Eigen::Vector2d& pixel) const;
   // Row-major 3x3 camera matrix K.
   std::array<double, 9> camera_matrix() const { return {fx, 0, cx, 0, fy, cy, 0, 0, 1}; }
@@ -45,7 +49,8 @@ struct Pose {
     return {rotation * a_from_x.rotation, rotation * a_from_x.translation + translation};
   }
   Pose Inverse() const { return {rotation.transpose(), -(rotation.transpose() * translation)}; }
-  // OpenCV's rvec (Rodrigues axis times angle, radians) and tvec.
+  // OpenCV's rvec (Rodrigues axis times angle, radians; angle in [0, pi], the
+  // sign at exactly pi arbitrary) and tvec (the units of translation).
   Eigen::Vector3d rvec() const;
   const Eigen::Vector3d& tvec() const { return translation; }
   static Pose FromRvecTvec(const Eigen::Vector3d& rvec, const Eigen::Vector3d& tvec);

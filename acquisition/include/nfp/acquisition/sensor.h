@@ -95,6 +95,7 @@ std::vector<double> ExposureBracket(double base_s, int count, double ratio);
 // exposure_s seconds: gain_e_per_dn / (responsivity * exposure_s * Vignetting()).
 // So for an unsaturated pixel, mean(DN - black_level_dn) * DnToRadianceScale(...)
 // is the radiance (in the unit responsivity is per), the noise averaging out.
+// Throws nfp::Error if exposure_s is not positive and finite, or as Vignetting().
 double DnToRadianceScale(const CameraIntrinsics& camera, const SensorModel& sensor, double exposure_s,
                          double x_px, double y_px);
 
