@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <opencv2/aruco.hpp>
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
@@ -229,6 +230,59 @@ TEST_P(ChessboardDetection, FindChessboardCornersSBFindsTheTrueCorners) {
 
 INSTANTIATE_TEST_SUITE_P(PixelsPerSquare, ChessboardDetection, ::testing::Values(31.11, 41.7, 52.3),
                          [](const auto& p) { return "px" + std::to_string(static_cast<int>(p.param * 100)); });
+
+// OpenCV's ArUco detector on an exact render of a ChArUco board: every marker
+// decoded with the id and place this board gives it, every ChArUco corner
+// interpolated with its id. OpenCV 4.6's interpolateCornersCharuco returns the
+// corners offset by about +0.5 px in x and y (the bias FIELD-NOTES records; the
+// chessboard test above shows the renders carry none). The test pins that
+// offset: if it fails after an OpenCV upgrade, the bias is gone and the
+// tolerance here should become kCornerTolerance_px.
+TEST(CharucoDetection, OpenCVDecodesEveryMarkerAndCorner) {
+  BoardAppearance a;
+  a.margin_m = 0.05;
+  const auto board = CalibrationBoard::Charuco(10, 8, 0.05, 0.0375, "DICT_5X5_100", a);
+  const auto cv_board = cv::aruco::CharucoBoard::create(10, 8, 0.05f, 0.0375f,
+                                                        cv::aruco::getPredefinedDictionary(cv::aruco::DICT_5X5_100));
+  const double pixels_per_m = 61.7 / 0.05;
+  const Eigen::Vector2d origin_px(77.3, 76.6);
+  const cv::Mat image = RenderOrthographic(board, pixels_per_m, origin_px, static_cast<int>(77.3 + pixels_per_m * 0.55),
+                                           static_cast<int>(76.6 + pixels_per_m * 0.45));
+  auto to_px = [&](const Eigen::Vector3d& p) -> Eigen::Vector2d { return origin_px + pixels_per_m * p.head<2>(); };
+  std::vector<std::vector<cv::Point2f>> marker_corners;
+  std::vector<int> ids;
+  cv::aruco::detectMarkers(image, cv_board->dictionary, marker_corners, ids);
+  ASSERT_EQ(ids.size(), board.markers().size());
+  // detectMarkers' corners, unrefined, are good to about a pixel and a half.
+  constexpr double kMarkerCornerTolerance_px = 2.0;  // worst case
+  for (size_t i = 0; i < ids.size(); ++i) {
+    ASSERT_GE(ids[i], 0);
+    ASSERT_LT(ids[i], static_cast<int>(board.markers().size()));
+    for (size_t c = 0; c < 4; ++c) {
+      const Eigen::Vector2d expected = to_px(board.markers()[static_cast<size_t>(ids[i])].corners_in_board[c]);
+      EXPECT_LT(std::hypot(marker_corners[i][c].x - expected.x(), marker_corners[i][c].y - expected.y()),
+                kMarkerCornerTolerance_px)
+          << "marker " << ids[i] << " corner " << c;
+    }
+  }
+  std::vector<cv::Point2f> corners;
+  std::vector<int> corner_ids;
+  const int n = cv::aruco::interpolateCornersCharuco(marker_corners, ids, image, cv_board, corners, corner_ids);
+  ASSERT_EQ(n, static_cast<int>(board.corners_in_board().size()));
+  constexpr double kOpenCV46Bias_px = 0.5;
+  constexpr double kBiasTolerance_px = 0.1;       // mean over 63 corners
+  constexpr double kResidualTolerance_px = 0.45;  // worst case, after the bias
+  Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+  std::vector<Eigen::Vector2d> errors;
+  for (int k = 0; k < n; ++k) {
+    const Eigen::Vector2d expected = to_px(board.corners_in_board()[static_cast<size_t>(corner_ids[static_cast<size_t>(k)])]);
+    errors.emplace_back(corners[static_cast<size_t>(k)].x - expected.x(), corners[static_cast<size_t>(k)].y - expected.y());
+    mean += errors.back() / n;
+  }
+  EXPECT_NEAR(mean.x(), kOpenCV46Bias_px, kBiasTolerance_px);
+  EXPECT_NEAR(mean.y(), kOpenCV46Bias_px, kBiasTolerance_px);
+  for (const auto& e : errors) EXPECT_LT((e - Eigen::Vector2d::Constant(kOpenCV46Bias_px)).norm(), kResidualTolerance_px);
+}
 
 TEST(BoardErrors, BadGeometryIsAnError) {
   EXPECT_THROW(CalibrationBoard::Chessboard(1, 6, 0.025), Error);

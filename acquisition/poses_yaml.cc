@@ -1,7 +1,8 @@
 #include "nfp/acquisition/poses_yaml.h"
 
 #include <Eigen/Geometry>
-#include <cstdio>
+#include <charconv>
+#include <cmath>
 #include <sstream>
 
 #include "nfp/core/error.h"
@@ -22,10 +23,17 @@ Eigen::Matrix3d RotationOfRvec(const Eigen::Vector3d& rvec) {
   return Eigen::AngleAxisd(angle, rvec / angle).toRotationMatrix();
 }
 
+// Shortest text that reads back as the same double. YAML 1.1 readers
+// (PyYAML) take "5e-04" for a string: an exponent form gets a ".0".
 std::string Num(double x) {
+  NFP_CHECK(std::isfinite(x));
   char buf[40];
-  std::snprintf(buf, sizeof buf, "%.17g", x);
-  return buf;
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  NFP_CHECK(ec == std::errc());
+  std::string text(buf, end);
+  const size_t e = text.find('e');
+  if (e != std::string::npos && text.find('.') == std::string::npos) text.insert(e, ".0");
+  return text;
 }
 
 void WriteMatrix(std::ostringstream& out, const std::string& indent, const std::string& key, int rows, int cols,

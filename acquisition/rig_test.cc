@@ -9,6 +9,7 @@
 #include <filesystem>
 #include <fstream>
 #include <numbers>
+#include <regex>
 #include <sstream>
 
 #include "nfp/acquisition/poses_yaml.h"
@@ -146,7 +147,7 @@ CameraPosesRecord SampleRecord() {
   return record;
 }
 
-// Rodrigues round trip through 17 significant digits.
+// Rodrigues round trip (Eigen's AngleAxis one way, OpenCV's or Eigen's back).
 constexpr double kRoundTripTolerance = 1e-14;  // worst case, radians or metres
 
 TEST(PosesYaml, OpenCVFileStorageReadsIt) {
@@ -204,6 +205,18 @@ TEST(PosesYaml, PlainReaderRoundTrips) {
                 0, kRoundTripTolerance);
     EXPECT_EQ(back.nominal_camera_from_luminaire[i].translation, record.nominal_camera_from_luminaire[i].translation);
   }
+}
+
+// YAML 1.1 readers (PyYAML) read "1e-20" as a string; every exponent form
+// must carry a decimal point.
+TEST(PosesYaml, NumbersAreNumbersToYaml11Readers) {
+  CameraPosesRecord record = SampleRecord();
+  record.true_camera.distortion[4] = 1e-20;
+  record.true_camera.distortion[5] = -3e21;
+  record.true_camera_from_luminaire[0].translation.x() = 4e-7;
+  const std::string text = FormatCameraPosesYaml(record);
+  EXPECT_FALSE(std::regex_search(text, std::regex("[^.0-9][0-9]+[eE]"))) << text.substr(0, 800);
+  EXPECT_NE(text.find("1.0e-20"), std::string::npos);
 }
 
 }  // namespace

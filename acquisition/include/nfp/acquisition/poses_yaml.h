@@ -15,7 +15,8 @@
 //   angles), rvec, tvec (true; 3x1, radians and metres: the camera from the
 //   luminaire frame, p_in_camera = R(rvec) p_in_luminaire + tvec, as
 //   cv::solvePnP returns), nominal_rvec, nominal_tvec}.
-// Numbers are written with 17 significant digits, so doubles round-trip.
+// Numbers are written in their shortest round-trip form (std::to_chars), so
+// doubles read back exactly.
 #pragma once
 
 #include <filesystem>
