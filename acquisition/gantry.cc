@@ -59,7 +59,17 @@ double Draw(PortableNormal& rng, const NormalDistribution& d) { return d.mean + 
 
 }  // namespace
 
-PortableNormal::PortableNormal(uint64_t seed) : engine_(seed) {}
+namespace {
+uint64_t SplitMix64(uint64_t x) {
+  x += 0x9e3779b97f4a7c15ULL;
+  x = (x ^ (x >> 30)) * 0xbf58476d1ce4e5b9ULL;
+  x = (x ^ (x >> 27)) * 0x94d049bb133111ebULL;
+  return x ^ (x >> 31);
+}
+}  // namespace
+
+PortableNormal::PortableNormal(uint64_t seed, RigStream stream)
+    : engine_(SplitMix64(seed + 0x9e3779b97f4a7c15ULL * (static_cast<uint64_t>(stream) + 1))) {}
 
 double PortableNormal::Uniform() { return static_cast<double>(engine_() >> 11) * 0x1.0p-53; }
 
@@ -183,7 +193,7 @@ GantryErrors DrawGantryErrors(const GantryErrorModel& model, int positions, uint
   CheckDistribution("mount_tilt_deg", model.mount_tilt_deg.sigma);
   CheckDistribution("jitter_deg", model.jitter_deg.sigma);
   NFP_CHECK_GE(positions, 0);
-  PortableNormal rng(seed);
+  PortableNormal rng(seed, RigStream::kGantryErrors);
   GantryErrors e;
   e.azimuth_offset_deg = Draw(rng, model.azimuth_offset_deg);
   e.elevation_offset_deg = Draw(rng, model.elevation_offset_deg);

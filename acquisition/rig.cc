@@ -13,6 +13,7 @@ constexpr double kDegToRad = std::numbers::pi / 180.0;
 constexpr double kMaxLength_m = 1e3;   // generous: a gantry, not a survey
 constexpr double kMaxAngle_deg = 360;  // error means and sigmas
 constexpr double kMaxOffset_m = 1.0;
+constexpr double kMaxPrincipalPointError_px = 1e4;
 
 Eigen::Matrix3d RotationOfVector(const Eigen::Vector3d& v) {
   const double angle = v.norm();
@@ -134,6 +135,22 @@ RigSpec ParseRigSpec(const io::YamlMap& root) {
     rig.errors.mount_offset_m = vector("mount_offset_m", kMaxOffset_m);
     rig.errors.mount_tilt_deg = vector("mount_tilt_deg", kMaxAngle_deg);
     rig.errors.jitter_deg = scalar("jitter_deg", kMaxAngle_deg);
+    if (e.Has("camera")) {
+      const io::YamlMap c = e.Map("camera");
+      if (c.Has("focal_length_rel")) rig.camera_errors.focal_length_rel = ParseNormal(c.Map("focal_length_rel"), 0.5);
+      if (c.Has("principal_point_px")) {
+        rig.camera_errors.principal_point_px = ParseNormal(c.Map("principal_point_px"), kMaxPrincipalPointError_px);
+      }
+      if (c.Has("distortion_sigma")) {
+        rig.camera_errors.distortion_sigma = c.Numbers("distortion_sigma");
+        if (rig.camera_errors.distortion_sigma.size() > static_cast<size_t>(kDistortionCoefficients)) {
+          c.Fail("distortion_sigma", "at most 12 values (OpenCV order)");
+        }
+        for (double sigma : rig.camera_errors.distortion_sigma) {
+          if (!(sigma >= 0 && sigma <= 10)) c.Fail("distortion_sigma", "each sigma must be in [0, 10]");
+        }
+      }
+    }
   }
 
   rig.camera = ParseCameraProvisional(root.Map("camera"));
@@ -167,8 +184,37 @@ RigSpec ParseRigSpec(const io::YamlMap& root) {
 
 RigSpec LoadRigSpec(const std::filesystem::path& path) { return ParseRigSpec(io::YamlMap::LoadFile(path)); }
 
+CameraIntrinsics DrawTrueCamera(const CameraIntrinsics& nominal, const CameraErrorModel& model, uint64_t seed) {
+  auto check = [](const std::string& field, double sigma) {
+    if (!std::isfinite(sigma) || sigma < 0) {
+      ErrorInfo info;
+      info.section = "errors.camera";
+      info.field = field;
+      info.value = std::to_string(sigma);
+      info.rule = "sigma must be finite and >= 0";
+      throw Error(info);
+    }
+  };
+  check("focal_length_rel", model.focal_length_rel.sigma);
+  check("principal_point_px", model.principal_point_px.sigma);
+  if (model.distortion_sigma.size() > nominal.distortion.size()) check("distortion_sigma", -1);
+  for (double sigma : model.distortion_sigma) check("distortion_sigma", sigma);
+  PortableNormal rng(seed, RigStream::kCameraErrors);
+  CameraIntrinsics c = nominal;
+  const double focal = model.focal_length_rel.mean + model.focal_length_rel.sigma * rng.Normal();
+  c.fx = nominal.fx * (1 + focal);
+  c.fy = nominal.fy * (1 + focal);
+  c.cx = nominal.cx + model.principal_point_px.mean + model.principal_point_px.sigma * rng.Normal();
+  c.cy = nominal.cy + model.principal_point_px.mean + model.principal_point_px.sigma * rng.Normal();
+  for (size_t i = 0; i < model.distortion_sigma.size(); ++i) {
+    c.distortion[i] = nominal.distortion[i] + model.distortion_sigma[i] * rng.Normal();
+  }
+  return c;
+}
+
 RigRealisation RealiseRig(const RigSpec& rig) {
   RigRealisation r;
+  r.true_camera = DrawTrueCamera(rig.camera, rig.camera_errors, rig.seed);
   r.angles = GantryPositions(rig.positions);
   r.errors = DrawGantryErrors(rig.errors, static_cast<int>(r.angles.size()), rig.seed);
   for (size_t i = 0; i < r.angles.size(); ++i) {
@@ -180,7 +226,7 @@ RigRealisation RealiseRig(const RigSpec& rig) {
 }
 
 std::vector<Pose> IntrinsicsViewPoses(const RigSpec& rig) {
-  PortableNormal rng(rig.seed + 1);
+  PortableNormal rng(rig.seed, RigStream::kIntrinsicsViews);
   const auto& in = rig.intrinsics;
   const auto& cam = rig.camera;
   const Eigen::Vector2d center_m = rig.board.pattern_center_m();

@@ -113,8 +113,41 @@ INSTANTIATE_TEST_SUITE_P(
                       BadRig{"MarkerLargerThanSquare", "marker_length_m: 0.0375", "marker_length_m: 0.06",
                              "marker_length_m"},
                       BadRig{"UnknownHemisphere", "hemisphere: lower", "hemisphere: below", "hemisphere"},
-                      BadRig{"WrongType", "count: 80", "count: many", "count"}),
+                      BadRig{"WrongType", "count: 80", "count: many", "count"},
+                      BadRig{"TooManyDistortionSigmas", "distortion_sigma: [0.01, 0.01, 0.0002, 0.0002]",
+                             "distortion_sigma: [0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0, 0]", "distortion_sigma"},
+                      BadRig{"UnknownCameraErrorKey", "focal_length_rel: {mean: 0, sigma: 0.005}",
+                             "focal_length_rel: {mean: 0, sigma: 0.005}\n    skew_px: {sigma: 1}", "skew_px"}),
     [](const auto& p) { return std::string(p.param.name); });
+
+TEST(TrueCamera, ZeroErrorsGiveNominalExactlyAndDrawsHaveTheStatedSpread) {
+  const RigSpec rig = LoadRigSpec(kDefaultRig);
+  const CameraIntrinsics same = DrawTrueCamera(rig.camera, CameraErrorModel{}, 5);
+  EXPECT_EQ(same.fx, rig.camera.fx);
+  EXPECT_EQ(same.cy, rig.camera.cy);
+  EXPECT_EQ(same.distortion, rig.camera.distortion);
+  CameraErrorModel model;
+  model.focal_length_rel = {0.001, 0.005};
+  model.principal_point_px = {0, 3};
+  model.distortion_sigma = {0.01};
+  constexpr int kDraws = 4000;
+  constexpr double kStandardErrors = 5.0;  // fixed seeds: never flakes
+  double sum = 0, sum2 = 0, sum_cx2 = 0;
+  for (int s = 0; s < kDraws; ++s) {
+    const CameraIntrinsics c = DrawTrueCamera(rig.camera, model, static_cast<uint64_t>(s));
+    const double rel = c.fx / rig.camera.fx - 1;
+    EXPECT_NEAR(c.fy / rig.camera.fy - 1, rel, 1e-12);  // one focal error for both axes
+    sum += rel;
+    sum2 += (rel - 0.001) * (rel - 0.001);
+    sum_cx2 += (c.cx - rig.camera.cx) * (c.cx - rig.camera.cx);
+    EXPECT_EQ(c.distortion[1], rig.camera.distortion[1]);  // no sigma: exact
+  }
+  EXPECT_NEAR(sum / kDraws, 0.001, kStandardErrors * 0.005 / std::sqrt(kDraws));
+  EXPECT_NEAR(std::sqrt(sum2 / kDraws), 0.005, kStandardErrors * 0.005 / std::sqrt(2.0 * kDraws));
+  EXPECT_NEAR(std::sqrt(sum_cx2 / kDraws), 3.0, kStandardErrors * 3.0 / std::sqrt(2.0 * kDraws));
+  model.principal_point_px.sigma = -1;
+  EXPECT_THROW(DrawTrueCamera(rig.camera, model, 0), Error);
+}
 
 TEST(RigFile, IntrinsicsViewsRespectTheirRanges) {
   const RigSpec rig = LoadRigSpec(kDefaultRig);
@@ -138,8 +171,7 @@ CameraPosesRecord SampleRecord() {
   const RigRealisation r = RealiseRig(rig);
   CameraPosesRecord record;
   record.nominal_camera = rig.camera;
-  record.true_camera = rig.camera;
-  record.true_camera.fx *= 1.003;
+  record.true_camera = r.true_camera;
   record.true_camera.distortion[0] = -0.1234567890123;
   record.angles = r.angles;
   record.true_camera_from_luminaire = r.true_camera_from_luminaire;

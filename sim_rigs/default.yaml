@@ -23,6 +23,10 @@ errors:
   mount_offset_m: {mean: [0, 0, 0], sigma: 0.003}    # in the arm frame
   mount_tilt_deg: {mean: [0, 0, 0], sigma: 0.3}      # rotation vector, arm frame
   jitter_deg: {mean: 0, sigma: 0.01}
+  camera:                                            # true lens vs nominal
+    focal_length_rel: {mean: 0, sigma: 0.005}
+    principal_point_px: {mean: 0, sigma: 3}
+    distortion_sigma: [0.01, 0.01, 0.0002, 0.0002]
 
 # Nominal intrinsics (read provisionally by rig.cc until the camera module's
 # ParseCameraIntrinsics lands). Distortion in OpenCV order k1 k2 p1 p2 k3 ...

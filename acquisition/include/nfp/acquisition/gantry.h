@@ -117,9 +117,10 @@ struct GantryErrors {
   std::vector<Eigen::Vector2d> jitter_deg;  // per position: (azimuth, elevation)
 };
 
-// Draws the errors for `positions` positions from `model` with a 64-bit
-// Mersenne Twister seeded with `seed` and Box-Muller normals (both exactly
-// specified, so a seed gives the same numbers on every platform), in the
+// Draws the errors for `positions` positions from `model` with
+// PortableNormal(seed, RigStream::kGantryErrors) (Mersenne Twister and
+// Box-Muller, both exactly specified: a seed gives the same numbers on every
+// platform), in the
 // order: azimuth offset, elevation offset, arm length, mount offset x y z,
 // mount tilt x y z, then (azimuth, elevation) jitter per position. A zero sigma
 // gives exactly the mean. Throws nfp::Error for a negative or non-finite sigma.
@@ -129,11 +130,17 @@ GantryErrors DrawGantryErrors(const GantryErrorModel& model, int positions, uint
 Pose TrueCameraFromLuminaire(const GantryGeometry& geometry, const GantryAngles& nominal,
                              const GantryErrors& errors, int index);
 
-// A standard normal sampler with the stated, portable algorithm (used for
-// every random draw of the rig).
+// Random streams of one rig seed: each kind of draw has its own, so adding
+// draws of one kind never shifts another's.
+enum class RigStream : uint64_t { kGantryErrors = 0, kIntrinsicsViews = 1, kCameraErrors = 2 };
+
+// A uniform and standard normal sampler with a stated, portable algorithm
+// (used for every random draw of the rig): std::mt19937_64 seeded with
+// SplitMix64(seed + 0x9e3779b97f4a7c15 * (stream + 1)), so nearby seeds and
+// streams give unrelated sequences.
 class PortableNormal {
  public:
-  explicit PortableNormal(uint64_t seed);
+  explicit PortableNormal(uint64_t seed, RigStream stream = RigStream::kGantryErrors);
   double Uniform();  // in [0, 1), 53 bits
   double Normal();   // N(0, 1), Box-Muller, both values of each pair used
 

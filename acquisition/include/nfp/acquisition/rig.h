@@ -12,7 +12,10 @@
 //               count (equal_area) or lat_step_deg, lon_step_deg (lat_lon)
 //   errors:     azimuth_offset_deg, elevation_offset_deg, arm_length_error_m,
 //               jitter_deg: {mean, sigma}; mount_offset_m, mount_tilt_deg:
-//               {mean: [x, y, z], sigma} (Gaussian; mean optional, default 0)
+//               {mean: [x, y, z], sigma} (Gaussian; mean optional, default 0);
+//               camera: {focal_length_rel, principal_point_px: {mean, sigma},
+//               distortion_sigma: [...]}: the true lens against its nominal
+//               values (all optional; absent means no error)
 //   camera:     nominal intrinsics (width_px, height_px, fx, fy, cx, cy,
 //               distortion: up to 12 numbers in OpenCV order). Read here with a
 //               provisional reader until the camera module's
@@ -59,6 +62,23 @@ struct ExposureSpec {
   std::vector<double> luminance_s;  // one frame per entry, an exposure bracket
 };
 
+// How the true lens differs from the nominal camera: fx and fy both scaled by
+// (1 + focal_length_rel); cx and cy each shifted by principal_point_px
+// (independent draws); distortion coefficient i shifted by a zero-mean normal
+// of sigma distortion_sigma[i] (OpenCV order, up to 12; missing ones exact).
+struct CameraErrorModel {
+  NormalDistribution focal_length_rel;
+  NormalDistribution principal_point_px;
+  std::vector<double> distortion_sigma;
+};
+
+// The true camera: nominal plus one draw from `model` with
+// PortableNormal(seed, RigStream::kCameraErrors), in the order focal length,
+// cx, cy, then the distortion coefficients. Zero sigmas and means give exactly
+// `nominal`. Throws nfp::Error for a negative or non-finite sigma, or more
+// than 12 distortion sigmas.
+CameraIntrinsics DrawTrueCamera(const CameraIntrinsics& nominal, const CameraErrorModel& model, uint64_t seed);
+
 struct RigSpec {
   std::string file;  // where it was read from
   std::string name;
@@ -66,6 +86,7 @@ struct RigSpec {
   GantryGeometry gantry;
   PositionSpec positions;
   GantryErrorModel errors;
+  CameraErrorModel camera_errors;
   CameraIntrinsics camera;  // nominal
   CalibrationBoard board = CalibrationBoard::Chessboard(9, 6, 0.025);
   Pose luminaire_from_board;
@@ -77,17 +98,20 @@ struct RigSpec {
 RigSpec ParseRigSpec(const io::YamlMap& root);
 RigSpec LoadRigSpec(const std::filesystem::path& path);
 
-// A rig realised: the positions, the drawn errors, nominal and true poses.
+// A rig realised: the positions, the drawn errors, nominal and true poses and
+// the true camera.
 struct RigRealisation {
+  CameraIntrinsics true_camera;
   std::vector<GantryAngles> angles;
   GantryErrors errors;
   std::vector<Pose> nominal_camera_from_luminaire;
   std::vector<Pose> true_camera_from_luminaire;
 };
-// Errors are drawn with the rig's seed (stream 0 of it; see DrawGantryErrors).
+// Draws with the rig's seed: DrawGantryErrors and DrawTrueCamera.
 RigRealisation RealiseRig(const RigSpec& rig);
 
-// camera_from_board poses of the intrinsics sequence, seeded by rig.seed + 1:
+// camera_from_board poses of the intrinsics sequence, drawn with
+// PortableNormal(rig.seed, RigStream::kIntrinsicsViews):
 // distance of the board centre uniform in [distance_min_m, distance_max_m]
 // along a ray through a pixel uniform over the central half (in each axis) of
 // the image; the board normal tilted from facing the camera by an angle
