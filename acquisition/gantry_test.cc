@@ -137,6 +137,18 @@ INSTANTIATE_TEST_SUITE_P(Layouts, EqualArea,
                                            EqualAreaCase{Hemisphere::kLower, 1000}),
                          [](const auto& p) { return CaseName(p.param); });
 
+TEST(EqualAreaCounts, EveryCountIsMetExactly) {
+  for (Hemisphere h : {Hemisphere::kLower, Hemisphere::kUpper, Hemisphere::kFull}) {
+    for (int count = h == Hemisphere::kFull ? 2 : 1; count <= 400; ++count) {
+      std::vector<EqualAreaRing> rings;
+      ASSERT_EQ(static_cast<int>(EqualAreaPositions(h, count, &rings).size()), count);
+      for (const auto& r : rings) ASSERT_GE(r.count, 1);
+    }
+  }
+  EXPECT_THROW(EqualAreaPositions(Hemisphere::kFull, 1), Error);
+  EXPECT_THROW(EqualAreaPositions(Hemisphere::kLower, 0), Error);
+}
+
 TEST(LatLon, CountsAndRanges) {
   const auto lower = LatLonPositions(Hemisphere::kLower, 15, 30);
   EXPECT_EQ(lower.size(), 1u + 6 * 12);  // nadir, then rings at -75 .. 0

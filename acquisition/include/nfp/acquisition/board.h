@@ -100,7 +100,7 @@ class CalibrationBoard {
 
  private:
   CalibrationBoard() = default;
-  // Area of black (relative to white) inside the box, and the board's area inside it.
+  // Area of the black squares and black marker modules inside the box.
   double BlackArea(double x0, double y0, double x1, double y1) const;
   const BoardMarker* MarkerOfSquare(int i, int j) const;
 
