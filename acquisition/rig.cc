@@ -43,23 +43,6 @@ Hemisphere ParseHemisphere(const io::YamlMap& m) {
   return h == "lower" ? Hemisphere::kLower : h == "upper" ? Hemisphere::kUpper : Hemisphere::kFull;
 }
 
-// Provisional: replaced by the camera module's ParseCameraIntrinsics.
-CameraIntrinsics ParseCameraProvisional(const io::YamlMap& m) {
-  CameraIntrinsics c;
-  c.width_px = m.Integer("width_px", 1, 1 << 15);
-  c.height_px = m.Integer("height_px", 1, 1 << 15);
-  c.fx = m.Number("fx", 1e-3, 1e7);
-  c.fy = m.Number("fy", 1e-3, 1e7);
-  c.cx = m.Number("cx", -1e5, 1e5);
-  c.cy = m.Number("cy", -1e5, 1e5);
-  if (m.Has("distortion")) {
-    const std::vector<double> d = m.Numbers("distortion");
-    if (d.size() > c.distortion.size()) m.Fail("distortion", "at most 12 coefficients (OpenCV order k1 k2 p1 p2 k3 k4 k5 k6 s1 s2 s3 s4)");
-    for (size_t i = 0; i < d.size(); ++i) c.distortion[i] = d[i];
-  }
-  return c;
-}
-
 CalibrationBoard ParseBoard(const io::YamlMap& m) {
   BoardAppearance a;
   a.white_reflectance = m.Number("white_reflectance", a.white_reflectance, 0, 1);
@@ -153,7 +136,8 @@ RigSpec ParseRigSpec(const io::YamlMap& root) {
     }
   }
 
-  rig.camera = ParseCameraProvisional(root.Map("camera"));
+  rig.camera = ParseCameraIntrinsics(root.Map("camera"));
+  rig.sensor = ParseSensorModel(root.Map("sensor"));
 
   const io::YamlMap board = root.Map("board");
   rig.board = ParseBoard(board);

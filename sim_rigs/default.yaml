@@ -39,6 +39,18 @@ camera:
   cy: 479.5
   distortion: [-0.12, 0.05, 0.0005, -0.0003, 0.0]
 
+# A 12-bit monochrome machine-vision sensor behind a photopic filter.
+sensor:
+  pixel_pitch_um: 3.45
+  bit_depth: 12
+  full_well_e: 10500
+  gain_e_per_dn: 2.6
+  read_noise_e: 2.4
+  black_level_dn: 64
+  # Electrons per second per cd/m^2 on axis (f/8 lens, QE and filter folded in).
+  responsivity: 150
+  natural_vignetting: true
+
 # ChArUco target plate on the luminaire mount, face down in the plane of the
 # lamp opening (z = 0), centred on the gantry axis; seen at every position in
 # the target frame (lamp off). 0.5 m x 0.4 m, a white margin of one square.

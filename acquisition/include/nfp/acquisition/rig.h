@@ -16,12 +16,9 @@
 //               camera: {focal_length_rel, principal_point_px: {mean, sigma},
 //               distortion_sigma: [...]}: the true lens against its nominal
 //               values (all optional; absent means no error)
-//   camera:     nominal intrinsics (width_px, height_px, fx, fy, cx, cy,
-//               distortion: up to 12 numbers in OpenCV order). Read here with a
-//               provisional reader until the camera module's
-//               ParseCameraIntrinsics lands; rig.cc will then call it. A
-//               `sensor:` section will likewise be read by ParseSensorModel;
-//               until then it is an unknown key.
+//   camera:     nominal intrinsics (ParseCameraIntrinsics: width_px,
+//               height_px, fx, fy, cx, cy, distortion in OpenCV order)
+//   sensor:     the sensor model (ParseSensorModel)
 //   board:      type (chessboard | charuco), inner_corners_x/_y (chessboard)
 //               or squares_x/_y, marker_length_m, dictionary (charuco),
 //               square_length_m, margin_m, white_reflectance,
@@ -44,6 +41,7 @@
 #include "nfp/acquisition/board.h"
 #include "nfp/acquisition/camera.h"
 #include "nfp/acquisition/gantry.h"
+#include "nfp/acquisition/sensor.h"
 #include "nfp/io/yaml.h"
 
 namespace nfp::acquisition {
@@ -88,6 +86,7 @@ struct RigSpec {
   GantryErrorModel errors;
   CameraErrorModel camera_errors;
   CameraIntrinsics camera;  // nominal
+  SensorModel sensor;
   CalibrationBoard board = CalibrationBoard::Chessboard(9, 6, 0.025);
   Pose luminaire_from_board;
   IntrinsicsSequenceSpec intrinsics;
