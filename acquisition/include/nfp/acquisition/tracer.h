@@ -1,0 +1,110 @@
+// A small, deterministic ray tracer for luminaire scenes.
+//
+// Analytic intersections for every primitive of scene.h, a flat bounding
+// volume hierarchy (median split) when the scene has more than a handful of
+// objects, and radiance along a ray: emitters return their profile-weighted
+// luminance, mirrors reflect, and diffuse and glossy surfaces are path traced
+// with next-event estimation toward the emitters (uniform area sampling) and
+// Russian roulette. The tracer models only what its scene needs: no
+// reflective surface means no bounces, no diffuse or glossy surface means no
+// next-event estimation. Random numbers come from a counter-based generator
+// seeded per sample, so results never depend on thread scheduling.
+#pragma once
+
+#include <Eigen/Core>
+#include <cstdint>
+#include <vector>
+
+#include "nfp/acquisition/scene.h"
+
+namespace nfp::acquisition {
+
+// splitmix64 stream: seeded from (seed, stream, index) so every sample has its
+// own reproducible sequence.
+class Rng {
+ public:
+  Rng(uint64_t seed, uint64_t stream, uint64_t index);
+  uint64_t NextU64();
+  double Uniform();  // in [0, 1)
+
+ private:
+  uint64_t state_;
+};
+
+struct Ray {
+  Eigen::Vector3d origin;
+  Eigen::Vector3d direction;  // unit
+};
+
+struct Hit {
+  double t = 0.0;             // metres along the ray
+  int object = -1;            // index into Scene::objects
+  Eigen::Vector3d normal;     // unit, geometric, outward (front side for disks and rectangles)
+};
+
+struct TracerOptions {
+  int max_bounces = 8;          // reflections after the first hit, in [0, 64]
+  int roulette_after = 3;       // Russian roulette from this bounce on, in [0, 64]
+  int bvh_min_objects = 8;      // brute force below this many objects
+  // Throws nfp::Error naming the field out of range.
+  void Validate() const;
+};
+
+// Counters of one thread's work; sum them across threads.
+struct TraceStats {
+  uint64_t rays = 0;  // every intersection query (camera, bounce and shadow rays)
+};
+
+class Tracer {
+ public:
+  // `scene` must outlive the tracer. Throws nfp::Error on invalid options.
+  Tracer(const Scene& scene, const TracerOptions& options = {});
+
+  // Closest hit with t in (kRayEpsilon_m, t_max]; false if none.
+  bool Intersect(const Ray& ray, double t_max, Hit* hit, TraceStats* stats) const;
+  // The same without the BVH (for tests).
+  bool IntersectBruteForce(const Ray& ray, double t_max, Hit* hit) const;
+
+  // Radiance (per RGB channel; Y in cd/m^2) arriving at ray.origin from
+  // direction -ray.direction, i.e. found along the ray. Zero when the ray
+  // leaves the scene.
+  Eigen::Vector3d Radiance(const Ray& ray, Rng& rng, TraceStats* stats) const;
+
+  bool uses_bvh() const { return !nodes_.empty(); }
+  bool uses_nee() const { return use_nee_; }
+  int max_bounces() const { return max_bounces_; }
+  const Scene& scene() const { return scene_; }
+
+ private:
+  struct Node {  // flat BVH node; a leaf when count > 0
+    Eigen::Vector3d lo = Eigen::Vector3d::Zero(), hi = Eigen::Vector3d::Zero();
+    int32_t first_or_right = 0;  // leaf: first index into order_; inner: right child
+    int32_t count = 0;
+  };
+  struct LightSample {
+    Eigen::Vector3d point;
+    Eigen::Vector3d normal;
+    double pdf_area;  // per m^2, including the choice of light
+    int object;
+  };
+
+  bool IntersectObject(int index, const Ray& ray, double t_max, Hit* hit) const;
+  void BuildBvh();
+  int BuildNode(int begin, int end, const std::vector<Eigen::AlignedBox3d>& boxes,
+                const std::vector<Eigen::Vector3d>& centroids);
+  LightSample SampleLight(Rng& rng) const;
+  Eigen::Vector3d Emitted(const Hit& hit, const Eigen::Vector3d& direction) const;
+  Eigen::Vector3d DirectLight(const Eigen::Vector3d& p, const Eigen::Vector3d& n, const Eigen::Vector3d& wo,
+                              const Material& m, Rng& rng, TraceStats* stats) const;
+
+  const Scene& scene_;
+  TracerOptions options_;
+  int max_bounces_ = 0;
+  bool use_nee_ = false;
+  std::vector<Node> nodes_;
+  std::vector<int> order_;            // object indices in BVH leaf order
+  std::vector<int> lights_;           // emitting objects
+  std::vector<double> light_cdf_;     // by area times luminance
+};
+
+}  // namespace nfp::acquisition

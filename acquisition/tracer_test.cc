@@ -1,0 +1,392 @@
+#include "nfp/acquisition/tracer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <iostream>
+#include <numbers>
+
+#include "nfp/acquisition/light_field.h"
+#include "nfp/acquisition/scene.h"
+#include "nfp/core/error.h"
+
+namespace nfp::acquisition {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+double Y(const Eigen::Vector3d& rgb) {
+  return kLuminanceWeights[0] * rgb.x() + kLuminanceWeights[1] * rgb.y() + kLuminanceWeights[2] * rgb.z();
+}
+
+// Mean luminance over all cells of an RGB light field, in double.
+double MeanY(const LightField& f) {
+  double sum = 0.0;
+  for (int64_t i = 0; i < f.samples(); ++i) {
+    sum += kLuminanceWeights[0] * f.channel(0)[static_cast<size_t>(i)] +
+           kLuminanceWeights[1] * f.channel(1)[static_cast<size_t>(i)] +
+           kLuminanceWeights[2] * f.channel(2)[static_cast<size_t>(i)];
+  }
+  return sum / static_cast<double>(f.samples());
+}
+
+Material Emitter(const Eigen::Vector3d& rgb) {
+  Material m;
+  m.name = "e";
+  m.kind = MaterialKind::kEmitter;
+  m.rgb = rgb;
+  return m;
+}
+
+Object Disk(const Eigen::Vector3d& center, const Eigen::Vector3d& normal, double radius, int material) {
+  Object o;
+  o.shape = ShapeKind::kDisk;
+  o.center_m = center;
+  o.radius_m = radius;
+  o.material = material;
+  o.world_from_local = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), normal).toRotationMatrix();
+  return o;
+}
+
+Object Sphere(const Eigen::Vector3d& center, double radius, int material) {
+  Object o;
+  o.shape = ShapeKind::kSphere;
+  o.center_m = center;
+  o.radius_m = radius;
+  o.material = material;
+  return o;
+}
+
+// ---------------------------------------------------------------------------
+// Flux of a disk emitter: Phi = integral of L cos d(omega) dA = L A * 2 pi / (n + 2)
+// for radiance L cos^n (pi L A for Lambertian, n = 0), and from the light field
+// Phi = 4 W H mean(L) (DESIGN.md).
+
+// Stratified sampling of the disk's edge in (u, v) and of the direction disk's
+// rim leaves a relative error near 1e-3 at this grid; 0.5% is about 4 times that.
+constexpr double kFluxRelativeTolerance = 5e-3;
+
+class DiskFlux : public ::testing::TestWithParam<double> {};
+
+TEST_P(DiskFlux, EqualsClosedForm) {
+  const double n = GetParam();
+  const double radius_m = 0.1, luminance = 1000.0;
+  Scene scene;
+  scene.materials.push_back(Emitter(Eigen::Vector3d::Constant(luminance)));
+  if (n > 0) {
+    scene.materials[0].profile = EmissionProfile::kCosinePower;
+    scene.materials[0].exponent = n;
+  }
+  // The disk lies 0.1 mm under the patch: light escaping past the patch edge
+  // leaves at tan(theta) > 1e2, a flux fraction below cos^2 = 1e-4 (Lambertian)
+  // and far less at the patch corners.
+  scene.objects.push_back(Disk({0, 0, -1e-4}, Eigen::Vector3d::UnitZ(), radius_m, 0));
+  Patch patch;
+  patch.origin = {-0.11, -0.11, 0.0};
+  patch.width_m = patch.height_m = 0.22;
+  TruthOptions options;
+  options.samples_per_axis = 2;
+  options.threads = 2;
+  const LightField f = TrueLightField(scene, patch, MakeGridShape(16, 16, 8, 8), options);
+  const double flux = 4.0 * patch.area_m2() * MeanY(f);
+  const double expected = luminance * kPi * radius_m * radius_m * 2.0 * kPi / (n + 2.0);
+  EXPECT_NEAR(flux / expected, 1.0, kFluxRelativeTolerance) << "flux " << flux << " lm, expected " << expected;
+}
+
+INSTANTIATE_TEST_SUITE_P(Tracer, DiskFlux, ::testing::Values(0.0, 2.0),
+                         [](const ::testing::TestParamInfo<double>& param_info) {
+                           return param_info.param == 0.0 ? std::string("Lambertian") : std::string("Cosine2");
+                         });
+
+// ---------------------------------------------------------------------------
+// Illuminance from a Lambertian sphere of radius r and luminance L whose
+// centre is at distance d and angle theta from the receiver's normal:
+// E = I cos(theta) / d^2 with I = pi r^2 L, exact while the sphere is wholly
+// above the horizon. The receiver is a tiny patch facing away from the sphere
+// (the light field traces -d, toward it); E = 4 mean(L) over the direction grid.
+
+// Stratified rim error over ~160 boundary strata of the sphere's image: about
+// 1.3e-3 relative; 0.5% is about 4 times that.
+constexpr double kIlluminanceRelativeTolerance = 5e-3;
+
+class SphereIlluminance : public ::testing::TestWithParam<double> {};
+
+TEST_P(SphereIlluminance, FollowsInverseSquareCosine) {
+  const double theta = GetParam() * kPi / 180.0;
+  const double r = 0.1, d = 1.0, luminance = 500.0;
+  Scene scene;
+  scene.materials.push_back(Emitter(Eigen::Vector3d::Constant(luminance)));
+  scene.objects.push_back(Sphere(d * Eigen::Vector3d(std::sin(theta), 0.0, std::cos(theta)), r, 0));
+  Patch patch;
+  patch.origin = Eigen::Vector3d::Zero();
+  patch.normal = -Eigen::Vector3d::UnitZ();  // receiver normal +z
+  patch.width_m = patch.height_m = 1e-6;
+  TruthOptions options;
+  options.samples_per_axis = 2;
+  options.threads = 2;
+  const LightField f = TrueLightField(scene, patch, MakeGridShape(1, 1, 256, 256), options);
+  const double illuminance = 4.0 * MeanY(f);
+  const double intensity = kPi * r * r * luminance;
+  const double expected = intensity * std::cos(theta) / (d * d);
+  EXPECT_NEAR(illuminance / expected, 1.0, kIlluminanceRelativeTolerance)
+      << "E " << illuminance << " lx, expected " << expected;
+}
+
+INSTANTIATE_TEST_SUITE_P(Tracer, SphereIlluminance, ::testing::Values(0.0, 30.0, 60.0),
+                         [](const ::testing::TestParamInfo<double>& param_info) {
+                           return "Theta" + std::to_string(static_cast<int>(param_info.param));
+                         });
+
+// ---------------------------------------------------------------------------
+// A plane mirror shows the emitter at its mirrored position, with radiance
+// reflectance times luminance (no randomness: mirrors only, no NEE).
+
+// Only rounding separates the traced value from the product.
+constexpr double kMirrorRelativeTolerance = 1e-12;
+
+TEST(Tracer, MirrorReflectsEmitterAtMirroredPosition) {
+  Scene scene;
+  const Eigen::Vector3d luminance(100, 200, 300), reflectance(0.8, 0.5, 0.3);
+  scene.materials.push_back(Emitter(luminance));
+  Material mirror;
+  mirror.name = "m";
+  mirror.kind = MaterialKind::kMirror;
+  mirror.rgb = reflectance;
+  scene.materials.push_back(mirror);
+  scene.objects.push_back(Sphere({0.3, 0.0, 0.5}, 0.05, 0));
+  Object plane;
+  plane.shape = ShapeKind::kRectangle;
+  plane.material = 1;
+  plane.half_size_m = {2, 2, 0};
+  scene.objects.push_back(plane);
+  const Tracer tracer(scene);
+  EXPECT_FALSE(tracer.uses_nee());
+  EXPECT_GT(tracer.max_bounces(), 0);
+  Rng rng(1, 0, 0);
+  TraceStats stats;
+  const Eigen::Vector3d eye(-0.3, 0.0, 0.5);
+  const Eigen::Vector3d image(0.3, 0.0, -0.5);  // the sphere mirrored in z = 0
+  const Eigen::Vector3d l = tracer.Radiance({eye, (image - eye).normalized()}, rng, &stats);
+  for (int c = 0; c < 3; ++c) {
+    EXPECT_NEAR(l[c], reflectance[c] * luminance[c], kMirrorRelativeTolerance * luminance[c]);
+  }
+  EXPECT_EQ(stats.rays, 2u);  // the eye ray and one reflection
+  // Aimed 0.2 m beside the image, the ray finds nothing.
+  const Eigen::Vector3d off = tracer.Radiance({eye, (image + Eigen::Vector3d(0, 0.2, 0) - eye).normalized()}, rng, &stats);
+  EXPECT_EQ(off, Eigen::Vector3d::Zero());
+}
+
+// ---------------------------------------------------------------------------
+// BVH and brute force find the same closest hit on random rays.
+TEST(Tracer, BvhMatchesBruteForce) {
+  Scene scene;
+  scene.materials.push_back(Emitter(Eigen::Vector3d::Ones()));
+  Rng rng(7, 0, 0);
+  auto uniform = [&](double lo, double hi) { return lo + (hi - lo) * rng.Uniform(); };
+  for (int i = 0; i < 300; ++i) {
+    Object o;
+    o.shape = static_cast<ShapeKind>(i % 5);
+    o.material = 0;
+    o.center_m = {uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)};
+    o.world_from_local = RotationFromEulerDeg({uniform(0, 360), uniform(0, 360), uniform(0, 360)});
+    o.radius_m = uniform(0.01, 0.1);
+    o.half_length_m = uniform(0.01, 0.2);
+    o.half_size_m = {uniform(0.005, 0.1), uniform(0.005, 0.1), uniform(0.005, 0.1)};
+    o.capped = (i % 2) == 0;
+    scene.objects.push_back(o);
+  }
+  const Tracer tracer(scene);
+  ASSERT_TRUE(tracer.uses_bvh());
+  int hits = 0;
+  for (int i = 0; i < 5000; ++i) {
+    const Eigen::Vector3d origin(uniform(-1.5, 1.5), uniform(-1.5, 1.5), uniform(-1.5, 1.5));
+    const Eigen::Vector3d dir = Eigen::Vector3d(uniform(-1, 1), uniform(-1, 1), uniform(-1, 1)).normalized();
+    Hit a, b;
+    const bool ha = tracer.Intersect({origin, dir}, 1e30, &a, nullptr);
+    const bool hb = tracer.IntersectBruteForce({origin, dir}, 1e30, &b);
+    ASSERT_EQ(ha, hb) << "ray " << i;
+    if (ha) {
+      ++hits;
+      EXPECT_EQ(a.t, b.t) << "ray " << i;
+      EXPECT_EQ(a.object, b.object) << "ray " << i;
+    }
+  }
+  EXPECT_GT(hits, 500);  // the test has teeth (844 of 5000 rays hit with this seed)
+}
+
+// Every primitive's reported hit lies on its surface, with a unit normal.
+TEST(Tracer, HitsLieOnSurfaces) {
+  Scene scene;
+  scene.materials.push_back(Emitter(Eigen::Vector3d::Ones()));
+  for (int s = 0; s < 5; ++s) {
+    Object o;
+    o.shape = static_cast<ShapeKind>(s);
+    o.radius_m = 0.3;
+    o.half_length_m = 0.4;
+    o.half_size_m = {0.2, 0.3, 0.4};
+    o.world_from_local = RotationFromEulerDeg({10, 20, 30});
+    scene.objects = {o};
+    const Tracer tracer(scene);
+    Rng rng(3, static_cast<uint64_t>(s), 0);
+    for (int i = 0; i < 200; ++i) {
+      const Eigen::Vector3d origin = 2.0 * Eigen::Vector3d(rng.Uniform() - 0.5, rng.Uniform() - 0.5, 1.0);
+      const Eigen::Vector3d target(0.4 * (rng.Uniform() - 0.5), 0.4 * (rng.Uniform() - 0.5), 0.4 * (rng.Uniform() - 0.5));
+      Hit hit;
+      if (!tracer.Intersect({origin, (target - origin).normalized()}, 1e30, &hit, nullptr)) continue;
+      const Eigen::Vector3d p = o.world_from_local.transpose() * (origin + hit.t * (target - origin).normalized());
+      EXPECT_NEAR(hit.normal.norm(), 1.0, 1e-12);
+      double residual = 0.0;
+      switch (o.shape) {
+        case ShapeKind::kSphere: residual = p.norm() - o.radius_m; break;
+        case ShapeKind::kBox: residual = p.cwiseAbs().cwiseQuotient(o.half_size_m).maxCoeff() - 1.0; break;
+        case ShapeKind::kCylinder:
+          residual = std::max(std::hypot(p.x(), p.y()) / o.radius_m, std::abs(p.z()) / o.half_length_m) - 1.0;
+          break;
+        case ShapeKind::kDisk:
+        case ShapeKind::kRectangle: residual = p.z(); break;
+      }
+      EXPECT_NEAR(residual, 0.0, 1e-12) << "shape " << s;
+    }
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Next-event estimation: a diffuse plane (albedo rho) under a Lambertian disk
+// of radius R and luminance L at height h, facing it. Irradiance under the
+// centre E = pi L R^2 / (h^2 + R^2); the plane's radiance there is rho E / pi.
+
+// Seeded, so the test is deterministic; 5 standard errors is where a correct
+// estimator fails with probability ~6e-7, and the standard error must itself
+// be under 1% for the check to mean anything.
+constexpr double kNeeSigmas = 5.0;
+constexpr double kNeeMaxRelativeStandardError = 0.01;
+
+TEST(Tracer, NeeMatchesDiskIrradiance) {
+  const double radius = 0.5, height = 1.0, luminance = 1000.0;
+  const Eigen::Vector3d albedo(0.5, 0.6, 0.7);
+  Scene scene;
+  scene.materials.push_back(Emitter(Eigen::Vector3d::Constant(luminance)));
+  Material diffuse;
+  diffuse.name = "d";
+  diffuse.kind = MaterialKind::kDiffuse;
+  diffuse.rgb = albedo;
+  scene.materials.push_back(diffuse);
+  scene.objects.push_back(Disk({0, 0, height}, -Eigen::Vector3d::UnitZ(), radius, 0));
+  Object plane;
+  plane.shape = ShapeKind::kRectangle;
+  plane.material = 1;
+  plane.half_size_m = {5, 5, 0};
+  scene.objects.push_back(plane);
+  const Tracer tracer(scene);
+  ASSERT_TRUE(tracer.uses_nee());
+  const Eigen::Vector3d eye(2.0, 0.0, 0.5);
+  const Ray ray{eye, (-eye).normalized()};
+  constexpr int kSamples = 40000;
+  Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero();
+  TraceStats stats;
+  for (int i = 0; i < kSamples; ++i) {
+    Rng rng(11, 0, static_cast<uint64_t>(i));
+    const Eigen::Vector3d l = tracer.Radiance(ray, rng, &stats);
+    sum += l;
+    sum2 += l.cwiseProduct(l);
+  }
+  const Eigen::Vector3d mean = sum / kSamples;
+  const double irradiance = kPi * luminance * radius * radius / (height * height + radius * radius);
+  for (int c = 0; c < 3; ++c) {
+    const double expected = albedo[c] * irradiance / kPi;
+    const double sigma = std::sqrt(std::max(0.0, sum2[c] / kSamples - mean[c] * mean[c]) / kSamples);
+    EXPECT_LT(sigma / expected, kNeeMaxRelativeStandardError);
+    EXPECT_NEAR(mean[c], expected, kNeeSigmas * sigma) << "channel " << c;
+  }
+}
+
+// ---------------------------------------------------------------------------
+// Model only what a scene needs.
+TEST(Tracer, ScenesPayOnlyForWhatTheyNeed) {
+  const Scene spheres = LoadScene(std::string(NFP_SCENES_DIR) + "/spheres.yaml");
+  const Tracer t_spheres(spheres);
+  EXPECT_EQ(t_spheres.max_bounces(), 0);
+  EXPECT_FALSE(t_spheres.uses_nee());
+  EXPECT_FALSE(t_spheres.uses_bvh());
+  const Scene lamp = LoadScene(std::string(NFP_SCENES_DIR) + "/lamp.yaml");
+  const Tracer t_lamp(lamp);
+  EXPECT_GT(t_lamp.max_bounces(), 0);
+  EXPECT_TRUE(t_lamp.uses_nee());
+  EXPECT_TRUE(t_lamp.uses_bvh());
+}
+
+// Same seed, same bytes, whatever the thread count; another seed differs.
+TEST(TrueLightField, DeterministicForSeed) {
+  const Scene lamp = LoadScene(std::string(NFP_SCENES_DIR) + "/lamp.yaml");
+  TruthOptions options;
+  options.samples_per_axis = 1;
+  options.seed = 42;
+  const GridShape shape = MakeGridShape(4, 4, 4, 4);
+  options.threads = 1;
+  const LightField a = TrueLightField(lamp, lamp.patches[0], shape, options);
+  options.threads = 2;
+  const LightField b = TrueLightField(lamp, lamp.patches[0], shape, options);
+  ASSERT_EQ(a.data().size(), b.data().size());
+  EXPECT_EQ(std::memcmp(a.data().data(), b.data().data(), a.data().size() * sizeof(float)), 0);
+  options.seed = 43;
+  const LightField c = TrueLightField(lamp, lamp.patches[0], shape, options);
+  EXPECT_NE(std::memcmp(a.data().data(), c.data().data(), a.data().size() * sizeof(float)), 0);
+}
+
+// The lamp at 16^4 with 2 sub-samples per axis (1M samples) on 2 threads.
+// Budget: the issue asks for well under 10 s on 2 shared cores.
+constexpr double kLampTruthBudget_s = 10.0;
+
+double TubeFlux(const Scene& scene) {
+  double flux = 0.0;  // Lambertian: pi L A per emitter
+  for (const Object& o : scene.objects) {
+    const Material& m = scene.materials[static_cast<size_t>(o.material)];
+    if (m.kind == MaterialKind::kEmitter) flux += kPi * Y(m.rgb) * o.area_m2();
+  }
+  return flux;
+}
+
+void RunLampTruth(int n, double budget_s) {
+  const Scene lamp = LoadScene(std::string(NFP_SCENES_DIR) + "/lamp.yaml");
+  TruthOptions options;
+  options.samples_per_axis = 2;
+  options.threads = 2;
+  TruthSummary summary;
+  int calls = 0;
+  const LightField f = TrueLightField(lamp, lamp.FindPatch("opening"), MakeGridShape(n, n, n, n), options,
+                                      [&](double) { ++calls; }, &summary);
+  const Patch& p = lamp.FindPatch("opening");
+  const double flux = 4.0 * p.area_m2() * MeanY(f);
+  std::cout << "lamp truth " << n << "^4, 2 sub-samples/axis, " << summary.threads << " threads: "
+            << summary.seconds << " s, " << summary.rays << " rays, " << summary.rays_per_second / 1e6
+            << " Mrays/s; flux " << flux << " lm of " << TubeFlux(lamp) << " lm emitted\n";
+  EXPECT_EQ(calls, n * n);
+  EXPECT_LT(summary.seconds, budget_s);
+  // Energy: the opening passes some but not all of the tubes' flux.
+  EXPECT_GT(flux, 0.2 * TubeFlux(lamp));
+  EXPECT_LT(flux, TubeFlux(lamp));
+}
+
+TEST(TrueLightField, LampAt16WithinBudget) { RunLampTruth(16, kLampTruthBudget_s); }
+
+// 32^4 takes 16 times longer; run with --gtest_also_run_disabled_tests.
+TEST(TrueLightField, DISABLED_LampAt32) { RunLampTruth(32, 16 * kLampTruthBudget_s); }
+
+TEST(TrueLightField, RoomWindowSeesLitRoom) {
+  const Scene room = LoadScene(std::string(NFP_SCENES_DIR) + "/room.yaml");
+  TruthOptions options;
+  options.samples_per_axis = 1;
+  options.threads = 2;
+  TruthSummary summary;
+  const LightField f = TrueLightField(room, room.FindPatch("window"), MakeGridShape(4, 4, 8, 8), options, {}, &summary);
+  EXPECT_TRUE(summary.used_bvh);
+  EXPECT_TRUE(summary.used_nee);
+  EXPECT_GT(MeanY(f), 1.0);  // a lit room: tens of cd/m^2 on its walls
+  TruthOptions bad;
+  bad.samples_per_axis = 0;
+  EXPECT_THROW(TrueLightField(room, room.patches[0], MakeGridShape(4, 4, 8, 8), bad), Error);
+}
+
+}  // namespace
+}  // namespace nfp::acquisition
