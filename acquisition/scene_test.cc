@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iostream>
+#include <iterator>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -131,6 +134,23 @@ TEST(Scene, ShippedScenesLoad) {
   const Patch& opening = lamp.FindPatch("opening");
   EXPECT_NEAR((opening.bitangent() + Eigen::Vector3d::UnitY()).norm(), 0.0, 1e-15);
   EXPECT_THROW(lamp.FindPatch("nope"), Error);
+}
+
+// The example in docs/scenes.md is a valid scene.
+TEST(Scene, DocsExampleParses) {
+  std::ifstream in(std::string(NFP_SCENES_DIR) + "/../../docs/scenes.md");
+  ASSERT_TRUE(in) << "docs/scenes.md not found";
+  const std::string doc((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const size_t begin = doc.find("```yaml\n");
+  ASSERT_NE(begin, std::string::npos);
+  const size_t end = doc.find("```", begin + 8);
+  const Scene scene = ParseScene(doc.substr(begin + 8, end - begin - 8), "docs/scenes.md");
+  EXPECT_EQ(scene.name, "panel");
+  try {
+    ParseScene(TemplateWith(9, "    radius: -0.1"), "lamp.yaml");
+  } catch (const Error& e) {
+    std::cout << "example error: " << e.what() << "\n";
+  }
 }
 
 TEST(Scene, MissingFileIsAnError) { EXPECT_THROW(LoadScene("/nonexistent/scene.yaml"), Error); }
