@@ -165,7 +165,7 @@ Tracer::Tracer(const Scene& scene, const TracerOptions& options) : scene_(scene)
   }
   // Model only what the scene needs.
   max_bounces_ = reflective ? options_.max_bounces : 0;
-  use_nee_ = scattering && !lights_.empty() && max_bounces_ > 0;
+  use_nee_ = options_.next_event && scattering && !lights_.empty() && max_bounces_ > 0;
   double total = 0.0;
   for (double w : weights) light_cdf_.push_back(total += w);
   for (double& c : light_cdf_) c /= total;

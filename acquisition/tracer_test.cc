@@ -301,6 +301,61 @@ TEST(Tracer, NeeMatchesDiskIrradiance) {
   }
 }
 
+// Next-event estimation and BSDF sampling alone are independent estimators of
+// the same radiance; they agree within their Monte Carlo errors for diffuse
+// and glossy (Phong) surfaces. This checks the BRDF evaluation of NEE against
+// the sampling weights of the path tracer.
+class NeeAgreesWithBsdfSampling : public ::testing::TestWithParam<double> {};
+
+TEST_P(NeeAgreesWithBsdfSampling, WithinMonteCarloError) {
+  const double exponent = GetParam();  // < 0: diffuse
+  Scene scene;
+  scene.materials.push_back(Emitter(Eigen::Vector3d(800, 1000, 1200)));
+  Material surface;
+  surface.name = "s";
+  surface.kind = exponent < 0 ? MaterialKind::kDiffuse : MaterialKind::kGlossy;
+  surface.rgb = {0.6, 0.5, 0.4};
+  surface.exponent = std::max(0.0, exponent);
+  scene.materials.push_back(surface);
+  scene.objects.push_back(Disk({0, 0, 1}, -Eigen::Vector3d::UnitZ(), 0.5, 0));
+  Object plane;
+  plane.shape = ShapeKind::kRectangle;
+  plane.material = 1;
+  plane.half_size_m = {5, 5, 0};
+  scene.objects.push_back(plane);
+  // The mirror direction of this view ray points at the disk's rim.
+  const Eigen::Vector3d eye(-0.5, 0.0, 0.5);
+  const Ray ray{eye, (-eye).normalized()};
+  constexpr int kSamples = 80000;
+  Eigen::Vector3d mean[2], variance[2];
+  for (int nee = 0; nee < 2; ++nee) {
+    TracerOptions options;
+    options.next_event = nee == 1;
+    const Tracer tracer(scene, options);
+    ASSERT_EQ(tracer.uses_nee(), nee == 1);
+    Eigen::Vector3d sum = Eigen::Vector3d::Zero(), sum2 = Eigen::Vector3d::Zero();
+    for (int i = 0; i < kSamples; ++i) {
+      Rng rng(5, static_cast<uint64_t>(nee), static_cast<uint64_t>(i));
+      const Eigen::Vector3d l = tracer.Radiance(ray, rng, nullptr);
+      sum += l;
+      sum2 += l.cwiseProduct(l);
+    }
+    mean[nee] = sum / kSamples;
+    variance[nee] = (sum2 / kSamples - mean[nee].cwiseProduct(mean[nee])) / kSamples;
+  }
+  for (int c = 0; c < 3; ++c) {
+    const double sigma = std::sqrt(variance[0][c] + variance[1][c]);
+    EXPECT_LT(sigma / mean[1][c], 2.0 * kNeeMaxRelativeStandardError);
+    EXPECT_NEAR(mean[0][c], mean[1][c], kNeeSigmas * sigma) << "channel " << c;
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Tracer, NeeAgreesWithBsdfSampling, ::testing::Values(-1.0, 0.0, 8.0),
+                         [](const ::testing::TestParamInfo<double>& param_info) {
+                           return param_info.param < 0 ? std::string("Diffuse")
+                                                       : "Phong" + std::to_string(static_cast<int>(param_info.param));
+                         });
+
 // ---------------------------------------------------------------------------
 // Model only what a scene needs.
 TEST(Tracer, ScenesPayOnlyForWhatTheyNeed) {

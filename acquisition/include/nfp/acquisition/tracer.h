@@ -46,6 +46,9 @@ struct TracerOptions {
   int max_bounces = 8;          // reflections after the first hit, in [0, 64]
   int roulette_after = 3;       // Russian roulette from this bounce on, in [0, 64]
   int bvh_min_objects = 8;      // brute force below this many objects
+  // false: diffuse and glossy surfaces find emitters by BSDF sampling alone
+  // (unbiased, noisier; for tests and comparisons).
+  bool next_event = true;
   // Throws nfp::Error naming the field out of range.
   void Validate() const;
 };
