@@ -356,6 +356,71 @@ INSTANTIATE_TEST_SUITE_P(Tracer, NeeAgreesWithBsdfSampling, ::testing::Values(-1
                                                        : "Phong" + std::to_string(static_cast<int>(param_info.param));
                          });
 
+// The same agreement for every emitter shape, which checks the area sampling
+// and pdf of each shape's light sampler.
+class LightSamplingAgrees : public ::testing::TestWithParam<int> {};
+
+TEST_P(LightSamplingAgrees, ForEachShape) {
+  Scene scene;
+  scene.materials.push_back(Emitter(Eigen::Vector3d(1000, 1000, 1000)));
+  Material diffuse;
+  diffuse.name = "d";
+  diffuse.kind = MaterialKind::kDiffuse;
+  diffuse.rgb = {0.5, 0.5, 0.5};
+  scene.materials.push_back(diffuse);
+  Object light;
+  light.material = 0;
+  light.center_m = {0.1, 0.05, 1.0};
+  light.world_from_local = RotationFromEulerDeg({20, 30, 40});
+  light.radius_m = 0.15;
+  light.half_length_m = 0.25;
+  light.half_size_m = {0.2, 0.15, 0.1};
+  switch (GetParam()) {
+    case 0: light.shape = ShapeKind::kSphere; break;
+    case 1: light.shape = ShapeKind::kBox; break;
+    case 2: light.shape = ShapeKind::kCylinder; break;
+    case 3: light.shape = ShapeKind::kCylinder; light.capped = false; break;
+    case 4: light.shape = ShapeKind::kDisk; light.world_from_local = RotationFromEulerDeg({160, 10, 0}); break;
+    default: light.shape = ShapeKind::kRectangle; light.world_from_local = RotationFromEulerDeg({170, 0, 30}); break;
+  }
+  scene.objects.push_back(light);
+  Object plane;
+  plane.shape = ShapeKind::kRectangle;
+  plane.material = 1;
+  plane.half_size_m = {5, 5, 0};
+  scene.objects.push_back(plane);
+  const Eigen::Vector3d eye(-0.5, 0.0, 0.5);
+  const Ray ray{eye, (-eye).normalized()};
+  constexpr int kSamples = 200000;
+  double mean[2], variance[2];
+  for (int nee = 0; nee < 2; ++nee) {
+    TracerOptions options;
+    options.next_event = nee == 1;
+    options.max_bounces = 1;
+    const Tracer tracer(scene, options);
+    double sum = 0.0, sum2 = 0.0;
+    for (int i = 0; i < kSamples; ++i) {
+      Rng rng(9, static_cast<uint64_t>(nee), static_cast<uint64_t>(i));
+      const double y = Y(tracer.Radiance(ray, rng, nullptr));
+      sum += y;
+      sum2 += y * y;
+    }
+    mean[nee] = sum / kSamples;
+    variance[nee] = (sum2 / kSamples - mean[nee] * mean[nee]) / kSamples;
+  }
+  const double sigma = std::sqrt(variance[0] + variance[1]);
+  EXPECT_GT(mean[1], 0.0);
+  EXPECT_LT(sigma / mean[1], 2.0 * kNeeMaxRelativeStandardError);
+  EXPECT_NEAR(mean[0], mean[1], kNeeSigmas * sigma);
+}
+
+std::string LightShapeName(const ::testing::TestParamInfo<int>& param_info) {
+  static const char* const kNames[] = {"Sphere", "Box", "Cylinder", "Tube", "Disk", "Rectangle"};
+  return kNames[param_info.param];
+}
+
+INSTANTIATE_TEST_SUITE_P(Tracer, LightSamplingAgrees, ::testing::Range(0, 6), LightShapeName);
+
 // ---------------------------------------------------------------------------
 // Model only what a scene needs.
 TEST(Tracer, ScenesPayOnlyForWhatTheyNeed) {
