@@ -455,8 +455,15 @@ TEST(TrueLightField, DeterministicForSeed) {
 }
 
 // The lamp at 16^4 with 2 sub-samples per axis (1M samples) on 2 threads.
-// Budget: the issue asks for well under 10 s on 2 shared cores.
+// Budget: the issue asks for well under 10 s on 2 shared cores. Only an
+// optimised build without sanitizers is held to it (ASan + UBSan run about 20
+// times slower); other builds trace 8^4 and report their time.
 constexpr double kLampTruthBudget_s = 10.0;
+#if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
+constexpr bool kTimedBuild = true;
+#else
+constexpr bool kTimedBuild = false;
+#endif
 
 double TubeFlux(const Scene& scene) {
   double flux = 0.0;  // Lambertian: pi L A per emitter
@@ -482,13 +489,15 @@ void RunLampTruth(int n, double budget_s) {
             << summary.seconds << " s, " << summary.rays << " rays, " << summary.rays_per_second / 1e6
             << " Mrays/s; flux " << flux << " lm of " << TubeFlux(lamp) << " lm emitted\n";
   EXPECT_EQ(calls, n * n);
-  EXPECT_LT(summary.seconds, budget_s);
+  if (kTimedBuild) {
+    EXPECT_LT(summary.seconds, budget_s);
+  }
   // Energy: the opening passes some but not all of the tubes' flux.
   EXPECT_GT(flux, 0.2 * TubeFlux(lamp));
   EXPECT_LT(flux, TubeFlux(lamp));
 }
 
-TEST(TrueLightField, LampAt16WithinBudget) { RunLampTruth(16, kLampTruthBudget_s); }
+TEST(TrueLightField, LampAt16WithinBudget) { RunLampTruth(kTimedBuild ? 16 : 8, kLampTruthBudget_s); }
 
 // 32^4 takes 16 times longer; run with --gtest_also_run_disabled_tests.
 TEST(TrueLightField, DISABLED_LampAt32) { RunLampTruth(32, 16 * kLampTruthBudget_s); }
