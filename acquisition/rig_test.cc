@@ -45,7 +45,7 @@ TEST(RigFile, DefaultRigParsesAndRealises) {
   const RigSpec rig = LoadRigSpec(kDefaultRig);
   EXPECT_EQ(rig.name, "default");
   EXPECT_EQ(rig.positions.layout, PositionLayout::kEqualArea);
-  EXPECT_EQ(rig.camera.width_px, 1280);
+  EXPECT_EQ(rig.camera.width_px, 640);
   EXPECT_EQ(rig.board.type(), BoardType::kCharuco);
   EXPECT_EQ(rig.exposures.luminance_s.size(), 3u);
   const RigRealisation r = RealiseRig(rig);

@@ -15,5 +15,6 @@ void SetupInfo(CLI::App& app, Run& run);
 void SetupEval(CLI::App& app, Run& run);
 void SetupSlice(CLI::App& app, Run& run);
 void SetupDemo(CLI::App& app, Run& run);
+void SetupSimulate(CLI::App& app, Run& run);
 
 }  // namespace nfp::cli

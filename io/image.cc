@@ -85,4 +85,40 @@ void WriteImage(const std::filesystem::path& path, const float* data, int width,
   internal::WriteImageAtomic(path, spec, OIIO::TypeDesc::UINT16, levels.data());
 }
 
+namespace {
+constexpr int kPng16CompressionLevel = 1;
+}  // namespace
+
+void WritePng16(const std::filesystem::path& path, const uint16_t* samples, int width, int height,
+                int channels) {
+  if (width < 1 || height < 1 || width > (1 << 16) || height > (1 << 16) || channels < 1 || channels > 4) {
+    throw Error({.file = path.string(), .field = "size",
+                 .value = std::to_string(width) + "x" + std::to_string(height) + "x" + std::to_string(channels),
+                 .rule = "width and height must be in [1, 65536], channels in [1, 4]"});
+  }
+  OIIO::ImageSpec spec(width, height, channels, OIIO::TypeDesc::UINT16);
+  // Noisy 12-bit frames gain little from zlib's harder levels, which cost
+  // most of a simulation's time at the default level 6.
+  spec.attribute("png:compressionLevel", kPng16CompressionLevel);
+  internal::WriteImageAtomic(path, spec, OIIO::TypeDesc::UINT16, samples);
+}
+
+Png16 ReadPng16(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  auto in = OIIO::ImageInput::open(file);
+  if (!in) throw Error({.file = file, .rule = "cannot open image: " + OIIO::geterror()});
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width < 1 || spec.height < 1 || spec.width > (1 << 16) || spec.height > (1 << 16) ||
+      spec.nchannels < 1 || spec.nchannels > 4 || spec.depth != 1) {
+    throw Error({.file = file, .field = "size", .rule = "not a 2D image of 1 to 4 channels up to 65536 pixels a side"});
+  }
+  Png16 out{spec.width, spec.height, spec.nchannels,
+            std::vector<uint16_t>(static_cast<size_t>(spec.width) * spec.height * spec.nchannels)};
+  if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT16, out.samples.data())) {
+    throw Error({.file = file, .rule = "cannot read image: " + in->geterror()});
+  }
+  in->close();
+  return out;
+}
+
 }  // namespace nfp::io

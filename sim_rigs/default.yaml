@@ -31,12 +31,12 @@ errors:
 # Nominal intrinsics (read provisionally by rig.cc until the camera module's
 # ParseCameraIntrinsics lands). Distortion in OpenCV order k1 k2 p1 p2 k3 ...
 camera:
-  width_px: 1280
-  height_px: 960
-  fx: 1400
-  fy: 1400
-  cx: 639.5
-  cy: 479.5
+  width_px: 640
+  height_px: 480
+  fx: 700
+  fy: 700
+  cx: 319.5
+  cy: 239.5
   distortion: [-0.12, 0.05, 0.0005, -0.0003, 0.0]
 
 # A 12-bit monochrome machine-vision sensor behind a photopic filter.
@@ -70,11 +70,11 @@ board:
 
 # Board views for intrinsic calibration, taken before mounting the camera.
 intrinsics:
-  views: 24
+  views: 12
   distance_min_m: 0.6
   distance_max_m: 1.2
   max_tilt_deg: 45
 
 exposures:
-  target_s: 0.02
+  target_s: 0.15                        # board frames: white at about 1500 DN
   luminance_s: [0.0005, 0.004, 0.032]   # bracket, x8 steps

@@ -5,7 +5,9 @@
 // file extension.
 #pragma once
 
+#include <cstdint>
 #include <filesystem>
+#include <vector>
 
 namespace nfp::io {
 
@@ -24,5 +26,18 @@ namespace nfp::io {
 // the pixel), or a failed write (with OpenImageIO's error text).
 void WriteImage(const std::filesystem::path& path, const float* data, int width, int height,
                 int channels, bool normalise);
+
+// Camera frames as a rig stores them: 16-bit PNG samples written as given
+// (`channels` interleaved per pixel, rows top to bottom), atomically.
+void WritePng16(const std::filesystem::path& path, const uint16_t* samples, int width, int height,
+                int channels);
+
+struct Png16 {
+  int width = 0, height = 0, channels = 0;
+  std::vector<uint16_t> samples;  // interleaved
+};
+// Reads a PNG as 16-bit samples (8-bit files are widened by OpenImageIO's
+// rule, x * 257). Throws nfp::Error naming the file for anything unreadable.
+Png16 ReadPng16(const std::filesystem::path& path);
 
 }  // namespace nfp::io

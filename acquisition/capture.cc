@@ -1,0 +1,335 @@
+#include "nfp/acquisition/capture.h"
+
+#include <yaml-cpp/yaml.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <system_error>
+
+#include "nfp/acquisition/light_field.h"
+#include "nfp/acquisition/poses_yaml.h"
+#include "nfp/acquisition/render.h"
+#include "nfp/acquisition/sensor.h"
+#include "nfp/acquisition/tracer.h"
+#include "nfp/core/error.h"
+#include "nfp/core/file_io.h"
+#include "nfp/io/image.h"
+#include "nfp/io/npy.h"
+
+namespace nfp::acquisition {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Seed streams of the simulation, apart from the rig's own (errors, views).
+enum : uint64_t {
+  kStreamPixelRays = 101,
+  kStreamTargetRender = 102,
+  kStreamLuminanceRender = 103,
+  kStreamTargetNoise = 104,
+  kStreamLuminanceNoise = 105,
+  kStreamIntrinsicsRender = 106,
+  kStreamIntrinsicsNoise = 107,
+  kStreamTruth = 108,
+};
+
+uint64_t Seed(uint64_t rig_seed, uint64_t stream, uint64_t index) {
+  Rng rng(rig_seed, stream, index);
+  return rng.NextU64();
+}
+
+std::string Numbered(int i) {
+  char buf[16];
+  std::snprintf(buf, sizeof buf, "%04d", i);
+  return buf;
+}
+
+// Radiance of the board lit by the room (Lambertian: L = rho E / pi), seen
+// along a ray given in the board frame; `background` where the ray misses
+// the printed face.
+Eigen::Vector3d BoardRadiance(const CalibrationBoard& board, const Ray& ray_in_board, double illuminance_lx,
+                              double background) {
+  const Eigen::Vector3d& o = ray_in_board.origin;
+  const Eigen::Vector3d& d = ray_in_board.direction;
+  // The printed face is z = 0 and faces -z: the camera must be on that side.
+  if (!(o.z() < 0.0 && d.z() > 0.0)) return Eigen::Vector3d::Constant(background);
+  const double t = -o.z() / d.z();
+  const Eigen::Vector3d p = o + t * d;
+  const Eigen::Vector2d lo = board.board_min_m(), hi = board.board_max_m();
+  if (p.x() < lo.x() || p.y() < lo.y() || p.x() >= hi.x() || p.y() >= hi.y()) {
+    return Eigen::Vector3d::Constant(background);
+  }
+  return Eigen::Vector3d::Constant(board.Reflectance(p.x(), p.y()) * illuminance_lx / std::numbers::pi);
+}
+
+// Exposes an RGB radiance image into PNG samples: luminance (1 channel) or RGB.
+std::vector<uint16_t> ExposeFrame(const RgbImage& radiance, bool rgb, const CameraIntrinsics& camera,
+                                  const SensorModel& sensor, double exposure_s, uint64_t seed) {
+  const int w = radiance.width, h = radiance.height;
+  const size_t n = static_cast<size_t>(w) * h;
+  const int channels = rgb ? 3 : 1;
+  std::vector<uint16_t> out(n * channels);
+  for (int c = 0; c < channels; ++c) {
+    std::vector<float> plane(n);
+    if (rgb) {
+      std::copy(radiance.channel(c), radiance.channel(c) + n, plane.begin());
+    } else {
+      for (size_t i = 0; i < n; ++i) {
+        plane[i] = static_cast<float>(kLuminanceWeights[0] * radiance.channel(0)[i] +
+                                      kLuminanceWeights[1] * radiance.channel(1)[i] +
+                                      kLuminanceWeights[2] * radiance.channel(2)[i]);
+      }
+    }
+    const std::vector<uint16_t> dn = ExposeToDn(plane, w, h, camera, sensor, exposure_s, seed + 7919 * c);
+    for (size_t i = 0; i < n; ++i) out[i * channels + c] = ToPngSample(dn[i], sensor.bit_depth);
+  }
+  return out;
+}
+
+void EmitVector(YAML::Emitter& out, const char* key, const Eigen::Vector3d& v) {
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z()
+      << YAML::EndSeq;
+}
+
+void EmitBoard(YAML::Emitter& out, const RigSpec& rig) {
+  const CalibrationBoard& b = rig.board;
+  out << YAML::Key << "board" << YAML::Value << YAML::BeginMap;
+  if (b.type() == BoardType::kChessboard) {
+    out << YAML::Key << "type" << YAML::Value << "chessboard";
+    out << YAML::Key << "inner_corners_x" << YAML::Value << b.inner_corners_x();
+    out << YAML::Key << "inner_corners_y" << YAML::Value << b.inner_corners_y();
+  } else {
+    out << YAML::Key << "type" << YAML::Value << "charuco";
+    out << YAML::Key << "squares_x" << YAML::Value << b.squares_x();
+    out << YAML::Key << "squares_y" << YAML::Value << b.squares_y();
+    out << YAML::Key << "marker_length_m" << YAML::Value << b.marker_length_m();
+    out << YAML::Key << "dictionary" << YAML::Value << b.dictionary();
+  }
+  out << YAML::Key << "square_length_m" << YAML::Value << b.square_length_m();
+  out << YAML::Key << "margin_m" << YAML::Value << b.appearance().margin_m;
+  out << YAML::Key << "luminaire_from_board" << YAML::Value << YAML::BeginMap;
+  EmitVector(out, "rvec", rig.luminaire_from_board.rvec());
+  EmitVector(out, "tvec_m", rig.luminaire_from_board.tvec());
+  out << YAML::EndMap << YAML::EndMap;
+}
+
+void EmitPatch(YAML::Emitter& out, const Patch& p) {
+  out << YAML::BeginMap;
+  out << YAML::Key << "name" << YAML::Value << p.name;
+  EmitVector(out, "origin_m", p.origin);
+  EmitVector(out, "tangent", p.tangent);
+  EmitVector(out, "normal", p.normal);
+  out << YAML::Key << "width_m" << YAML::Value << p.width_m;
+  out << YAML::Key << "height_m" << YAML::Value << p.height_m;
+  out << YAML::EndMap;
+}
+
+void EmitFrame(YAML::Emitter& out, const std::string& file, double exposure_s) {
+  out << YAML::Flow << YAML::BeginMap << YAML::Key << "file" << YAML::Value << file << YAML::Key << "exposure_s"
+      << YAML::Value << exposure_s << YAML::EndMap;
+}
+
+}  // namespace
+
+void SimulateOptions::Validate() const {
+  auto bad = [](const char* field, double v, const char* rule) {
+    throw Error({.field = field, .value = std::to_string(v), .rule = rule});
+  };
+  if (luminance_subsamples_per_axis < 1 || luminance_subsamples_per_axis > 16) {
+    bad("luminance_subsamples_per_axis", luminance_subsamples_per_axis, "must be in [1, 16]");
+  }
+  if (target_subsamples_per_axis < 1 || target_subsamples_per_axis > 16) {
+    bad("target_subsamples_per_axis", target_subsamples_per_axis, "must be in [1, 16]");
+  }
+  if (!(room_illuminance_lx > 0.0) || !std::isfinite(room_illuminance_lx)) {
+    bad("room_illuminance_lx", room_illuminance_lx, "must be finite and > 0");
+  }
+  if (!(background_luminance_cd_m2 >= 0.0) || !std::isfinite(background_luminance_cd_m2)) {
+    bad("background_luminance_cd_m2", background_luminance_cd_m2, "must be finite and >= 0");
+  }
+  if (truth_samples_per_axis < 1 || truth_samples_per_axis > 16) {
+    bad("truth_samples_per_axis", truth_samples_per_axis, "must be in [1, 16]");
+  }
+  ValidateGridShape(truth_grid, "truth_grid");
+}
+
+SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs::path& rig_file,
+                                const fs::path& scene_file, const fs::path& output,
+                                const SimulateOptions& options, const SimulateProgress& progress) {
+  options.Validate();
+  const auto start = std::chrono::steady_clock::now();
+  std::error_code ec;
+  if (fs::exists(output) && !(fs::is_directory(output) && fs::is_empty(output))) {
+    throw Error({.file = output.string(), .rule = "already exists and is not an empty directory"});
+  }
+  const fs::path absolute = fs::absolute(output);
+  const fs::path partial = absolute.parent_path() / ("." + absolute.filename().string() + ".partial");
+  fs::remove_all(partial, ec);
+  fs::create_directories(partial / "intrinsics");
+  fs::create_directories(partial / "truth");
+  struct Cleanup {
+    fs::path path;
+    bool armed = true;
+    ~Cleanup() {
+      std::error_code e;
+      if (armed) fs::remove_all(path, e);
+    }
+  } cleanup{partial};
+
+  SimulateSummary summary;
+  const RigRealisation real = RealiseRig(rig);
+  const CameraIntrinsics& camera = real.true_camera;
+  const Tracer tracer(scene);
+  const double illuminance = options.room_illuminance_lx;
+  const double background = options.background_luminance_cd_m2;
+  const PixelRays target_rays(camera, options.target_subsamples_per_axis, Seed(rig.seed, kStreamPixelRays, 0));
+  const PixelRays luminance_rays(camera, options.luminance_subsamples_per_axis,
+                                 Seed(rig.seed, kStreamPixelRays, 1));
+  const Pose board_from_luminaire = rig.luminaire_from_board.Inverse();
+  const int w = camera.width_px, h = camera.height_px;
+
+  YAML::Emitter manifest;
+  manifest.SetDoublePrecision(17);
+  manifest << YAML::BeginMap;
+  manifest << YAML::Key << "format" << YAML::Value << "nearfield-capture";
+  manifest << YAML::Key << "format_version" << YAML::Value << kCaptureFormatVersion;
+  manifest << YAML::Key << "simulated" << YAML::Value << true;
+  manifest << YAML::Key << "rig" << YAML::Value << YAML::BeginMap;
+  manifest << YAML::Key << "name" << YAML::Value << rig.name;
+  manifest << YAML::Key << "type" << YAML::Value << "two_axis_gantry";
+  manifest << YAML::Key << "arm_length_m" << YAML::Value << rig.gantry.arm_length_m;
+  EmitVector(manifest, "center_in_luminaire_m", rig.gantry.center_in_luminaire_m);
+  manifest << YAML::EndMap;
+  manifest << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
+  EmitCameraIntrinsics(manifest, rig.camera);  // nominal: what the datasheet says
+  manifest << YAML::EndMap;
+  manifest << YAML::Key << "sensor" << YAML::Value << YAML::BeginMap;
+  EmitSensorModel(manifest, rig.sensor);
+  manifest << YAML::Key << "png_sample_shift" << YAML::Value << 16 - rig.sensor.bit_depth;
+  manifest << YAML::Key << "channels" << YAML::Value << YAML::Flow << YAML::BeginSeq;
+  if (options.rgb_frames) manifest << "R" << "G" << "B";
+  else manifest << "Y";
+  manifest << YAML::EndSeq << YAML::EndMap;
+  EmitBoard(manifest, rig);
+  manifest << YAML::Key << "patches" << YAML::Value << YAML::BeginSeq;
+  for (const Patch& p : scene.patches) EmitPatch(manifest, p);
+  manifest << YAML::EndSeq;
+
+  // Intrinsics views: the board alone, before it is mounted.
+  const std::vector<Pose> views = IntrinsicsViewPoses(rig);
+  manifest << YAML::Key << "intrinsics" << YAML::Value << YAML::BeginSeq;
+  for (size_t i = 0; i < views.size(); ++i) {
+    const RgbImage img = RenderImage(
+        target_rays, views[i],
+        [&](const Ray& ray, Rng&) { return BoardRadiance(rig.board, ray, illuminance, background); },
+        Seed(rig.seed, kStreamIntrinsicsRender, i), options.threads);
+    const std::string file = "intrinsics/view_" + Numbered(static_cast<int>(i)) + ".png";
+    const std::vector<uint16_t> px = ExposeFrame(img, false, camera, rig.sensor, rig.exposures.target_s,
+                                                 Seed(rig.seed, kStreamIntrinsicsNoise, i));
+    io::WritePng16(partial / file, px.data(), w, h, 1);
+    EmitFrame(manifest, file, rig.exposures.target_s);
+    ++summary.frames;
+    if (progress) progress("intrinsics", static_cast<int64_t>(i + 1), static_cast<int64_t>(views.size()));
+  }
+  manifest << YAML::EndSeq;
+  summary.intrinsics_views = static_cast<int>(views.size());
+
+  // Gantry positions: the target frame, then the luminance bracket.
+  std::atomic<uint64_t> rays{0};
+  double trace_seconds = 0;
+  manifest << YAML::Key << "positions" << YAML::Value << YAML::BeginSeq;
+  const size_t n_positions = real.angles.size();
+  for (size_t i = 0; i < n_positions; ++i) {
+    const std::string dir = "positions/" + Numbered(static_cast<int>(i));
+    fs::create_directories(partial / dir);
+    const Pose& camera_from_luminaire = real.true_camera_from_luminaire[i];
+    const RgbImage target = RenderImage(
+        target_rays, camera_from_luminaire,
+        [&](const Ray& ray, Rng&) {
+          const Ray in_board{board_from_luminaire * ray.origin, board_from_luminaire.rotation * ray.direction};
+          return BoardRadiance(rig.board, in_board, illuminance, background);
+        },
+        Seed(rig.seed, kStreamTargetRender, i), options.threads);
+    const std::vector<uint16_t> target_px = ExposeFrame(target, false, camera, rig.sensor, rig.exposures.target_s,
+                                                        Seed(rig.seed, kStreamTargetNoise, i));
+    io::WritePng16(partial / (dir + "/target.png"), target_px.data(), w, h, 1);
+    ++summary.frames;
+
+    const auto trace_start = std::chrono::steady_clock::now();
+    const RgbImage lamp = RenderImage(
+        luminance_rays, camera_from_luminaire,
+        [&](const Ray& ray, Rng& rng) {
+          TraceStats stats;
+          const Eigen::Vector3d l = tracer.Radiance(ray, rng, &stats);
+          rays += stats.rays;
+          return l;
+        },
+        Seed(rig.seed, kStreamLuminanceRender, i), options.threads);
+    trace_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - trace_start).count();
+
+    manifest << YAML::BeginMap;
+    manifest << YAML::Key << "index" << YAML::Value << i;
+    manifest << YAML::Key << "latitude_deg" << YAML::Value << real.angles[i].latitude_deg;
+    manifest << YAML::Key << "longitude_deg" << YAML::Value << real.angles[i].longitude_deg;
+    manifest << YAML::Key << "target" << YAML::Value;
+    EmitFrame(manifest, dir + "/target.png", rig.exposures.target_s);
+    manifest << YAML::Key << "luminance" << YAML::Value << YAML::BeginSeq;
+    for (size_t e = 0; e < rig.exposures.luminance_s.size(); ++e) {
+      const double exposure = rig.exposures.luminance_s[e];
+      const std::vector<uint16_t> px = ExposeFrame(lamp, options.rgb_frames, camera, rig.sensor, exposure,
+                                                   Seed(rig.seed, kStreamLuminanceNoise, i * 64 + e));
+      const std::string file = dir + "/luminance_" + std::to_string(e) + ".png";
+      io::WritePng16(partial / file, px.data(), w, h, options.rgb_frames ? 3 : 1);
+      EmitFrame(manifest, file, exposure);
+      ++summary.frames;
+    }
+    manifest << YAML::EndSeq << YAML::EndMap;
+    if (progress) progress("positions", static_cast<int64_t>(i + 1), static_cast<int64_t>(n_positions));
+  }
+  manifest << YAML::EndSeq << YAML::EndMap;
+  summary.positions = static_cast<int>(n_positions);
+  WriteFileAtomic(partial / "capture.yaml", std::string(manifest.c_str()) + "\n");
+
+  // Truth: what a real rig never has.
+  CameraPosesRecord record;
+  record.true_camera = real.true_camera;
+  record.nominal_camera = rig.camera;
+  record.angles = real.angles;
+  record.true_camera_from_luminaire = real.true_camera_from_luminaire;
+  record.nominal_camera_from_luminaire = real.nominal_camera_from_luminaire;
+  WriteCameraPosesYaml(partial / "truth" / "camera_poses.yaml", record);
+  fs::copy_file(rig_file, partial / "truth" / "rig.yaml");
+  fs::copy_file(scene_file, partial / "truth" / "scene.yaml");
+  if (options.write_truth_light_field) {
+    for (size_t p = 0; p < scene.patches.size(); ++p) {
+      TruthOptions truth;
+      truth.samples_per_axis = options.truth_samples_per_axis;
+      truth.seed = Seed(rig.seed, kStreamTruth, p);
+      truth.threads = options.threads;
+      TruthSummary truth_summary;
+      const LightField field = TrueLightField(
+          scene, scene.patches[p], options.truth_grid, truth,
+          [&](double fraction) {
+            if (progress) progress("truth", static_cast<int64_t>(1000 * fraction), 1000);
+          },
+          &truth_summary);
+      io::WriteLightFieldNpy(partial / "truth" / ("lightfield_" + scene.patches[p].name + ".npy"), field);
+      rays += truth_summary.rays;
+      trace_seconds += truth_summary.seconds;
+    }
+  }
+
+  fs::remove(output, ec);  // an empty directory, if it was there
+  fs::rename(partial, output, ec);
+  if (ec) throw Error({.file = output.string(), .rule = "cannot move the capture into place: " + ec.message()});
+  cleanup.armed = false;
+  summary.rays = rays;
+  summary.trace_seconds = trace_seconds;
+  summary.rays_per_second = trace_seconds > 0 ? double(summary.rays) / trace_seconds : 0.0;
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
+}
+
+}  // namespace nfp::acquisition

@@ -1,0 +1,156 @@
+#include "nfp/acquisition/capture.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core.hpp>
+
+#include "nfp/acquisition/poses_yaml.h"
+#include "nfp/core/error.h"
+#include "nfp/core/file_io.h"
+#include "nfp/io/image.h"
+#include "nfp/io/npy.h"
+#include "nfp/io/yaml.h"
+
+namespace nfp::acquisition {
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  EXPECT_NE(at, std::string::npos) << from;
+  if (at != std::string::npos) text.replace(at, from.size(), to);
+  return text;
+}
+
+// The default rig, shrunk to test size: 3 positions, 2 views, a 320 x 240
+// camera, one exposure; optionally a chessboard instead of the ChArUco board.
+fs::path SmallRig(const fs::path& dir, bool chessboard) {
+  std::string text = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
+  text = Replace(text, "count: 80", "count: 3");
+  text = Replace(text, "views: 12", "views: 2");
+  text = Replace(text, "width_px: 640", "width_px: 320");
+  text = Replace(text, "height_px: 480", "height_px: 240");
+  text = Replace(text, "fx: 700", "fx: 350");
+  text = Replace(text, "fy: 700", "fy: 350");
+  text = Replace(text, "cx: 319.5", "cx: 159.5");
+  text = Replace(text, "cy: 239.5", "cy: 119.5");
+  text = Replace(text, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004]");
+  if (chessboard) {
+    text = Replace(text, "type: charuco\n  squares_x: 10\n  squares_y: 8\n",
+                   "type: chessboard\n  inner_corners_x: 9\n  inner_corners_y: 7\n");
+    text = Replace(text, "  marker_length_m: 0.0375\n  dictionary: DICT_5X5_100\n", "");
+    // The pattern's first inner corner is its origin: centre it on the axis.
+    text = Replace(text, "tvec_m: [-0.25, -0.2, 0]", "tvec_m: [-0.2, -0.15, 0]");
+  }
+  const fs::path path = dir / (chessboard ? "rig_chess.yaml" : "rig.yaml");
+  WriteFileAtomic(path, text);
+  return path;
+}
+
+class Capture : public testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("nfp_capture_test_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    options_.truth_grid = GridShape{{4, 4, 8, 8}};
+    options_.truth_samples_per_axis = 1;
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  SimulateSummary Simulate(const fs::path& rig_file, const fs::path& out) {
+    const fs::path scene_file = fs::path(NFP_SCENES_DIR) / "lamp.yaml";
+    return SimulateCapture(LoadRigSpec(rig_file), LoadScene(scene_file), rig_file, scene_file, out, options_);
+  }
+
+  fs::path dir_;
+  SimulateOptions options_;
+};
+
+TEST_F(Capture, WritesTheLayoutAndAManifestThatDescribesIt) {
+  const fs::path out = dir_ / "cap";
+  const SimulateSummary s = Simulate(SmallRig(dir_, false), out);
+  EXPECT_EQ(s.positions, 3);
+  EXPECT_EQ(s.intrinsics_views, 2);
+  EXPECT_EQ(s.frames, 2 + 3 * 2);
+  EXPECT_GT(s.rays, 0u);
+  const io::YamlMap m = io::YamlMap::LoadFile(out / "capture.yaml");
+  EXPECT_EQ(m.String("format"), "nearfield-capture");
+  EXPECT_EQ(m.Integer("format_version"), kCaptureFormatVersion);
+  const auto positions = m.MapList("positions");
+  ASSERT_EQ(positions.size(), 3u);
+  for (const io::YamlMap& p : positions) {
+    const io::Png16 target = io::ReadPng16(out / p.Map("target").String("file"));
+    EXPECT_EQ(target.width, 320);
+    EXPECT_EQ(target.height, 240);
+    EXPECT_EQ(target.channels, 1);
+    for (const io::YamlMap& f : p.MapList("luminance")) EXPECT_TRUE(fs::exists(out / f.String("file")));
+  }
+  for (const io::YamlMap& v : m.MapList("intrinsics")) EXPECT_TRUE(fs::exists(out / v.String("file")));
+  const LightField truth = io::ReadLightFieldNpy(out / "truth" / "lightfield_opening.npy");
+  EXPECT_EQ(truth.shape(), options_.truth_grid);
+  const CameraPosesRecord poses = ReadCameraPosesYaml(out / "truth" / "camera_poses.yaml");
+  EXPECT_EQ(poses.true_camera_from_luminaire.size(), 3u);
+  // No temporary left beside the capture.
+  int entries = 0;
+  for (const auto& e : fs::directory_iterator(dir_)) entries += e.is_directory();
+  EXPECT_EQ(entries, 1);
+}
+
+TEST_F(Capture, SameSeedSameBytes) {
+  const fs::path rig = SmallRig(dir_, false);
+  options_.write_truth_light_field = false;
+  Simulate(rig, dir_ / "a");
+  options_.threads = 1;  // and the thread count does not matter
+  Simulate(rig, dir_ / "b");
+  for (const char* file : {"capture.yaml", "positions/0001/target.png", "positions/0002/luminance_0.png",
+                           "intrinsics/view_0001.png", "truth/camera_poses.yaml"}) {
+    EXPECT_EQ(ReadFile(dir_ / "a" / file, 1 << 24), ReadFile(dir_ / "b" / file, 1 << 24)) << file;
+  }
+}
+
+TEST_F(Capture, RefusesToOverwriteACapture) {
+  const fs::path rig = SmallRig(dir_, false);
+  options_.write_truth_light_field = false;
+  fs::create_directories(dir_ / "busy");
+  WriteFileAtomic(dir_ / "busy" / "keep.txt", std::string("mine"));
+  EXPECT_THROW(Simulate(rig, dir_ / "busy"), Error);
+  EXPECT_EQ(ReadFile(dir_ / "busy" / "keep.txt", 100), "mine");
+}
+
+TEST_F(Capture, ChessboardCornersInTargetFramesAreWhereTheTruthProjectsThem) {
+  // findChessboardCornersSB on a supersampled, noisy 12-bit frame: the
+  // detector's own error is a few hundredths of a pixel (board_test measures
+  // it on noise-free renders); sensor noise adds about as much again.
+  constexpr double kCornerRmsTolerance_px = 0.05;
+  options_.write_truth_light_field = false;
+  const fs::path rig_file = SmallRig(dir_, true);
+  const fs::path out = dir_ / "chess";
+  Simulate(rig_file, out);
+  const RigSpec rig = LoadRigSpec(rig_file);
+  const CameraPosesRecord truth = ReadCameraPosesYaml(out / "truth" / "camera_poses.yaml");
+  const io::Png16 png = io::ReadPng16(out / "positions/0000/target.png");
+  cv::Mat image(png.height, png.width, CV_16UC1, const_cast<uint16_t*>(png.samples.data()));
+  cv::Mat image8;
+  double lo = 0, hi = 0;
+  cv::minMaxLoc(image, &lo, &hi);
+  image.convertTo(image8, CV_8U, 255.0 / (hi - lo), -lo * 255.0 / (hi - lo));
+  std::vector<cv::Point2f> found;
+  const cv::Size pattern(rig.board.inner_corners_x(), rig.board.inner_corners_y());
+  ASSERT_TRUE(cv::findChessboardCornersSB(image8, pattern, found, cv::CALIB_CB_ACCURACY));
+  const Pose camera_from_board = truth.true_camera_from_luminaire[0] * rig.luminaire_from_board;
+  double sum2 = 0;
+  for (size_t k = 0; k < found.size(); ++k) {
+    const Eigen::Vector2d expected = truth.true_camera.Project(camera_from_board * rig.board.corners_in_board()[k]);
+    sum2 += (Eigen::Vector2d(found[k].x, found[k].y) - expected).squaredNorm();
+  }
+  const double rms = std::sqrt(sum2 / static_cast<double>(found.size()));
+  RecordProperty("corner_rms_px", std::to_string(rms));
+  EXPECT_LE(rms, kCornerRmsTolerance_px);
+}
+
+}  // namespace
+}  // namespace nfp::acquisition

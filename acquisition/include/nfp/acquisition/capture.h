@@ -1,0 +1,72 @@
+// Simulating a capture: a rig file and a scene in, a capture directory out,
+// laid out exactly as a real rig writes it (shared/DESIGN.md), plus truth/.
+//
+//   capture.yaml               the manifest (format nearfield-capture, version 1):
+//                              rig, nominal camera, sensor, board and its mount,
+//                              patches, intrinsics views, and per position the
+//                              nominal gantry angles and frame files with exposures
+//   intrinsics/view_NNNN.png   board views for intrinsic calibration
+//   positions/NNNN/target.png  the board in place, lamp off, room lit
+//   positions/NNNN/luminance_E.png   lamp on, one per exposure of the bracket
+//   truth/camera_poses.yaml    true and nominal intrinsics and poses (poses_yaml.h)
+//   truth/lightfield_PATCH.npy the true light field of each patch (RGB)
+//   truth/rig.yaml, truth/scene.yaml   copies of the inputs
+//
+// Frames are 16-bit PNG holding DN left-justified (ToPngSample): monochrome
+// luminance frames (the camera has a photopic filter: it sees Y) unless
+// `rgb_frames`, then R, G, B. The directory is written under a temporary
+// name and renamed into place at the end, so a failed simulation leaves
+// nothing that looks like a capture.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+
+#include "nfp/acquisition/rig.h"
+#include "nfp/acquisition/scene.h"
+#include "nfp/core/grid.h"
+
+namespace nfp::acquisition {
+
+inline constexpr int kCaptureFormatVersion = 1;
+
+struct SimulateOptions {
+  int luminance_subsamples_per_axis = 2;  // pixel area sampling of lamp-on frames
+  int target_subsamples_per_axis = 4;     // board frames: sharp edges and corners
+  double room_illuminance_lx = 500;       // lights the board in target and intrinsics frames
+  double background_luminance_cd_m2 = 1;  // what a board ray that misses sees
+  bool rgb_frames = false;
+  GridShape truth_grid{{32, 32, 32, 32}};
+  int truth_samples_per_axis = 2;
+  bool write_truth_light_field = true;
+  int threads = 0;  // 0: all cores
+  // Throws nfp::Error naming the field out of range.
+  void Validate() const;
+};
+
+struct SimulateSummary {
+  int positions = 0;
+  int intrinsics_views = 0;
+  int frames = 0;          // image files written
+  uint64_t rays = 0;       // traced through the scene (frames and truth)
+  double seconds = 0;      // wall time of the whole simulation
+  double trace_seconds = 0;  // of which tracing the scene
+  double rays_per_second = 0;
+};
+
+// stage: "intrinsics", "positions" or "truth"; done of total units.
+using SimulateProgress = std::function<void(const std::string& stage, int64_t done, int64_t total)>;
+
+// Simulates `rig` photographing `scene` into `output` (which must not exist,
+// or be an empty directory). `rig_file` and `scene_file` are copied into
+// truth/. Throws nfp::Error for invalid options, an existing non-empty
+// output, or any failure to write (leaving no partial capture at `output`).
+SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene,
+                                const std::filesystem::path& rig_file,
+                                const std::filesystem::path& scene_file,
+                                const std::filesystem::path& output, const SimulateOptions& options,
+                                const SimulateProgress& progress = {});
+
+}  // namespace nfp::acquisition

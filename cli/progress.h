@@ -1,0 +1,32 @@
+// A terminal progress bar for long stages. Debian 12 packages no C++
+// progress-bar library (p-ranav/indicators is not in bookworm), so this is
+// the small one the CLI needs: a bar with a count, rate and ETA, redrawn at
+// most 10 times a second on a terminal, or a line every 10 % when stderr is
+// not a terminal (CI logs stay readable).
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <string>
+
+namespace nfp::cli {
+
+class ProgressBar {
+ public:
+  ProgressBar(std::string label, int64_t total);
+  ~ProgressBar();  // finishes the line
+  // Sets the number of units done (monotone; thread-safe callers serialise).
+  void Update(int64_t done);
+
+ private:
+  void Draw(int64_t done, bool final);
+
+  std::string label_;
+  int64_t total_;
+  bool tty_;
+  int last_decile_ = -1;
+  std::chrono::steady_clock::time_point start_, last_draw_;
+  int64_t done_ = 0;
+};
+
+}  // namespace nfp::cli

@@ -1,0 +1,98 @@
+// nfp simulate: a rig file and a scene in, a capture directory out.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+
+#include "cli/commands.h"
+#include "cli/progress.h"
+#include "nfp/acquisition/capture.h"
+#include "nfp/core/error.h"
+
+namespace nfp::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct SimulateArgs {
+  std::string rig = "sim_rigs/default.yaml";
+  std::string scene = "lamp";
+  std::string output;
+  int truth_size = 32;
+  int truth_samples = 2;
+  int luminance_subsamples = 2;
+  int target_subsamples = 4;
+  bool rgb = false;
+  bool no_truth = false;
+  int threads = 0;
+};
+
+// A scene is a path to a .yaml file or the name of one in configs/scenes/.
+fs::path SceneFile(const std::string& scene) {
+  if (scene.ends_with(".yaml") || scene.find('/') != std::string::npos) return scene;
+  for (const fs::path& dir : {fs::path("configs/scenes"), fs::path(NFP_SOURCE_DIR) / "configs/scenes"}) {
+    if (fs::exists(dir / (scene + ".yaml"))) return dir / (scene + ".yaml");
+  }
+  throw Error({.field = "--scene", .value = scene,
+               .rule = "no such scene: give a .yaml path or one of spheres, lamp, room (configs/scenes/)"});
+}
+
+int RunSimulate(const SimulateArgs& a) {
+  const fs::path scene_file = SceneFile(a.scene);
+  const acquisition::RigSpec rig = acquisition::LoadRigSpec(a.rig);
+  const acquisition::Scene scene = acquisition::LoadScene(scene_file);
+  acquisition::SimulateOptions options;
+  options.truth_grid = MakeGridShape(a.truth_size, a.truth_size, a.truth_size, a.truth_size);
+  options.truth_samples_per_axis = a.truth_samples;
+  options.luminance_subsamples_per_axis = a.luminance_subsamples;
+  options.target_subsamples_per_axis = a.target_subsamples;
+  options.rgb_frames = a.rgb;
+  options.write_truth_light_field = !a.no_truth;
+  options.threads = a.threads;
+  std::printf("simulate  rig %s (%s), scene %s -> %s\n", a.rig.c_str(), rig.name.c_str(), scene_file.string().c_str(),
+              a.output.c_str());
+  std::unique_ptr<ProgressBar> bar;
+  std::string stage;
+  std::mutex mutex;
+  const acquisition::SimulateSummary s = acquisition::SimulateCapture(
+      rig, scene, a.rig, scene_file, a.output, options,
+      [&](const std::string& now, int64_t done, int64_t total) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (now != stage) {
+          bar.reset();
+          stage = now;
+          bar = std::make_unique<ProgressBar>(now, total);
+        }
+        bar->Update(done);
+      });
+  bar.reset();
+  std::printf("  positions     %d (plus %d intrinsics views), %d frames, %dx%d px\n", s.positions,
+              s.intrinsics_views, s.frames, rig.camera.width_px, rig.camera.height_px);
+  std::printf("  rays          %.4g traced in %.1f s: %.3g rays/s\n", double(s.rays), s.trace_seconds,
+              s.rays_per_second);
+  std::printf("  total         %.1f s\n", s.seconds);
+  return 0;
+}
+
+}  // namespace
+
+void SetupSimulate(CLI::App& app, Run& run) {
+  auto a = std::make_shared<SimulateArgs>();
+  app.add_option("--rig", a->rig, "rig file (sim_rigs/*.yaml)")->capture_default_str();
+  app.add_option("--scene", a->scene, "scene: spheres, lamp, room, or a .yaml path")->capture_default_str();
+  app.add_option("-o,--output", a->output, "capture directory to create")->required();
+  app.add_option("--truth-size", a->truth_size, "true light field samples per axis")
+      ->capture_default_str()->check(CLI::Range(1, 64));
+  app.add_option("--truth-samples", a->truth_samples, "stratified sub-samples per cell and axis for the truth")
+      ->capture_default_str()->check(CLI::Range(1, 16));
+  app.add_option("--luminance-subsamples", a->luminance_subsamples, "sub-pixels per axis, lamp-on frames")
+      ->capture_default_str()->check(CLI::Range(1, 16));
+  app.add_option("--target-subsamples", a->target_subsamples, "sub-pixels per axis, board frames")
+      ->capture_default_str()->check(CLI::Range(1, 16));
+  app.add_flag("--rgb", a->rgb, "RGB luminance frames instead of photopic (Y) ones");
+  app.add_flag("--no-truth", a->no_truth, "skip the true light field");
+  app.add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  app.callback([&run, a] { run = [a] { return RunSimulate(*a); }; });
+}
+
+}  // namespace nfp::cli
