@@ -36,7 +36,7 @@ nfp_add_test(acquisition_rig_test
 
 nfp_add_test(acquisition_capture_test
   SOURCES capture_test.cc
-  LIBS nfp::acquisition opencv_core opencv_calib3d opencv_imgproc opencv_imgcodecs
+  LIBS nfp::acquisition opencv_core opencv_calib3d opencv_imgproc OpenImageIO::OpenImageIO
   LABELS acquisition)
 
 if(NFP_BUILD_TESTS)

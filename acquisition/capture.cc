@@ -64,26 +64,47 @@ Eigen::Vector3d BoardRadiance(const CalibrationBoard& board, const Ray& ray_in_b
   return Eigen::Vector3d::Constant(board.Reflectance(p.x(), p.y()) * illuminance_lx / std::numbers::pi);
 }
 
-// Exposes an RGB radiance image into PNG samples: luminance (1 channel) or RGB.
-std::vector<uint16_t> ExposeFrame(const RgbImage& radiance, bool rgb, const CameraIntrinsics& camera,
-                                  const SensorModel& sensor, double exposure_s, uint64_t seed) {
-  const int w = radiance.width, h = radiance.height;
-  const size_t n = static_cast<size_t>(w) * h;
-  const int channels = rgb ? 3 : 1;
-  std::vector<uint16_t> out(n * channels);
-  for (int c = 0; c < channels; ++c) {
-    std::vector<float> plane(n);
-    if (rgb) {
-      std::copy(radiance.channel(c), radiance.channel(c) + n, plane.begin());
-    } else {
-      for (size_t i = 0; i < n; ++i) {
-        plane[i] = static_cast<float>(kLuminanceWeights[0] * radiance.channel(0)[i] +
+// The radiance the camera's channels see: luminance Y (1 plane) or R, G, B.
+std::vector<std::vector<float>> ChannelPlanes(const RgbImage& radiance, bool rgb) {
+  const size_t n = static_cast<size_t>(radiance.width) * radiance.height;
+  std::vector<std::vector<float>> planes;
+  if (rgb) {
+    for (int c = 0; c < 3; ++c) planes.emplace_back(radiance.channel(c), radiance.channel(c) + n);
+    return planes;
+  }
+  planes.emplace_back(n);
+  for (size_t i = 0; i < n; ++i) {
+    planes[0][i] = static_cast<float>(kLuminanceWeights[0] * radiance.channel(0)[i] +
                                       kLuminanceWeights[1] * radiance.channel(1)[i] +
                                       kLuminanceWeights[2] * radiance.channel(2)[i]);
-      }
-    }
-    const std::vector<uint16_t> dn = ExposeToDn(plane, w, h, camera, sensor, exposure_s, seed + 7919 * c);
+  }
+  return planes;
+}
+
+// Exposes a radiance image into interleaved PNG samples (DN, left-justified).
+std::vector<uint16_t> ExposeFrame(const RgbImage& radiance, bool rgb, const CameraIntrinsics& camera,
+                                  const SensorModel& sensor, double exposure_s, uint64_t seed) {
+  const auto planes = ChannelPlanes(radiance, rgb);
+  const size_t n = planes[0].size(), channels = planes.size();
+  std::vector<uint16_t> out(n * channels);
+  for (size_t c = 0; c < channels; ++c) {
+    const std::vector<uint16_t> dn =
+        ExposeToDn(planes[c], radiance.width, radiance.height, camera, sensor, exposure_s, seed + 7919 * c);
     for (size_t i = 0; i < n; ++i) out[i * channels + c] = ToPngSample(dn[i], sensor.bit_depth);
+  }
+  return out;
+}
+
+// The same as real-valued DN for EXR frames.
+std::vector<float> ExposeFrameFloat(const RgbImage& radiance, bool rgb, const CameraIntrinsics& camera,
+                                    const SensorModel& sensor, double exposure_s, uint64_t seed) {
+  const auto planes = ChannelPlanes(radiance, rgb);
+  const size_t n = planes[0].size(), channels = planes.size();
+  std::vector<float> out(n * channels);
+  for (size_t c = 0; c < channels; ++c) {
+    const std::vector<float> dn =
+        ExposeToFloat(planes[c], radiance.width, radiance.height, camera, sensor, exposure_s, seed + 7919 * c);
+    for (size_t i = 0; i < n; ++i) out[i * channels + c] = dn[i];
   }
   return out;
 }
@@ -211,7 +232,9 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
   manifest << YAML::Key << "channels" << YAML::Value << YAML::Flow << YAML::BeginSeq;
   if (options.rgb_frames) manifest << "R" << "G" << "B";
   else manifest << "Y";
-  manifest << YAML::EndSeq << YAML::EndMap;
+  manifest << YAML::EndSeq;
+  manifest << YAML::Key << "luminance_frames" << YAML::Value << (options.float_frames ? "exr_float_dn" : "png16_dn");
+  manifest << YAML::EndMap;
   EmitBoard(manifest, rig);
   manifest << YAML::Key << "patches" << YAML::Value << YAML::BeginSeq;
   for (const Patch& p : scene.patches) EmitPatch(manifest, p);
@@ -278,10 +301,16 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
     manifest << YAML::Key << "luminance" << YAML::Value << YAML::BeginSeq;
     for (size_t e = 0; e < rig.exposures.luminance_s.size(); ++e) {
       const double exposure = rig.exposures.luminance_s[e];
-      const std::vector<uint16_t> px = ExposeFrame(lamp, options.rgb_frames, camera, rig.sensor, exposure,
-                                                   Seed(rig.seed, kStreamLuminanceNoise, i * 64 + e));
-      const std::string file = dir + "/luminance_" + std::to_string(e) + ".png";
-      io::WritePng16(partial / file, px.data(), w, h, options.rgb_frames ? 3 : 1);
+      const uint64_t noise_seed = Seed(rig.seed, kStreamLuminanceNoise, i * 64 + e);
+      const std::string file =
+          dir + "/luminance_" + std::to_string(e) + (options.float_frames ? ".exr" : ".png");
+      if (options.float_frames) {
+        const std::vector<float> px = ExposeFrameFloat(lamp, options.rgb_frames, camera, rig.sensor, exposure, noise_seed);
+        io::WriteImage(partial / file, px.data(), w, h, options.rgb_frames ? 3 : 1, false);
+      } else {
+        const std::vector<uint16_t> px = ExposeFrame(lamp, options.rgb_frames, camera, rig.sensor, exposure, noise_seed);
+        io::WritePng16(partial / file, px.data(), w, h, options.rgb_frames ? 3 : 1);
+      }
       EmitFrame(manifest, file, exposure);
       ++summary.frames;
     }

@@ -3,10 +3,12 @@
 #include <gtest/gtest.h>
 
 #include <filesystem>
+#include <OpenImageIO/imageio.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
 #include "nfp/acquisition/poses_yaml.h"
+#include "nfp/acquisition/sensor.h"
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
 #include "nfp/io/image.h"
@@ -110,6 +112,33 @@ TEST_F(Capture, SameSeedSameBytes) {
                            "intrinsics/view_0001.png", "truth/camera_poses.yaml"}) {
     EXPECT_EQ(ReadFile(dir_ / "a" / file, 1 << 24), ReadFile(dir_ / "b" / file, 1 << 24)) << file;
   }
+}
+
+TEST_F(Capture, FloatFramesAreTheUnroundedDn) {
+  // Same noise draws, no quantization: a PNG sample's DN and the EXR's value
+  // agree to the rounding, 0.5 DN, wherever the ADC did not clip.
+  constexpr double kRoundingDn = 0.5 + 1e-3;  // plus float32 storage of DN < 4096
+  const fs::path rig_file = SmallRig(dir_, false);
+  options_.write_truth_light_field = false;
+  Simulate(rig_file, dir_ / "png");
+  options_.float_frames = true;
+  Simulate(rig_file, dir_ / "exr");
+  EXPECT_FALSE(fs::exists(dir_ / "exr/positions/0000/luminance_0.png"));
+  const int bits = LoadRigSpec(rig_file).sensor.bit_depth;
+  const io::Png16 png = io::ReadPng16(dir_ / "png/positions/0000/luminance_0.png");
+  auto in = OIIO::ImageInput::open((dir_ / "exr/positions/0000/luminance_0.exr").string());
+  ASSERT_TRUE(in);
+  ASSERT_EQ(in->spec().width, png.width);
+  std::vector<float> exr(png.samples.size());
+  ASSERT_TRUE(in->read_image(0, 0, 0, 1, OIIO::TypeDesc::FLOAT, exr.data()));
+  int compared = 0;
+  for (size_t i = 0; i < exr.size(); ++i) {
+    const int dn = FromPngSample(png.samples[i], bits);
+    if (dn <= 0 || dn >= (1 << bits) - 1) continue;
+    ASSERT_NEAR(exr[i], dn, kRoundingDn) << "sample " << i;
+    ++compared;
+  }
+  EXPECT_GT(compared, png.width * png.height / 2);
 }
 
 TEST_F(Capture, RefusesToOverwriteACapture) {

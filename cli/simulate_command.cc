@@ -23,6 +23,7 @@ struct SimulateArgs {
   int luminance_subsamples = 2;
   int target_subsamples = 4;
   bool rgb = false;
+  bool exr = false;
   bool no_truth = false;
   int threads = 0;
 };
@@ -47,6 +48,7 @@ int RunSimulate(const SimulateArgs& a) {
   options.luminance_subsamples_per_axis = a.luminance_subsamples;
   options.target_subsamples_per_axis = a.target_subsamples;
   options.rgb_frames = a.rgb;
+  options.float_frames = a.exr;
   options.write_truth_light_field = !a.no_truth;
   options.threads = a.threads;
   std::printf("simulate  rig %s (%s), scene %s -> %s\n", a.rig.c_str(), rig.name.c_str(), scene_file.string().c_str(),
@@ -90,6 +92,7 @@ void SetupSimulate(CLI::App& app, Run& run) {
   app.add_option("--target-subsamples", a->target_subsamples, "sub-pixels per axis, board frames")
       ->capture_default_str()->check(CLI::Range(1, 16));
   app.add_flag("--rgb", a->rgb, "RGB luminance frames instead of photopic (Y) ones");
+  app.add_flag("--exr", a->exr, "lamp-on frames as float EXR (noisy DN, not quantized)");
   app.add_flag("--no-truth", a->no_truth, "skip the true light field");
   app.add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
   app.callback([&run, a] { run = [a] { return RunSimulate(*a); }; });

@@ -8,6 +8,7 @@
 //   intrinsics/view_NNNN.png   board views for intrinsic calibration
 //   positions/NNNN/target.png  the board in place, lamp off, room lit
 //   positions/NNNN/luminance_E.png   lamp on, one per exposure of the bracket
+//                              (.exr with float_frames)
 //   truth/camera_poses.yaml    true and nominal intrinsics and poses (poses_yaml.h)
 //   truth/lightfield_PATCH.npy the true light field of each patch (RGB)
 //   truth/rig.yaml, truth/scene.yaml   copies of the inputs
@@ -38,6 +39,9 @@ struct SimulateOptions {
   double room_illuminance_lx = 500;       // lights the board in target and intrinsics frames
   double background_luminance_cd_m2 = 1;  // what a board ray that misses sees
   bool rgb_frames = false;
+  // Lamp-on frames as float EXR (DN as real numbers: noise, no quantization
+  // or clipping to the ADC range; ExposeToFloat) instead of 16-bit PNG.
+  bool float_frames = false;
   GridShape truth_grid{{32, 32, 32, 32}};
   int truth_samples_per_axis = 2;
   bool write_truth_light_field = true;
