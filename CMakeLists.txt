@@ -14,17 +14,9 @@ option(NFP_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer"
 option(NFP_FUZZ "Build libFuzzer harnesses (needs clang)" OFF)
 option(NFP_BUILD_BENCH "Build Google Benchmark programs" ON)
 option(NFP_BUILD_TESTS "Build GoogleTest suites" ON)
-# The tree walks count bits at every node; without the POPCNT instruction
-# (x86-64 baseline) each count is a library call. Every x86-64 CPU since
-# about 2009 has it; turn this off for older ones.
-option(NFP_POPCNT "Use the POPCNT instruction on x86-64" ON)
 
 include(cmake/Dependencies.cmake)
 include(cmake/Warnings.cmake)
-
-if(NFP_POPCNT AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
-  add_compile_options(-mpopcnt)
-endif()
 
 if(NFP_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=all)
