@@ -81,32 +81,35 @@ std::vector<std::vector<float>> ChannelPlanes(const RgbImage& radiance, bool rgb
   return planes;
 }
 
-// Exposes a radiance image into interleaved PNG samples (DN, left-justified).
-std::vector<uint16_t> ExposeFrame(const RgbImage& radiance, bool rgb, const CameraIntrinsics& camera,
-                                  const SensorModel& sensor, double exposure_s, uint64_t seed) {
+// Exposes each channel plane with `expose(plane, channel)` and interleaves the results.
+template <typename Sample, typename Expose>
+std::vector<Sample> ExposeChannels(const RgbImage& radiance, bool rgb, Expose&& expose) {
   const auto planes = ChannelPlanes(radiance, rgb);
   const size_t n = planes[0].size(), channels = planes.size();
-  std::vector<uint16_t> out(n * channels);
+  std::vector<Sample> out(n * channels);
   for (size_t c = 0; c < channels; ++c) {
-    const std::vector<uint16_t> dn =
-        ExposeToDn(planes[c], radiance.width, radiance.height, camera, sensor, exposure_s, seed + 7919 * c);
-    for (size_t i = 0; i < n; ++i) out[i * channels + c] = ToPngSample(dn[i], sensor.bit_depth);
+    const auto values = expose(planes[c], c);
+    for (size_t i = 0; i < n; ++i) out[i * channels + c] = values[i];
   }
   return out;
 }
 
-// The same as real-valued DN for EXR frames.
+// Interleaved PNG samples: DN, left-justified.
+std::vector<uint16_t> ExposeFrame(const RgbImage& radiance, bool rgb, const CameraIntrinsics& camera,
+                                  const SensorModel& sensor, double exposure_s, uint64_t seed) {
+  return ExposeChannels<uint16_t>(radiance, rgb, [&](const std::vector<float>& plane, size_t c) {
+    std::vector<uint16_t> dn = ExposeToDn(plane, radiance.width, radiance.height, camera, sensor, exposure_s, seed + 7919 * c);
+    for (uint16_t& x : dn) x = ToPngSample(x, sensor.bit_depth);
+    return dn;
+  });
+}
+
+// The same as real-valued DN, for EXR frames.
 std::vector<float> ExposeFrameFloat(const RgbImage& radiance, bool rgb, const CameraIntrinsics& camera,
                                     const SensorModel& sensor, double exposure_s, uint64_t seed) {
-  const auto planes = ChannelPlanes(radiance, rgb);
-  const size_t n = planes[0].size(), channels = planes.size();
-  std::vector<float> out(n * channels);
-  for (size_t c = 0; c < channels; ++c) {
-    const std::vector<float> dn =
-        ExposeToFloat(planes[c], radiance.width, radiance.height, camera, sensor, exposure_s, seed + 7919 * c);
-    for (size_t i = 0; i < n; ++i) out[i * channels + c] = dn[i];
-  }
-  return out;
+  return ExposeChannels<float>(radiance, rgb, [&](const std::vector<float>& plane, size_t c) {
+    return ExposeToFloat(plane, radiance.width, radiance.height, camera, sensor, exposure_s, seed + 7919 * c);
+  });
 }
 
 void EmitVector(YAML::Emitter& out, const char* key, const Eigen::Vector3d& v) {
