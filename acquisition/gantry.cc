@@ -21,13 +21,6 @@ constexpr double kDegToRad = std::numbers::pi / 180.0;
   throw Error(info);
 }
 
-// Rotation of a rotation vector (axis times angle, radians).
-Eigen::Matrix3d RotationOfVector(const Eigen::Vector3d& v) {
-  const double angle = v.norm();
-  if (angle == 0) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, v / angle).toRotationMatrix();
-}
-
 // luminaire_from_camera of a camera at angles (radians) on an arm of length r.
 Pose LuminaireFromArm(const Eigen::Vector3d& center, double r, double lat_rad, double lon_rad) {
   const double cl = std::cos(lat_rad), sl = std::sin(lat_rad), co = std::cos(lon_rad), so = std::sin(lon_rad);
@@ -218,7 +211,7 @@ Pose TrueCameraFromLuminaire(const GantryGeometry& geometry, const GantryAngles&
   const Pose luminaire_from_arm =
       LuminaireFromArm(geometry.center_in_luminaire_m, geometry.arm_length_m + errors.arm_length_error_m,
                        lat_deg * kDegToRad, lon_deg * kDegToRad);
-  const Pose arm_from_camera{RotationOfVector(errors.mount_tilt_deg * kDegToRad), errors.mount_offset_m};
+  const Pose arm_from_camera{Pose::FromRvecTvec(errors.mount_tilt_deg * kDegToRad, Eigen::Vector3d::Zero()).rotation, errors.mount_offset_m};
   return (luminaire_from_arm * arm_from_camera).Inverse();
 }
 

@@ -12,17 +12,6 @@
 namespace nfp::acquisition {
 namespace {
 
-// Local until Pose::rvec / Pose::FromRvecTvec land in camera.cc.
-Eigen::Vector3d RvecOf(const Eigen::Matrix3d& rotation) {
-  const Eigen::AngleAxisd aa(rotation);
-  return aa.angle() * aa.axis();
-}
-Eigen::Matrix3d RotationOfRvec(const Eigen::Vector3d& rvec) {
-  const double angle = rvec.norm();
-  if (angle == 0) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, rvec / angle).toRotationMatrix();
-}
-
 // Shortest text that reads back as the same double. YAML 1.1 readers
 // (PyYAML) take "5e-04" for a string: an exponent form gets a ".0".
 std::string Num(double x) {
@@ -77,7 +66,7 @@ CameraIntrinsics ReadCamera(const io::YamlMap& root, const std::string& prefix, 
 Pose ReadPose(const io::YamlMap& m, const std::string& prefix) {
   const std::vector<double> r = ReadMatrix(m, prefix + "rvec", 3, 1);
   const std::vector<double> t = ReadMatrix(m, prefix + "tvec", 3, 1);
-  return {RotationOfRvec({r[0], r[1], r[2]}), {t[0], t[1], t[2]}};
+  return Pose::FromRvecTvec({r[0], r[1], r[2]}, {t[0], t[1], t[2]});
 }
 
 }  // namespace
@@ -98,7 +87,7 @@ std::string FormatCameraPosesYaml(const CameraPosesRecord& record) {
     out << "    longitude_deg: " << Num(record.angles[i].longitude_deg) << "\n";
     for (const auto& [prefix, pose] : {std::pair<std::string, const Pose*>{"", &record.true_camera_from_luminaire[i]},
                                        {"nominal_", &record.nominal_camera_from_luminaire[i]}}) {
-      const Eigen::Vector3d r = RvecOf(pose->rotation);
+      const Eigen::Vector3d r = pose->rvec();
       WriteMatrix(out, "    ", prefix + "rvec", 3, 1, r.data());
       WriteMatrix(out, "    ", prefix + "tvec", 3, 1, pose->translation.data());
     }

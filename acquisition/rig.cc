@@ -15,12 +15,6 @@ constexpr double kMaxAngle_deg = 360;  // error means and sigmas
 constexpr double kMaxOffset_m = 1.0;
 constexpr double kMaxPrincipalPointError_px = 1e4;
 
-Eigen::Matrix3d RotationOfVector(const Eigen::Vector3d& v) {
-  const double angle = v.norm();
-  if (angle == 0) return Eigen::Matrix3d::Identity();
-  return Eigen::AngleAxisd(angle, v / angle).toRotationMatrix();
-}
-
 NormalDistribution ParseNormal(const io::YamlMap& m, double max_abs) {
   NormalDistribution d;
   d.mean = m.Number("mean", 0.0, -max_abs, max_abs);
@@ -71,7 +65,7 @@ Pose ParsePose(const io::YamlMap& m) {
   const Eigen::Vector3d tvec = m.Vector3("tvec_m");
   if (rvec.norm() > 2 * std::numbers::pi) m.Fail("rvec", "rotation angle |rvec| must be at most 2 pi radians");
   if (tvec.cwiseAbs().maxCoeff() > kMaxLength_m) m.Fail("tvec_m", "must be within 1 km");
-  return {RotationOfVector(rvec), tvec};
+  return Pose::FromRvecTvec(rvec, tvec);
 }
 
 }  // namespace
