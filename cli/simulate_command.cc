@@ -38,9 +38,19 @@ fs::path SceneFile(const std::string& scene) {
                .rule = "no such scene: give a .yaml path or one of spheres, lamp, room (configs/scenes/)"});
 }
 
+// A relative rig path that is not found here is looked up in the source tree,
+// so the default works from any directory.
+fs::path RigFile(const std::string& rig) {
+  const fs::path path(rig);
+  if (fs::exists(path) || path.is_absolute()) return path;
+  const fs::path in_source = fs::path(NFP_SOURCE_DIR) / path;
+  return fs::exists(in_source) ? in_source : path;
+}
+
 int RunSimulate(const SimulateArgs& a) {
   const fs::path scene_file = SceneFile(a.scene);
-  const acquisition::RigSpec rig = acquisition::LoadRigSpec(a.rig);
+  const fs::path rig_file = RigFile(a.rig);
+  const acquisition::RigSpec rig = acquisition::LoadRigSpec(rig_file);
   const acquisition::Scene scene = acquisition::LoadScene(scene_file);
   acquisition::SimulateOptions options;
   options.truth_grid = MakeGridShape(a.truth_size, a.truth_size, a.truth_size, a.truth_size);
@@ -51,13 +61,13 @@ int RunSimulate(const SimulateArgs& a) {
   options.float_frames = a.exr;
   options.write_truth_light_field = !a.no_truth;
   options.threads = a.threads;
-  std::printf("simulate  rig %s (%s), scene %s -> %s\n", a.rig.c_str(), rig.name.c_str(), scene_file.string().c_str(),
+  std::printf("simulate  rig %s (%s), scene %s -> %s\n", rig_file.string().c_str(), rig.name.c_str(), scene_file.string().c_str(),
               a.output.c_str());
   std::unique_ptr<ProgressBar> bar;
   std::string stage;
   std::mutex mutex;
   const acquisition::SimulateSummary s = acquisition::SimulateCapture(
-      rig, scene, a.rig, scene_file, a.output, options,
+      rig, scene, rig_file, scene_file, a.output, options,
       [&](const std::string& now, int64_t done, int64_t total) {
         std::lock_guard<std::mutex> lock(mutex);
         if (now != stage) {

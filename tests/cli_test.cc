@@ -129,6 +129,17 @@ TEST_F(Cli, BadInputIsOneClearMessageAndLeavesOutputsAlone) {
   EXPECT_FALSE(fs::exists(Path("v.npy")));
 }
 
+TEST_F(Cli, SimulateRejectsABadRigFileByLineAndCreatesNothing) {
+  WriteFileAtomic(Path("bad_rig.yaml"), std::string("format_version: 1\nname: x\nseed: 1\ngantry: {arm_length_m: .nan}\n"));
+  const Result r = Nfp("simulate --rig " + Path("bad_rig.yaml") + " --scene lamp -o " + Path("cap"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("bad_rig.yaml:4:24: gantry.arm_length_m"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Path("cap")));
+  const Result scene = Nfp("simulate --scene no_such_scene -o " + Path("cap"));
+  EXPECT_EQ(scene.status, 1);
+  EXPECT_NE(scene.output.find("no_such_scene"), std::string::npos) << scene.output;
+}
+
 TEST(CliDemo, WritesItsOutputsAndAgreesWithItself) {
   const fs::path dir = fs::temp_directory_path() / ("nfp_demo_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
