@@ -5,6 +5,7 @@ add_library(nfp_acquisition
   board.cc
   camera.cc
   capture.cc
+  capture_manifest.cc
   gantry.cc
   light_field.cc
   poses_yaml.cc

@@ -7,6 +7,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 
+#include "nfp/acquisition/capture_manifest.h"
 #include "nfp/acquisition/poses_yaml.h"
 #include "nfp/acquisition/sensor.h"
 #include "nfp/core/error.h"
@@ -139,6 +140,73 @@ TEST_F(Capture, FloatFramesAreTheUnroundedDn) {
     ++compared;
   }
   EXPECT_GT(compared, png.width * png.height / 2);
+}
+
+TEST_F(Capture, ManifestReadsBackWhatTheSimulatorWrote) {
+  const fs::path rig_file = SmallRig(dir_, false);
+  options_.write_truth_light_field = false;
+  const fs::path out = dir_ / "cap";
+  Simulate(rig_file, out);
+  const RigSpec rig = LoadRigSpec(rig_file);
+  const CaptureManifest m = ReadCaptureManifest(out);
+  EXPECT_TRUE(m.simulated);
+  EXPECT_EQ(m.rig_type, "two_axis_gantry");
+  EXPECT_EQ(m.gantry.arm_length_m, rig.gantry.arm_length_m);
+  EXPECT_EQ(m.nominal_camera.fx, rig.camera.fx);
+  EXPECT_EQ(m.nominal_camera.distortion, rig.camera.distortion);
+  EXPECT_EQ(m.sensor.bit_depth, rig.sensor.bit_depth);
+  EXPECT_EQ(m.png_sample_shift, 16 - rig.sensor.bit_depth);
+  EXPECT_EQ(m.channels, std::vector<std::string>{"Y"});
+  EXPECT_EQ(m.board.type(), BoardType::kCharuco);
+  EXPECT_EQ(m.board.squares_x(), rig.board.squares_x());
+  EXPECT_LT((m.luminaire_from_board.translation - rig.luminaire_from_board.translation).norm(), 1e-15);
+  ASSERT_EQ(m.patches.size(), 1u);
+  EXPECT_EQ(m.patches[0].name, "opening");
+  EXPECT_EQ(m.intrinsics.size(), 2u);
+  ASSERT_EQ(m.positions.size(), 3u);
+  const RigRealisation real = RealiseRig(rig);
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    EXPECT_EQ(m.positions[i].index, static_cast<int>(i));
+    EXPECT_TRUE(fs::is_regular_file(m.positions[i].target.path));
+    EXPECT_EQ(m.positions[i].luminance.size(), 1u);
+    const Pose nominal = m.NominalCameraFromLuminaire(i);
+    EXPECT_LT((nominal.translation - real.nominal_camera_from_luminaire[i].translation).norm(), 1e-12);
+  }
+  EXPECT_THROW(m.FindPatch("window"), Error);
+}
+
+TEST_F(Capture, ManifestErrorsNameTheLineAndField) {
+  const fs::path rig_file = SmallRig(dir_, false);
+  options_.write_truth_light_field = false;
+  const fs::path out = dir_ / "cap";
+  Simulate(rig_file, out);
+  const std::string good = ReadFile(out / "capture.yaml", 1 << 20);
+  struct Case {
+    std::string from, to, field;
+  };
+  const std::vector<Case> cases = {
+      {"positions/0001/target.png", "positions/0001/missing.png", "positions[1].target.file"},
+      {"positions/0001/target.png", "../outside.png", "positions[1].target.file"},
+      {"positions/0001/target.png", "/etc/passwd", "positions[1].target.file"},
+      {"index: 2", "index: 1", "positions[2].index"},
+      {"format_version: 1", "format_version: 7", "format_version"},
+      {"png_sample_shift: 4", "png_sample_shift: 3", "sensor.png_sample_shift"},
+      {"channels: [Y]", "channels: [Y, Z]", "sensor.channels"},
+      {"simulated: true", "simulated: true\nsimulatd: true", "simulatd"},
+      {"arm_length_m: 1", "arm_length_m: .nan", "rig.arm_length_m"},
+  };
+  for (const Case& c : cases) {
+    WriteFileAtomic(out / "capture.yaml", Replace(good, c.from, c.to));
+    try {
+      ReadCaptureManifest(out);
+      ADD_FAILURE() << "accepted " << c.to;
+    } catch (const Error& e) {
+      EXPECT_EQ(e.info().field, c.field) << e.what();
+      EXPECT_GT(e.info().line, 0) << e.what();
+      EXPECT_NE(std::string(e.what()).find("capture.yaml"), std::string::npos) << e.what();
+    }
+  }
+  EXPECT_THROW(ReadCaptureManifest(dir_ / "nothing"), Error);
 }
 
 TEST_F(Capture, RefusesToOverwriteACapture) {

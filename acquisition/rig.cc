@@ -37,6 +37,8 @@ Hemisphere ParseHemisphere(const io::YamlMap& m) {
   return h == "lower" ? Hemisphere::kLower : h == "upper" ? Hemisphere::kUpper : Hemisphere::kFull;
 }
 
+}  // namespace
+
 CalibrationBoard ParseBoard(const io::YamlMap& m) {
   BoardAppearance a;
   a.white_reflectance = m.Number("white_reflectance", a.white_reflectance, 0, 1);
@@ -67,8 +69,6 @@ Pose ParsePose(const io::YamlMap& m) {
   if (tvec.cwiseAbs().maxCoeff() > kMaxLength_m) m.Fail("tvec_m", "must be within 1 km");
   return Pose::FromRvecTvec(rvec, tvec);
 }
-
-}  // namespace
 
 RigSpec ParseRigSpec(const io::YamlMap& root) {
   RigSpec rig;

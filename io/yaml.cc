@@ -143,6 +143,18 @@ std::vector<double> YamlMap::Numbers(const std::string& key, int n) const {
   return out;
 }
 
+std::vector<std::string> YamlMap::Strings(const std::string& key) const {
+  const YAML::Node node = Get(key);
+  if (!node.IsSequence()) FailAt(node, key, "", "must be a list of strings");
+  std::vector<std::string> out;
+  for (size_t i = 0; i < node.size(); ++i) {
+    const YAML::Node item = node[i];
+    if (!item.IsScalar()) FailAt(item, key + "[" + std::to_string(i) + "]", "", "must be a string");
+    out.push_back(item.Scalar());
+  }
+  return out;
+}
+
 Eigen::Vector3d YamlMap::Vector3(const std::string& key) const {
   const std::vector<double> v = Numbers(key, 3);
   return {v[0], v[1], v[2]};

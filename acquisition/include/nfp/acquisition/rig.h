@@ -93,6 +93,14 @@ struct RigSpec {
   ExposureSpec exposures;
 };
 
+// The board section (type, sizes, square_length_m, margin_m and optional
+// white_reflectance, black_reflectance), as the rig file and capture.yaml
+// write it; luminaire_from_board is read by ParsePose. Neither calls
+// CheckAllKeysUsed.
+CalibrationBoard ParseBoard(const io::YamlMap& m);
+// {rvec: [...] (radians, |rvec| <= 2 pi), tvec_m: [...] (within 1 km)}.
+Pose ParsePose(const io::YamlMap& m);
+
 // Parses a whole rig file; every key must be read (CheckAllKeysUsed).
 RigSpec ParseRigSpec(const io::YamlMap& root);
 RigSpec LoadRigSpec(const std::filesystem::path& path);

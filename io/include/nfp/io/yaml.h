@@ -43,6 +43,7 @@ class YamlMap {
   // A list of exactly `n` numbers (any n when n < 0).
   std::vector<double> Numbers(const std::string& key, int n = -1) const;
   Eigen::Vector3d Vector3(const std::string& key) const;
+  std::vector<std::string> Strings(const std::string& key) const;  // a list of scalars
   // Optional values: `fallback` when the key is absent, checked like the above when present.
   double Number(const std::string& key, double fallback, double lo, double hi) const;
   int Integer(const std::string& key, int fallback, int lo, int hi) const;

@@ -1,0 +1,157 @@
+#include "nfp/acquisition/capture_manifest.h"
+
+#include <cmath>
+#include <set>
+
+#include "nfp/acquisition/capture.h"
+#include "nfp/acquisition/rig.h"
+#include "nfp/core/error.h"
+#include "nfp/io/yaml.h"
+
+namespace nfp::acquisition {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr double kMaxExposure_s = 3600;   // an hour: anything longer is a typo
+constexpr double kMaxLength_m = 1e3;
+constexpr int kMaxFramesPerPosition = 32;  // ExposureBracket's limit
+constexpr int kMaxPositions = 100000;
+
+// A frame path must stay inside the capture directory and name a regular file.
+CaptureFrame ReadFrame(const io::YamlMap& m, const fs::path& dir) {
+  CaptureFrame f;
+  f.file = m.String("file");
+  const fs::path rel(f.file);
+  if (f.file.empty() || rel.is_absolute()) m.Fail("file", "must be a relative path inside the capture directory");
+  for (const auto& part : rel) {
+    if (part == "..") m.Fail("file", "must not leave the capture directory ('..')");
+  }
+  f.path = dir / rel;
+  if (!fs::is_regular_file(f.path)) m.Fail("file", "no such file: " + f.path.string());
+  f.exposure_s = m.Number("exposure_s", 1e-9, kMaxExposure_s);
+  m.CheckAllKeysUsed();
+  return f;
+}
+
+Patch ReadManifestPatch(const io::YamlMap& m) {
+  Patch p;
+  p.name = m.String("name");
+  if (p.name.empty()) m.Fail("name", "must not be empty");
+  p.origin = m.Vector3("origin_m");
+  p.tangent = m.Vector3("tangent");
+  p.normal = m.Vector3("normal");
+  p.width_m = m.Number("width_m", 1e-6, kMaxLength_m);
+  p.height_m = m.Number("height_m", 1e-6, kMaxLength_m);
+  if (p.origin.cwiseAbs().maxCoeff() > kMaxLength_m) m.Fail("origin_m", "must be within 1 km");
+  // Written with 17 digits: unit and orthogonal to far better than this.
+  constexpr double kFrameTolerance = 1e-6;
+  if (std::abs(p.tangent.norm() - 1) > kFrameTolerance) m.Fail("tangent", "must be a unit vector");
+  if (std::abs(p.normal.norm() - 1) > kFrameTolerance) m.Fail("normal", "must be a unit vector");
+  if (std::abs(p.tangent.dot(p.normal)) > kFrameTolerance) m.Fail("tangent", "must be orthogonal to normal");
+  p.tangent.normalize();
+  p.normal = (p.normal - p.normal.dot(p.tangent) * p.tangent).normalized();
+  ValidatePatch(p, m.path());
+  m.CheckAllKeysUsed();
+  return p;
+}
+
+}  // namespace
+
+Pose CaptureManifest::NominalCameraFromLuminaire(size_t i) const {
+  NFP_CHECK_LT(i, positions.size());
+  return acquisition::NominalCameraFromLuminaire(gantry, positions[i].nominal_angles);
+}
+
+const Patch& CaptureManifest::FindPatch(const std::string& name) const {
+  std::string names;
+  for (const Patch& p : patches) {
+    if (p.name == name) return p;
+    names += (names.empty() ? "" : ", ") + p.name;
+  }
+  throw Error({.file = (directory / "capture.yaml").string(), .field = "patches", .value = name,
+               .rule = "no patch of that name (the capture has: " + names + ")"});
+}
+
+CaptureManifest ReadCaptureManifest(const fs::path& capture_dir) {
+  if (!fs::is_directory(capture_dir)) {
+    throw Error({.file = capture_dir.string(), .rule = "is not a capture directory (no such directory)"});
+  }
+  const fs::path file = capture_dir / "capture.yaml";
+  if (!fs::is_regular_file(file)) throw Error({.file = file.string(), .rule = "missing: not a capture directory"});
+  const io::YamlMap top = io::YamlMap::LoadFile(file);
+
+  CaptureManifest c;
+  c.directory = fs::absolute(capture_dir);
+  if (top.String("format") != "nearfield-capture") top.Fail("format", "must be 'nearfield-capture'");
+  c.format_version = top.Integer("format_version", 1, 1000);
+  if (c.format_version != kCaptureFormatVersion) {
+    top.Fail("format_version", "this build reads version " + std::to_string(kCaptureFormatVersion));
+  }
+  c.simulated = top.Bool("simulated", false);
+
+  const io::YamlMap rig = top.Map("rig");
+  c.rig_name = rig.String("name", "");
+  c.rig_type = rig.Choice("type", {"two_axis_gantry"});
+  c.gantry.arm_length_m = rig.Number("arm_length_m", 1e-3, kMaxLength_m);
+  c.gantry.center_in_luminaire_m = rig.Vector3("center_in_luminaire_m");
+  if (c.gantry.center_in_luminaire_m.cwiseAbs().maxCoeff() > kMaxLength_m) {
+    rig.Fail("center_in_luminaire_m", "must be within 1 km");
+  }
+
+  c.nominal_camera = ParseCameraIntrinsics(top.Map("camera"));
+
+  const io::YamlMap sensor = top.Map("sensor");
+  c.sensor = ParseSensorModel(sensor);
+  c.png_sample_shift = sensor.Integer("png_sample_shift", 0, 8);
+  if (c.png_sample_shift != 16 - c.sensor.bit_depth) {
+    sensor.Fail("png_sample_shift", "must be 16 - bit_depth = " + std::to_string(16 - c.sensor.bit_depth));
+  }
+  const std::vector<std::string> mono{"Y"}, rgb{"R", "G", "B"};
+  c.channels = sensor.Strings("channels");
+  if (c.channels != mono && c.channels != rgb) sensor.Fail("channels", "must be [Y] or [R, G, B]");
+  const std::string frames = sensor.Choice("luminance_frames", {"png16_dn", "exr_float_dn"});
+  c.luminance_format = frames == "png16_dn" ? PixelFormat::kPng16 : PixelFormat::kExrFloat;
+
+  const io::YamlMap board = top.Map("board");
+  c.board = ParseBoard(board);
+  c.luminaire_from_board = ParsePose(board.Map("luminaire_from_board"));
+
+  for (const io::YamlMap& p : top.MapList("patches")) {
+    Patch patch = ReadManifestPatch(p);
+    for (const Patch& q : c.patches) {
+      if (q.name == patch.name) p.Fail("name", "duplicate patch name '" + patch.name + "'");
+    }
+    c.patches.push_back(std::move(patch));
+  }
+  if (c.patches.empty()) top.Fail("patches", "a capture needs at least one reference patch");
+
+  for (const io::YamlMap& f : top.MapList("intrinsics")) c.intrinsics.push_back(ReadFrame(f, c.directory));
+
+  const std::vector<io::YamlMap> positions = top.MapList("positions");
+  if (positions.empty()) top.Fail("positions", "a capture needs at least one gantry position");
+  if (positions.size() > kMaxPositions) top.Fail("positions", "more than 100000 positions");
+  std::set<int> indices;
+  for (const io::YamlMap& p : positions) {
+    CapturePosition pos;
+    pos.index = p.Integer("index", 0, kMaxPositions - 1);
+    if (!indices.insert(pos.index).second) p.Fail("index", "duplicate position index");
+    pos.nominal_angles.latitude_deg = p.Number("latitude_deg", -90, 90);
+    pos.nominal_angles.longitude_deg = p.Number("longitude_deg", -360, 720);
+    pos.target = ReadFrame(p.Map("target"), c.directory);
+    for (const io::YamlMap& f : p.MapList("luminance")) pos.luminance.push_back(ReadFrame(f, c.directory));
+    if (pos.luminance.empty()) p.Fail("luminance", "needs at least one lamp-on frame");
+    if (pos.luminance.size() > kMaxFramesPerPosition) p.Fail("luminance", "more than 32 frames");
+    for (size_t e = 1; e < pos.luminance.size(); ++e) {
+      if (!(pos.luminance[e].exposure_s > pos.luminance[e - 1].exposure_s)) {
+        p.Fail("luminance", "exposures must be strictly ascending (a bracket)");
+      }
+    }
+    p.CheckAllKeysUsed();
+    c.positions.push_back(std::move(pos));
+  }
+  top.CheckAllKeysUsed();
+  return c;
+}
+
+}  // namespace nfp::acquisition

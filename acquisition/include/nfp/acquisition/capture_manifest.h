@@ -1,0 +1,69 @@
+// Reading a capture directory's manifest (capture.yaml, shared/DESIGN.md):
+// what calibration, resampling and the pipeline know about a capture. A real
+// rig and the simulator write the same file; nothing here reads truth/.
+//
+// Validation is strict and happens before any image is opened: unknown keys,
+// wrong types, NaN / Inf and out-of-range numbers, frame paths that are
+// absolute or leave the directory, missing frame files, duplicate position
+// indices, and a board, camera or sensor the rest of the pipeline cannot use
+// are nfp::Errors naming capture.yaml, the line, column and field.
+#pragma once
+
+#include <Eigen/Core>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "nfp/acquisition/board.h"
+#include "nfp/acquisition/camera.h"
+#include "nfp/acquisition/gantry.h"
+#include "nfp/acquisition/sensor.h"
+#include "nfp/core/patch.h"
+
+namespace nfp::acquisition {
+
+// One image file and its exposure. `file` is as written in the manifest
+// (relative to the capture directory); `path` is absolute.
+struct CaptureFrame {
+  std::string file;
+  std::filesystem::path path;
+  double exposure_s = 0;
+};
+
+struct CapturePosition {
+  int index = 0;
+  GantryAngles nominal_angles;  // encoder readings
+  CaptureFrame target;          // the board, lamp off
+  std::vector<CaptureFrame> luminance;  // lamp on, ascending exposure (a bracket)
+};
+
+struct CaptureManifest {
+  std::filesystem::path directory;  // absolute
+  int format_version = 0;
+  bool simulated = false;
+  std::string rig_name;
+  std::string rig_type;             // "two_axis_gantry"
+  GantryGeometry gantry;            // nominal
+  CameraIntrinsics nominal_camera;  // the datasheet's values
+  SensorModel sensor;
+  int png_sample_shift = 0;         // 16 - bit_depth: DN << shift in 16-bit PNGs
+  std::vector<std::string> channels;  // {"Y"} or {"R", "G", "B"}
+  PixelFormat luminance_format = PixelFormat::kPng16;
+  CalibrationBoard board = CalibrationBoard::Chessboard(9, 6, 0.025);
+  Pose luminaire_from_board;        // the target plate on the mount
+  std::vector<Patch> patches;
+  std::vector<CaptureFrame> intrinsics;  // board views for intrinsic calibration
+  std::vector<CapturePosition> positions;
+
+  // The nominal pose of position `i` (0-based into `positions`): its encoder
+  // angles on the nominal gantry geometry.
+  Pose NominalCameraFromLuminaire(size_t i) const;
+  // The patch called `name`; throws nfp::Error listing the patch names.
+  const Patch& FindPatch(const std::string& name) const;
+};
+
+// Reads and validates `capture_dir`/capture.yaml (see the header comment).
+// Throws nfp::Error if the directory or manifest is missing or invalid.
+CaptureManifest ReadCaptureManifest(const std::filesystem::path& capture_dir);
+
+}  // namespace nfp::acquisition
