@@ -11,6 +11,8 @@ packages=(
   libopenimageio-dev openimageio-tools
   libopencv-dev libceres-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  gnuplot-nox                     # the report's plots (SVG)
+  ccache                          # faster rebuilds (used when present)
   python3
 )
 

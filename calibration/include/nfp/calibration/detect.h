@@ -1,0 +1,53 @@
+// Finding the calibration board in images: chessboards with OpenCV's
+// findChessboardCornersSB, ChArUco boards with cv::aruco (markers, then the
+// interpolated chessboard corners), every corner refined to sub-pixel
+// accuracy. Each image gets diagnostics, and images with too few corners,
+// blur, saturation or the board edge-on are marked unusable with the reason;
+// none is silently used or silently dropped.
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "nfp/acquisition/board.h"
+#include "nfp/acquisition/capture_manifest.h"
+#include "nfp/calibration/observations.h"
+
+namespace nfp::calibration {
+
+struct DetectOptions {
+  int min_corners = 12;               // fewer: unusable
+  double min_sharpness = 5;           // variance of the Laplacian (8-bit scale) below: blurred
+  double max_saturated_fraction = 0.02;  // of the board's pixels at the top code
+  double max_board_tilt_deg = 75;     // steeper (more edge-on): unusable
+  bool refine_corners = true;         // cv::cornerSubPix after detection
+  int threads = 0;                    // 0: all cores
+  void Validate() const;              // throws nfp::Error naming the field
+};
+
+// (done, total) images.
+using DetectProgress = std::function<void(int done, int total)>;
+
+// Every intrinsics view and every position's target frame of a capture, in
+// manifest order (intrinsics first). 16-bit PNG frames are read with the
+// manifest's sample shift. Throws nfp::Error naming the file for an image that
+// cannot be read or whose size differs from the camera's.
+std::vector<ViewObservations> DetectCapture(const acquisition::CaptureManifest& capture, const DetectOptions& options,
+                                            const DetectProgress& progress = {});
+
+// A plain folder of board photos (8- or 16-bit PNG, JPEG, TIFF; colour is
+// converted to grey), as a user calibrating a new camera has: every image
+// file in `dir`, sorted by name, as kIntrinsics views. Throws nfp::Error if
+// the folder has no images or the images differ in size.
+std::vector<ViewObservations> DetectImageFolder(const std::filesystem::path& dir,
+                                                const acquisition::CalibrationBoard& board,
+                                                const DetectOptions& options, const DetectProgress& progress = {});
+
+// A board from the command line: "chessboard:COLSxROWS:SQUARE_M" (inner
+// corners) or "charuco:SQUARES_XxSQUARES_Y:SQUARE_M:MARKER_M:DICTIONARY".
+// Throws nfp::Error naming the part that is wrong.
+acquisition::CalibrationBoard ParseBoardSpec(const std::string& spec);
+
+}  // namespace nfp::calibration

@@ -1,0 +1,45 @@
+// What board detection found in one image: the seam between detection
+// (detect.h) and the solver (calibrate.h). Pixels follow OpenCV's convention:
+// integer coordinates are pixel centres, (0, 0) the top-left pixel's centre.
+#pragma once
+
+#include <Eigen/Core>
+#include <limits>
+#include <string>
+#include <vector>
+
+namespace nfp::calibration {
+
+enum class ViewKind {
+  kIntrinsics,  // a board view for intrinsics only (its pose is a nuisance)
+  kPosition,    // the target frame of a gantry position (its pose is wanted)
+};
+
+// Per-image diagnostics, reported for every image, used or not.
+struct ViewDiagnostics {
+  int corners_found = 0;
+  int corners_possible = 0;
+  double sharpness = std::numeric_limits<double>::quiet_NaN();  // variance of the Laplacian, 8-bit scale
+  double saturated_fraction = 0;  // of the pixels at the top code
+  // Angle between the camera's axis and the board normal, from a PnP with
+  // the nominal camera (NaN when not computed): near 90 is edge-on.
+  double board_tilt_deg = std::numeric_limits<double>::quiet_NaN();
+  double refine_shift_rms_px = std::numeric_limits<double>::quiet_NaN();  // sub-pixel refinement's moves
+};
+
+struct ViewObservations {
+  std::string image;      // the file, as the manifest (or the folder listing) names it
+  ViewKind kind = ViewKind::kIntrinsics;
+  int position = -1;      // kPosition: index into CaptureManifest::positions
+  int width_px = 0, height_px = 0;
+  // Board corner ids: indices into CalibrationBoard::corners_in_board()
+  // (chessboard: row-major k; ChArUco: the chessboard corner id). Same
+  // length as pixels, ascending, no duplicates.
+  std::vector<int> ids;
+  std::vector<Eigen::Vector2d> pixels;
+  bool usable = false;
+  std::string reason;     // why not usable: "board not found", "12 corners < 20", "edge-on (84 deg)" ...
+  ViewDiagnostics diagnostics;
+};
+
+}  // namespace nfp::calibration
