@@ -1,6 +1,59 @@
 // Resampling: calibrated camera pixels onto the light-field grid
 // L(u, v, kappa, lambda) of a reference patch (shared/DESIGN.md), with the
 // per-cell uncertainty and a coverage mask, ready for the codec.
+//
+// The radiance a camera pixel records is that of the ray from the patch
+// point it sees towards the camera centre. For a patch point P and camera j,
+// the light direction is d_j(P) = (c_j - P) / |c_j - P| and the radiance is
+// the camera's image at Project(camera_from_luminaire * P): the lookup
+// depends on P only, not on the direction wanted. Three resamplers:
+//   nearest:     per (P, d), the camera of the Delaunay triangle containing d
+//                (below) whose direction is nearest to d in Nusselt space;
+//   interpolate: the cameras that see P, their directions d_j(P) in Nusselt
+//                coordinates of the patch, triangulated (a 2D Delaunay per
+//                sample point P, OpenCV's Subdiv2D); barycentric weights of
+//                the triangle containing d, bilinear lookup in each image;
+//   splat:       every pixel's ray (camera.Unproject, into the luminaire
+//                frame, intersected with the patch plane) pushed into the 4D
+//                grid with a quadrilinear (tent) kernel, then pull-push hole
+//                filling (Gortler et al., "The Lumigraph", SIGGRAPH 1996,
+//                section 3.2), halving the direction axes before the spatial
+//                ones by default (the cameras sample space densely and
+//                direction sparsely).
+// Visibility: camera j sees P if P projects inside its image, in front of it,
+// and d_j(P) . N > 0. Occlusion by the luminaire itself is not modelled: a
+// planar emitting patch cannot hide its own points from a camera in front of
+// it; a real luminaire part in front of the patch plane would need a model.
+//
+// Cell averages: every cell is averaged over subsamples_per_axis^4 stratified
+// sub-samples (midpoints of the strata). A direction sub-sample outside the
+// disk carries L = 0; cells cut by the rim are the mean over their inside
+// sub-samples times the inside fraction (DiskCoverage), so a cell holds the
+// box-filter average of L with L = 0 outside the disk (the quantity the Haar
+// scaling function measures and flux integrates). A rim sliver with no
+// sub-sample inside gets the centroid of its inside part.
+//
+// Coverage: a direction sub-sample is covered at P if it lies inside the
+// convex hull of the directions of the cameras that see P (inside a Delaunay
+// triangle). A cell inside the disk is covered (1) if at least
+// kMinCoveredFraction of its inside sub-samples are; otherwise it is flagged
+// 0, left zero, and counted as uncovered. The hull rule applies to all three
+// methods: interpolation and pull-push fill holes between cameras, never
+// beyond the outermost ones (the gantry's reach, grazing directions).
+//
+// Uncertainty: image noise is propagated through the weights, assuming the
+// pixels of different sub-samples and cameras independent (sub-samples are
+// farther apart than a pixel's footprint at the working distance); the
+// calibration's share is the per-cell variance of the radiance over
+// calibration_draws re-resamplings under calibrations drawn from its
+// covariance (calibration::SampleCalibrations), the images read once for all.
+//
+// Memory: the grid (a few planes of it), one camera's geometry (pixel rays
+// for splatting), and per used position one radiance and one variance per
+// spatial sample point and channel (interpolate, nearest); the images are
+// read one position at a time, the next one prefetched while the current one
+// is resampled. Results do not depend on the thread count: every output cell
+// is written by one thread in a fixed order.
 #pragma once
 
 #include <cstdint>
@@ -30,8 +83,16 @@ struct ResampleOptions {
   int calibration_draws = 0;       // > 0: also the calibration's share of the uncertainty, by this many re-resamplings
   uint64_t seed = 1;
   int threads = 0;                 // 0: all cores
+  // Splatting's pull-push: halve the direction axes first (true) or all four
+  // together as the Lumigraph did (false).
+  bool pull_push_angular_first = true;
   void Validate() const;           // throws nfp::Error naming the field
 };
+
+// A cell inside the disk needs at least this fraction of its inside
+// sub-samples inside the cameras' hull to count as covered: a cell mostly
+// beyond the outermost camera would otherwise be extrapolated from its edge.
+inline constexpr double kMinCoveredFraction = 0.5;
 
 struct ResampleSummary {
   double seconds = 0;
@@ -40,6 +101,10 @@ struct ResampleSummary {
   int64_t covered_cells = 0;       // inside the direction disk and seen by some camera
   int64_t uncovered_cells = 0;     // inside the disk, seen by none (flagged, left zero)
   int positions_used = 0;
+  int64_t outside_disk_cells = 0;  // wholly outside the direction disk (zero by definition)
+  int64_t saturated_px = 0;        // pixel-channels with no usable exposure, over all positions
+  int calibration_draws = 0;
+  int threads = 0;
 };
 
 struct ResampledLightField {
@@ -60,5 +125,11 @@ using ResampleProgress = std::function<void(const std::string& stage, int64_t do
 ResampledLightField Resample(const acquisition::CaptureManifest& capture, const calibration::Calibration& calibration,
                              const Patch& patch, const ResampleOptions& options,
                              const ResampleProgress& progress = {});
+
+// Reads and converts every used position's frames as Resample does (the same
+// photometry, the same prefetch) and discards them: the baseline its time is
+// compared with. Returns the wall time in seconds.
+double ReadAllPositions(const acquisition::CaptureManifest& capture, const calibration::Calibration& calibration,
+                        int threads = 0);
 
 }  // namespace nfp::resample

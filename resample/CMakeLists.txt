@@ -1,0 +1,21 @@
+# nfp::resample: calibrated camera pixels onto the light-field grid (issue 5).
+# OpenCV (Subdiv2D, imgproc) and OpenImageIO (EXR frames) are private.
+add_library(nfp_resample
+  engines.cc
+  photometry.cc
+  resample.cc)
+add_library(nfp::resample ALIAS nfp_resample)
+target_include_directories(nfp_resample PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(nfp_resample PRIVATE ${PROJECT_SOURCE_DIR})
+target_link_libraries(nfp_resample
+  PUBLIC nfp::core nfp::acquisition nfp::calibration
+  PRIVATE nfp::io opencv_core opencv_imgproc OpenImageIO::OpenImageIO Threads::Threads nfp_warnings)
+
+nfp_add_test(resample_test
+  SOURCES photometry_test.cc resample_test.cc
+  LIBS nfp::resample nfp::io OpenImageIO::OpenImageIO
+  LABELS resample)
+if(NFP_BUILD_TESTS)
+  target_compile_definitions(resample_test PRIVATE
+    NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes" NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs")
+endif()

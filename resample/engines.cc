@@ -1,0 +1,706 @@
+// The three resamplers behind internal::Engine, and the direction
+// triangulation they share.
+#include <opencv2/imgproc.hpp>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "nfp/core/error.h"
+#include "resample/internal.h"
+
+namespace nfp::resample::internal {
+namespace {
+
+constexpr float kNaN = std::numeric_limits<float>::quiet_NaN();
+
+// Subdiv2D works in float inside an integer rectangle: directions (|mu| <= 1)
+// are scaled into +-kSubdivScale, well inside the rectangle so that its
+// virtual outer vertices (3 rectangle widths away) cannot cut off hull
+// triangles.
+constexpr float kSubdivScale = 1000.0f;
+constexpr int kSubdivHalfWidth = 20000;
+// Barycentric tolerance: a query on a shared edge belongs to either triangle.
+constexpr double kBarycentricTolerance = 1e-9;
+// Triangles thinner than this (twice the area in mu^2) carry no weight.
+constexpr double kMinTriangleDet = 1e-14;
+
+// Where a camera sees patch point p: the pixel (bilinear lookup range) and the
+// light direction's cosines (mu_x, mu_y); false if it does not see it.
+struct Visibility {
+  const acquisition::CameraIntrinsics* camera;
+  const Patch* patch;
+  double max_field2 = 0;  // squared undistorted field radius at the image corners, with margin
+
+  Visibility(const acquisition::CameraIntrinsics& c, const Patch& p) : camera(&c), patch(&p) {
+    // A distorted projection can fold points from far outside the lens's
+    // field back into the image: reject anything beyond the corners' field.
+    constexpr double kFieldMargin = 1.1;
+    const double w = c.width_px - 1.0, h = c.height_px - 1.0;
+    for (const Eigen::Vector2d& px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(0, h),
+                                       Eigen::Vector2d(w, h)}) {
+      const Eigen::Vector3d r = c.Unproject(px);
+      max_field2 = std::max(max_field2, (r.head<2>() / r.z()).squaredNorm());
+    }
+    max_field2 *= kFieldMargin * kFieldMargin;
+  }
+
+  bool Sees(const CameraView& view, const Eigen::Vector3d& p, Eigen::Vector2d* pixel, Eigen::Vector2d* mu) const {
+    const Eigen::Vector3d d = view.centre - p;
+    if (!(d.dot(patch->normal) > 0.0)) return false;
+    const Eigen::Vector3d q = view.camera_from_luminaire * p;
+    if (!(q.z() > 0.0)) return false;
+    if ((q.head<2>() / q.z()).squaredNorm() > max_field2) return false;
+    const Eigen::Vector2d px = camera->Project(q);
+    if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= camera->width_px - 1.0 && px.y() <= camera->height_px - 1.0)) {
+      return false;
+    }
+    if (pixel) *pixel = px;
+    if (mu) {
+      const Eigen::Vector3d n = d.normalized();
+      *mu = Eigen::Vector2d(n.dot(patch->tangent), n.dot(patch->bitangent()));
+    }
+    return true;
+  }
+};
+
+// Bilinear lookup of every channel at `px` (inside the lookup range); false
+// if any of the four pixels has no usable value.
+bool Bilinear(const RadianceImage& image, const Eigen::Vector2d& px, float* value, float* variance) {
+  const int w = image.width, h = image.height;
+  const int x0 = std::clamp(static_cast<int>(std::floor(px.x())), 0, std::max(w - 2, 0));
+  const int y0 = std::clamp(static_cast<int>(std::floor(px.y())), 0, std::max(h - 2, 0));
+  const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
+  const double fx = std::clamp(px.x() - x0, 0.0, 1.0), fy = std::clamp(px.y() - y0, 0.0, 1.0);
+  const double wts[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
+  const int xs[4] = {x0, x1, x0, x1}, ys[4] = {y0, y0, y1, y1};
+  for (int c = 0; c < image.channels; ++c) {
+    double v = 0, var = 0;
+    for (int i = 0; i < 4; ++i) {
+      const size_t o = image.Offset(c, xs[i], ys[i]);
+      const float r = image.radiance[o];
+      if (std::isnan(r)) return false;
+      v += wts[i] * r;
+      var += wts[i] * wts[i] * image.variance[o];
+    }
+    value[c] = static_cast<float>(v);
+    if (variance) variance[c] = static_cast<float>(var);
+  }
+  return true;
+}
+
+int64_t SpatialPoints(const SampleLattice& lattice) {
+  return int64_t{lattice.shape.nu()} * lattice.shape.nv() * lattice.per_axis * lattice.per_axis;
+}
+
+// Fills the summary's cell counts from the coverage mask and the lattice.
+void CountCells(const SampleLattice& lattice, ResampledLightField& out) {
+  const GridShape& g = lattice.shape;
+  int64_t covered = 0, uncovered = 0, outside = 0;
+  for (int l = 0; l < g.nl(); ++l) {
+    for (int k = 0; k < g.nk(); ++k) {
+      const bool inside = lattice.disk_fraction[static_cast<size_t>(l) * g.nk() + k] > 0;
+      for (int v = 0; v < g.nv(); ++v) {
+        for (int u = 0; u < g.nu(); ++u) {
+          if (!inside) ++outside;
+          else if (out.coverage[g.Index(u, v, k, l)]) ++covered;
+          else ++uncovered;
+        }
+      }
+    }
+  }
+  out.summary.covered_cells = covered;
+  out.summary.uncovered_cells = uncovered;
+  out.summary.outside_disk_cells = outside;
+}
+
+// ---- Nearest camera and direction interpolation ----
+
+class InterpolationEngine : public Engine {
+ public:
+  InterpolationEngine(const ResampleOptions& options, const calibration::Calibration& calibration,
+                      const std::vector<CameraView>& cameras, const Patch& patch, const SampleLattice& lattice,
+                      int channels, bool with_noise, int threads)
+      : nearest_(options.method == Method::kNearestCamera),
+        camera_(calibration.camera),
+        cameras_(cameras),
+        patch_(patch),
+        lattice_(lattice),
+        visibility_(camera_, patch_),
+        channels_(channels),
+        with_noise_(with_noise),
+        threads_(threads),
+        points_(SpatialPoints(lattice)) {
+    const size_t n = static_cast<size_t>(points_) * channels_ * cameras_.size();
+    value_.assign(n, kNaN);
+    if (with_noise_) variance_.assign(n, kNaN);
+    mu_.assign(static_cast<size_t>(points_) * cameras_.size(), Eigen::Vector2f(kNaN, kNaN));
+  }
+
+  void AddPosition(int camera, const RadianceImage& image) override {
+    const CameraView& view = cameras_[static_cast<size_t>(camera)];
+    const int s = lattice_.per_axis;
+    const GridShape& g = lattice_.shape;
+    ParallelFor(int64_t{g.nu()} * g.nv(), threads_, [&](int64_t uv) {
+      const int u = static_cast<int>(uv % g.nu()), v = static_cast<int>(uv / g.nu());
+      for (int b = 0; b < s; ++b) {
+        for (int a = 0; a < s; ++a) {
+          const int64_t p = (uv * s + b) * s + a;
+          Eigen::Vector2d px, mu;
+          if (!visibility_.Sees(view, lattice_.Point(patch_, u, v, a, b), &px, &mu)) continue;
+          const size_t o = (static_cast<size_t>(camera) * points_ + p) * channels_;
+          if (!Bilinear(image, px, &value_[o], with_noise_ ? &variance_[o] : nullptr)) {
+            for (int c = 0; c < channels_; ++c) value_[o + c] = kNaN;
+            continue;
+          }
+          mu_[static_cast<size_t>(camera) * points_ + p] = mu.cast<float>();
+        }
+      }
+    });
+  }
+
+  ResampledLightField Finish(const ResampleProgress& progress) override {
+    const GridShape& g = lattice_.shape;
+    const int s = lattice_.per_axis;
+    const int nkl = g.nk() * g.nl();
+    const int64_t cells = g.samples();
+    ResampledLightField out;
+    out.radiance = LightField(g, channels_);
+    out.noise_variance = LightField(g, channels_);
+    out.coverage.assign(static_cast<size_t>(cells), 0);
+    std::atomic<int64_t> done{0};
+    std::mutex progress_mutex;
+    const int64_t units = int64_t{g.nu()} * g.nv();
+    const size_t ncam = cameras_.size();
+    ParallelFor(units, threads_, [&](int64_t uv) {
+      const int u = static_cast<int>(uv % g.nu()), v = static_cast<int>(uv / g.nu());
+      std::vector<double> sum(static_cast<size_t>(nkl) * channels_, 0.0), var(sum.size(), 0.0);
+      std::vector<int64_t> covered(static_cast<size_t>(nkl), 0);
+      std::vector<Eigen::Vector2d> mu;
+      std::vector<int> ids;
+      DirectionTriangulation tri;
+      std::vector<std::pair<int, double>> share;  // camera, summed weight within one (k, l) cell
+      for (int p_in_cell = 0; p_in_cell < s * s; ++p_in_cell) {
+        const int64_t p = uv * s * s + p_in_cell;
+        mu.clear();
+        ids.clear();
+        for (size_t j = 0; j < ncam; ++j) {
+          const Eigen::Vector2f& m = mu_[j * points_ + p];
+          if (std::isnan(m.x()) || std::isnan(value_[(j * points_ + p) * channels_])) continue;
+          mu.push_back(m.cast<double>());
+          ids.push_back(static_cast<int>(j));
+        }
+        tri.Build(mu, ids);
+        if (tri.triangles() == 0) continue;
+        for (int kl = 0; kl < nkl; ++kl) {
+          const auto& dirs = lattice_.directions[static_cast<size_t>(kl)];
+          if (dirs.empty()) continue;
+          share.clear();
+          for (const Eigen::Vector2d& q : dirs) {
+            std::array<int, 3> cam;
+            std::array<double, 3> w;
+            std::array<Eigen::Vector2d, 3> corner;
+            if (!tri.Locate(q, cam, w, &corner)) continue;
+            ++covered[static_cast<size_t>(kl)];
+            if (nearest_) {
+              int best = 0;
+              for (int i = 1; i < 3; ++i) {
+                if ((corner[i] - q).squaredNorm() < (corner[best] - q).squaredNorm()) best = i;
+              }
+              w = {0, 0, 0};
+              w[best] = 1;
+            }
+            for (int i = 0; i < 3; ++i) {
+              if (w[i] == 0) continue;
+              const size_t o = (static_cast<size_t>(cam[i]) * points_ + p) * channels_;
+              for (int c = 0; c < channels_; ++c) sum[static_cast<size_t>(kl) * channels_ + c] += w[i] * value_[o + c];
+              if (with_noise_) {
+                auto it = std::find_if(share.begin(), share.end(), [&](const auto& e) { return e.first == cam[i]; });
+                if (it == share.end()) share.emplace_back(cam[i], w[i]);
+                else it->second += w[i];
+              }
+            }
+          }
+          if (with_noise_) {
+            for (const auto& [j, a] : share) {
+              const size_t o = (static_cast<size_t>(j) * points_ + p) * channels_;
+              for (int c = 0; c < channels_; ++c) var[static_cast<size_t>(kl) * channels_ + c] += a * a * variance_[o + c];
+            }
+          }
+        }
+      }
+      for (int kl = 0; kl < nkl; ++kl) {
+        const auto& dirs = lattice_.directions[static_cast<size_t>(kl)];
+        if (dirs.empty()) continue;
+        const int64_t inside = int64_t{s} * s * static_cast<int64_t>(dirs.size());
+        const int64_t n = covered[static_cast<size_t>(kl)];
+        if (n == 0 || static_cast<double>(n) < kMinCoveredFraction * static_cast<double>(inside)) continue;
+        const int k = kl % g.nk(), l = kl / g.nk();
+        const int64_t cell = g.Index(u, v, k, l);
+        const double f = lattice_.disk_fraction[static_cast<size_t>(kl)];
+        out.coverage[static_cast<size_t>(cell)] = 1;
+        for (int c = 0; c < channels_; ++c) {
+          out.radiance.data()[static_cast<size_t>(c * cells + cell)] =
+              static_cast<float>(sum[static_cast<size_t>(kl) * channels_ + c] / n * f);
+          if (with_noise_) {
+            out.noise_variance.data()[static_cast<size_t>(c * cells + cell)] =
+                static_cast<float>(var[static_cast<size_t>(kl) * channels_ + c] / (double(n) * n) * f * f);
+          }
+        }
+      }
+      const int64_t finished = done.fetch_add(1) + 1;
+      if (progress) {
+        std::lock_guard<std::mutex> lock(progress_mutex);
+        progress("cells", finished, units);
+      }
+    });
+    CountCells(lattice_, out);
+    return out;
+  }
+
+ private:
+  bool nearest_;
+  acquisition::CameraIntrinsics camera_;
+  std::vector<CameraView> cameras_;
+  Patch patch_;
+  const SampleLattice& lattice_;
+  Visibility visibility_;
+  int channels_;
+  bool with_noise_;
+  int threads_;
+  int64_t points_;
+  // Per camera and spatial point: the radiance and variance per channel (NaN:
+  // not seen or no usable pixel), and the direction's cosines.
+  std::vector<float> value_, variance_;
+  std::vector<Eigen::Vector2f> mu_;
+};
+
+// ---- Splatting and pull-push ----
+
+class SplatEngine : public Engine {
+ public:
+  SplatEngine(const ResampleOptions& options, const calibration::Calibration& calibration,
+              const std::vector<CameraView>& cameras, const Patch& patch, const SampleLattice& lattice, int channels,
+              bool with_noise, int threads)
+      : calibration_(calibration),
+        cameras_(cameras),
+        patch_(patch),
+        lattice_(lattice),
+        channels_(channels),
+        with_noise_(with_noise),
+        threads_(threads),
+        angular_first_(options.pull_push_angular_first) {
+    const acquisition::CameraIntrinsics& cam = calibration.camera;
+    const int w = cam.width_px, h = cam.height_px;
+    rays_.resize(static_cast<size_t>(w) * h);
+    ParallelFor(h, threads_, [&](int64_t y) {
+      for (int x = 0; x < w; ++x) {
+        rays_[static_cast<size_t>(y) * w + x] = cam.Unproject(Eigen::Vector2d(x, static_cast<double>(y)));
+      }
+    });
+    const int64_t cells = lattice.shape.samples();
+    weight_.assign(static_cast<size_t>(cells), 0.0);
+    sum_.assign(static_cast<size_t>(cells) * channels_, 0.0);
+    if (with_noise_) var_.assign(sum_.size(), 0.0);
+  }
+
+  void AddPosition(int camera, const RadianceImage& image) override {
+    const CameraView& view = cameras_[static_cast<size_t>(camera)];
+    const GridShape& g = lattice_.shape;
+    const int w = image.width, h = image.height;
+    const Eigen::Matrix3d luminaire_from_camera = view.camera_from_luminaire.rotation.transpose();
+    const Eigen::Vector3d& o = view.centre;
+    const Eigen::Vector3d T = patch_.tangent, B = patch_.bitangent(), N = patch_.normal;
+    // Continuous grid coordinates (cell centres at integers) of every pixel's ray.
+    std::vector<Eigen::Vector4f> at(static_cast<size_t>(w) * h, Eigen::Vector4f::Constant(kNaN));
+    ParallelFor(h, threads_, [&](int64_t y) {
+      for (int x = 0; x < w; ++x) {
+        const size_t i = static_cast<size_t>(y) * w + x;
+        bool valid = true;
+        for (int c = 0; c < channels_ && valid; ++c) valid = image.Valid(c, x, static_cast<int>(y));
+        if (!valid) continue;
+        const Eigen::Vector3d dir = luminaire_from_camera * rays_[i];
+        const double dn = dir.dot(N);
+        if (!(dn < 0.0)) continue;  // the light must leave the patch towards the camera: d = -dir, d . N > 0
+        const double t = (patch_.origin - o).dot(N) / dn;
+        if (!(t > 0.0)) continue;
+        const Eigen::Vector3d q = o + t * dir - patch_.origin;
+        const double uu = q.dot(T) / patch_.width_m, vv = q.dot(B) / patch_.height_m;
+        if (!(uu >= 0.0 && uu < 1.0 && vv >= 0.0 && vv < 1.0)) continue;
+        const double kappa = KappaFromMu(-dir.dot(T)), lambda = KappaFromMu(-dir.dot(B));
+        at[i] = Eigen::Vector4f(static_cast<float>(uu * g.nu() - 0.5), static_cast<float>(vv * g.nv() - 0.5),
+                                static_cast<float>(kappa * g.nk() - 0.5), static_cast<float>(lambda * g.nl() - 0.5));
+      }
+    });
+    // Pixels by the lower v row of their tent (-1 .. Nv - 1), in pixel order.
+    const int rows = g.nv() + 1;
+    std::vector<int64_t> start(static_cast<size_t>(rows) + 1, 0);
+    std::vector<int> row_of(at.size(), -2);
+    for (size_t i = 0; i < at.size(); ++i) {
+      if (std::isnan(at[i].x())) continue;
+      row_of[i] = static_cast<int>(std::floor(at[i].y()));
+      ++start[static_cast<size_t>(row_of[i] + 1) + 1];
+    }
+    for (int r = 0; r < rows; ++r) start[static_cast<size_t>(r) + 1] += start[static_cast<size_t>(r)];
+    std::vector<int> order(static_cast<size_t>(start.back()));
+    {
+      std::vector<int64_t> fill(start.begin(), start.end() - 1);
+      for (size_t i = 0; i < at.size(); ++i) {
+        if (row_of[i] >= -1) order[static_cast<size_t>(fill[static_cast<size_t>(row_of[i] + 1)]++)] = static_cast<int>(i);
+      }
+    }
+    const int64_t plane = int64_t{w} * h;
+    // Each output row v is written by one thread: its pixels are those whose
+    // tent's lower row is v (weight 1 - fv) or v - 1 (weight fv).
+    ParallelFor(g.nv(), threads_, [&](int64_t v) {
+      for (int lower : {static_cast<int>(v), static_cast<int>(v) - 1}) {
+        if (lower < -1) continue;
+        const size_t r = static_cast<size_t>(lower + 1);
+        for (int64_t j = start[r]; j < start[r + 1]; ++j) {
+          const int i = order[static_cast<size_t>(j)];
+          const Eigen::Vector4f& a = at[static_cast<size_t>(i)];
+          const double fv = a.y() - std::floor(a.y());
+          const double wv = lower == v ? 1.0 - fv : fv;
+          if (wv == 0.0) continue;
+          const int u0 = static_cast<int>(std::floor(a.x())), k0 = static_cast<int>(std::floor(a.z())),
+                    l0 = static_cast<int>(std::floor(a.w()));
+          const double fu = a.x() - u0, fk = a.z() - k0, fl = a.w() - l0;
+          float value[kMaxChannels], variance[kMaxChannels];
+          for (int c = 0; c < channels_; ++c) {
+            value[c] = image.radiance[static_cast<size_t>(c * plane + i)];
+            variance[c] = image.variance[static_cast<size_t>(c * plane + i)];
+          }
+          for (int dl = 0; dl < 2; ++dl) {
+            const double wl = dl ? fl : 1.0 - fl;
+            const int l = std::clamp(l0 + dl, 0, g.nl() - 1);
+            for (int dk = 0; dk < 2; ++dk) {
+              const double wk = dk ? fk : 1.0 - fk;
+              const int k = std::clamp(k0 + dk, 0, g.nk() - 1);
+              for (int du = 0; du < 2; ++du) {
+                const double wu = du ? fu : 1.0 - fu;
+                const double wt = wv * wl * wk * wu;
+                if (wt == 0.0) continue;
+                const int u = std::clamp(u0 + du, 0, g.nu() - 1);
+                const int64_t cell = g.Index(u, static_cast<int>(v), k, l);
+                weight_[static_cast<size_t>(cell)] += wt;
+                for (int c = 0; c < channels_; ++c) {
+                  sum_[static_cast<size_t>(cell) * channels_ + c] += wt * value[c];
+                  if (with_noise_) var_[static_cast<size_t>(cell) * channels_ + c] += wt * wt * variance[c];
+                }
+              }
+            }
+          }
+        }
+      }
+    });
+  }
+
+  ResampledLightField Finish(const ResampleProgress& progress) override {
+    const GridShape& g = lattice_.shape;
+    const int64_t cells = g.samples();
+    // Level 0: the kernel-weighted means.
+    Level base;
+    base.shape = g;
+    base.w.assign(weight_.begin(), weight_.end());
+    base.x.assign(sum_.size(), 0.0);
+    base.var.assign(sum_.size(), 0.0);
+    for (int64_t i = 0; i < cells; ++i) {
+      const double wt = weight_[static_cast<size_t>(i)];
+      if (wt <= 0) continue;
+      for (int c = 0; c < channels_; ++c) {
+        const size_t o = static_cast<size_t>(i) * channels_ + c;
+        base.x[o] = sum_[o] / wt;
+        if (with_noise_) base.var[o] = var_[o] / (wt * wt);
+      }
+    }
+    PullPush(base);
+    if (progress) progress("pull-push", 1, 1);
+    const std::vector<float> hull = HullCoverage(calibration_, cameras_, patch_, lattice_, threads_);
+    ResampledLightField out;
+    out.radiance = LightField(g, channels_);
+    out.noise_variance = LightField(g, channels_);
+    out.coverage.assign(static_cast<size_t>(cells), 0);
+    for (int64_t i = 0; i < cells; ++i) {
+      const int k = static_cast<int>((i / (int64_t{g.nu()} * g.nv())) % g.nk());
+      const int l = static_cast<int>(i / (int64_t{g.nu()} * g.nv() * g.nk()));
+      const double f = lattice_.disk_fraction[static_cast<size_t>(l) * g.nk() + k];
+      if (f <= 0 || hull[static_cast<size_t>(i)] < kMinCoveredFraction) continue;
+      out.coverage[static_cast<size_t>(i)] = 1;
+      for (int c = 0; c < channels_; ++c) {
+        const size_t o = static_cast<size_t>(i) * channels_ + c;
+        out.radiance.data()[static_cast<size_t>(c * cells + i)] = static_cast<float>(base.x[o] * f);
+        out.noise_variance.data()[static_cast<size_t>(c * cells + i)] = static_cast<float>(base.var[o] * f * f);
+      }
+    }
+    CountCells(lattice_, out);
+    return out;
+  }
+
+ private:
+  struct Level {
+    GridShape shape;
+    std::vector<double> w;         // per cell
+    std::vector<double> x, var;    // per cell and channel (channel fastest)
+    std::array<bool, kNumAxes> halved_from_finer{};  // axes halved from the level below
+  };
+
+  // Pull-push (Gortler et al. 1996, 3.2) with a box filter: pull sums the
+  // children's clamped weights min(w, 1) and averages their values with
+  // them; push blends each cell with its parent, x = w' x + (1 - w') x_parent,
+  // w' = min(w, 1). Variances follow the same linear maps, squared.
+  void PullPush(Level& base) const {
+    std::vector<Level> levels;
+    levels.push_back(std::move(base));
+    while (levels.back().shape.samples() > 1) {
+      const Level& f = levels.back();
+      std::array<bool, kNumAxes> halve{};
+      const bool angular_left = f.shape.nk() > 1 || f.shape.nl() > 1;
+      for (int a = 0; a < kNumAxes; ++a) {
+        const bool angular = a == kAxisKappa || a == kAxisLambda;
+        halve[a] = f.shape.size[a] > 1 && (!angular_first_ || angular == angular_left);
+      }
+      Level c;
+      for (int a = 0; a < kNumAxes; ++a) c.shape.size[a] = halve[a] ? f.shape.size[a] / 2 : f.shape.size[a];
+      const int64_t n = c.shape.samples();
+      c.w.assign(static_cast<size_t>(n), 0.0);
+      c.x.assign(static_cast<size_t>(n) * channels_, 0.0);
+      c.var.assign(c.x.size(), 0.0);
+      ParallelFor(n, threads_, [&](int64_t i) {
+        const std::array<int, 4> at = Coordinates(c.shape, i);
+        double wsum = 0;
+        ForChildren(f.shape, at, halve, [&](int64_t child) {
+          const double wc = std::min(f.w[static_cast<size_t>(child)], 1.0);
+          if (wc <= 0) return;
+          wsum += wc;
+          for (int ch = 0; ch < channels_; ++ch) {
+            c.x[static_cast<size_t>(i) * channels_ + ch] += wc * f.x[static_cast<size_t>(child) * channels_ + ch];
+            c.var[static_cast<size_t>(i) * channels_ + ch] +=
+                wc * wc * f.var[static_cast<size_t>(child) * channels_ + ch];
+          }
+        });
+        c.w[static_cast<size_t>(i)] = wsum;
+        if (wsum > 0) {
+          for (int ch = 0; ch < channels_; ++ch) {
+            c.x[static_cast<size_t>(i) * channels_ + ch] /= wsum;
+            c.var[static_cast<size_t>(i) * channels_ + ch] /= wsum * wsum;
+          }
+        }
+      });
+      c.halved_from_finer = halve;
+      levels.push_back(std::move(c));
+    }
+    for (size_t r = levels.size() - 1; r-- > 0;) {
+      Level& f = levels[r];
+      const Level& c = levels[r + 1];
+      const std::array<bool, kNumAxes>& halve = c.halved_from_finer;
+      ParallelFor(f.shape.samples(), threads_, [&](int64_t i) {
+        std::array<int, 4> at = Coordinates(f.shape, i);
+        for (int a = 0; a < kNumAxes; ++a) {
+          if (halve[a]) at[a] /= 2;
+        }
+        const int64_t parent = c.shape.Index(at[0], at[1], at[2], at[3]);
+        const double wf = std::min(f.w[static_cast<size_t>(i)], 1.0);
+        if (wf >= 1.0) return;
+        for (int ch = 0; ch < channels_; ++ch) {
+          const size_t o = static_cast<size_t>(i) * channels_ + ch, po = static_cast<size_t>(parent) * channels_ + ch;
+          f.x[o] = wf * f.x[o] + (1 - wf) * c.x[po];
+          f.var[o] = wf * wf * f.var[o] + (1 - wf) * (1 - wf) * c.var[po];
+        }
+      });
+    }
+    base = std::move(levels[0]);
+  }
+
+  static std::array<int, 4> Coordinates(const GridShape& s, int64_t i) {
+    std::array<int, 4> at;
+    for (int a = 0; a < kNumAxes; ++a) {
+      at[a] = static_cast<int>(i % s.size[a]);
+      i /= s.size[a];
+    }
+    return at;
+  }
+
+  template <typename F>
+  static void ForChildren(const GridShape& fine, const std::array<int, 4>& parent, const std::array<bool, 4>& halve,
+                          F&& f) {
+    for (int dl = 0; dl < (halve[3] ? 2 : 1); ++dl) {
+      for (int dk = 0; dk < (halve[2] ? 2 : 1); ++dk) {
+        for (int dv = 0; dv < (halve[1] ? 2 : 1); ++dv) {
+          for (int du = 0; du < (halve[0] ? 2 : 1); ++du) {
+            const int u = halve[0] ? 2 * parent[0] + du : parent[0];
+            const int v = halve[1] ? 2 * parent[1] + dv : parent[1];
+            const int k = halve[2] ? 2 * parent[2] + dk : parent[2];
+            const int l = halve[3] ? 2 * parent[3] + dl : parent[3];
+            f(fine.Index(u, v, k, l));
+          }
+        }
+      }
+    }
+  }
+
+  const calibration::Calibration& calibration_;
+  std::vector<CameraView> cameras_;
+  Patch patch_;
+  const SampleLattice& lattice_;
+  int channels_;
+  bool with_noise_;
+  int threads_;
+  bool angular_first_;
+  std::vector<Eigen::Vector3d> rays_;  // per pixel, camera frame
+  std::vector<double> weight_, sum_, var_;
+};
+
+}  // namespace
+
+void DirectionTriangulation::Build(const std::vector<Eigen::Vector2d>& mu, const std::vector<int>& ids) {
+  NFP_CHECK_EQ(mu.size(), ids.size());
+  mu_ = mu;
+  ids_ = ids;
+  tris_.clear();
+  bucket_start_.assign(kBuckets * kBuckets + 1, 0);
+  bucket_tris_.clear();
+  if (mu.size() < 3) return;
+  cv::Subdiv2D subdiv(cv::Rect(-kSubdivHalfWidth, -kSubdivHalfWidth, 2 * kSubdivHalfWidth, 2 * kSubdivHalfWidth));
+  struct Key {
+    float x, y;
+    int index;
+  };
+  std::vector<Key> keys;
+  keys.reserve(mu.size());
+  for (size_t i = 0; i < mu.size(); ++i) {
+    const cv::Point2f pt(static_cast<float>(mu[i].x()) * kSubdivScale, static_cast<float>(mu[i].y()) * kSubdivScale);
+    subdiv.insert(pt);
+    keys.push_back({pt.x, pt.y, static_cast<int>(i)});
+  }
+  auto less = [](const Key& a, const Key& b) { return a.x < b.x || (a.x == b.x && (a.y < b.y || (a.y == b.y && a.index < b.index))); };
+  std::sort(keys.begin(), keys.end(), less);
+  auto find = [&](float x, float y) {
+    const auto it = std::lower_bound(keys.begin(), keys.end(), Key{x, y, -1}, less);
+    return (it != keys.end() && it->x == x && it->y == y) ? it->index : -1;
+  };
+  std::vector<cv::Vec6f> list;
+  subdiv.getTriangleList(list);
+  for (const cv::Vec6f& t : list) {
+    Tri tri;
+    bool ok = true;
+    for (int j = 0; j < 3 && ok; ++j) {
+      tri.v[j] = find(t[2 * j], t[2 * j + 1]);
+      ok = tri.v[j] >= 0;
+    }
+    if (!ok) continue;
+    const Eigen::Vector2d a = mu_[tri.v[0]], b = mu_[tri.v[1]], c = mu_[tri.v[2]];
+    Eigen::Matrix2d m;
+    m.col(0) = b - a;
+    m.col(1) = c - a;
+    if (std::abs(m.determinant()) < kMinTriangleDet) continue;
+    tri.origin = a;
+    tri.inverse = m.inverse();
+    tris_.push_back(tri);
+  }
+  // Buckets over [-1, 1]^2: the triangles whose bounding box meets each.
+  auto bucket = [](double m) { return std::clamp(static_cast<int>((m + 1.0) * 0.5 * kBuckets), 0, kBuckets - 1); };
+  std::vector<std::array<int, 4>> range(tris_.size());
+  for (size_t i = 0; i < tris_.size(); ++i) {
+    double x0 = 2, x1 = -2, y0 = 2, y1 = -2;
+    for (int j : tris_[i].v) {
+      x0 = std::min(x0, mu_[j].x());
+      x1 = std::max(x1, mu_[j].x());
+      y0 = std::min(y0, mu_[j].y());
+      y1 = std::max(y1, mu_[j].y());
+    }
+    range[i] = {bucket(x0), bucket(x1), bucket(y0), bucket(y1)};
+    for (int by = range[i][2]; by <= range[i][3]; ++by) {
+      for (int bx = range[i][0]; bx <= range[i][1]; ++bx) ++bucket_start_[static_cast<size_t>(by * kBuckets + bx) + 1];
+    }
+  }
+  for (int i = 0; i < kBuckets * kBuckets; ++i) bucket_start_[static_cast<size_t>(i) + 1] += bucket_start_[static_cast<size_t>(i)];
+  bucket_tris_.resize(static_cast<size_t>(bucket_start_.back()));
+  std::vector<int> fill(bucket_start_.begin(), bucket_start_.end() - 1);
+  for (size_t i = 0; i < tris_.size(); ++i) {
+    for (int by = range[i][2]; by <= range[i][3]; ++by) {
+      for (int bx = range[i][0]; bx <= range[i][1]; ++bx) {
+        bucket_tris_[static_cast<size_t>(fill[static_cast<size_t>(by * kBuckets + bx)]++)] = static_cast<int>(i);
+      }
+    }
+  }
+}
+
+bool DirectionTriangulation::Locate(const Eigen::Vector2d& q, std::array<int, 3>& ids, std::array<double, 3>& weights,
+                                    std::array<Eigen::Vector2d, 3>* corners) const {
+  if (tris_.empty()) return false;
+  const int bx = std::clamp(static_cast<int>((q.x() + 1.0) * 0.5 * kBuckets), 0, kBuckets - 1);
+  const int by = std::clamp(static_cast<int>((q.y() + 1.0) * 0.5 * kBuckets), 0, kBuckets - 1);
+  const size_t b = static_cast<size_t>(by * kBuckets + bx);
+  for (int j = bucket_start_[b]; j < bucket_start_[b + 1]; ++j) {
+    const Tri& t = tris_[static_cast<size_t>(bucket_tris_[static_cast<size_t>(j)])];
+    const Eigen::Vector2d w = t.inverse * (q - t.origin);
+    const double w0 = 1.0 - w.x() - w.y();
+    if (w.x() < -kBarycentricTolerance || w.y() < -kBarycentricTolerance || w0 < -kBarycentricTolerance) continue;
+    weights = {std::max(w0, 0.0), std::max(w.x(), 0.0), std::max(w.y(), 0.0)};
+    const double sum = weights[0] + weights[1] + weights[2];
+    for (double& x : weights) x /= sum;
+    for (int i = 0; i < 3; ++i) {
+      ids[i] = ids_[static_cast<size_t>(t.v[i])];
+      if (corners) (*corners)[i] = mu_[static_cast<size_t>(t.v[i])];
+    }
+    return true;
+  }
+  return false;
+}
+
+std::vector<float> HullCoverage(const calibration::Calibration& calibration, const std::vector<CameraView>& cameras,
+                                const Patch& patch, const SampleLattice& lattice, int threads) {
+  const GridShape& g = lattice.shape;
+  const int s = lattice.per_axis;
+  const int nkl = g.nk() * g.nl();
+  std::vector<float> out(static_cast<size_t>(g.samples()), 0.0f);
+  const Visibility visibility(calibration.camera, patch);
+  ParallelFor(int64_t{g.nu()} * g.nv(), threads, [&](int64_t uv) {
+    const int u = static_cast<int>(uv % g.nu()), v = static_cast<int>(uv / g.nu());
+    std::vector<int64_t> covered(static_cast<size_t>(nkl), 0);
+    std::vector<Eigen::Vector2d> mu;
+    std::vector<int> ids;
+    DirectionTriangulation tri;
+    for (int b = 0; b < s; ++b) {
+      for (int a = 0; a < s; ++a) {
+        const Eigen::Vector3d p = lattice.Point(patch, u, v, a, b);
+        mu.clear();
+        ids.clear();
+        for (size_t j = 0; j < cameras.size(); ++j) {
+          Eigen::Vector2d m;
+          if (visibility.Sees(cameras[j], p, nullptr, &m)) {
+            mu.push_back(m);
+            ids.push_back(static_cast<int>(j));
+          }
+        }
+        tri.Build(mu, ids);
+        for (int kl = 0; kl < nkl; ++kl) {
+          for (const Eigen::Vector2d& q : lattice.directions[static_cast<size_t>(kl)]) {
+            std::array<int, 3> id;
+            std::array<double, 3> w;
+            covered[static_cast<size_t>(kl)] += tri.Locate(q, id, w);
+          }
+        }
+      }
+    }
+    for (int kl = 0; kl < nkl; ++kl) {
+      const size_t n = lattice.directions[static_cast<size_t>(kl)].size();
+      if (n == 0) continue;
+      out[static_cast<size_t>(g.Index(u, v, kl % g.nk(), kl / g.nk()))] =
+          static_cast<float>(double(covered[static_cast<size_t>(kl)]) / (double(n) * s * s));
+    }
+  });
+  return out;
+}
+
+std::unique_ptr<Engine> MakeEngine(const ResampleOptions& options, const calibration::Calibration& calibration,
+                                   const std::vector<CameraView>& cameras, const Patch& patch,
+                                   const SampleLattice& lattice, int channels, bool with_noise, int threads) {
+  if (options.method == Method::kSplat) {
+    return std::make_unique<SplatEngine>(options, calibration, cameras, patch, lattice, channels, with_noise, threads);
+  }
+  return std::make_unique<InterpolationEngine>(options, calibration, cameras, patch, lattice, channels, with_noise,
+                                               threads);
+}
+
+}  // namespace nfp::resample::internal

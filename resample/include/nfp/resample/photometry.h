@@ -1,0 +1,98 @@
+// Photometry of luminance frames: a gantry position's lamp-on frames (one
+// exposure, or a bracket) turned into per-pixel radiance with a noise
+// variance, through the capture's sensor model (acquisition/sensor.h).
+//
+// Per frame and pixel, DN = sample >> png_sample_shift (16-bit PNG) or the
+// float DN of an EXR frame; the radiance is (DN - black_level_dn) times
+// acquisition::DnToRadianceScale (gain, responsivity, exposure, vignetting of
+// the calibrated lens). Frames of a bracket are merged per pixel by inverse-
+// variance weights: a frame whose DN is at or near the top of its range
+// (within kSaturationSigmas shot-noise sigmas of the clip level) gets no
+// weight; dark frames get the small weight their read noise and quantization
+// leave them. The noise variance of one frame is the sensor model's, at the
+// merged radiance (not at the frame's own noisy value, which would weight
+// downward fluctuations up and bias the merge):
+//   var_DN = (max(signal_e, 0) + read_noise_e^2) / gain^2 + q,
+// q = 1/12 for quantized PNG frames and 0 for float EXR frames.
+#pragma once
+
+#include <cmath>
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "nfp/acquisition/camera.h"
+#include "nfp/acquisition/capture_manifest.h"
+
+namespace nfp::resample {
+
+// A pixel whose DN lies within this many shot-noise sigmas (at full scale) of
+// the clip level is treated as saturated: its noise is no longer Gaussian
+// about the mean (the clip cuts the tail) and its mean is biased low.
+inline constexpr double kSaturationSigmas = 3.0;
+
+// One frame as DN, interleaved channels, rows top to bottom.
+struct FrameDn {
+  int width = 0, height = 0, channels = 0;
+  std::vector<float> dn;
+};
+
+// Reads `frame` (format `format`) and checks it: the size must be
+// `width` x `height` with `channels` channels, every value finite. PNG
+// samples are shifted down by `png_sample_shift`. Throws nfp::Error naming
+// the file for a missing or unreadable file, a wrong size or channel count,
+// or a NaN / Inf value (naming the pixel).
+FrameDn ReadFrameDn(const acquisition::CaptureFrame& frame, acquisition::PixelFormat format,
+                    int png_sample_shift, int width, int height, int channels);
+
+// Radiance and noise variance of every pixel of one position, planar by
+// channel, rows top to bottom. Units: radiance in the unit the sensor's
+// responsivity is per (cd/m^2 for Y), variance in its square. A pixel with no
+// usable exposure (saturated in every frame of the bracket) has NaN radiance
+// and infinite variance: Valid() is false there.
+struct RadianceImage {
+  int width = 0, height = 0, channels = 0;
+  std::vector<float> radiance;
+  std::vector<float> variance;
+  int64_t saturated_px = 0;  // pixel-channels with no usable exposure
+
+  size_t Offset(int c, int x, int y) const {
+    return (static_cast<size_t>(c) * height + y) * width + x;
+  }
+  bool Valid(int c, int x, int y) const { return !std::isnan(radiance[Offset(c, x, y)]); }
+};
+
+// The photometric model of one capture under one calibrated lens: the
+// per-pixel radiance scale is computed once and reused for every position.
+class Photometry {
+ public:
+  // Throws nfp::Error if the lens's vignetting is not positive somewhere
+  // (acquisition::Vignetting) or the manifest's channels are not 1 or 3.
+  Photometry(const acquisition::CaptureManifest& capture, const acquisition::CameraIntrinsics& camera);
+
+  // Reads and merges `position`'s luminance frames (see the header comment).
+  // Throws as ReadFrameDn, and nfp::Error if the position has no frames.
+  RadianceImage ReadPosition(const acquisition::CapturePosition& position) const;
+
+  // Merges frames already read (one per entry of `exposures_s`, ascending).
+  RadianceImage Merge(const std::vector<FrameDn>& frames, const std::vector<double>& exposures_s) const;
+
+  // Noise variance of one frame's DN for a mean signal of `signal_dn` above black.
+  double VarianceDn2(double signal_dn) const;
+  // DN at and above which a frame's pixel counts as saturated.
+  double saturation_dn() const { return saturation_dn_; }
+  int channels() const { return channels_; }
+
+ private:
+  const acquisition::CaptureManifest* capture_;
+  acquisition::CameraIntrinsics camera_;
+  int channels_ = 1;
+  double quantization_dn2_ = 0;
+  double saturation_dn_ = 0;
+  // Radiance times seconds per DN above black, per pixel (row-major):
+  // DnToRadianceScale(...) * exposure_s.
+  std::vector<float> radiance_s_per_dn_;
+};
+
+}  // namespace nfp::resample

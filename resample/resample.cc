@@ -1,0 +1,313 @@
+#include "nfp/resample/resample.h"
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <future>
+#include <memory>
+#include <mutex>
+#include <thread>
+
+#include "nfp/core/error.h"
+#include "nfp/resample/photometry.h"
+#include "resample/internal.h"
+
+namespace nfp::resample {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+double Seconds(Clock::time_point since) { return std::chrono::duration<double>(Clock::now() - since).count(); }
+
+constexpr int kMaxSubsamplesPerAxis = 8;
+constexpr int kMaxDraws = 1000;
+constexpr int kMaxThreads = 1024;
+
+}  // namespace
+
+std::string MethodName(Method m) {
+  switch (m) {
+    case Method::kNearestCamera: return "nearest";
+    case Method::kDirectionInterpolation: return "interpolate";
+    case Method::kSplat: return "splat";
+  }
+  NFP_CHECK(false);
+  return {};
+}
+
+Method ParseMethod(const std::string& name) {
+  for (Method m : {Method::kNearestCamera, Method::kDirectionInterpolation, Method::kSplat}) {
+    if (name == MethodName(m)) return m;
+  }
+  throw Error({.field = "method", .value = name, .rule = "must be one of nearest, interpolate, splat"});
+}
+
+void ResampleOptions::Validate() const {
+  ValidateGridShape(grid, "grid");
+  if (subsamples_per_axis < 1 || subsamples_per_axis > kMaxSubsamplesPerAxis) {
+    throw Error({.field = "subsamples_per_axis", .value = std::to_string(subsamples_per_axis),
+                 .rule = "must be in [1, " + std::to_string(kMaxSubsamplesPerAxis) + "]"});
+  }
+  if (calibration_draws < 0 || calibration_draws > kMaxDraws) {
+    throw Error({.field = "calibration_draws", .value = std::to_string(calibration_draws),
+                 .rule = "must be in [0, " + std::to_string(kMaxDraws) + "]"});
+  }
+  if (threads < 0 || threads > kMaxThreads) {
+    throw Error({.field = "threads", .value = std::to_string(threads),
+                 .rule = "must be in [0, " + std::to_string(kMaxThreads) + "]"});
+  }
+}
+
+namespace internal {
+
+int ThreadCount(int requested) {
+  return requested > 0 ? requested : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+}
+
+void ParallelFor(int64_t n, int threads, const std::function<void(int64_t)>& body) {
+  const int t = static_cast<int>(std::clamp<int64_t>(threads, 1, std::max<int64_t>(n, 1)));
+  if (t == 1) {
+    for (int64_t i = 0; i < n; ++i) body(i);
+    return;
+  }
+  std::atomic<int64_t> next{0};
+  std::exception_ptr error;
+  std::mutex error_mutex;
+  auto worker = [&] {
+    try {
+      for (int64_t i; (i = next.fetch_add(1)) < n;) body(i);
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(error_mutex);
+      if (!error) error = std::current_exception();
+      next = n;
+    }
+  };
+  std::vector<std::thread> pool;
+  for (int i = 1; i < t; ++i) pool.emplace_back(worker);
+  worker();
+  for (std::thread& th : pool) th.join();
+  if (error) std::rethrow_exception(error);
+}
+
+std::vector<CameraView> UsedCameras(const acquisition::CaptureManifest& capture, const calibration::Calibration& c) {
+  if (c.positions.size() != capture.positions.size()) {
+    throw Error({.field = "calibration.positions", .value = std::to_string(c.positions.size()),
+                 .rule = "must have one entry per capture position (" + std::to_string(capture.positions.size()) +
+                         ")"});
+  }
+  std::vector<CameraView> out;
+  for (size_t i = 0; i < c.positions.size(); ++i) {
+    if (!c.positions[i].used) continue;
+    CameraView v;
+    v.position = static_cast<int>(i);
+    v.camera_from_luminaire = c.positions[i].camera_from_luminaire;
+    v.centre = v.camera_from_luminaire.Inverse().translation;
+    out.push_back(v);
+  }
+  return out;
+}
+
+SampleLattice::SampleLattice(const GridShape& grid, int s) : shape(grid), per_axis(s) {
+  const int nk = grid.nk(), nl = grid.nl();
+  directions.resize(static_cast<size_t>(nk) * nl);
+  disk_fraction.resize(directions.size());
+  for (int l = 0; l < nl; ++l) {
+    for (int k = 0; k < nk; ++k) {
+      const double k0 = double(k) / nk, k1 = double(k + 1) / nk, l0 = double(l) / nl, l1 = double(l + 1) / nl;
+      const size_t kl = static_cast<size_t>(l) * nk + k;
+      // Exact for cells wholly inside or outside; stratified for rim cells.
+      const double corner_far = std::max({std::hypot(MuFromKappa(k0), MuFromKappa(l0)),
+                                          std::hypot(MuFromKappa(k1), MuFromKappa(l0)),
+                                          std::hypot(MuFromKappa(k0), MuFromKappa(l1)),
+                                          std::hypot(MuFromKappa(k1), MuFromKappa(l1))});
+      const double kc = std::clamp(0.5, k0, k1), lc = std::clamp(0.5, l0, l1);
+      const double near = std::hypot(MuFromKappa(kc), MuFromKappa(lc));
+      double fraction = corner_far <= 1.0 ? 1.0 : near >= 1.0 ? 0.0 : DiskCoverage(k0, k1, l0, l1, kRimStrata);
+      auto& list = directions[kl];
+      if (fraction > 0) {
+        for (int b = 0; b < s; ++b) {
+          for (int a = 0; a < s; ++a) {
+            const double mx = MuFromKappa(k0 + (k1 - k0) * (a + 0.5) / s);
+            const double my = MuFromKappa(l0 + (l1 - l0) * (b + 0.5) / s);
+            if (mx * mx + my * my < 1.0) list.emplace_back(mx, my);
+          }
+        }
+        if (list.empty()) {
+          // A sliver: the centroid of its inside part, from the strata DiskCoverage counts.
+          Eigen::Vector2d sum = Eigen::Vector2d::Zero();
+          int n = 0;
+          for (int j = 0; j < kRimStrata; ++j) {
+            for (int i = 0; i < kRimStrata; ++i) {
+              const double mx = MuFromKappa(k0 + (k1 - k0) * (i + 0.5) / kRimStrata);
+              const double my = MuFromKappa(l0 + (l1 - l0) * (j + 0.5) / kRimStrata);
+              if (mx * mx + my * my < 1.0) {
+                sum += Eigen::Vector2d(mx, my);
+                ++n;
+              }
+            }
+          }
+          if (n > 0) list.push_back(sum / n);
+          else fraction = 0;
+        }
+      }
+      disk_fraction[kl] = fraction;
+    }
+  }
+}
+
+Eigen::Vector3d SampleLattice::Point(const Patch& patch, int u, int v, int a, int b) const {
+  const double uu = (u + (a + 0.5) / per_axis) / shape.nu();
+  const double vv = (v + (b + 0.5) / per_axis) / shape.nv();
+  return patch.PointAt(uu, vv);
+}
+
+}  // namespace internal
+
+namespace {
+
+using internal::CameraView;
+
+// Images in, in position order: reads position `next` while the caller
+// works on the current one.
+class PositionStream {
+ public:
+  PositionStream(const acquisition::CaptureManifest& capture, const Photometry& photometry,
+                 const std::vector<CameraView>& cameras)
+      : capture_(capture), photometry_(photometry), cameras_(cameras) {
+    if (!cameras_.empty()) pending_ = Launch(0);
+  }
+  ~PositionStream() {
+    if (pending_.valid()) pending_.wait();
+  }
+  // The image of cameras[i]; i must go 0, 1, 2, ...
+  RadianceImage Next(size_t i) {
+    NFP_CHECK(i < cameras_.size());
+    RadianceImage image = pending_.get();
+    if (i + 1 < cameras_.size()) pending_ = Launch(i + 1);
+    return image;
+  }
+  double read_seconds() const { return read_seconds_; }
+
+ private:
+  std::future<RadianceImage> Launch(size_t i) {
+    return std::async(std::launch::async, [this, i] {
+      const auto start = Clock::now();
+      RadianceImage image = photometry_.ReadPosition(capture_.positions[cameras_[i].position]);
+      read_seconds_ += Seconds(start);  // one reader at a time: no race
+      return image;
+    });
+  }
+
+  const acquisition::CaptureManifest& capture_;
+  const Photometry& photometry_;
+  const std::vector<CameraView>& cameras_;
+  std::future<RadianceImage> pending_;
+  double read_seconds_ = 0;
+};
+
+}  // namespace
+
+double ReadAllPositions(const acquisition::CaptureManifest& capture, const calibration::Calibration& calibration,
+                        int threads) {
+  (void)threads;
+  const auto start = Clock::now();
+  const std::vector<CameraView> cameras = internal::UsedCameras(capture, calibration);
+  const Photometry photometry(capture, calibration.camera);
+  PositionStream stream(capture, photometry, cameras);
+  int64_t saturated = 0;
+  for (size_t i = 0; i < cameras.size(); ++i) saturated += stream.Next(i).saturated_px;
+  (void)saturated;
+  return Seconds(start);
+}
+
+ResampledLightField Resample(const acquisition::CaptureManifest& capture, const calibration::Calibration& calibration,
+                             const Patch& patch, const ResampleOptions& options, const ResampleProgress& progress) {
+  options.Validate();
+  ValidatePatch(patch, "patch " + patch.name);
+  const auto start = Clock::now();
+  const int threads = internal::ThreadCount(options.threads);
+  const int channels = static_cast<int>(capture.channels.size());
+
+  // The calibration and, for its share of the uncertainty, draws from it.
+  std::vector<calibration::Calibration> draws;
+  if (options.calibration_draws > 0) {
+    draws = calibration::SampleCalibrations(calibration, options.calibration_draws, options.seed);
+  }
+  std::vector<const calibration::Calibration*> calibrations = {&calibration};
+  for (const calibration::Calibration& d : draws) calibrations.push_back(&d);
+
+  const std::vector<CameraView> cameras = internal::UsedCameras(capture, calibration);
+  if (cameras.empty()) {
+    throw Error({.field = "calibration.positions", .rule = "no position is used: nothing to resample"});
+  }
+  for (const calibration::Calibration* c : calibrations) {
+    if (c->camera.width_px <= 0 || c->camera.height_px <= 0) {
+      throw Error({.field = "calibration.camera", .rule = "has no image size"});
+    }
+  }
+  const internal::SampleLattice lattice(options.grid, options.subsamples_per_axis);
+
+  std::vector<std::unique_ptr<internal::Engine>> engines;
+  for (size_t i = 0; i < calibrations.size(); ++i) {
+    const bool with_noise = (i == 0);
+    const std::vector<CameraView> views = internal::UsedCameras(capture, *calibrations[i]);
+    if (views.size() != cameras.size()) {
+      throw Error({.field = "calibration draw", .rule = "uses other positions than the calibration"});
+    }
+    engines.push_back(internal::MakeEngine(options, *calibrations[i], views, patch, lattice, channels, with_noise,
+                                           threads));
+  }
+
+  // Photometry under the calibration's lens (the draws' lenses differ from it
+  // in vignetting by far less than the noise).
+  const Photometry photometry(capture, calibration.camera);
+  int64_t saturated = 0;
+  {
+    PositionStream stream(capture, photometry, cameras);
+    for (size_t i = 0; i < cameras.size(); ++i) {
+      const RadianceImage image = stream.Next(i);
+      saturated += image.saturated_px;
+      for (auto& e : engines) e->AddPosition(static_cast<int>(i), image);
+      if (progress) progress("positions", static_cast<int64_t>(i + 1), static_cast<int64_t>(cameras.size()));
+    }
+    ResampledLightField out = engines[0]->Finish(progress);
+    out.summary.read_seconds = stream.read_seconds();
+    out.calibration_variance = LightField(options.grid, channels);
+    if (engines.size() > 1) {
+      // Per-cell variance over the draws (Welford, in double).
+      const size_t n = out.radiance.data().size();
+      std::vector<double> mean(n, 0.0), m2(n, 0.0);
+      for (size_t d = 1; d < engines.size(); ++d) {
+        const ResampledLightField r = engines[d]->Finish({});
+        for (size_t j = 0; j < n; ++j) {
+          const double x = r.radiance.data()[j];
+          const double delta = x - mean[j];
+          mean[j] += delta / static_cast<double>(d);
+          m2[j] += delta * (x - mean[j]);
+        }
+        if (progress) progress("draws", static_cast<int64_t>(d), static_cast<int64_t>(engines.size() - 1));
+      }
+      const double dof = static_cast<double>(engines.size() - 2);
+      for (size_t j = 0; j < n; ++j) {
+        out.calibration_variance.data()[j] = dof > 0 ? static_cast<float>(m2[j] / dof) : 0.0f;
+      }
+      // An uncovered cell has no calibration uncertainty to speak of.
+      const int64_t cells = options.grid.samples();
+      for (int c = 0; c < channels; ++c) {
+        for (int64_t j = 0; j < cells; ++j) {
+          if (!out.coverage[j]) out.calibration_variance.data()[c * cells + j] = 0.0f;
+        }
+      }
+    }
+    out.summary.positions_used = static_cast<int>(cameras.size());
+    out.summary.saturated_px = saturated;
+    out.summary.calibration_draws = options.calibration_draws;
+    out.summary.threads = threads;
+    out.summary.cells = options.grid.samples();
+    out.summary.seconds = Seconds(start);
+    return out;
+  }
+}
+
+}  // namespace nfp::resample
