@@ -12,24 +12,11 @@
 namespace nfp::acquisition {
 namespace {
 
-// Shortest text that reads back as the same double. YAML 1.1 readers
-// (PyYAML) take "5e-04" for a string: an exponent form gets a ".0".
-std::string Num(double x) {
-  NFP_CHECK(std::isfinite(x));
-  char buf[40];
-  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x);
-  NFP_CHECK(ec == std::errc());
-  std::string text(buf, end);
-  const size_t e = text.find('e');
-  if (e != std::string::npos && text.find('.') == std::string::npos) text.insert(e, ".0");
-  return text;
-}
+using io::YamlNumber;
 
 void WriteMatrix(std::ostringstream& out, const std::string& indent, const std::string& key, int rows, int cols,
                  const double* data) {
-  out << indent << key << ": {rows: " << rows << ", cols: " << cols << ", dt: d, data: [";
-  for (int i = 0; i < rows * cols; ++i) out << (i ? ", " : "") << Num(data[i]);
-  out << "]}\n";
+  out << indent << key << ": " << io::YamlMatrix(rows, cols, data) << "\n";
 }
 
 void WriteCamera(std::ostringstream& out, const std::string& prefix, const CameraIntrinsics& c) {
@@ -39,11 +26,7 @@ void WriteCamera(std::ostringstream& out, const std::string& prefix, const Camer
 }
 
 std::vector<double> ReadMatrix(const io::YamlMap& parent, const std::string& key, int rows, int cols) {
-  const io::YamlMap m = parent.Map(key);
-  m.Integer("rows", rows, rows);
-  m.Integer("cols", cols, cols);
-  m.Choice("dt", {"d"});
-  return m.Numbers("data", rows * cols);
+  return io::ReadYamlMatrix(parent, key, rows, cols);
 }
 
 CameraIntrinsics ReadCamera(const io::YamlMap& root, const std::string& prefix, int width, int height) {
@@ -83,8 +66,8 @@ std::string FormatCameraPosesYaml(const CameraPosesRecord& record) {
   out << "positions:\n";
   for (size_t i = 0; i < record.angles.size(); ++i) {
     out << "  - index: " << i << "\n";
-    out << "    latitude_deg: " << Num(record.angles[i].latitude_deg) << "\n";
-    out << "    longitude_deg: " << Num(record.angles[i].longitude_deg) << "\n";
+    out << "    latitude_deg: " << YamlNumber(record.angles[i].latitude_deg) << "\n";
+    out << "    longitude_deg: " << YamlNumber(record.angles[i].longitude_deg) << "\n";
     for (const auto& [prefix, pose] : {std::pair<std::string, const Pose*>{"", &record.true_camera_from_luminaire[i]},
                                        {"nominal_", &record.nominal_camera_from_luminaire[i]}}) {
       const Eigen::Vector3d r = pose->rvec();

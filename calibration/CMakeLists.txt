@@ -7,3 +7,8 @@ target_include_directories(nfp_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_link_libraries(nfp_calibration
   PUBLIC nfp::core nfp::acquisition
   PRIVATE nfp::io Threads::Threads nfp_warnings)
+
+nfp_add_test(calibration_test
+  SOURCES calibration_test.cc
+  LIBS nfp::calibration
+  LABELS calibration)

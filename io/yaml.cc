@@ -1,3 +1,4 @@
+#include <charconv>
 #include "nfp/io/yaml.h"
 
 #include <cmath>
@@ -206,6 +207,33 @@ void YamlMap::CheckAllKeysUsed() const {
       }
     }
   }
+}
+
+std::string YamlNumber(double x) {
+  NFP_CHECK(std::isfinite(x));
+  char buf[40];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, x);
+  NFP_CHECK(ec == std::errc());
+  std::string text(buf, end);
+  const size_t e = text.find('e');
+  if (e != std::string::npos && text.find('.') == std::string::npos) text.insert(e, ".0");
+  return text;
+}
+
+std::string YamlMatrix(int rows, int cols, const double* data) {
+  std::string out = "{rows: " + std::to_string(rows) + ", cols: " + std::to_string(cols) + ", dt: d, data: [";
+  for (int i = 0; i < rows * cols; ++i) out += (i ? ", " : "") + YamlNumber(data[i]);
+  return out + "]}";
+}
+
+std::vector<double> ReadYamlMatrix(const YamlMap& parent, const std::string& key, int rows, int cols) {
+  const YamlMap m = parent.Map(key);
+  m.Integer("rows", rows, rows);
+  m.Integer("cols", cols, cols);
+  m.Choice("dt", {"d"});
+  std::vector<double> data = m.Numbers("data", rows * cols);
+  m.CheckAllKeysUsed();
+  return data;
 }
 
 }  // namespace nfp::io

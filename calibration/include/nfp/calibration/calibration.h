@@ -116,6 +116,14 @@ struct Calibration {
   Eigen::VectorXd GlobalParameters() const;
 };
 
+// The names of the global parameters of a model, in order (header comment).
+std::vector<std::string> GlobalParameterNames(LensModel lens, RigModel rig);
+
+// The poses the parametric gantry gives for each entry of c.positions (its
+// nominal angles on c.nominal_gantry, moved by c.gantry): the model behind
+// acquisition::TrueCameraFromLuminaire without jitter.
+std::vector<acquisition::Pose> GantryPoses(const Calibration& c);
+
 // A calibration taken as given (truth or nominal): these intrinsics and poses,
 // every position used, no covariance. `angles` may be empty.
 Calibration KnownCalibration(const acquisition::CameraIntrinsics& camera,

@@ -77,4 +77,14 @@ class YamlMap {
   std::string path_;
 };
 
+// Shortest text that reads back as the same double; an exponent form gets a
+// ".0" so YAML 1.1 readers (PyYAML) read a number, not a string. x must be finite.
+std::string YamlNumber(double x);
+// A row-major matrix as cv::FileStorage reads it without a tag (plain YAML
+// readers read it too): "{rows: R, cols: C, dt: d, data: [...]}".
+std::string YamlMatrix(int rows, int cols, const double* data);
+// Reads such a matrix from `parent`[key]; throws nfp::Error unless it has
+// exactly `rows` x `cols` finite values.
+std::vector<double> ReadYamlMatrix(const YamlMap& parent, const std::string& key, int rows, int cols);
+
 }  // namespace nfp::io
