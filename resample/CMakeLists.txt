@@ -16,6 +16,9 @@ nfp_add_test(resample_test
   LIBS nfp::resample nfp::io OpenImageIO::OpenImageIO
   LABELS resample)
 if(NFP_BUILD_TESTS)
+  target_include_directories(resample_test PRIVATE ${PROJECT_SOURCE_DIR})
+endif()
+if(NFP_BUILD_TESTS)
   target_compile_definitions(resample_test PRIVATE
     NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes" NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs")
 endif()

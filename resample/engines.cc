@@ -241,10 +241,10 @@ class InterpolationEngine : public Engine {
         out.coverage[static_cast<size_t>(cell)] = 1;
         for (int c = 0; c < channels_; ++c) {
           out.radiance.data()[static_cast<size_t>(c * cells + cell)] =
-              static_cast<float>(sum[static_cast<size_t>(kl) * channels_ + c] / n * f);
+              static_cast<float>(sum[static_cast<size_t>(kl) * channels_ + c] / static_cast<double>(n) * f);
           if (with_noise_) {
             out.noise_variance.data()[static_cast<size_t>(c * cells + cell)] =
-                static_cast<float>(var[static_cast<size_t>(kl) * channels_ + c] / (double(n) * n) * f * f);
+                static_cast<float>(var[static_cast<size_t>(kl) * channels_ + c] / (static_cast<double>(n) * static_cast<double>(n)) * f * f);
           }
         }
       }
@@ -364,7 +364,7 @@ class SplatEngine : public Engine {
           if (wv == 0.0) continue;
           const int u0 = static_cast<int>(std::floor(a.x())), k0 = static_cast<int>(std::floor(a.z())),
                     l0 = static_cast<int>(std::floor(a.w()));
-          const double fu = a.x() - u0, fk = a.z() - k0, fl = a.w() - l0;
+          const double fu = double(a.x()) - u0, fk = double(a.z()) - k0, fl = double(a.w()) - l0;
           float value[kMaxChannels], variance[kMaxChannels];
           for (int c = 0; c < channels_; ++c) {
             value[c] = image.radiance[static_cast<size_t>(c * plane + i)];

@@ -14,7 +14,7 @@
 namespace nfp::resample::internal {
 
 // Strata per axis of DiskCoverage for rim cells.
-inline constexpr int kRimStrata = 16;
+inline constexpr int kRimStrata = 64;
 
 int ThreadCount(int requested);
 // Runs body(i) for i in [0, n) on `threads` threads; each i once. Rethrows
