@@ -116,61 +116,172 @@ INSTANTIATE_TEST_SUITE_P(
 }  // namespace
 }  // namespace nfp::resample
 namespace nfp::resample {
-TEST(Debug, Split) {
-  for (std::string sc : {"spheres", "lamp"}) {
-  const SceneCase s = Scene(sc);
-  const fs::path dir = SimulatedCapture(s.spec, s.positions);
-  const ResampledLightField r = ResampleCapture(dir, s.patch, Method::kDirectionInterpolation);
-  const LightField truth = TruthFor(dir, s.patch, 1);
-  const GridShape g = kGrid;
-  double sr = 0, st = 0; 
-  double e_rim = 0, t_rim = 0, e_in = 0, t_in = 0, e_b = 0, t_b = 0;
-  for (int l = 0; l < 8; ++l) for (int k = 0; k < 8; ++k) for (int v = 0; v < 8; ++v) for (int u = 0; u < 8; ++u) {
-    const int64_t i = g.Index(u, v, k, l);
-    if (!r.coverage[i]) continue;
-    const double a = r.radiance.channel(0)[i], b = truth.channel(0)[i];
-    sr += a; st += b;
-    const double f = DiskCoverage(k / 8.0, (k + 1) / 8.0, l / 8.0, (l + 1) / 8.0, 16);
-    const bool border = u == 0 || v == 0 || u == 7 || v == 7;
-    if (f < 1) { e_rim += (a - b) * (a - b); t_rim += b * b; }
-    else if (border) { e_b += (a - b) * (a - b); t_b += b * b; }
-    else { e_in += (a - b) * (a - b); t_in += b * b; }
-    if (u == 4 && v == 4) std::cout << k << "," << l << ": " << a << " vs " << b << "\n";
-  }
-  std::cout << sc << " mean ratio " << sr / st << " rim " << std::sqrt(e_rim / t_rim) << " border " << std::sqrt(e_b / t_b) << " interior " << std::sqrt(e_in / t_in) << "\n";
-  }
-}
-}
-namespace nfp::resample {
-TEST(Debug, Uniform) {
-  CaptureSpec spec{.name = "uniform", .scene = "/tmp/uniform.yaml"};
-  const fs::path dir = SimulatedCapture(spec, kPositions);
-  for (Method m : {Method::kNearestCamera, Method::kDirectionInterpolation, Method::kSplat}) {
-    const ResampledLightField r = ResampleCapture(dir, "opening", m);
-    const LightField truth = TruthFor(dir, "opening", 1);
-    std::cout << MethodName(m) << " rel " << RelativeRms(r.radiance, truth, r.coverage) << "\n";
-    const GridShape g = kGrid;
-    for (int l = 0; l < 8; ++l) { for (int k = 0; k < 8; ++k) std::cout << r.radiance.at(4, 4, k, l) << "/" << truth.at(4,4,k,l) << " "; std::cout << "\n"; }
-  }
-}
-}
-namespace nfp::resample {
-TEST(Debug, UniformZ) {
-  CaptureSpec spec{.name = "uniform", .scene = "/tmp/uniform.yaml"};
-  const fs::path dir = SimulatedCapture(spec, kPositions);
-  for (Method m : {Method::kNearestCamera, Method::kDirectionInterpolation, Method::kSplat}) {
-    const ResampledLightField r = ResampleCapture(dir, "opening", m);
-    const GridShape g = kGrid;
-    double z2 = 0, e2 = 0; int n = 0;
-    for (int64_t i = 0; i < g.samples(); ++i) {
-      if (!r.coverage[i]) continue;
-      const int k = (i / 64) % 8, l = i / 512;
-      const double f = DiskCoverage(k / 8.0, (k + 1) / 8.0, l / 8.0, (l + 1) / 8.0, 64);
-      if (f < 1) continue;
-      const double d = r.radiance.channel(0)[i] - 1000 * f;
-      z2 += d * d / r.noise_variance.channel(0)[i]; e2 += d * d; ++n;
+namespace {
+
+fs::path TestScene(const std::string& name) { return fs::path(NFP_RESAMPLE_TESTDATA) / (name + ".yaml"); }
+
+// The closed form of the uniform scene: 1000 cd/m^2 times each direction
+// cell's inside fraction (by 256^2 strata: exact to 1e-4).
+LightField UniformTruth(const GridShape& g) {
+  LightField f(g, 1);
+  for (int l = 0; l < g.nl(); ++l) {
+    for (int k = 0; k < g.nk(); ++k) {
+      const double fraction = DiskCoverage(double(k) / g.nk(), double(k + 1) / g.nk(), double(l) / g.nl(),
+                                           double(l + 1) / g.nl(), 256);
+      for (int v = 0; v < g.nv(); ++v) {
+        for (int u = 0; u < g.nu(); ++u) f.at(u, v, k, l) = static_cast<float>(1000.0 * fraction);
+      }
     }
-    std::cout << MethodName(m) << " z rms " << std::sqrt(z2 / n) << " rel " << std::sqrt(e2 / n) / 1000 << "\n";
+  }
+  return f;
+}
+
+class Uniform : public ::testing::TestWithParam<std::tuple<Method, bool>> {};
+
+// With a constant L the resamplers' only error is image noise (and the rim
+// cells' inside fraction, DiskCoverage by 64^2 strata: 1e-3 relative): the
+// residuals normalised by the predicted noise_variance must have unit RMS,
+// rim and patch-border cells included. Interior residual RMS measured:
+// nearest 0.37 %, interpolate 0.30 %, splat 0.10 % of L (PNG frames).
+TEST_P(Uniform, ReproducesAConstantFieldToImageNoise) {
+  constexpr double kMaxRelativeRms = 0.006;  // twice the worst method's measured noise
+  constexpr double kUnitRmsTolerance = 0.15;  // 300-odd covered cells, correlated by shared cameras
+  const auto [method, exr] = GetParam();
+  const CaptureSpec spec{.name = exr ? "uniform_exr" : "uniform", .scene = TestScene("uniform").string(), .exr = exr};
+  const fs::path dir = SimulatedCapture(spec, kPositions);
+  const ResampledLightField r = ResampleCapture(dir, "opening", method);
+  const LightField truth = UniformTruth(kGrid);
+  EXPECT_LE(RelativeRms(r.radiance, truth, r.coverage), kMaxRelativeRms);
+  double z2 = 0, z2_border = 0;
+  int n = 0, n_border = 0;
+  for (int l = 0; l < kGrid.nl(); ++l) {
+    for (int k = 0; k < kGrid.nk(); ++k) {
+      for (int v = 0; v < kGrid.nv(); ++v) {
+        for (int u = 0; u < kGrid.nu(); ++u) {
+          const int64_t i = kGrid.Index(u, v, k, l);
+          if (!r.coverage[static_cast<size_t>(i)]) continue;
+          const double d = r.radiance.channel(0)[static_cast<size_t>(i)] - truth.channel(0)[static_cast<size_t>(i)];
+          const double z = d * d / r.noise_variance.channel(0)[static_cast<size_t>(i)];
+          const bool border = u == 0 || v == 0 || u == kGrid.nu() - 1 || v == kGrid.nv() - 1;
+          (border ? z2_border : z2) += z;
+          ++(border ? n_border : n);
+        }
+      }
+    }
+  }
+  ASSERT_GT(n, 0);
+  ASSERT_GT(n_border, 0);
+  RecordProperty("z_rms", std::to_string(std::sqrt(z2 / n)));
+  EXPECT_NEAR(std::sqrt(z2 / n), 1.0, kUnitRmsTolerance) << "interior cells";
+  EXPECT_NEAR(std::sqrt(z2_border / n_border), 1.0, kUnitRmsTolerance) << "patch-border cells";
+}
+
+INSTANTIATE_TEST_SUITE_P(Methods, Uniform,
+                         ::testing::Combine(::testing::Values(Method::kNearestCamera, Method::kDirectionInterpolation,
+                                                              Method::kSplat),
+                                            ::testing::Bool()),
+                         [](const ::testing::TestParamInfo<std::tuple<Method, bool>>& p) {
+                           return MethodName(std::get<0>(p.param)) + (std::get<1>(p.param) ? "_exr" : "_png");
+                         });
+
+// Grazing directions: no cell wholly beyond the outermost camera is covered.
+// For each (u, v) cell centre the largest |mu| of a camera that sees it
+// bounds the directions the hull can reach; the cameras' directions move by
+// up to about half a cell's diagonal over the cell (its size over the arm
+// length), which kHullSlack allows for.
+TEST(Coverage, NothingBeyondTheOutermostCameraAndCountsAddUp) {
+  constexpr double kHullSlack = 0.05;  // |mu|: half of 0.075 m / 0.75 m, and then some
+  const SceneCase s = Scene("lamp");
+  const fs::path dir = SimulatedCapture(s.spec, s.positions);
+  const acquisition::CaptureManifest m = acquisition::ReadCaptureManifest(dir);
+  const calibration::Calibration cal = TrueCalibration(dir);
+  for (Method method : {Method::kDirectionInterpolation, Method::kSplat}) {
+    ResampleOptions options;
+    options.method = method;
+    options.grid = kGrid;
+    const ResampledLightField r = Resample(m, cal, m.FindPatch(s.patch), options);
+    EXPECT_EQ(r.summary.covered_cells + r.summary.uncovered_cells + r.summary.outside_disk_cells, kGrid.samples());
+    EXPECT_GT(r.summary.uncovered_cells, 0);  // the gantry does not reach the horizon
+    const Patch& patch = m.FindPatch(s.patch);
+    int64_t checked = 0;
+    for (int v = 0; v < kGrid.nv(); ++v) {
+      for (int u = 0; u < kGrid.nu(); ++u) {
+        const Eigen::Vector3d p = patch.PointAt((u + 0.5) / kGrid.nu(), (v + 0.5) / kGrid.nv());
+        double reach = 0;
+        for (const calibration::PositionCalibration& pc : cal.positions) {
+          const Eigen::Vector3d q = pc.camera_from_luminaire * p;
+          const Eigen::Vector2d px = cal.camera.Project(q);
+          const Eigen::Vector3d d = (pc.camera_from_luminaire.Inverse().translation - p).normalized();
+          if (q.z() <= 0 || d.dot(patch.normal) <= 0 || px.x() < 0 || px.y() < 0 || px.x() > cal.camera.width_px - 1 ||
+              px.y() > cal.camera.height_px - 1) {
+            continue;
+          }
+          reach = std::max(reach, std::hypot(d.dot(patch.tangent), d.dot(patch.bitangent())));
+        }
+        for (int l = 0; l < kGrid.nl(); ++l) {
+          for (int k = 0; k < kGrid.nk(); ++k) {
+            // The cell's direction nearest to the disk centre.
+            const double mx = MuFromKappa(std::clamp(0.5, double(k) / kGrid.nk(), double(k + 1) / kGrid.nk()));
+            const double my = MuFromKappa(std::clamp(0.5, double(l) / kGrid.nl(), double(l + 1) / kGrid.nl()));
+            if (std::hypot(mx, my) <= reach + kHullSlack) continue;
+            ++checked;
+            EXPECT_EQ(r.coverage[static_cast<size_t>(kGrid.Index(u, v, k, l))], 0) << u << " " << v << " " << k << " " << l;
+          }
+        }
+      }
+    }
+    EXPECT_GT(checked, 0);
   }
 }
+
+TEST(Resample, ResultsDoNotDependOnTheThreadCount) {
+  const SceneCase s = Scene("lamp");
+  const fs::path dir = SimulatedCapture(s.spec, s.positions);
+  for (Method method : {Method::kNearestCamera, Method::kDirectionInterpolation, Method::kSplat}) {
+    ResampleOptions one, three;
+    one.threads = 1;
+    three.threads = 3;
+    const ResampledLightField a = ResampleCapture(dir, s.patch, method, one);
+    const ResampledLightField b = ResampleCapture(dir, s.patch, method, three);
+    EXPECT_EQ(a.radiance.data(), b.radiance.data()) << MethodName(method);
+    EXPECT_EQ(a.noise_variance.data(), b.noise_variance.data()) << MethodName(method);
+    EXPECT_EQ(a.coverage, b.coverage) << MethodName(method);
+  }
 }
+
+// A camera missing from the ring: the lowest ring's first camera left out of
+// the calibration. The hull shrinks where it stood and the triangles across
+// the gap grow; nothing breaks.
+TEST(Resample, ACameraMissingFromTheRing) {
+  constexpr double kMaxErrorGrowth = 1.10;  // measured: below 1.01 for the lamp
+  const SceneCase s = Scene("lamp");
+  const fs::path dir = SimulatedCapture(s.spec, s.positions);
+  const acquisition::CaptureManifest m = acquisition::ReadCaptureManifest(dir);
+  calibration::Calibration cal = TrueCalibration(dir);
+  size_t lowest = 0;
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    if (m.positions[i].nominal_angles.latitude_deg > m.positions[lowest].nominal_angles.latitude_deg) lowest = i;
+  }
+  ResampleOptions options;
+  options.grid = kGrid;
+  const Patch& patch = m.FindPatch(s.patch);
+  const LightField truth = TruthFor(dir, s.patch, 1);
+  for (Method method : {Method::kNearestCamera, Method::kDirectionInterpolation, Method::kSplat}) {
+    options.method = method;
+    const ResampledLightField full = Resample(m, cal, patch, options);
+    calibration::Calibration gap = cal;
+    gap.positions[lowest].used = false;
+    const ResampledLightField missing = Resample(m, gap, patch, options);
+    EXPECT_EQ(missing.summary.positions_used, full.summary.positions_used - 1);
+    EXPECT_LT(missing.summary.covered_cells, full.summary.covered_cells) << MethodName(method);
+    for (size_t i = 0; i < missing.coverage.size(); ++i) ASSERT_LE(missing.coverage[i], full.coverage[i]);
+    const double e_full = RelativeRms(full.radiance, truth, full.coverage);
+    const double e_missing = RelativeRms(missing.radiance, truth, full.coverage);  // on the same cells
+    RecordProperty("error_growth_" + MethodName(method), std::to_string(e_missing / e_full));
+    EXPECT_LE(e_missing, kMaxErrorGrowth * e_full) << MethodName(method);
+    missing.radiance.CheckFinite("radiance");
+  }
+}
+
+}  // namespace
+}  // namespace nfp::resample
