@@ -275,28 +275,35 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
     out.summary.read_seconds = stream.read_seconds();
     out.calibration_variance = LightField(options.grid, channels);
     if (engines.size() > 1) {
-      // Per-cell variance over the draws (Welford, in double).
+      // Per-cell variance over the draws in which the cell is covered
+      // (Welford, in double): a draw that moves the hull's edge across a
+      // cell says nothing about its radiance's uncertainty.
+      const int64_t cells = options.grid.samples();
       const size_t n = out.radiance.data().size();
       std::vector<double> mean(n, 0.0), m2(n, 0.0);
+      std::vector<int> count(static_cast<size_t>(cells), 0);
       for (size_t d = 1; d < engines.size(); ++d) {
         const ResampledLightField r = engines[d]->Finish({});
-        for (size_t j = 0; j < n; ++j) {
-          const double x = r.radiance.data()[j];
-          const double delta = x - mean[j];
-          mean[j] += delta / static_cast<double>(d);
-          m2[j] += delta * (x - mean[j]);
+        for (int64_t j = 0; j < cells; ++j) {
+          if (!r.coverage[static_cast<size_t>(j)]) continue;
+          const int k = ++count[static_cast<size_t>(j)];
+          for (int c = 0; c < channels; ++c) {
+            const size_t o = static_cast<size_t>(c * cells + j);
+            const double x = r.radiance.data()[o];
+            const double delta = x - mean[o];
+            mean[o] += delta / k;
+            m2[o] += delta * (x - mean[o]);
+          }
         }
         if (progress) progress("draws", static_cast<int64_t>(d), static_cast<int64_t>(engines.size() - 1));
       }
-      const double dof = static_cast<double>(engines.size() - 2);
-      for (size_t j = 0; j < n; ++j) {
-        out.calibration_variance.data()[j] = dof > 0 ? static_cast<float>(m2[j] / dof) : 0.0f;
-      }
-      // An uncovered cell has no calibration uncertainty to speak of.
-      const int64_t cells = options.grid.samples();
-      for (int c = 0; c < channels; ++c) {
-        for (int64_t j = 0; j < cells; ++j) {
-          if (!out.coverage[j]) out.calibration_variance.data()[c * cells + j] = 0.0f;
+      for (int64_t j = 0; j < cells; ++j) {
+        const int k = count[static_cast<size_t>(j)];
+        // An uncovered cell has no calibration uncertainty to speak of.
+        if (!out.coverage[static_cast<size_t>(j)] || k < 2) continue;
+        for (int c = 0; c < channels; ++c) {
+          const size_t o = static_cast<size_t>(c * cells + j);
+          out.calibration_variance.data()[o] = static_cast<float>(m2[o] / (k - 1));
         }
       }
     }

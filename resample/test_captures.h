@@ -3,6 +3,8 @@
 // per test binary and kept under the temporary directory until it exits.
 #pragma once
 
+#include <cstdio>
+#include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <string>
@@ -84,8 +86,12 @@ inline fs::path SimulatedCapture(const CaptureSpec& spec, int positions) {
   options.rgb_frames = spec.rgb;
   options.float_frames = spec.exr;
   const fs::path out = TestRoot() / spec.name;
-  acquisition::SimulateCapture(acquisition::LoadRigSpec(rig_file), acquisition::LoadScene(scene_file), rig_file,
-                               scene_file, out, options);
+  const acquisition::SimulateSummary summary = acquisition::SimulateCapture(
+      acquisition::LoadRigSpec(rig_file), acquisition::LoadScene(scene_file), rig_file, scene_file, out, options);
+  if (std::getenv("NFP_TEST_VERBOSE")) {
+    std::fprintf(stderr, "simulated %s: %.2f s (trace %.2f s)\n", spec.name.c_str(), summary.seconds,
+                 summary.trace_seconds);
+  }
   cache[spec.name] = out;
   return out;
 }

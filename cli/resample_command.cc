@@ -1,0 +1,186 @@
+// nfp resample: a capture directory and a calibration in, the light field of
+// one reference patch out, with its variance and coverage beside it.
+#include <cstdio>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <nlohmann/json.hpp>
+#include <sstream>
+
+#include "cli/commands.h"
+#include "cli/progress.h"
+#include "nfp/acquisition/capture_manifest.h"
+#include "nfp/acquisition/poses_yaml.h"
+#include "nfp/calibration/calibration.h"
+#include "nfp/core/error.h"
+#include "nfp/core/file_io.h"
+#include "nfp/io/npy.h"
+#include "nfp/resample/resample.h"
+
+namespace nfp::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+struct ResampleArgs {
+  std::string capture;
+  std::string calibration;
+  std::string output;
+  std::string method = "interpolate";
+  std::string grid = "32,32,32,32";
+  std::string patch;
+  int subsamples = 2;
+  int draws = 0;
+  uint64_t seed = 1;
+  int threads = 0;
+  bool read_only = false;
+  std::string json;
+};
+
+GridShape ParseGrid(const std::string& text) {
+  std::vector<int> sizes;
+  std::stringstream in(text);
+  std::string item;
+  while (std::getline(in, item, ',')) {
+    try {
+      size_t used = 0;
+      sizes.push_back(std::stoi(item, &used));
+      if (used != item.size()) throw std::invalid_argument(item);
+    } catch (const std::exception&) {
+      throw Error({.field = "--grid", .value = text, .rule = "must be N or Nu,Nv,Nk,Nl (powers of two)"});
+    }
+  }
+  if (sizes.size() == 1) sizes.assign(4, sizes[0]);
+  if (sizes.size() != 4) throw Error({.field = "--grid", .value = text, .rule = "must be N or Nu,Nv,Nk,Nl"});
+  GridShape g{{sizes[0], sizes[1], sizes[2], sizes[3]}};
+  ValidateGridShape(g, "--grid");
+  return g;
+}
+
+// "truth": the simulator's true camera and poses (evaluation only: a real
+// capture has no truth/); "nominal": the manifest's datasheet camera on the
+// nominal gantry (the uncalibrated baseline); otherwise a calibration.yaml.
+calibration::Calibration LoadCalibration(const std::string& which, const acquisition::CaptureManifest& m) {
+  std::vector<acquisition::GantryAngles> angles;
+  for (const auto& p : m.positions) angles.push_back(p.nominal_angles);
+  if (which == "truth") {
+    const acquisition::CameraPosesRecord r = acquisition::ReadCameraPosesYaml(m.directory / "truth" / "camera_poses.yaml");
+    if (r.true_camera_from_luminaire.size() != m.positions.size()) {
+      throw Error({.file = (m.directory / "truth" / "camera_poses.yaml").string(), .field = "positions",
+                   .rule = "must have one entry per capture position"});
+    }
+    return calibration::KnownCalibration(r.true_camera, r.true_camera_from_luminaire, angles);
+  }
+  if (which == "nominal") {
+    std::vector<acquisition::Pose> poses;
+    for (size_t i = 0; i < m.positions.size(); ++i) poses.push_back(m.NominalCameraFromLuminaire(i));
+    return calibration::KnownCalibration(m.nominal_camera, poses, angles);
+  }
+  return calibration::ReadCalibrationYaml(which);
+}
+
+fs::path Beside(const fs::path& output, const std::string& suffix) {
+  return output.parent_path() / (output.stem().string() + suffix + ".npy");
+}
+
+int RunResample(const ResampleArgs& a) {
+  const acquisition::CaptureManifest m = acquisition::ReadCaptureManifest(a.capture);
+  const calibration::Calibration cal = LoadCalibration(a.calibration, m);
+  if (a.read_only) {
+    const double seconds = resample::ReadAllPositions(m, cal, a.threads);
+    std::printf("read      %zu positions in %.3f s\n", m.positions.size(), seconds);
+    if (!a.json.empty()) {
+      WriteFileAtomic(a.json, nlohmann::json{{"read_only", true}, {"seconds", seconds}}.dump(2) + "\n");
+    }
+    return 0;
+  }
+  if (a.output.empty()) throw Error({.field = "-o", .rule = "an output .npy is required"});
+  const Patch& patch = a.patch.empty() ? m.patches.at(0) : m.FindPatch(a.patch);
+  resample::ResampleOptions options;
+  options.method = resample::ParseMethod(a.method);
+  options.grid = ParseGrid(a.grid);
+  options.subsamples_per_axis = a.subsamples;
+  options.calibration_draws = a.draws;
+  options.seed = a.seed;
+  options.threads = a.threads;
+  std::printf("resample  %s, patch %s, %s, grid %s, %d^4 sub-samples per cell\n", a.capture.c_str(), patch.name.c_str(),
+              a.method.c_str(), options.grid.ToString().c_str(), a.subsamples);
+  std::unique_ptr<ProgressBar> bar;
+  std::string stage;
+  std::mutex mutex;
+  const resample::ResampledLightField r =
+      resample::Resample(m, cal, patch, options, [&](const std::string& now, int64_t done, int64_t total) {
+        std::lock_guard<std::mutex> lock(mutex);
+        if (now != stage) {
+          bar.reset();
+          stage = now;
+          bar = std::make_unique<ProgressBar>(now, total);
+        }
+        bar->Update(done);
+      });
+  bar.reset();
+  const fs::path out(a.output);
+  io::WriteLightFieldNpy(out, r.radiance);
+  LightField total = r.noise_variance;
+  for (size_t i = 0; i < total.data().size(); ++i) total.data()[i] += r.calibration_variance.data()[i];
+  io::WriteLightFieldNpy(Beside(out, "_variance"), total);
+  io::WriteLightFieldNpy(Beside(out, "_noise_variance"), r.noise_variance);
+  io::WriteLightFieldNpy(Beside(out, "_calibration_variance"), r.calibration_variance);
+  LightField coverage(options.grid, 1);
+  for (size_t i = 0; i < r.coverage.size(); ++i) coverage.data()[i] = r.coverage[i];
+  io::WriteLightFieldNpy(Beside(out, "_coverage"), coverage);
+  const resample::ResampleSummary& s = r.summary;
+  const double inside = static_cast<double>(s.covered_cells + s.uncovered_cells);
+  std::printf("  positions     %d used of %zu\n", s.positions_used, m.positions.size());
+  std::printf("  cells         %lld: %lld covered (%.1f %% of the disk), %lld uncovered (flagged, zero), %lld outside the disk\n",
+              static_cast<long long>(s.cells), static_cast<long long>(s.covered_cells),
+              inside > 0 ? 100.0 * static_cast<double>(s.covered_cells) / inside : 0.0,
+              static_cast<long long>(s.uncovered_cells), static_cast<long long>(s.outside_disk_cells));
+  std::printf("  saturated     %lld pixel-channels with no usable exposure\n", static_cast<long long>(s.saturated_px));
+  if (s.calibration_draws > 0) std::printf("  calibration   %d draws from the covariance\n", s.calibration_draws);
+  std::printf("  time          %.3f s (reading images %.3f s), %d threads\n", s.seconds, s.read_seconds, s.threads);
+  std::printf("  wrote         %s and its _variance, _noise_variance, _calibration_variance, _coverage .npy\n",
+              out.string().c_str());
+  if (!a.json.empty()) {
+    const nlohmann::json j = {{"method", a.method},
+                              {"grid", options.grid.ToString()},
+                              {"seconds", s.seconds},
+                              {"read_seconds", s.read_seconds},
+                              {"cells", s.cells},
+                              {"covered_cells", s.covered_cells},
+                              {"uncovered_cells", s.uncovered_cells},
+                              {"outside_disk_cells", s.outside_disk_cells},
+                              {"positions_used", s.positions_used},
+                              {"saturated_px", s.saturated_px},
+                              {"threads", s.threads}};
+    WriteFileAtomic(a.json, j.dump(2) + "\n");
+  }
+  return 0;
+}
+
+}  // namespace
+
+void SetupResample(CLI::App& app, Run& run) {
+  auto a = std::make_shared<ResampleArgs>();
+  app.add_option("capture", a->capture, "capture directory (with capture.yaml)")->required();
+  app.add_option("--calibration", a->calibration,
+                 "calibration.yaml, or 'truth' (a simulated capture's truth/camera_poses.yaml: evaluation only) "
+                 "or 'nominal' (the manifest's nominal camera and gantry poses: the uncalibrated baseline)")
+      ->required();
+  app.add_option("-o,--output", a->output, "light field .npy; <stem>_variance.npy (noise + calibration), "
+                                           "_noise_variance, _calibration_variance and _coverage (0/1) beside it");
+  app.add_option("--method", a->method, "nearest, interpolate or splat")->capture_default_str();
+  app.add_option("--grid", a->grid, "N or Nu,Nv,Nk,Nl (powers of two)")->capture_default_str();
+  app.add_option("--subsamples", a->subsamples, "stratified sub-samples per cell and axis")
+      ->capture_default_str()->check(CLI::Range(1, 8));
+  app.add_option("--patch", a->patch, "reference patch name (default: the manifest's first)");
+  app.add_option("--calibration-draws", a->draws, "re-resamplings under calibrations drawn from the covariance")
+      ->capture_default_str()->check(CLI::Range(0, 1000));
+  app.add_option("--seed", a->seed, "seed of the calibration draws")->capture_default_str();
+  app.add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::Range(0, 1024));
+  app.add_flag("--read-only", a->read_only, "only read and convert the images (the benchmark's baseline)");
+  app.add_option("--json", a->json, "also write the summary as JSON to this file");
+  app.callback([&run, a] { run = [a] { return RunResample(*a); }; });
+}
+
+}  // namespace nfp::cli
