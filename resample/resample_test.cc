@@ -22,7 +22,7 @@ using testing::TrueCalibration;
 using testing::TruthFor;
 
 // Positions of the small captures on a hemisphere (the room's full sphere has
-// 48, half of them inside the room, behind the window, and of no use).
+// twice as many, half of them inside the room, behind the window, of no use).
 constexpr int kPositions = 40;
 const GridShape kGrid{{8, 8, 8, 8}};
 
@@ -48,7 +48,7 @@ struct SceneCase {
 SceneCase Scene(const std::string& name) {
   if (name == "lamp") return {LampSpec(), "opening", kPositions};
   if (name == "spheres") return {SpheresSpec(), "below", kPositions};
-  return {RoomSpec(), "window", 6 * kPositions / 5};
+  return {RoomSpec(), "window", 2 * kPositions};
 }
 
 ResampledLightField ResampleCapture(const fs::path& dir, const std::string& patch, Method method, ResampleOptions options = {}) {
@@ -96,20 +96,27 @@ TEST_P(Accuracy, RelativeRmsAgainstTruthWithinBound) {
   r.noise_variance.CheckFinite("noise variance");
 }
 
-// Bounds: the measured relative RMS (noted beside each) plus a margin for
-// the platform's floating-point differences in the simulation; see
-// docs/resample.md for what limits each method.
+// Bounds: the measured relative RMS (in the comment) plus 10 % for the
+// platform's floating-point differences in the simulation. What limits them
+// is the angular sampling: 40 cameras over the direction disk are about one
+// per 1.2 direction cells of an 8^4 grid, against the lamp's mirror louvers
+// and the spheres' silhouettes; the truth is itself a 3^4-sample Monte-Carlo
+// average, and the room's frames carry path-tracing noise (4 paths per pixel
+// through diffuse interreflections), both inside the measured figure. The
+// uniform scene (below) shows the machinery's own floor. Coverage: the
+// gantry's lowest ring leaves the outer directions uncovered (measured 86.7 %
+// of the disk's cells covered on the hemisphere, 82.7 % for the room).
 INSTANTIATE_TEST_SUITE_P(
     Scenes, Accuracy,
-    ::testing::Values(AccuracyCase{"lamp", Method::kNearestCamera, 1.0, 0.0},
-                      AccuracyCase{"lamp", Method::kDirectionInterpolation, 1.0, 0.0},
-                      AccuracyCase{"lamp", Method::kSplat, 1.0, 0.0},
-                      AccuracyCase{"spheres", Method::kNearestCamera, 1.0, 0.0},
-                      AccuracyCase{"spheres", Method::kDirectionInterpolation, 1.0, 0.0},
-                      AccuracyCase{"spheres", Method::kSplat, 1.0, 0.0},
-                      AccuracyCase{"room", Method::kNearestCamera, 1.0, 0.0},
-                      AccuracyCase{"room", Method::kDirectionInterpolation, 1.0, 0.0},
-                      AccuracyCase{"room", Method::kSplat, 1.0, 0.0}),
+    ::testing::Values(AccuracyCase{"lamp", Method::kNearestCamera, 0.58, 0.85},           // 0.529
+                      AccuracyCase{"lamp", Method::kDirectionInterpolation, 0.53, 0.85},  // 0.482
+                      AccuracyCase{"lamp", Method::kSplat, 0.47, 0.85},                   // 0.421
+                      AccuracyCase{"spheres", Method::kNearestCamera, 0.38, 0.85},        // 0.347
+                      AccuracyCase{"spheres", Method::kDirectionInterpolation, 0.34, 0.85},  // 0.305
+                      AccuracyCase{"spheres", Method::kSplat, 0.36, 0.85},                // 0.328
+                      AccuracyCase{"room", Method::kNearestCamera, 0.77, 0.80},           // 0.702
+                      AccuracyCase{"room", Method::kDirectionInterpolation, 0.72, 0.80},  // 0.657
+                      AccuracyCase{"room", Method::kSplat, 0.84, 0.80}),                  // 0.766
     [](const ::testing::TestParamInfo<AccuracyCase>& p) {
       return p.param.scene + "_" + MethodName(p.param.method);
     });
