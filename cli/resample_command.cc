@@ -87,7 +87,7 @@ int RunResample(const ResampleArgs& a) {
   const acquisition::CaptureManifest m = acquisition::ReadCaptureManifest(a.capture);
   const calibration::Calibration cal = LoadCalibration(a.calibration, m);
   if (a.read_only) {
-    const double seconds = resample::ReadAllPositions(m, cal, a.threads);
+    const double seconds = resample::ReadAllPositions(m, cal);
     std::printf("read      %zu positions in %.3f s\n", m.positions.size(), seconds);
     if (!a.json.empty()) {
       WriteFileAtomic(a.json, nlohmann::json{{"read_only", true}, {"seconds", seconds}}.dump(2) + "\n");

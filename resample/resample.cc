@@ -208,16 +208,12 @@ class PositionStream {
 
 }  // namespace
 
-double ReadAllPositions(const acquisition::CaptureManifest& capture, const calibration::Calibration& calibration,
-                        int threads) {
-  (void)threads;
+double ReadAllPositions(const acquisition::CaptureManifest& capture, const calibration::Calibration& calibration) {
   const auto start = Clock::now();
   const std::vector<CameraView> cameras = internal::UsedCameras(capture, calibration);
   const Photometry photometry(capture, calibration.camera);
   PositionStream stream(capture, photometry, cameras);
-  int64_t saturated = 0;
-  for (size_t i = 0; i < cameras.size(); ++i) saturated += stream.Next(i).saturated_px;
-  (void)saturated;
+  for (size_t i = 0; i < cameras.size(); ++i) stream.Next(i);
   return Seconds(start);
 }
 

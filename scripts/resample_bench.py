@@ -17,6 +17,7 @@ import json
 import math
 import os
 import platform
+import resource
 import statistics
 import struct
 import subprocess
@@ -57,8 +58,11 @@ def luminance(shape, values):
 
 
 def run(cmd):
-    out = subprocess.run(cmd, check=True, capture_output=True, text=True)
-    return out.stdout
+    """Runs cmd; returns the CPU seconds (user + system) it and its threads used."""
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
+    subprocess.run(cmd, check=True, capture_output=True, text=True)
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
 
 
 def main():
@@ -79,23 +83,26 @@ def main():
     work.mkdir(parents=True, exist_ok=True)
     grid = ",".join([str(args.grid)] * 4)
 
-    read_s = []
+    read_s, read_cpu = [], []
     runs = {m: [] for m in METHODS}
     for rep in range(args.repetitions):
         j = work / "read.json"
-        run([nfp, "resample", str(capture), "--calibration", "truth", "--read-only", "--json", str(j)])
+        read_cpu.append(run([nfp, "resample", str(capture), "--calibration", "truth", "--read-only", "--json", str(j)]))
         read_s.append(json.loads(j.read_text())["seconds"])
         for m in METHODS:
             j = work / f"{m}.json"
-            run([nfp, "resample", str(capture), "--calibration", "truth", "--method", m, "--grid", grid,
-                 "-o", str(work / f"{m}.npy"), "--json", str(j)])
-            runs[m].append(json.loads(j.read_text()))
+            cpu = run([nfp, "resample", str(capture), "--calibration", "truth", "--method", m, "--grid", grid,
+                       "-o", str(work / f"{m}.npy"), "--json", str(j)])
+            summary = json.loads(j.read_text())
+            summary["cpu_seconds"] = cpu
+            runs[m].append(summary)
         print(f"repetition {rep + 1} of {args.repetitions} done", file=sys.stderr)
 
     manifest_patch = "opening"
     truth_shape, truth_values = read_npy(capture / "truth" / f"lightfield_{manifest_patch}.npy")
     truth = luminance(truth_shape, truth_values)
     read_median = statistics.median(read_s)
+    read_cpu_median = statistics.median(read_cpu)
     rows = []
     for m in METHODS:
         shape, values = read_npy(work / f"{m}.npy")
@@ -113,6 +120,7 @@ def main():
             "seconds": seconds,
             "read_in_run": statistics.median(r["read_seconds"] for r in runs[m]),
             "ratio": seconds / read_median,
+            "cpu": statistics.median(r["cpu_seconds"] for r in runs[m]),
             "relative_rms": math.sqrt(d2 / t2) if t2 > 0 else float("nan"),
             "covered": last["covered_cells"] / inside if inside else 0.0,
             "uncovered": last["uncovered_cells"],
@@ -126,14 +134,17 @@ def main():
                  f"medians of {args.repetitions} runs, {rows[0]['threads']} threads, "
                  f"{platform.processor() or platform.machine()}, {datetime.date.today().isoformat()}.")
     lines.append("")
-    lines.append(f"Reading and converting the images alone (`--read-only`): **{read_median:.3f} s** (median of "
-                 f"{', '.join(f'{s:.3f}' for s in read_s)}).")
+    lines.append(f"Reading and converting the images alone (`--read-only`): **{read_median:.3f} s** wall (median of "
+                 f"{', '.join(f'{s:.3f}' for s in read_s)}), {read_cpu_median:.3f} s CPU. Wall times on a "
+                 "machine shared with other jobs swing with their load; CPU time (user + system, all threads, "
+                 "of the whole process) does less.")
     lines.append("")
-    lines.append("| method | time (s) | of which reading (s) | time / read time | relative RMS vs truth (covered cells) "
-                 "| covered cells of the disk | uncovered cells |")
-    lines.append("|---|---:|---:|---:|---:|---:|---:|")
+    lines.append("| method | wall (s) | of which reading (s) | wall / read wall | CPU (s) | CPU / read CPU "
+                 "| relative RMS vs truth (covered cells) | covered cells of the disk | uncovered cells |")
+    lines.append("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
     for r in rows:
         lines.append(f"| {r['method']} | {r['seconds']:.3f} | {r['read_in_run']:.3f} | {r['ratio']:.2f} | "
+                     f"{r['cpu']:.3f} | {r['cpu'] / read_cpu_median:.2f} | "
                      f"{r['relative_rms']:.4f} | {100 * r['covered']:.1f} % | {r['uncovered']} |")
     lines.append("")
     lines.append(END)

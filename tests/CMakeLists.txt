@@ -4,6 +4,7 @@ nfp_add_test(cli_test
   LIBS nfp::codec nfp::io nlohmann_json::nlohmann_json
   LABELS e2e)
 if(TARGET cli_test)
-  target_compile_definitions(cli_test PRIVATE NFP_BINARY="$<TARGET_FILE:nfp>")
+  target_compile_definitions(cli_test PRIVATE NFP_BINARY="$<TARGET_FILE:nfp>"
+    NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs")
   add_dependencies(cli_test nfp)
 endif()

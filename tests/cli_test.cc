@@ -140,6 +140,47 @@ TEST_F(Cli, SimulateRejectsABadRigFileByLineAndCreatesNothing) {
   EXPECT_NE(scene.output.find("no_such_scene"), std::string::npos) << scene.output;
 }
 
+TEST_F(Cli, ResampleWritesTheLightFieldItsVarianceAndCoverage) {
+  // The default rig shrunk to 6 positions at 160 x 120 with one exposure.
+  std::string rig = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
+  for (const auto& [from, to] : std::vector<std::pair<std::string, std::string>>{
+           {"count: 80", "count: 6"}, {"views: 12", "views: 1"}, {"width_px: 640", "width_px: 160"},
+           {"height_px: 480", "height_px: 120"}, {"fx: 700", "fx: 175"}, {"fy: 700", "fy: 175"},
+           {"cx: 319.5", "cx: 79.5"}, {"cy: 239.5", "cy: 59.5"},
+           {"luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004]"}}) {
+    const size_t at = rig.find(from);
+    ASSERT_NE(at, std::string::npos) << from;
+    rig.replace(at, from.size(), to);
+  }
+  WriteFileAtomic(Path("rig.yaml"), rig);
+  ASSERT_EQ(Nfp("simulate --rig " + Path("rig.yaml") + " --scene lamp --truth-size 4 --truth-samples 1 -o " +
+                Path("cap")).status,
+            0);
+  for (const std::string calibration : {"truth", "nominal"}) {
+    const Result r = Nfp("resample " + Path("cap") + " --calibration " + calibration + " --grid 4,4,8,8 --method splat -o " +
+                         Path("lf_" + calibration + ".npy") + " --json " + Path("s.json"));
+    ASSERT_EQ(r.status, 0) << r.output;
+    EXPECT_NE(r.output.find("covered"), std::string::npos) << r.output;
+    for (const std::string suffix : {"", "_variance", "_noise_variance", "_calibration_variance", "_coverage"}) {
+      const LightField f = io::ReadLightFieldNpy(Path("lf_" + calibration + suffix + ".npy"));
+      EXPECT_EQ(f.shape(), (GridShape{{4, 4, 8, 8}})) << suffix;
+    }
+    const auto summary = nlohmann::json::parse(ReadFile(Path("s.json"), 1 << 16));
+    EXPECT_EQ(summary["positions_used"], 6);
+    EXPECT_GT(summary["covered_cells"].get<int64_t>(), 0);
+  }
+  const Result method = Nfp("resample " + Path("cap") + " --calibration truth --method bogus -o " + Path("x.npy"));
+  EXPECT_EQ(method.status, 1);
+  EXPECT_NE(method.output.find("nearest, interpolate, splat"), std::string::npos) << method.output;
+  const Result grid = Nfp("resample " + Path("cap") + " --calibration truth --grid 3 -o " + Path("x.npy"));
+  EXPECT_EQ(grid.status, 1);
+  EXPECT_NE(grid.output.find("--grid"), std::string::npos) << grid.output;
+  EXPECT_FALSE(fs::exists(Path("x.npy")));
+  const Result missing = Nfp("resample " + Path("cap") + " --calibration " + Path("none.yaml") + " -o " + Path("x.npy"));
+  EXPECT_EQ(missing.status, 1);
+  EXPECT_NE(missing.output.find("none.yaml"), std::string::npos) << missing.output;
+}
+
 TEST(CliDemo, WritesItsOutputsAndAgreesWithItself) {
   const fs::path dir = fs::temp_directory_path() / ("nfp_demo_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);

@@ -129,7 +129,6 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
 // Reads and converts every used position's frames as Resample does (the same
 // photometry, the same prefetch) and discards them: the baseline its time is
 // compared with. Returns the wall time in seconds.
-double ReadAllPositions(const acquisition::CaptureManifest& capture, const calibration::Calibration& calibration,
-                        int threads = 0);
+double ReadAllPositions(const acquisition::CaptureManifest& capture, const calibration::Calibration& calibration);
 
 }  // namespace nfp::resample
