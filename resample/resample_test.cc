@@ -508,3 +508,46 @@ TEST(BadFrames, ErrorsNameTheFile) {
 
 }  // namespace
 }  // namespace nfp::resample
+namespace nfp::resample {
+namespace {
+
+TEST(Options, BadOptionsAndCalibrationsAreErrorsNamingTheField) {
+  auto field_of = [](const std::function<void()>& f) {
+    try {
+      f();
+    } catch (const Error& e) {
+      return e.info().field;
+    }
+    return std::string("(accepted)");
+  };
+  ResampleOptions o;
+  o.subsamples_per_axis = 0;
+  EXPECT_EQ(field_of([&] { o.Validate(); }), "subsamples_per_axis");
+  o = {};
+  o.grid = GridShape{{3, 4, 4, 4}};
+  EXPECT_EQ(field_of([&] { o.Validate(); }), "grid.nu");
+  o = {};
+  o.calibration_draws = -1;
+  EXPECT_EQ(field_of([&] { o.Validate(); }), "calibration_draws");
+  o = {};
+  o.threads = -2;
+  EXPECT_EQ(field_of([&] { o.Validate(); }), "threads");
+  EXPECT_EQ(field_of([] { ParseMethod("bilinear"); }), "method");
+  EXPECT_EQ(ParseMethod("splat"), Method::kSplat);
+
+  const fs::path dir = SimulatedCapture(UniformSpec(false), kPositions);
+  const acquisition::CaptureManifest m = acquisition::ReadCaptureManifest(dir);
+  ResampleOptions options;
+  options.grid = GridShape{{2, 2, 4, 4}};
+  calibration::Calibration short_one = TrueCalibration(dir);
+  short_one.positions.pop_back();
+  EXPECT_EQ(field_of([&] { Resample(m, short_one, m.patches[0], options); }), "calibration.positions");
+  calibration::Calibration none_used = TrueCalibration(dir);
+  for (auto& p : none_used.positions) p.used = false;
+  EXPECT_EQ(field_of([&] { Resample(m, none_used, m.patches[0], options); }), "calibration.positions");
+  options.calibration_draws = 2;  // the true calibration has no covariance to draw from
+  EXPECT_EQ(field_of([&] { Resample(m, TrueCalibration(dir), m.patches[0], options); }), "covariance");
+}
+
+}  // namespace
+}  // namespace nfp::resample
