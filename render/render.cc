@@ -1,0 +1,610 @@
+#include "nfp/render/render.h"
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <exception>
+#include <limits>
+#include <mutex>
+#include <numbers>
+#include <opencv2/core.hpp>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
+#include <string>
+#include <thread>
+
+#include "nfp/acquisition/sensor.h"
+#include "nfp/core/error.h"
+#include "nfp/core/file_io.h"
+#include "nfp/io/image.h"
+#include "nfp/io/yaml.h"
+
+namespace nfp::render {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr int kMaxImageSide_px = 16384;
+constexpr int kMaxSamplesPerAxis = 16;
+// Rays closer than this to the patch plane's direction (|d . N|) miss: the
+// hit point would be numerically meaningless.
+constexpr double kGrazingCosine = 1e-12;
+
+std::string Lower(std::string s) {
+  for (char& c : s) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return s;
+}
+
+void ValidateCamera(const CameraIntrinsics& camera) {
+  auto bad = [](const std::string& field, double value, const std::string& rule) {
+    throw Error({.field = "camera." + field, .value = std::to_string(value), .rule = rule});
+  };
+  if (camera.width_px < 1 || camera.width_px > kMaxImageSide_px)
+    bad("width_px", camera.width_px, "must be in [1, 16384]");
+  if (camera.height_px < 1 || camera.height_px > kMaxImageSide_px)
+    bad("height_px", camera.height_px, "must be in [1, 16384]");
+  if (!(std::isfinite(camera.fx) && camera.fx > 0)) bad("fx", camera.fx, "must be positive and finite");
+  if (!(std::isfinite(camera.fy) && camera.fy > 0)) bad("fy", camera.fy, "must be positive and finite");
+  if (!std::isfinite(camera.cx)) bad("cx", camera.cx, "must be finite");
+  if (!std::isfinite(camera.cy)) bad("cy", camera.cy, "must be finite");
+  for (double d : camera.distortion)
+    if (!std::isfinite(d)) bad("distortion", d, "must be finite");
+}
+
+void ValidatePose(const Pose& pose) {
+  const bool finite = pose.rotation.allFinite() && pose.translation.allFinite();
+  const double orthogonality = (pose.rotation.transpose() * pose.rotation - Eigen::Matrix3d::Identity()).norm();
+  // Poses come from rvec/tvec or a look-at construction: orthonormal to rounding.
+  constexpr double kRotationTolerance = 1e-6;
+  if (!finite || orthogonality > kRotationTolerance || pose.rotation.determinant() < 0) {
+    throw Error({.field = "camera_from_luminaire", .rule = "must be a finite rigid transform (a rotation and a translation)"});
+  }
+}
+
+// Where one sub-pixel ray landed: which field, which output pixel.
+struct RowHits {
+  std::vector<float> points;    // rows of 4
+  std::vector<int> pixel;       // x of the pixel each point belongs to
+  std::vector<float> values;    // evaluated, channels per point
+};
+
+void EvalField(const PatchField& field, codec::Interpolation interpolation, RowHits& hits) {
+  const size_t n = hits.pixel.size();
+  const int channels = field.compressed ? field.compressed->channels() : field.dense->channels();
+  hits.values.resize(n * channels);
+  if (field.compressed) {
+    field.compressed->EvalBatch(hits.points, interpolation, hits.values);
+    return;
+  }
+  for (size_t i = 0; i < n; ++i) {
+    // Through float, as CompressedLightField::EvalBatch reads its points.
+    const std::array<double, 4> q = {hits.points[4 * i], hits.points[4 * i + 1], hits.points[4 * i + 2],
+                                     hits.points[4 * i + 3]};
+    EvalDense(*field.dense, q, interpolation, &hits.values[i * channels]);
+  }
+}
+
+}  // namespace
+
+void RenderOptions::Validate() const {
+  if (samples_per_axis < 1 || samples_per_axis > kMaxSamplesPerAxis) {
+    throw Error({.field = "samples_per_axis", .value = std::to_string(samples_per_axis), .rule = "must be in [1, 16]"});
+  }
+  for (float b : background)
+    if (!std::isfinite(b)) throw Error({.field = "background", .value = std::to_string(b), .rule = "must be finite"});
+  if (threads < 0) throw Error({.field = "threads", .value = std::to_string(threads), .rule = "must be >= 0"});
+}
+
+PatchHit IntersectPatch(const Patch& patch, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) {
+  PatchHit hit;
+  const double along_normal = direction.dot(patch.normal);
+  if (!(std::abs(along_normal) > kGrazingCosine)) return hit;
+  const double t = (patch.origin - origin).dot(patch.normal) / along_normal;
+  if (!(t > 0.0)) return hit;
+  const Eigen::Vector3d offset = origin + t * direction - patch.origin;
+  const Eigen::Vector3d bitangent = patch.bitangent();
+  const double u = offset.dot(patch.tangent) / patch.width_m;
+  const double v = offset.dot(bitangent) / patch.height_m;
+  if (!(u >= 0.0 && u <= 1.0 && v >= 0.0 && v <= 1.0)) return hit;
+  hit.hit = true;
+  hit.front = along_normal < 0.0;
+  hit.distance_m = t;
+  // d = -direction leaves the patch; clamp only against rounding at |mu| = 1.
+  hit.q = {u, v, std::clamp(KappaFromMu(-direction.dot(patch.tangent)), 0.0, 1.0),
+           std::clamp(KappaFromMu(-direction.dot(bitangent)), 0.0, 1.0)};
+  return hit;
+}
+
+void EvalDense(const LightField& field, const std::array<double, 4>& q, codec::Interpolation interpolation,
+               float* out) {
+  const int channels = field.channels();
+  const GridShape& grid = field.shape();
+  for (int a = 0; a < kNumAxes; ++a) {
+    if (std::isnan(q[a])) {
+      std::fill(out, out + channels, std::numeric_limits<float>::quiet_NaN());
+      return;
+    }
+    if (q[a] < 0.0 || q[a] > 1.0) {
+      std::fill(out, out + channels, 0.0f);
+      return;
+    }
+  }
+  if (interpolation == codec::Interpolation::kNearest) {
+    std::array<int, 4> i{};
+    for (int a = 0; a < kNumAxes; ++a) i[a] = std::min(grid.size[a] - 1, static_cast<int>(q[a] * grid.size[a]));
+    for (int c = 0; c < channels; ++c) out[c] = field.at(i[0], i[1], i[2], i[3], c);
+    return;
+  }
+  std::array<int, 4> lo{}, hi{};
+  std::array<double, 4> t{};
+  for (int a = 0; a < kNumAxes; ++a) {
+    const double x = q[a] * grid.size[a] - 0.5;
+    const int i0 = static_cast<int>(std::floor(x));
+    t[a] = x - i0;
+    lo[a] = std::clamp(i0, 0, grid.size[a] - 1);
+    hi[a] = std::clamp(i0 + 1, 0, grid.size[a] - 1);
+  }
+  double acc[kMaxChannels] = {0.0, 0.0, 0.0, 0.0};
+  for (unsigned corner = 0; corner < 16; ++corner) {
+    double w = 1.0;
+    std::array<int, 4> i{};
+    for (int a = 0; a < kNumAxes; ++a) {
+      const bool up = (corner >> a) & 1u;
+      w *= up ? t[a] : 1.0 - t[a];
+      i[a] = up ? hi[a] : lo[a];
+    }
+    if (w == 0.0) continue;
+    for (int c = 0; c < channels; ++c) acc[c] += w * field.at(i[0], i[1], i[2], i[3], c);
+  }
+  for (int c = 0; c < channels; ++c) out[c] = static_cast<float>(acc[c]);
+}
+
+View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& camera,
+                const Pose& camera_from_luminaire, const RenderOptions& options) {
+  options.Validate();
+  ValidateCamera(camera);
+  ValidatePose(camera_from_luminaire);
+  if (fields.empty()) throw Error({.field = "fields", .rule = "at least one patch is needed"});
+  int channels = 0;
+  for (size_t f = 0; f < fields.size(); ++f) {
+    const PatchField& field = fields[f];
+    const std::string name = "fields[" + std::to_string(f) + "]";
+    if (field.patch == nullptr || (field.compressed == nullptr) == (field.dense == nullptr)) {
+      throw Error({.field = name, .rule = "needs a patch and exactly one of a compressed or a dense light field"});
+    }
+    ValidatePatch(*field.patch, name + ".patch");
+    const int c = field.compressed ? field.compressed->channels() : field.dense->channels();
+    if (c < 1 || c > kMaxChannels) throw Error({.field = name, .value = std::to_string(c), .rule = "channels must be in [1, 4]"});
+    if (field.dense && field.dense->data().size() != static_cast<size_t>(c) * field.dense->samples()) {
+      throw Error({.field = name, .rule = "the dense light field is empty"});
+    }
+    if (channels != 0 && c != channels) {
+      throw Error({.field = name, .value = std::to_string(c),
+                   .rule = "every light field must have the same channel count (" + std::to_string(channels) + ")"});
+    }
+    channels = c;
+  }
+
+  const int width = camera.width_px, height = camera.height_px;
+  const int s = options.samples_per_axis;
+  const double per_pixel = 1.0 / (s * s);
+  View view;
+  view.radiance.width = width;
+  view.radiance.height = height;
+  view.radiance.channels = channels;
+  view.radiance.data.assign(static_cast<size_t>(width) * height * channels, 0.0f);
+  view.coverage.assign(static_cast<size_t>(width) * height, 0.0f);
+
+  const Pose luminaire_from_camera = camera_from_luminaire.Inverse();
+  const Eigen::Vector3d eye = luminaire_from_camera.translation;
+
+  std::atomic<int> next_row{0};
+  std::exception_ptr failure;
+  std::mutex failure_mutex;
+  auto worker = [&] {
+    std::vector<RowHits> hits(fields.size());
+    std::vector<double> acc(static_cast<size_t>(width) * channels);
+    std::vector<int> hit_count(width);
+    for (int y = next_row++; y < height; y = next_row++) {
+      try {
+        for (RowHits& h : hits) {
+          h.points.clear();
+          h.pixel.clear();
+        }
+        std::fill(acc.begin(), acc.end(), 0.0);
+        std::fill(hit_count.begin(), hit_count.end(), 0);
+        for (int x = 0; x < width; ++x) {
+          for (int j = 0; j < s; ++j) {
+            for (int i = 0; i < s; ++i) {
+              const Eigen::Vector2d pixel(x + (i + 0.5) / s - 0.5, y + (j + 0.5) / s - 0.5);
+              const Eigen::Vector3d ray = (luminaire_from_camera.rotation * camera.Unproject(pixel)).normalized();
+              int best = -1;
+              PatchHit best_hit;
+              for (size_t f = 0; f < fields.size(); ++f) {
+                const PatchHit hit = IntersectPatch(*fields[f].patch, eye, ray);
+                if (hit.front && (best < 0 || hit.distance_m < best_hit.distance_m)) {
+                  best = static_cast<int>(f);
+                  best_hit = hit;
+                }
+              }
+              if (best < 0) continue;
+              RowHits& h = hits[best];
+              for (double q : best_hit.q) h.points.push_back(static_cast<float>(q));
+              h.pixel.push_back(x);
+              ++hit_count[x];
+            }
+          }
+        }
+        for (size_t f = 0; f < fields.size(); ++f) {
+          RowHits& h = hits[f];
+          if (h.pixel.empty()) continue;
+          EvalField(fields[f], options.interpolation, h);
+          for (size_t k = 0; k < h.pixel.size(); ++k)
+            for (int c = 0; c < channels; ++c) acc[static_cast<size_t>(h.pixel[k]) * channels + c] += h.values[k * channels + c];
+        }
+        for (int x = 0; x < width; ++x) {
+          const size_t p = static_cast<size_t>(y) * width + x;
+          const int missed = s * s - hit_count[x];
+          for (int c = 0; c < channels; ++c) {
+            const double sum = acc[static_cast<size_t>(x) * channels + c] + missed * double{options.background[c]};
+            view.radiance.data[p * channels + c] = static_cast<float>(sum * per_pixel);
+          }
+          view.coverage[p] = static_cast<float>(hit_count[x] * per_pixel);
+        }
+      } catch (...) {
+        std::lock_guard<std::mutex> lock(failure_mutex);
+        if (!failure) failure = std::current_exception();
+        next_row = height;  // the others stop at their next row
+      }
+    }
+  };
+  int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  threads = std::min(threads, height);
+  if (threads <= 1) {
+    worker();
+  } else {
+    std::vector<std::thread> pool;
+    for (int t = 0; t < threads; ++t) pool.emplace_back(worker);
+    for (std::thread& thread : pool) thread.join();
+  }
+  if (failure) std::rethrow_exception(failure);
+  return view;
+}
+
+View RenderLightFieldView(const codec::CompressedLightField& field, const CameraIntrinsics& camera,
+                          const Pose& camera_from_luminaire, const RenderOptions& options) {
+  return RenderLightFieldView(field, field.patch(), camera, camera_from_luminaire, options);
+}
+
+View RenderLightFieldView(const codec::CompressedLightField& field, const Patch& patch,
+                          const CameraIntrinsics& camera, const Pose& camera_from_luminaire,
+                          const RenderOptions& options) {
+  const PatchField one{.patch = &patch, .compressed = &field};
+  return RenderView(std::span<const PatchField>(&one, 1), camera, camera_from_luminaire, options);
+}
+
+View RenderLightFieldView(const LightField& field, const Patch& patch, const CameraIntrinsics& camera,
+                          const Pose& camera_from_luminaire, const RenderOptions& options) {
+  const PatchField one{.patch = &patch, .dense = &field};
+  return RenderView(std::span<const PatchField>(&one, 1), camera, camera_from_luminaire, options);
+}
+
+LookAtCamera MakeLookAtCamera(const Eigen::Vector3d& from_m, const Eigen::Vector3d& at_m, const Eigen::Vector3d& up,
+                              double fov_deg, int width_px, int height_px) {
+  if (!from_m.allFinite()) throw Error({.field = "--from", .rule = "must be finite"});
+  if (!at_m.allFinite()) throw Error({.field = "--at", .rule = "must be finite"});
+  if (!up.allFinite()) throw Error({.field = "--up", .rule = "must be finite"});
+  const Eigen::Vector3d forward = at_m - from_m;
+  // Metres: a camera 1 nm from its target has no direction worth the name.
+  constexpr double kMinDistance_m = 1e-9;
+  if (!(forward.norm() > kMinDistance_m)) throw Error({.field = "--at", .rule = "must differ from --from"});
+  if (!(fov_deg > 0.0 && fov_deg < 180.0)) {
+    throw Error({.field = "--fov-deg", .value = std::to_string(fov_deg), .rule = "must be in (0, 180)"});
+  }
+  if (width_px < 1 || width_px > kMaxImageSide_px || height_px < 1 || height_px > kMaxImageSide_px) {
+    throw Error({.field = "--size", .value = std::to_string(width_px) + "x" + std::to_string(height_px),
+                 .rule = "each side must be in [1, 16384]"});
+  }
+  const Eigen::Vector3d z = forward.normalized();
+  // OpenCV's camera: x right, y down, z forward, so x = z x up.
+  const Eigen::Vector3d x_raw = z.cross(up);
+  // Sine of the angle between up and the view direction below which "up" is no direction.
+  constexpr double kMinUpSine = 1e-6;
+  if (!(x_raw.norm() > kMinUpSine * std::max(1.0, up.norm())) || !(up.norm() > 0)) {
+    throw Error({.field = "--up", .rule = "must not be zero or parallel to the view direction (--at minus --from)"});
+  }
+  const Eigen::Vector3d x = x_raw.normalized();
+  const Eigen::Vector3d y = z.cross(x);
+  LookAtCamera out;
+  out.camera_from_luminaire.rotation.row(0) = x.transpose();
+  out.camera_from_luminaire.rotation.row(1) = y.transpose();
+  out.camera_from_luminaire.rotation.row(2) = z.transpose();
+  out.camera_from_luminaire.translation = -(out.camera_from_luminaire.rotation * from_m);
+  CameraIntrinsics& k = out.intrinsics;
+  k.width_px = width_px;
+  k.height_px = height_px;
+  k.fx = k.fy = 0.5 * width_px / std::tan(0.5 * fov_deg * std::numbers::pi / 180.0);
+  k.cx = 0.5 * (width_px - 1);
+  k.cy = 0.5 * (height_px - 1);
+  return out;
+}
+
+CameraIntrinsics ReadCameraIntrinsicsFile(const fs::path& path) {
+  const io::YamlMap root = io::YamlMap::LoadFile(path);
+  if (root.Has("camera")) return acquisition::ParseCameraIntrinsics(root.Map("camera"));
+  if (!root.Has("camera_matrix")) {
+    root.Fail("camera_matrix", "a camera file needs camera_matrix and distortion_coefficients (OpenCV layout) or a camera section");
+  }
+  CameraIntrinsics c;
+  c.width_px = root.Integer("image_width", 1, kMaxImageSide_px);
+  c.height_px = root.Integer("image_height", 1, kMaxImageSide_px);
+  const io::YamlMap km = root.Map("camera_matrix");
+  km.Integer("rows", 3, 3);
+  km.Integer("cols", 3, 3);
+  const std::vector<double> k = km.Numbers("data", 9);
+  if (!(k[0] > 0 && k[4] > 0) || k[1] != 0 || k[3] != 0 || k[6] != 0 || k[7] != 0 || k[8] != 1) {
+    root.Fail("camera_matrix", "must be [fx 0 cx; 0 fy cy; 0 0 1] with fx, fy > 0");
+  }
+  c.fx = k[0];
+  c.cx = k[2];
+  c.fy = k[4];
+  c.cy = k[5];
+  if (root.Has("distortion_coefficients")) {
+    const io::YamlMap dm = root.Map("distortion_coefficients");
+    const std::vector<double> d = dm.Numbers("data");
+    if (d.size() != 4 && d.size() != 5 && d.size() != 8 && d.size() != 12) {
+      dm.Fail("data", "must have 4, 5, 8 or 12 coefficients (OpenCV order), not " + std::to_string(d.size()));
+    }
+    std::copy(d.begin(), d.end(), c.distortion.begin());
+  }
+  // The lens model must invert over the whole image, as ParseCameraIntrinsics demands.
+  const double w = c.width_px - 0.5, h = c.height_px - 0.5;
+  for (const Eigen::Vector2d& pixel : {Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(w, -0.5),
+                                       Eigen::Vector2d(-0.5, h), Eigen::Vector2d(w, h)}) {
+    try {
+      c.Unproject(pixel);
+    } catch (const Error& e) {
+      root.Fail("distortion_coefficients", "cannot be inverted over the image: " + e.info().value);
+    }
+  }
+  return c;
+}
+
+// ----------------------------------------------------------------- pictures
+
+double DisplayLuminance(const float* pixel, int channels) {
+  if (channels >= 3) {
+    return kLuminanceWeights[0] * pixel[0] + kLuminanceWeights[1] * pixel[1] + kLuminanceWeights[2] * pixel[2];
+  }
+  return pixel[0];
+}
+
+double AutoExposure(const View& view, double percentile) {
+  if (!(percentile > 0.0 && percentile <= 1.0)) {
+    throw Error({.field = "percentile", .value = std::to_string(percentile), .rule = "must be in (0, 1]"});
+  }
+  std::vector<double> y;
+  const int channels = view.channels();
+  for (size_t p = 0; p < view.coverage.size(); ++p)
+    if (view.coverage[p] > 0.0f) y.push_back(DisplayLuminance(&view.radiance.data[p * channels], channels));
+  if (y.empty()) return 1.0;
+  const size_t k = static_cast<size_t>(std::ceil(percentile * static_cast<double>(y.size()))) - 1;
+  std::nth_element(y.begin(), y.begin() + k, y.end());
+  if (y[k] > 0.0) return 1.0 / y[k];
+  const double top = *std::max_element(y.begin(), y.end());
+  return top > 0.0 ? 1.0 / top : 1.0;
+}
+
+namespace {
+
+uint8_t Srgb8(double linear) {
+  const double v = std::clamp(linear, 0.0, 1.0);
+  const double encoded = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
+  return static_cast<uint8_t>(std::lround(encoded * 255.0));
+}
+
+void CheckSameShape(const View& a, const View& b) {
+  if (a.width() != b.width() || a.height() != b.height() || a.channels() != b.channels()) {
+    throw Error({.field = "views",
+                 .value = std::to_string(a.width()) + "x" + std::to_string(a.height()) + "x" + std::to_string(a.channels()) +
+                          " vs " + std::to_string(b.width()) + "x" + std::to_string(b.height()) + "x" +
+                          std::to_string(b.channels()),
+                 .rule = "views to compare must have the same size and channels"});
+  }
+}
+
+}  // namespace
+
+Rgb8Image ToneMap(const View& view, double exposure) {
+  if (!(std::isfinite(exposure) && exposure > 0.0)) {
+    throw Error({.field = "exposure", .value = std::to_string(exposure), .rule = "must be positive and finite"});
+  }
+  Rgb8Image out{view.width(), view.height(), {}};
+  out.rgb.resize(static_cast<size_t>(out.width) * out.height * 3);
+  const int channels = view.channels();
+  for (size_t p = 0; p < static_cast<size_t>(out.width) * out.height; ++p) {
+    const float* pixel = &view.radiance.data[p * channels];
+    for (int c = 0; c < 3; ++c) out.rgb[3 * p + c] = Srgb8(exposure * pixel[channels >= 3 ? c : 0]);
+  }
+  return out;
+}
+
+Rgb8Image FalseColourDifference(const View& a, const View& b, double scale) {
+  CheckSameShape(a, b);
+  if (!(std::isfinite(scale) && scale > 0.0)) {
+    throw Error({.field = "difference_scale", .value = std::to_string(scale), .rule = "must be positive and finite"});
+  }
+  const int channels = a.channels();
+  cv::Mat grey(a.height(), a.width(), CV_8UC1);
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) {
+      const size_t p = static_cast<size_t>(y) * a.width() + x;
+      const double d = std::abs(DisplayLuminance(&a.radiance.data[p * channels], channels) -
+                                DisplayLuminance(&b.radiance.data[p * channels], channels));
+      grey.at<uint8_t>(y, x) = static_cast<uint8_t>(std::lround(255.0 * std::clamp(d / scale, 0.0, 1.0)));
+    }
+  cv::Mat bgr;
+  cv::applyColorMap(grey, bgr, cv::COLORMAP_INFERNO);
+  Rgb8Image out{a.width(), a.height(), {}};
+  out.rgb.resize(static_cast<size_t>(out.width) * out.height * 3);
+  for (int y = 0; y < a.height(); ++y)
+    for (int x = 0; x < a.width(); ++x) {
+      const size_t p = static_cast<size_t>(y) * a.width() + x;
+      if (a.coverage[p] == 0.0f && b.coverage[p] == 0.0f) continue;  // black: neither view sees a patch
+      const cv::Vec3b v = bgr.at<cv::Vec3b>(y, x);
+      out.rgb[3 * p + 0] = v[2];
+      out.rgb[3 * p + 1] = v[1];
+      out.rgb[3 * p + 2] = v[0];
+    }
+  return out;
+}
+
+void WritePng8(const fs::path& path, const Rgb8Image& image) {
+  if (image.width < 1 || image.height < 1 || image.rgb.size() != static_cast<size_t>(image.width) * image.height * 3) {
+    throw Error({.file = path.string(), .rule = "image is empty or its size does not match its pixels"});
+  }
+  cv::Mat rgb(image.height, image.width, CV_8UC3, const_cast<uint8_t*>(image.rgb.data()));
+  cv::Mat bgr;
+  cv::cvtColor(rgb, bgr, cv::COLOR_RGB2BGR);
+  std::vector<uint8_t> bytes;
+  bool ok = false;
+  try {
+    ok = cv::imencode(".png", bgr, bytes);
+  } catch (const cv::Exception& e) {
+    throw Error({.file = path.string(), .rule = std::string("OpenCV PNG encoding failed: ") + e.what()});
+  }
+  if (!ok) throw Error({.file = path.string(), .rule = "OpenCV PNG encoding failed"});
+  WriteFileAtomic(path, std::span<const char>(reinterpret_cast<const char*>(bytes.data()), bytes.size()));
+}
+
+double WriteView(const fs::path& path, const View& view, double exposure) {
+  const std::string ext = Lower(path.extension().string());
+  if (ext == ".exr") {
+    io::WriteImage(path, view.radiance.data.data(), view.width(), view.height(), view.channels(), false);
+    return 0.0;
+  }
+  if (ext == ".png") {
+    const double used = exposure > 0.0 ? exposure : AutoExposure(view);
+    WritePng8(path, ToneMap(view, used));
+    return used;
+  }
+  throw Error({.file = path.string(), .value = ext, .rule = "unknown image format: use .png (8-bit sRGB) or .exr (float)"});
+}
+
+Comparison MakeComparison(const View& truth, const View& compressed, const ComparisonOptions& options) {
+  CheckSameShape(truth, compressed);
+  if (options.gap_px < 0 || options.gap_px > 256) {
+    throw Error({.field = "gap_px", .value = std::to_string(options.gap_px), .rule = "must be in [0, 256]"});
+  }
+  Comparison out;
+  out.exposure = options.exposure > 0.0 ? options.exposure : AutoExposure(truth, options.percentile);
+  const int channels = truth.channels();
+  double sum_d2 = 0.0, sum_t2 = 0.0;
+  size_t n = 0;
+  for (size_t p = 0; p < truth.coverage.size(); ++p) {
+    const float* a = &truth.radiance.data[p * channels];
+    const float* b = &compressed.radiance.data[p * channels];
+    out.max_abs_difference = std::max(out.max_abs_difference,
+                                      std::abs(DisplayLuminance(a, channels) - DisplayLuminance(b, channels)));
+    if (truth.coverage[p] == 0.0f && compressed.coverage[p] == 0.0f) continue;
+    for (int c = 0; c < channels; ++c) {
+      sum_d2 += (double{a[c]} - b[c]) * (double{a[c]} - b[c]);
+      sum_t2 += double{a[c]} * a[c];
+    }
+    n += channels;
+  }
+  out.rms_difference = n ? std::sqrt(sum_d2 / static_cast<double>(n)) : 0.0;
+  out.rms_truth = n ? std::sqrt(sum_t2 / static_cast<double>(n)) : 0.0;
+  out.difference_scale = options.difference_scale > 0.0 ? options.difference_scale
+                         : out.max_abs_difference > 0.0 ? out.max_abs_difference
+                                                        : 1.0;
+  const Rgb8Image panels[3] = {ToneMap(truth, out.exposure), ToneMap(compressed, out.exposure),
+                               FalseColourDifference(truth, compressed, out.difference_scale)};
+  const int w = truth.width(), h = truth.height(), gap = options.gap_px;
+  out.picture.width = 3 * w + 2 * gap;
+  out.picture.height = h;
+  out.picture.rgb.assign(static_cast<size_t>(out.picture.width) * h * 3, 0);
+  for (int k = 0; k < 3; ++k)
+    for (int y = 0; y < h; ++y)
+      std::copy_n(&panels[k].rgb[static_cast<size_t>(y) * w * 3], static_cast<size_t>(w) * 3,
+                  &out.picture.rgb[(static_cast<size_t>(y) * out.picture.width + k * (w + gap)) * 3]);
+  return out;
+}
+
+}  // namespace nfp::render
+
+namespace nfp::render {
+namespace {
+
+std::vector<double> ParseNumbers(const std::string& text, const std::string& field, size_t count,
+                                 const std::string& form) {
+  std::vector<double> values;
+  size_t begin = 0;
+  while (true) {
+    const size_t end = text.find(',', begin);
+    const std::string item = text.substr(begin, end == std::string::npos ? std::string::npos : end - begin);
+    size_t used = 0;
+    double x = 0;
+    try {
+      x = std::stod(item, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    // Trailing blanks are allowed; anything else after the number is not.
+    if (used == 0 || item.find_first_not_of(" \t", used) != std::string::npos || !std::isfinite(x)) {
+      throw Error({.field = field, .value = text, .rule = "must be " + form + " (finite numbers separated by commas)"});
+    }
+    values.push_back(x);
+    if (end == std::string::npos) break;
+    begin = end + 1;
+  }
+  if (values.size() != count) {
+    throw Error({.field = field, .value = text,
+                 .rule = "must be " + form + ": " + std::to_string(count) + " numbers, not " + std::to_string(values.size())});
+  }
+  return values;
+}
+
+}  // namespace
+
+Eigen::Vector3d ParseVector3(const std::string& text, const std::string& field) {
+  const std::vector<double> v = ParseNumbers(text, field, 3, "X,Y,Z");
+  return {v[0], v[1], v[2]};
+}
+
+std::array<int, 2> ParseImageSize(const std::string& text, const std::string& field) {
+  const size_t x = text.find_first_of("xX");
+  auto side = [&](const std::string& s) {
+    size_t used = 0;
+    long value = 0;
+    try {
+      value = std::stol(s, &used);
+    } catch (const std::exception&) {
+      used = 0;
+    }
+    if (used == 0 || used != s.size() || value < 1 || value > kMaxImageSide_px) {
+      throw Error({.field = field, .value = text, .rule = "must be WxH with each side an integer in [1, 16384]"});
+    }
+    return static_cast<int>(value);
+  };
+  if (x == std::string::npos) {
+    throw Error({.field = field, .value = text, .rule = "must be WxH with each side an integer in [1, 16384]"});
+  }
+  return {side(text.substr(0, x)), side(text.substr(x + 1))};
+}
+
+Pose ParseRvecTvec(const std::string& text, const std::string& field) {
+  const std::vector<double> v = ParseNumbers(text, field, 6, "rx,ry,rz,tx,ty,tz");
+  const Eigen::Vector3d rvec(v[0], v[1], v[2]), tvec(v[3], v[4], v[5]);
+  // The limits of acquisition::ParsePose: one turn, one kilometre.
+  constexpr double kMaxTranslation_m = 1000.0;
+  if (rvec.norm() > 2 * std::numbers::pi) {
+    throw Error({.field = field, .value = text, .rule = "the rotation vector's length must be at most 2 pi radians"});
+  }
+  if (tvec.norm() > kMaxTranslation_m) {
+    throw Error({.field = field, .value = text, .rule = "the translation must be within 1 km"});
+  }
+  return Pose::FromRvecTvec(rvec, tvec);
+}
+
+}  // namespace nfp::render
