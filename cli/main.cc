@@ -21,8 +21,10 @@ constexpr Command kCommands[] = {
     {"decode", "Expand a .wlf file into a dense light field (.npy or .exr atlas)", nfp::cli::SetupDecode},
     {"info", "Describe a .wlf file: grid, coefficients, bytes, error, flux", nfp::cli::SetupInfo},
     {"eval", "Evaluate a .wlf file at points (u, v, kappa, lambda) from a .npy", nfp::cli::SetupEval},
+    {"render", "Render a perspective view of a .wlf luminaire (beside a dense truth, optionally)", nfp::cli::SetupRender},
     {"simulate", "Simulate a gantry rig photographing a scene into a capture directory", nfp::cli::SetupSimulate},
     {"slice", "Reconstruct one direction's (or one point's) image from a .wlf file", nfp::cli::SetupSlice},
+    {"table1", "Reproduce the paper's Table 1 on the lamp, spheres and room scenes at 32^4", nfp::cli::SetupTable1},
 };
 
 }  // namespace
