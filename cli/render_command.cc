@@ -30,6 +30,7 @@ struct RenderArgs {
   int samples = 1;
   int threads = 0;
   std::string truth;
+  bool no_labels = false;
 };
 
 std::string Lower(std::string s) {
@@ -112,6 +113,8 @@ int RunRender(const RenderArgs& a) {
   render::ComparisonOptions compare;
   compare.exposure = a.exposure;
   compare.percentile = a.percentile;
+  compare.labels = !a.no_labels;
+  compare.units = field.units();
   const render::Comparison cmp = render::MakeComparison(truth_view, view, compare);
   render::WritePng8(a.output, cmp.picture);
   std::printf("  comparison    truth | compressed | |dY| (inferno, 0 to %.4g %s); exposure %.6g\n", cmp.difference_scale,
@@ -145,6 +148,7 @@ void SetupRender(CLI::App& app, Run& run) {
   app.add_option("--samples", a->samples, "rays per pixel and axis (anti-aliasing)")->capture_default_str()->check(CLI::Range(1, 16));
   app.add_option("--truth", a->truth, "dense light field (.npy, .exr) to render beside it: truth | compressed | |difference|")
       ->check(CLI::ExistingFile);
+  app.add_flag("--no-labels", a->no_labels, "with --truth: leave the panel names out");
   app.add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
   app.callback([&run, a] { run = [a] { return RunRender(*a); }; });
 }

@@ -17,3 +17,13 @@ nfp_add_test(render_test
 if(NFP_BUILD_TESTS)
   target_compile_definitions(render_test PRIVATE NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes")
 endif()
+
+# End to end: the nfp binary (defined later, in cli/) on real files.
+nfp_add_test(render_cli_test
+  SOURCES render_cli_test.cc
+  LIBS nfp::codec nfp::io OpenImageIO::OpenImageIO opencv_core opencv_imgcodecs
+  LABELS e2e)
+if(TARGET render_cli_test)
+  target_compile_definitions(render_cli_test PRIVATE NFP_BINARY="$<TARGET_FILE:nfp>")
+  add_dependencies(render_cli_test nfp)
+endif()

@@ -1,6 +1,7 @@
 #include "nfp/render/render.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <atomic>
 #include <cmath>
 #include <exception>
@@ -528,6 +529,21 @@ Comparison MakeComparison(const View& truth, const View& compressed, const Compa
     for (int y = 0; y < h; ++y)
       std::copy_n(&panels[k].rgb[static_cast<size_t>(y) * w * 3], static_cast<size_t>(w) * 3,
                   &out.picture.rgb[(static_cast<size_t>(y) * out.picture.width + k * (w + gap)) * 3]);
+  if (options.labels) {
+    char scale[64];
+    std::snprintf(scale, sizeof scale, "|dY| <= %.4g ", out.difference_scale);
+    const std::string names[3] = {"truth", "compressed", scale + options.units};
+    cv::Mat canvas(out.picture.height, out.picture.width, CV_8UC3, out.picture.rgb.data());
+    // Scaled to the panel so that the longest label fits in its width.
+    const double font_scale = std::clamp(w / 400.0, 0.3, 1.5);
+    const int thickness = std::max(1, static_cast<int>(std::lround(font_scale * 1.5)));
+    for (int k = 0; k < 3; ++k) {
+      int baseline = 0;
+      const cv::Size size = cv::getTextSize(names[k], cv::FONT_HERSHEY_SIMPLEX, font_scale, thickness, &baseline);
+      cv::putText(canvas, names[k], cv::Point(k * (w + gap) + 4, 4 + size.height), cv::FONT_HERSHEY_SIMPLEX, font_scale,
+                  cv::Scalar(255, 255, 255), thickness, cv::LINE_AA);
+    }
+  }
   return out;
 }
 

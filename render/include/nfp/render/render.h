@@ -189,6 +189,10 @@ struct ComparisonOptions {
   double percentile = 0.99;       // for the automatic exposure
   double difference_scale = 0.0;  // top of the false-colour map, units of L; 0: max |dY|
   int gap_px = 4;                 // black gap between the panels
+  // Names the panels in their top-left corners ("truth", "compressed",
+  // "|dY| <= scale units"), with OpenCV's Hershey font.
+  bool labels = false;
+  std::string units = "cd/m^2";   // for the difference label
 };
 
 // The paper's Figure 6 layout: truth | compressed | false-colour |dY|, the
