@@ -5,6 +5,7 @@
 #include <filesystem>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "cli/commands.h"
 #include "nfp/codec/wlf.h"
@@ -19,7 +20,8 @@ namespace {
 namespace fs = std::filesystem;
 
 struct RenderArgs {
-  std::string input, output;
+  std::vector<std::string> inputs;
+  std::string output;
   std::string from, at, up;
   double fov_deg = 40.0;
   std::string size = "640x480";
@@ -29,7 +31,7 @@ struct RenderArgs {
   std::string interp = "quadrilinear";
   int samples = 1;
   int threads = 0;
-  std::string truth;
+  std::vector<std::string> truth;
   bool no_labels = false;
 };
 
@@ -38,9 +40,21 @@ std::string Lower(std::string s) {
   return s;
 }
 
+LightField ReadTruth(const std::string& path) {
+  const std::string ext = Lower(fs::path(path).extension().string());
+  if (ext == ".npy") return io::ReadLightFieldNpy(path);
+  if (ext == ".exr") return io::ReadLightFieldExr(path);
+  throw Error({.file = path, .field = "--truth", .rule = "unknown light-field format: use .npy or .exr"});
+}
+
 int RunRender(const RenderArgs& a) {
-  const codec::CompressedLightField field = codec::ReadWlf(a.input);
-  const Patch& patch = field.patch();
+  if (!a.truth.empty() && a.truth.size() != a.inputs.size()) {
+    throw Error({.field = "--truth", .value = std::to_string(a.truth.size()) + " files",
+                 .rule = "give one dense light field per .wlf input (" + std::to_string(a.inputs.size()) + "), in order"});
+  }
+  std::vector<codec::CompressedLightField> fields;
+  for (const std::string& input : a.inputs) fields.push_back(codec::ReadWlf(input));
+  const Patch& patch = fields.front().patch();
 
   render::CameraIntrinsics camera;
   render::Pose camera_from_luminaire;
@@ -56,14 +70,13 @@ int RunRender(const RenderArgs& a) {
     camera = render::ReadCameraIntrinsicsFile(a.intrinsics);
     camera_from_luminaire = render::ParseRvecTvec(a.pose, "--pose");
   } else {
-    // Defaults: look at the patch centre from along its normal, three patch
-    // diagonals away, with the patch's v axis up.
-    const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
-    const double diagonal_m = std::hypot(patch.width_m, patch.height_m);
-    const Eigen::Vector3d at = a.at.empty() ? centre : render::ParseVector3(a.at, "--at");
-    const Eigen::Vector3d from = a.from.empty() ? centre + 3.0 * diagonal_m * patch.normal : render::ParseVector3(a.from, "--from");
-    const Eigen::Vector3d up = a.up.empty() ? patch.bitangent() : render::ParseVector3(a.up, "--up");
     const std::array<int, 2> size = render::ParseImageSize(a.size, "--size");
+    // Defaults: the first patch seen head on (render::MakePatchCamera).
+    const render::LookAtCamera base = render::MakePatchCamera(patch, 0.0, 0.0, a.fov_deg, size[0], size[1]);
+    const Eigen::Vector3d base_from = base.camera_from_luminaire.Inverse().translation;
+    const Eigen::Vector3d at = a.at.empty() ? patch.PointAt(0.5, 0.5) : render::ParseVector3(a.at, "--at");
+    const Eigen::Vector3d from = a.from.empty() ? base_from : render::ParseVector3(a.from, "--from");
+    const Eigen::Vector3d up = a.up.empty() ? patch.bitangent() : render::ParseVector3(a.up, "--up");
     const render::LookAtCamera look = render::MakeLookAtCamera(from, at, up, a.fov_deg, size[0], size[1]);
     camera = look.intrinsics;
     camera_from_luminaire = look.camera_from_luminaire;
@@ -76,51 +89,60 @@ int RunRender(const RenderArgs& a) {
   options.samples_per_axis = a.samples;
   options.threads = a.threads;
 
+  std::vector<render::PatchField> sources;
+  for (const codec::CompressedLightField& f : fields) sources.push_back({.patch = &f.patch(), .compressed = &f});
   const auto start = std::chrono::steady_clock::now();
-  const render::View view = render::RenderLightFieldView(field, camera, camera_from_luminaire, options);
+  const render::View view = render::RenderView(sources, camera, camera_from_luminaire, options);
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   double covered = 0.0;
   for (float c : view.coverage) covered += c;
   covered /= static_cast<double>(view.coverage.size());
 
-  std::printf("render %s (%s, patch %s %.3g x %.3g m) -> %s\n", a.input.c_str(), field.shape().ToString().c_str(),
-              patch.name.c_str(), patch.width_m, patch.height_m, a.output.c_str());
-  std::printf("  camera        %dx%d px, fx %.6g, fy %.6g; luminaire at tvec %.4g,%.4g,%.4g m\n", camera.width_px,
-              camera.height_px, camera.fx, camera.fy, camera_from_luminaire.translation.x(),
-              camera_from_luminaire.translation.y(), camera_from_luminaire.translation.z());
-  std::printf("  rendered      %.1f %% of the image shows the patch; %.3f s (%s, %d^2 rays per pixel)\n", 100.0 * covered,
+  for (size_t i = 0; i < fields.size(); ++i) {
+    const Patch& p = fields[i].patch();
+    std::printf("render %s (%s, patch %s %.3g x %.3g m)\n", a.inputs[i].c_str(), fields[i].shape().ToString().c_str(),
+                p.name.c_str(), p.width_m, p.height_m);
+  }
+  const Eigen::Vector3d eye = camera_from_luminaire.Inverse().translation;
+  std::printf("  camera        %dx%d px, fx %.6g, fy %.6g, at %.4g,%.4g,%.4g m (luminaire frame)\n", camera.width_px,
+              camera.height_px, camera.fx, camera.fy, eye.x(), eye.y(), eye.z());
+  std::printf("  rendered      %.1f %% of the image shows a patch; %.3f s (%s, %d^2 rays per pixel)\n", 100.0 * covered,
               seconds, a.interp.c_str(), a.samples);
+  const std::string& units = fields.front().units();
 
   if (a.truth.empty()) {
     const double exposure = render::WriteView(a.output, view, a.exposure);
-    if (exposure > 0) std::printf("  exposure      %.6g per %s (sRGB, 8-bit)\n", exposure, field.units().c_str());
+    std::printf("  wrote         %s", a.output.c_str());
+    if (exposure > 0) std::printf(" (8-bit sRGB, exposure %.6g per %s)", exposure, units.c_str());
+    std::printf("\n");
     return 0;
   }
-  // Beside a dense field (the true light field of a simulated capture).
-  const std::string ext = Lower(fs::path(a.truth).extension().string());
-  LightField truth;
-  if (ext == ".npy") truth = io::ReadLightFieldNpy(a.truth);
-  else if (ext == ".exr") truth = io::ReadLightFieldExr(a.truth);
-  else throw Error({.file = a.truth, .field = "--truth", .rule = "unknown light-field format: use .npy or .exr"});
-  if (truth.channels() != field.channels()) {
-    throw Error({.file = a.truth, .field = "--truth", .value = std::to_string(truth.channels()) + " channels",
-                 .rule = "must have the .wlf file's channel count (" + std::to_string(field.channels()) + ")"});
-  }
+  // Beside dense fields (the true light fields of a simulated capture).
   if (Lower(fs::path(a.output).extension().string()) != ".png") {
     throw Error({.field = "-o", .value = a.output, .rule = "with --truth the output is the comparison picture: use .png"});
   }
-  const render::View truth_view = render::RenderLightFieldView(truth, patch, camera, camera_from_luminaire, options);
+  std::vector<LightField> truths;
+  for (size_t i = 0; i < a.truth.size(); ++i) {
+    truths.push_back(ReadTruth(a.truth[i]));
+    if (truths.back().channels() != fields[i].channels()) {
+      throw Error({.file = a.truth[i], .field = "--truth", .value = std::to_string(truths.back().channels()) + " channels",
+                   .rule = "must have its .wlf file's channel count (" + std::to_string(fields[i].channels()) + ")"});
+    }
+  }
+  std::vector<render::PatchField> dense;
+  for (size_t i = 0; i < truths.size(); ++i) dense.push_back({.patch = &fields[i].patch(), .dense = &truths[i]});
+  const render::View truth_view = render::RenderView(dense, camera, camera_from_luminaire, options);
   render::ComparisonOptions compare;
   compare.exposure = a.exposure;
   compare.percentile = a.percentile;
   compare.labels = !a.no_labels;
-  compare.units = field.units();
+  compare.units = units;
   const render::Comparison cmp = render::MakeComparison(truth_view, view, compare);
   render::WritePng8(a.output, cmp.picture);
-  std::printf("  comparison    truth | compressed | |dY| (inferno, 0 to %.4g %s); exposure %.6g\n", cmp.difference_scale,
-              field.units().c_str(), cmp.exposure);
+  std::printf("  comparison    %s: truth | compressed | |dY| (inferno, 0 to %.4g %s); exposure %.6g\n", a.output.c_str(),
+              cmp.difference_scale, units.c_str(), cmp.exposure);
   std::printf("  difference    RMS %.4g %s over the patch pixels (%.4g of the truth's RMS), max |dY| %.4g\n",
-              cmp.rms_difference, field.units().c_str(), cmp.rms_truth > 0 ? cmp.rms_difference / cmp.rms_truth : 0.0,
+              cmp.rms_difference, units.c_str(), cmp.rms_truth > 0 ? cmp.rms_difference / cmp.rms_truth : 0.0,
               cmp.max_abs_difference);
   return 0;
 }
@@ -129,7 +151,8 @@ int RunRender(const RenderArgs& a) {
 
 void SetupRender(CLI::App& app, Run& run) {
   auto a = std::make_shared<RenderArgs>();
-  app.add_option("input", a->input, "compressed light field (.wlf)")->required()->check(CLI::ExistingFile);
+  app.add_option("inputs", a->inputs, "compressed light field(s) (.wlf), one per patch of the luminaire")
+      ->required()->check(CLI::ExistingFile);
   app.add_option("-o,--output", a->output, "image: .png (8-bit sRGB) or .exr (float radiance)")->required();
   app.add_option("--from", a->from, "look-at camera position X,Y,Z (m, luminaire frame; default: along the patch normal)");
   app.add_option("--at", a->at, "look-at target X,Y,Z (m; default: the patch centre)");
@@ -146,7 +169,10 @@ void SetupRender(CLI::App& app, Run& run) {
       ->capture_default_str()->check(CLI::Range(1e-6, 1.0));
   app.add_option("--interp", a->interp, "point evaluation: nearest or quadrilinear")->capture_default_str();
   app.add_option("--samples", a->samples, "rays per pixel and axis (anti-aliasing)")->capture_default_str()->check(CLI::Range(1, 16));
-  app.add_option("--truth", a->truth, "dense light field (.npy, .exr) to render beside it: truth | compressed | |difference|")
+  app.add_option("--truth", a->truth,
+                 "dense light field (.npy, .exr) to render beside the input, truth | compressed | |difference|; repeat it once per input")
+      ->expected(1)
+      ->multi_option_policy(CLI::MultiOptionPolicy::TakeAll)
       ->check(CLI::ExistingFile);
   app.add_flag("--no-labels", a->no_labels, "with --truth: leave the panel names out");
   app.add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);

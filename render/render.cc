@@ -330,6 +330,26 @@ LookAtCamera MakeLookAtCamera(const Eigen::Vector3d& from_m, const Eigen::Vector
   return out;
 }
 
+LookAtCamera MakePatchCamera(const Patch& patch, double off_normal_deg, double azimuth_deg, double fov_deg,
+                             int width_px, int height_px, double distance_m) {
+  ValidatePatch(patch, "patch");
+  if (!(off_normal_deg >= 0.0 && off_normal_deg < 90.0)) {
+    throw Error({.field = "off_normal_deg", .value = std::to_string(off_normal_deg), .rule = "must be in [0, 90)"});
+  }
+  if (!std::isfinite(azimuth_deg)) throw Error({.field = "azimuth_deg", .rule = "must be finite"});
+  const double radius_m = distance_m > 0.0 ? distance_m : 3.0 * std::hypot(patch.width_m, patch.height_m);
+  constexpr double kDegToRad = std::numbers::pi / 180.0;
+  const double theta = off_normal_deg * kDegToRad, phi = azimuth_deg * kDegToRad;
+  const Eigen::Vector3d b = patch.bitangent();
+  const Eigen::Vector3d direction = std::cos(theta) * patch.normal +
+                                    std::sin(theta) * (std::cos(phi) * patch.tangent + std::sin(phi) * b);
+  const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
+  // B is the natural up; once the camera sits nearly over the v axis, N is.
+  constexpr double kMinUpSine = 0.1;
+  const Eigen::Vector3d up = direction.cross(b).norm() > kMinUpSine ? b : Eigen::Vector3d(patch.normal);
+  return MakeLookAtCamera(centre + radius_m * direction, centre, up, fov_deg, width_px, height_px);
+}
+
 CameraIntrinsics ReadCameraIntrinsicsFile(const fs::path& path) {
   const io::YamlMap root = io::YamlMap::LoadFile(path);
   if (root.Has("camera")) return acquisition::ParseCameraIntrinsics(root.Map("camera"));

@@ -111,6 +111,7 @@ TEST_F(RenderCli, BadArgumentsAreOneClearMessage) {
       {"--intrinsics " + wlf, "--pose"},
       {"--pose 0,0,0,0,0,1", "--intrinsics"},
       {"--truth " + Path("panel.wlf"), "--truth"},
+      {"--truth " + Path("panel.npy") + " --truth " + Path("panel.npy"), "--truth"},
   };
   for (const Case& c : cases) {
     const Result r = Nfp("render " + wlf + " -o " + out + " " + c.args);

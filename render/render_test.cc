@@ -288,6 +288,27 @@ TEST(Render, LookAtCameraLooksAtItsTarget) {
   EXPECT_NEAR(cam.camera_from_luminaire.rotation.determinant(), 1.0, 1e-12);
 }
 
+TEST(Render, PatchCameraLooksAtThePatchCentre) {
+  const Patch patch = LampLikePatch();
+  for (double off : {0.0, 30.0, 80.0}) {
+    for (double azimuth : {0.0, 90.0, 200.0}) {
+      const LookAtCamera cam = MakePatchCamera(patch, off, azimuth, 40.0, 64, 48, 2.0);
+      const Eigen::Vector3d eye = cam.camera_from_luminaire.Inverse().translation;
+      const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
+      EXPECT_NEAR((eye - centre).norm(), 2.0, 1e-12);
+      EXPECT_NEAR(std::acos((eye - centre).normalized().dot(patch.normal)) * 180 / M_PI, off, 1e-6);
+      const Eigen::Vector2d p = cam.intrinsics.Project(cam.camera_from_luminaire * centre);
+      EXPECT_NEAR(p.x(), 31.5, 1e-9);
+      EXPECT_NEAR(p.y(), 23.5, 1e-9);
+      // Seen from the front: the centre pixel shows the patch.
+      const LightField panel = LambertianPanelLightField(MakeGridShape(2, 2, 4, 4), 1, 1.0);
+      const View view = RenderLightFieldView(panel, patch, cam.intrinsics, cam.camera_from_luminaire);
+      EXPECT_EQ(view.coverage[24 * 64 + 32], 1.0f) << off << " " << azimuth;
+    }
+  }
+  EXPECT_THROW(MakePatchCamera(patch, 90.0, 0.0, 40.0, 8, 8), Error);
+}
+
 TEST(Render, BadArgumentsAreErrors) {
   const Patch patch = LampLikePatch();
   const LightField panel = LambertianPanelLightField(MakeGridShape(2, 2, 4, 4), 1, 1.0);

@@ -134,6 +134,14 @@ std::array<int, 2> ParseImageSize(const std::string& text, const std::string& fi
 // (metres, within 1 km), camera_from_luminaire.
 Pose ParseRvecTvec(const std::string& text, const std::string& field);
 
+// A look-at camera for pictures of a patch: on a sphere about the patch
+// centre, `distance_m` away (<= 0: three patch diagonals), `off_normal_deg`
+// (in [0, 90)) from the normal, tilted towards T rotated by `azimuth_deg`
+// about N; looking at the centre with the patch's v axis (B) up (N when B is
+// near the view direction). Throws as MakeLookAtCamera.
+LookAtCamera MakePatchCamera(const Patch& patch, double off_normal_deg, double azimuth_deg, double fov_deg,
+                             int width_px, int height_px, double distance_m = 0.0);
+
 // Reads camera intrinsics from a YAML file in either layout:
 //   OpenCV's (truth/camera_poses.yaml, calibration.yaml): image_width,
 //   image_height, camera_matrix {rows: 3, cols: 3, data} with no skew,
