@@ -11,7 +11,10 @@
 #include <string>
 #include <vector>
 
+#include "nfp/acquisition/light_field.h"
 #include "nfp/acquisition/poses_yaml.h"
+#include "nfp/acquisition/scene.h"
+#include "nfp/acquisition/tracer.h"
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
 #include "nfp/core/synthetic.h"
@@ -286,6 +289,60 @@ TEST(Render, LookAtCameraLooksAtItsTarget) {
   EXPECT_LT(above.y(), 25.0);
   EXPECT_NEAR(cam.intrinsics.fx, 50.5 / std::tan(M_PI / 6), 1e-9);
   EXPECT_NEAR(cam.camera_from_luminaire.rotation.determinant(), 1.0, 1e-12);
+}
+
+// Ground truth for the whole chain: the view rendered from the spheres
+// scene's true light field against the scene ray-traced directly from the
+// same camera (the spheres glow and nothing reflects, so a traced ray is
+// exact). They differ only by the light field's cell averaging.
+TEST(Render, TrueLightFieldViewMatchesTheRayTracedScene) {
+  const acquisition::Scene scene = acquisition::LoadScene(fs::path(NFP_SCENES_DIR) / "spheres.yaml");
+  const Patch& patch = scene.patches[0];
+  acquisition::TruthOptions truth;
+  truth.samples_per_axis = 1;
+  const LightField field = acquisition::TrueLightField(scene, patch, MakeGridShape(32, 32, 32, 32), truth);
+  const acquisition::Tracer tracer(scene);
+  // Compares luminance, the quantity a picture shows.
+  for (double azimuth : {30.0, 200.0}) {
+    const LookAtCamera cam = MakePatchCamera(patch, 35.0, azimuth, 30.0, 48, 48, 0.8);
+    RenderOptions options;
+    options.interpolation = Interpolation::kNearest;
+    const View view = RenderLightFieldView(field, patch, cam.intrinsics, cam.camera_from_luminaire, options);
+    const Pose luminaire_from_camera = cam.camera_from_luminaire.Inverse();
+    double sum_ab = 0, sum_aa = 0, sum_bb = 0, sum_a = 0, sum_b = 0, sum_d2 = 0;
+    int n = 0;
+    for (int y = 0; y < 48; ++y)
+      for (int x = 0; x < 48; ++x) {
+        const size_t p = static_cast<size_t>(y) * 48 + x;
+        if (view.coverage[p] != 1.0f) continue;
+        acquisition::Ray ray{luminaire_from_camera.translation,
+                             (luminaire_from_camera.rotation * cam.intrinsics.Unproject({double(x), double(y)})).normalized()};
+        acquisition::Rng rng(1, 0, p);
+        const Eigen::Vector3d rgb = tracer.Radiance(ray, rng, nullptr);
+        const std::array<float, 3> traced_rgb = {float(rgb[0]), float(rgb[1]), float(rgb[2])};
+        const double traced = DisplayLuminance(traced_rgb.data(), 3);
+        const double rendered = DisplayLuminance(&view.radiance.data[p * 3], 3);
+        sum_a += rendered;
+        sum_b += traced;
+        sum_ab += rendered * traced;
+        sum_aa += rendered * rendered;
+        sum_bb += traced * traced;
+        sum_d2 += (rendered - traced) * (rendered - traced);
+        ++n;
+      }
+    ASSERT_GT(n, 300);
+    const double cov = sum_ab / n - sum_a / n * sum_b / n;
+    const double correlation = cov / std::sqrt((sum_aa / n - sum_a / n * sum_a / n) * (sum_bb / n - sum_b / n * sum_b / n));
+    const double relative_rms = std::sqrt(sum_d2 / n) / std::sqrt(sum_bb / n);
+    // Cell averaging over 1/32 of the patch and of mu blurs the sharp sphere
+    // rims: measured correlation 0.90 and 0.91, relative RMS 0.42 and 0.38
+    // for these two views. A sign error in kappa or lambda (a mirrored
+    // direction) gives correlation below 0.5 and relative RMS above 0.94.
+    constexpr double kMinCorrelation = 0.85;
+    constexpr double kMaxRelativeRms = 0.5;
+    EXPECT_GT(correlation, kMinCorrelation) << "azimuth " << azimuth;
+    EXPECT_LT(relative_rms, kMaxRelativeRms) << "azimuth " << azimuth;
+  }
 }
 
 TEST(Render, PatchCameraLooksAtThePatchCentre) {
