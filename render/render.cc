@@ -74,7 +74,16 @@ void EvalField(const PatchField& field, codec::Interpolation interpolation, RowH
   const int channels = field.compressed ? field.compressed->channels() : field.dense->channels();
   hits.values.resize(n * channels);
   if (field.compressed) {
-    field.compressed->EvalBatch(hits.points, interpolation, hits.values);
+    // Chunks stay below the size at which EvalBatch starts threads of its
+    // own: the rows are already spread over threads.
+    constexpr size_t kChunk = 1 << 15;
+    const std::span<const float> points(hits.points);
+    const std::span<float> values(hits.values);
+    for (size_t begin = 0; begin < n; begin += kChunk) {
+      const size_t count = std::min(kChunk, n - begin);
+      field.compressed->EvalBatch(points.subspan(4 * begin, 4 * count), interpolation,
+                                  values.subspan(begin * channels, count * channels));
+    }
     return;
   }
   for (size_t i = 0; i < n; ++i) {

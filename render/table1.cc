@@ -219,6 +219,14 @@ constexpr const char* kNotes = R"(## How to read this table (written by hand; in
   "red, green, and blue channels separately"; coefficients are counted over
   samples x channels (3 x 32^4), and the kept fraction divides by that. The
   paper divides by 32^4 and does not say how it counts channels.
+- **Non-zero coefficients.** A coefficient is zero only where its whole
+  support is dark. Our lamp's diffuse housing and our room's lit walls send
+  light through every part of the patch in every direction inside the
+  direction disk, and Monte Carlo noise (below) reaches every cell that sees
+  anything, so nearly every coefficient inside the disk is non-zero; only the
+  spheres, on a black background, leave most of the field dark. The paper's
+  lamp (0.085 non-zero) must have been dark almost everywhere, or counted
+  tiny values as zero; it does not say.
 - **Truth.** Each cell is a Monte Carlo average (stratified sub-samples per
   cell and axis, listed per scene), so it carries some noise, which no
   wavelet compresses; the paper's ray tracer sampled in its own way.
@@ -229,7 +237,8 @@ constexpr const char* kNotes = R"(## How to read this table (written by hand; in
 - **Time.** Our breadth-first directional slice (`codec/slice.h`, the paper's
   section 3.7), full resolution, one thread, median of repeats, on the machine
   named above; the paper's are for an SGI R10000 (a PC ran about 5x faster,
-  it says). Only the trend with the kept share compares.
+  it says). Only the trend with the kept share compares. Blank cells are
+  blank in the paper.
 )";
 
 }  // namespace
