@@ -197,7 +197,7 @@ View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& came
 
   const int width = camera.width_px, height = camera.height_px;
   const int s = options.samples_per_axis;
-  const double per_pixel = 1.0 / (s * s);
+  const double rays_per_pixel = s * s;  // dividing keeps a fully covered pixel's coverage exactly 1
   View view;
   view.radiance.width = width;
   view.radiance.height = height;
@@ -257,9 +257,9 @@ View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& came
           const int missed = s * s - hit_count[x];
           for (int c = 0; c < channels; ++c) {
             const double sum = acc[static_cast<size_t>(x) * channels + c] + missed * double{options.background[c]};
-            view.radiance.data[p * channels + c] = static_cast<float>(sum * per_pixel);
+            view.radiance.data[p * channels + c] = static_cast<float>(sum / rays_per_pixel);
           }
-          view.coverage[p] = static_cast<float>(hit_count[x] * per_pixel);
+          view.coverage[p] = static_cast<float>(hit_count[x] / rays_per_pixel);
         }
       } catch (...) {
         std::lock_guard<std::mutex> lock(failure_mutex);

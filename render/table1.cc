@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <limits>
 #include <numbers>
 #include <sstream>
@@ -13,6 +14,7 @@
 #include "nfp/codec/slice.h"
 #include "nfp/codec/wlf.h"
 #include "nfp/core/error.h"
+#include "nfp/core/file_io.h"
 #include "nfp/io/npy.h"
 
 namespace nfp::render {
@@ -178,12 +180,18 @@ LightField CachedTrueLightField(const acquisition::Scene& scene, const std::stri
                                      Hex64(XXH64(k.data(), k.size(), 0)) + ".npy");
   if (from_cache) *from_cache = false;
   if (seconds) *seconds = 0.0;
+  // Beside each entry, the time its tracing took (for the table's notes).
+  const fs::path seconds_path = fs::path(path.string() + ".seconds");
   if (fs::exists(path)) {
     try {
       LightField cached = io::ReadLightFieldNpy(path);
       if (cached.shape() == shape && cached.channels() == 3) {
         cached.CheckFinite(path.string());
         if (from_cache) *from_cache = true;
+        if (seconds && fs::exists(seconds_path)) {
+          const double traced = std::strtod(ReadFile(seconds_path, 64).c_str(), nullptr);
+          *seconds = std::isfinite(traced) && traced > 0 ? traced : 0.0;
+        }
         return cached;
       }
     } catch (const Error&) {
@@ -197,6 +205,7 @@ LightField CachedTrueLightField(const acquisition::Scene& scene, const std::stri
   fs::create_directories(cache_dir, ec);
   if (ec) throw Error({.file = cache_dir.string(), .rule = "cannot create the cache directory: " + ec.message()});
   io::WriteLightFieldNpy(path, field);
+  WriteFileAtomic(seconds_path, Format("%.3f\n", summary.seconds));
   return field;
 }
 
@@ -218,7 +227,8 @@ constexpr const char* kNotes = R"(## How to read this table (written by hand; in
 - **Counting.** Our fields are RGB coded as three trees, as the paper stores
   "red, green, and blue channels separately"; coefficients are counted over
   samples x channels (3 x 32^4), and the kept fraction divides by that. The
-  paper divides by 32^4 and does not say how it counts channels.
+  paper divides by 32^4 (its "1048756" is a typo for 1048576) and does not
+  say how it counts channels.
 - **Non-zero coefficients.** A coefficient is zero only where its whole
   support is dark. Our lamp's diffuse housing and our room's lit walls send
   light through every part of the patch in every direction inside the
@@ -257,8 +267,8 @@ std::string FormatTable1Markdown(std::span<const Table1Scene> scenes, const std:
         << " coefficients, " << s.nonzero << " non-zero after the transform (" << Format("%.3g", double(s.nonzero) / double(s.coefficients))
         << "), data RMS " << Format("%.2f", s.data_rms) << "; true light field with " << s.truth_samples_per_axis
         << "^4 sub-samples per cell";
+    if (s.truth_seconds > 0) out << " (traced in " << Format("%.1f", s.truth_seconds) << " s)";
     if (s.truth_from_cache) out << " (read from the cache)";
-    else out << " (traced in " << Format("%.1f", s.truth_seconds) << " s)";
     out << ".";
     if (paper) {
       out << " Paper: " << paper->initial_size << " coefficients, " << paper->rows.front().kept
@@ -270,7 +280,7 @@ std::string FormatTable1Markdown(std::span<const Table1Scene> scenes, const std:
     out << "|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
     for (size_t i = 0; i < s.rows.size(); ++i) {
       const Table1Row& r = s.rows[i];
-      out << "| " << (r.keep_share >= 1.0 ? std::string("lossless") : Format("%.4g", r.keep_share)) << " | " << r.kept
+      out << "| " << (r.keep_share >= 1.0 ? std::string("lossless") : Format("%.3g", r.keep_share)) << " | " << r.kept
           << " | " << Format("%.3g", r.kept_fraction) << " | " << Format("%.2f", r.rms) << " | "
           << Format("%.2f", r.predicted_rms) << " | " << Format("%.3f", r.relative_rms) << " | "
           << Format("%.3f", r.slice_ms) << " | " << r.wlf_bytes << " |";
@@ -303,7 +313,7 @@ std::string FormatTable1Text(std::span<const Table1Scene> scenes) {
     out << line;
     for (size_t i = 0; i < s.rows.size(); ++i) {
       const Table1Row& r = s.rows[i];
-      const std::string share = r.keep_share >= 1.0 ? "lossless" : Format("%.4g", r.keep_share);
+      const std::string share = r.keep_share >= 1.0 ? "lossless" : Format("%.3g", r.keep_share);
       std::snprintf(line, sizeof line, "  %-9s %9lld %9.3g %9.2f %7.3f %9.3f |", share.c_str(),
                     static_cast<long long>(r.kept), r.kept_fraction, r.rms, r.relative_rms, r.slice_ms);
       out << line;

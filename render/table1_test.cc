@@ -136,7 +136,7 @@ TEST(Table1, TruthCacheReusesAndRebuilds) {
   EXPECT_GT(first.Rms(), 0.0);
   const LightField second = CachedTrueLightField(scene, text, scene.patches[0], shape, truth, dir, &cached, &seconds);
   EXPECT_TRUE(cached);
-  EXPECT_EQ(seconds, 0.0);
+  EXPECT_GE(seconds, 0.0);  // the time recorded when the entry was made (to the millisecond)
   EXPECT_EQ(first.data(), second.data());
   // Another seed is another entry.
   truth.seed = 2;
@@ -146,6 +146,7 @@ TEST(Table1, TruthCacheReusesAndRebuilds) {
   truth.seed = 1;
   int entries = 0;
   for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().extension() != ".npy") continue;
     ++entries;
     WriteFileAtomic(entry.path(), std::string("not a numpy file"));
   }

@@ -80,7 +80,7 @@ struct Table1Scene {
   std::vector<Table1Row> rows;
   // How the field was made (for the table's notes; filled by the caller).
   int truth_samples_per_axis = 0;
-  double truth_seconds = 0;       // tracing time when computed, 0 when read from the cache
+  double truth_seconds = 0;       // tracing time (when the cache entry was made, if cached); 0 if unknown
   bool truth_from_cache = false;
 };
 
@@ -96,8 +96,9 @@ Table1Scene ComputeTable1Scene(const std::string& scene, const LightField& field
 // read from `cache_dir` when an entry with the same key exists (the scene
 // file's text, the patch, the grid and the truth options, hashed with XXH64),
 // else computed and stored there (.npy, atomically). A cache entry that cannot
-// be read or does not match is recomputed. `from_cache` and `seconds`
-// (tracing time, 0 when cached) are filled when given.
+// be read or does not match is recomputed. `from_cache` and `seconds` (the
+// tracing time, now or when the entry was made; 0 if unknown) are filled
+// when given.
 LightField CachedTrueLightField(const acquisition::Scene& scene, const std::string& scene_text,
                                 const Patch& patch, const GridShape& shape,
                                 const acquisition::TruthOptions& options,
