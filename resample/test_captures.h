@@ -8,6 +8,8 @@
 #include <filesystem>
 #include <map>
 #include <string>
+#include <system_error>
+#include <unistd.h>
 #include <vector>
 
 #include "nfp/acquisition/capture.h"
@@ -49,6 +51,11 @@ inline fs::path TestRoot() {
     const fs::path r = fs::temp_directory_path() / ("nfp_resample_test_" + std::to_string(::getpid()));
     fs::remove_all(r);
     fs::create_directories(r);
+    // Removed when the test binary exits.
+    std::atexit([] {
+      std::error_code ec;
+      fs::remove_all(fs::temp_directory_path() / ("nfp_resample_test_" + std::to_string(::getpid())), ec);
+    });
     return r;
   }();
   return root;
