@@ -22,6 +22,7 @@ constexpr Command kCommands[] = {
     {"info", "Describe a .wlf file: grid, coefficients, bytes, error, flux", nfp::cli::SetupInfo},
     {"eval", "Evaluate a .wlf file at points (u, v, kappa, lambda) from a .npy", nfp::cli::SetupEval},
     {"render", "Render a perspective view of a .wlf luminaire (beside a dense truth, optionally)", nfp::cli::SetupRender},
+    {"resample", "Resample a calibrated capture onto a patch's light-field grid", nfp::cli::SetupResample},
     {"simulate", "Simulate a gantry rig photographing a scene into a capture directory", nfp::cli::SetupSimulate},
     {"slice", "Reconstruct one direction's (or one point's) image from a .wlf file", nfp::cli::SetupSlice},
     {"table1", "Reproduce the paper's Table 1 on the lamp, spheres and room scenes at 32^4", nfp::cli::SetupTable1},
