@@ -1,0 +1,27 @@
+# nfp::pipeline: nfp process (stages with a content-hashed cache), its
+# configuration, the error budget and the report (issue 6).
+add_library(nfp_pipeline
+  config.cc
+  error_budget.cc
+  pipeline.cc
+  report.cc
+  stage_cache.cc)
+add_library(nfp::pipeline ALIAS nfp_pipeline)
+target_include_directories(nfp_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(nfp_pipeline
+  PUBLIC nfp::core nfp::codec nfp::acquisition nfp::calibration nlohmann_json::nlohmann_json
+  PRIVATE nfp::io PkgConfig::XXHASH nfp_warnings)
+if(TARGET nfp::resample)
+  target_link_libraries(nfp_pipeline PUBLIC nfp::resample)
+else()
+  # Until resample/ has its library: its declared header only.
+  target_include_directories(nfp_pipeline PUBLIC ${PROJECT_SOURCE_DIR}/resample/include)
+endif()
+
+nfp_add_test(pipeline_test
+  SOURCES config_test.cc error_budget_test.cc stage_cache_test.cc
+  LIBS nfp::pipeline nfp::io
+  LABELS pipeline)
+if(TARGET pipeline_test)
+  target_compile_definitions(pipeline_test PRIVATE NFP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")
+endif()

@@ -1,0 +1,109 @@
+#include "nfp/pipeline/config.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <string>
+
+#include "nfp/core/error.h"
+
+namespace nfp::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+// Parses `text`; on failure returns the error's info, else an empty info.
+ErrorInfo ParseError(const std::string& text) {
+  try {
+    ParsePipelineConfig(text, "test.yaml");
+  } catch (const Error& e) {
+    return e.info();
+  }
+  return {};
+}
+
+const std::string kMinimal = "format_version: 1\ngrid: {u: 8, v: 8, kappa: 16, lambda: 16}\n";
+
+TEST(Config, PresetsParseAndDiffer) {
+  const PipelineConfig fast = LoadPipelineConfig(fs::path(NFP_CONFIGS_DIR) / "fast.yaml");
+  const PipelineConfig balanced = LoadPipelineConfig(fs::path(NFP_CONFIGS_DIR) / "balanced.yaml");
+  const PipelineConfig accurate = LoadPipelineConfig(fs::path(NFP_CONFIGS_DIR) / "accurate.yaml");
+  EXPECT_EQ(fast.name, "fast");
+  EXPECT_EQ(balanced.name, "balanced");
+  EXPECT_EQ(accurate.name, "accurate");
+  EXPECT_LT(fast.grid.samples(), balanced.grid.samples());
+  EXPECT_LT(balanced.grid.samples(), accurate.grid.samples());
+  EXPECT_EQ(balanced.budget.kind, BudgetChoice::Kind::kAuto);
+  EXPECT_FALSE(balanced.lens.has_value());
+  ASSERT_TRUE(fast.lens.has_value());
+  EXPECT_EQ(*fast.lens, calibration::LensModel::kK1K2P);
+  EXPECT_NE(fast.SectionJson("resample"), balanced.SectionJson("resample"));
+}
+
+TEST(Config, DefaultsFromAMinimalFile) {
+  const PipelineConfig c = ParsePipelineConfig(kMinimal, "min.yaml");
+  EXPECT_EQ(c.grid, (GridShape{{8, 8, 16, 16}}));
+  EXPECT_TRUE(c.patches.empty());
+  EXPECT_EQ(c.method, resample::Method::kDirectionInterpolation);
+  EXPECT_EQ(c.budget.kind, BudgetChoice::Kind::kAuto);
+  EXPECT_DOUBLE_EQ(c.budget.auto_total_increase, 0.05);
+}
+
+TEST(Config, UnknownKeyNamedWithLineAndColumn) {
+  const ErrorInfo e = ParseError(kMinimal + "resample:\n  method: nearest\n  subsampels: 2\n");
+  EXPECT_EQ(e.file, "test.yaml");
+  EXPECT_EQ(e.line, 5);
+  EXPECT_EQ(e.column, 3);
+  EXPECT_EQ(e.field, "resample.subsampels");
+  EXPECT_EQ(e.rule, "unknown key");
+}
+
+TEST(Config, BadValuesNamed) {
+  EXPECT_EQ(ParseError("format_version: 1\ngrid: {u: 12, v: 8, kappa: 16, lambda: 16}\n").field, "grid.u");
+  EXPECT_EQ(ParseError(kMinimal + "encode: {budget: bytes}\n").field, "encode.budget_value");
+  EXPECT_EQ(ParseError(kMinimal + "encode: {budget: relative_rms, budget_value: 1.5}\n").field,
+            "encode.budget_value");
+  EXPECT_EQ(ParseError(kMinimal + "encode: {budget: count, budget_value: 2.5}\n").field, "encode.budget_value");
+  EXPECT_EQ(ParseError(kMinimal + "calibrate: {lens: fisheye}\n").field, "calibrate.lens");
+  EXPECT_EQ(ParseError(kMinimal + "resample: {method: cubic}\n").field, "resample.method");
+  EXPECT_EQ(ParseError(kMinimal + "report: {rate_distortion: [0.1, .nan]}\n").field, "report.rate_distortion[1]");
+  EXPECT_EQ(ParseError(kMinimal + "report: {rate_distortion: [0.1, 1.5]}\n").field, "report.rate_distortion");
+  EXPECT_EQ(ParseError("format_version: 2\n" + kMinimal.substr(18)).field, "format_version");
+  EXPECT_EQ(ParseError("format_version: 1\n").field, "grid");
+}
+
+// Comments, spacing and key order are not content: the hashed sections agree.
+TEST(Config, SectionsAreCanonical) {
+  const PipelineConfig a = ParsePipelineConfig(kMinimal + "encode: {budget: rms, budget_value: 2}\n", "a.yaml");
+  const PipelineConfig b = ParsePipelineConfig(
+      "# a comment\ngrid:\n  lambda: 16\n  kappa: 16\n  v: 8\n  u: 8\nformat_version: 1\n"
+      "encode:\n  budget_value: 2.0   # the same number\n  budget: rms\n",
+      "b.yaml");
+  for (const char* stage : {"calibrate", "resample", "encode", "report"}) {
+    EXPECT_EQ(a.SectionJson(stage).dump(), b.SectionJson(stage).dump()) << stage;
+  }
+  const PipelineConfig c = ParsePipelineConfig(kMinimal + "encode: {budget: rms, budget_value: 3}\n", "c.yaml");
+  EXPECT_NE(a.SectionJson("encode"), c.SectionJson("encode"));
+  EXPECT_EQ(a.SectionJson("resample"), c.SectionJson("resample"));
+}
+
+TEST(Config, BudgetSpecs) {
+  EXPECT_EQ(ParseBudgetSpec("auto").kind, BudgetChoice::Kind::kAuto);
+  EXPECT_EQ(ParseBudgetSpec("lossless").kind, BudgetChoice::Kind::kLossless);
+  const BudgetChoice r = ParseBudgetSpec("relative_rms:0.05");
+  EXPECT_EQ(r.kind, BudgetChoice::Kind::kRelativeRms);
+  EXPECT_DOUBLE_EQ(r.value, 0.05);
+  EXPECT_EQ(ParseBudgetSpec("bytes:20000").value, 20000);
+  for (const char* bad : {"", "relative", "auto:1", "rms", "rms:", "rms:x", "rms:-1", "bytes:1.5", "relative_rms:2"}) {
+    EXPECT_THROW(ParseBudgetSpec(bad), Error) << bad;
+  }
+}
+
+TEST(Config, FindConfigFile) {
+  EXPECT_EQ(FindConfigFile("fast", NFP_CONFIGS_DIR).filename(), "fast.yaml");
+  EXPECT_THROW(FindConfigFile("nonesuch", NFP_CONFIGS_DIR), Error);
+}
+
+}  // namespace
+}  // namespace nfp::pipeline

@@ -1,0 +1,80 @@
+// `nfp process`: a capture directory in, a calibrated, resampled, compressed
+// light field and a report out.
+//
+// Stages, in order, each writing into OUT_DIR (stage_cache.h: content-hashed
+// reuse, all-or-nothing commit):
+//   calibrate  -> calibration.yaml
+//   resample   -> lightfield_P.npy, noise_variance_P.npy,
+//                 calibration_variance_P.npy, coverage_P.npy (per patch P)
+//   encode     -> P.wlf
+//   reference  -> reference/lightfield_P_{true,nominal}_calibration.npy
+//                 (only where truth/ exists and the error budget is on: the
+//                 same resampling with the true and the nominal calibration)
+//   report     -> report.json, report.html, figures/*.svg
+// plus log.txt (what this run did) and .stages/*.json (the stage records).
+#pragma once
+
+#include <filesystem>
+#include <functional>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "nfp/acquisition/capture_manifest.h"
+#include "nfp/calibration/calibrate.h"
+#include "nfp/pipeline/config.h"
+#include "nfp/resample/resample.h"
+
+namespace nfp::pipeline {
+
+inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 1";
+
+// The libraries a run calls. A default-constructed member means the real
+// library (calibration::CalibrateCapture, resample::Resample); tests may
+// put in their own.
+struct StageFunctions {
+  std::function<calibration::Calibration(const acquisition::CaptureManifest&, const calibration::DetectOptions&,
+                                         const calibration::CalibrateOptions&, calibration::CalibrateSummary*,
+                                         const calibration::CalibrateProgress&)>
+      calibrate;
+  std::function<resample::ResampledLightField(const acquisition::CaptureManifest&, const calibration::Calibration&,
+                                              const Patch&, const resample::ResampleOptions&,
+                                              const resample::ResampleProgress&)>
+      resample;
+};
+
+// (label, done, total): a long stage's progress, for a progress bar.
+using ProcessProgress = std::function<void(const std::string& label, int64_t done, int64_t total)>;
+
+struct ProcessOptions {
+  std::optional<BudgetChoice> budget;  // overrides the configuration's encode budget
+  StageFunctions stages;
+  ProcessProgress progress;
+  std::function<void(const std::string& line)> console;  // each log line as it happens
+};
+
+struct StageOutcome {
+  std::string name;
+  bool reused = false;
+  double seconds = 0;
+  std::string key;
+};
+
+struct ProcessResult {
+  std::filesystem::path out_dir;
+  std::vector<StageOutcome> stages;
+  nlohmann::json report;  // report.json's content
+};
+
+// Runs the pipeline (see the header comment). Throws nfp::Error for a bad
+// capture (missing or unreadable frames, a corrupt manifest, NaN pixels), a
+// calibration that is not usable, or a failed write; OUT_DIR is then as it
+// was before the run.
+ProcessResult Process(const std::filesystem::path& capture_dir, const PipelineConfig& config,
+                      const std::filesystem::path& out_dir, const ProcessOptions& options = {});
+
+// The one-screen summary of a run, for the terminal.
+std::string FormatSummary(const ProcessResult& result);
+
+}  // namespace nfp::pipeline

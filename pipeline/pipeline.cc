@@ -1,0 +1,865 @@
+#include "nfp/pipeline/pipeline.h"
+
+#include <Eigen/Geometry>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <ctime>
+#include <sstream>
+
+#include "nfp/acquisition/poses_yaml.h"
+#include "nfp/codec/photometry.h"
+#include "nfp/codec/slice.h"
+#include "nfp/codec/wlf.h"
+#include "nfp/core/error.h"
+#include "nfp/core/file_io.h"
+#include "nfp/io/npy.h"
+#include "nfp/pipeline/error_budget.h"
+#include "nfp/pipeline/report.h"
+#include "nfp/pipeline/stage_cache.h"
+
+namespace nfp::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using Clock = std::chrono::steady_clock;
+
+constexpr int kReportFormatVersion = 1;
+// Per-level bits used with a byte or count budget and automatic quantization
+// (the automatic step needs an RMS budget to take its share from).
+constexpr int kFallbackQuantizationBits = 12;
+// Views in the report: nadir and two obliques 45 degrees off the normal, as
+// Nusselt (kappa, lambda) cell centres: mu = sin(45 deg) = 0.707.
+constexpr double kObliqueMu = 0.7071067811865476;
+
+double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+
+std::string Fixed(double x, int digits) {
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*f", digits, x);
+  return text;
+}
+
+std::string Pct(double fraction) { return Fixed(100 * fraction, 2) + " %"; }
+
+class Log {
+ public:
+  explicit Log(std::function<void(const std::string&)> console) : console_(std::move(console)) {}
+  void operator()(const std::string& line) {
+    const std::time_t now = std::time(nullptr);
+    char stamp[32];
+    std::strftime(stamp, sizeof stamp, "%Y-%m-%dT%H:%M:%SZ", std::gmtime(&now));
+    text_ += std::string(stamp) + "  " + line + "\n";
+    if (console_) console_(line);
+  }
+  const std::string& text() const { return text_; }
+
+ private:
+  std::function<void(const std::string&)> console_;
+  std::string text_;
+};
+
+// Patch names become file names: keep them to a safe alphabet.
+void CheckPatchName(const std::string& name) {
+  const bool ok = !name.empty() && name.size() <= 64 &&
+                  name.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789_-") ==
+                      std::string::npos;
+  if (!ok) {
+    throw Error({.file = "capture.yaml", .field = "patches.name", .value = name,
+                 .rule = "a patch name used in output file names must be 1 to 64 of [A-Za-z0-9_-]"});
+  }
+}
+
+LightField CoverageField(const GridShape& grid, const std::vector<uint8_t>& coverage) {
+  NFP_CHECK_EQ(static_cast<int64_t>(coverage.size()), grid.samples());
+  LightField f(grid, 1);
+  for (size_t i = 0; i < coverage.size(); ++i) f.data()[i] = coverage[i] ? 1.0f : 0.0f;
+  return f;
+}
+
+std::vector<uint8_t> CoverageFromField(const LightField& f) {
+  std::vector<uint8_t> out(f.data().size());
+  for (size_t i = 0; i < out.size(); ++i) out[i] = f.data()[i] > 0.5f;
+  return out;
+}
+
+json StatsJson(const codec::EncodeStats& s) {
+  return {{"coefficients", s.coefficients},
+          {"nonzero_coefficients", s.nonzero_coefficients},
+          {"kept_coefficients", s.kept_coefficients},
+          {"kept_fraction", s.coefficients ? double(s.kept_coefficients) / double(s.coefficients) : 0.0},
+          {"nodes", s.nodes},
+          {"data_rms", s.data_rms},
+          {"threshold_rms", s.threshold_rms},
+          {"quantization_rms", s.quantization_rms},
+          {"predicted_rms", s.predicted_rms},
+          {"predicted_relative_rms", s.predicted_relative_rms},
+          {"file_bytes", s.file_bytes}};
+}
+
+// The codec's options for a budget choice; `measurement_rms` (units of L) is
+// what kAuto sizes the compression against.
+codec::EncodeOptions EncodeOptionsFor(const PipelineConfig& config, const BudgetChoice& budget, const Patch& patch,
+                                      double measurement_rms, json* chosen) {
+  codec::EncodeOptions o;
+  o.patch = patch;
+  o.colour = config.colour;
+  o.zstd_level = config.zstd_level;
+  using K = BudgetChoice::Kind;
+  switch (budget.kind) {
+    case K::kAuto: {
+      const double rms = AutoCompressionRms(measurement_rms, budget.auto_total_increase);
+      o.budget = rms > 0 ? codec::Budget::Rms(rms) : codec::Budget::Lossless();
+      *chosen = {{"kind", "auto"}, {"measurement_rms", measurement_rms},
+                 {"auto_total_increase", budget.auto_total_increase}, {"rms", rms},
+                 {"note", rms > 0 ? "compression RMS = measurement RMS * sqrt((1 + increase)^2 - 1)"
+                                  : "no measurement uncertainty known: lossless"}};
+      break;
+    }
+    case K::kLossless: o.budget = codec::Budget::Lossless(); *chosen = {{"kind", "lossless"}}; break;
+    case K::kRelativeRms: o.budget = codec::Budget::RelativeRms(budget.value); break;
+    case K::kRms: o.budget = codec::Budget::Rms(budget.value); break;
+    case K::kBytes: o.budget = codec::Budget::Bytes(static_cast<int64_t>(budget.value)); break;
+    case K::kCount: o.budget = codec::Budget::KeepCount(static_cast<int64_t>(budget.value)); break;
+  }
+  if (budget.kind != K::kAuto && budget.kind != K::kLossless) {
+    *chosen = {{"kind", BudgetKindName(budget.kind)}, {"value", budget.value}};
+  }
+  const bool rms_budget = o.budget.kind == codec::Budget::Kind::kRms || o.budget.kind == codec::Budget::Kind::kRelativeRms;
+  switch (config.quantization.kind) {
+    case QuantizationChoice::Kind::kNone: o.quantization.kind = codec::Quantization::Kind::kNone; break;
+    case QuantizationChoice::Kind::kBits:
+      o.quantization.kind = codec::Quantization::Kind::kBitsPerLevel;
+      o.quantization.bits = config.quantization.bits;
+      break;
+    case QuantizationChoice::Kind::kStep:
+      o.quantization.kind = codec::Quantization::Kind::kStep;
+      o.quantization.step = config.quantization.step;
+      break;
+    case QuantizationChoice::Kind::kAuto:
+      if (rms_budget) {
+        o.quantization.kind = codec::Quantization::Kind::kAutoStep;
+        o.quantization.error_share = config.quantization.error_share;
+      } else if (o.budget.kind == codec::Budget::Kind::kLossless) {
+        o.quantization.kind = codec::Quantization::Kind::kNone;
+      } else {
+        o.quantization.kind = codec::Quantization::Kind::kBitsPerLevel;
+        o.quantization.bits = kFallbackQuantizationBits;
+      }
+      break;
+  }
+  (*chosen)["quantization"] = o.quantization.kind == codec::Quantization::Kind::kNone ? "none"
+                              : o.quantization.kind == codec::Quantization::Kind::kAutoStep ? "auto_step"
+                              : o.quantization.kind == codec::Quantization::Kind::kStep ? "step"
+                                                                                        : "bits_per_level";
+  return o;
+}
+
+double RelativeRms(const LightField& a, const LightField& b, double reference_rms) {
+  return reference_rms > 0 ? RmsDifference(a, b) / reference_rms : 0.0;
+}
+
+double LuminousFluxDense(const LightField& f, const Patch& patch) {
+  double sum = 0;
+  if (f.channels() == 3) {
+    for (int c = 0; c < 3; ++c)
+      for (float x : f.channel(c)) sum += kLuminanceWeights[c] * x;
+  } else {
+    for (float x : f.channel(0)) sum += x;
+  }
+  return 4.0 * patch.area_m2() * sum / static_cast<double>(f.samples());
+}
+
+// The first channel's (or luminance's) image of the dense field at the cell
+// containing (kappa, lambda): x = u, y = v, as codec::DirectionalSlice.
+std::vector<double> DenseDirectionalSlice(const LightField& f, double kappa, double lambda) {
+  const GridShape& s = f.shape();
+  const int k = std::min(s.nk() - 1, static_cast<int>(kappa * s.nk()));
+  const int l = std::min(s.nl() - 1, static_cast<int>(lambda * s.nl()));
+  std::vector<double> out(size_t(s.nu()) * s.nv());
+  for (int v = 0; v < s.nv(); ++v) {
+    for (int u = 0; u < s.nu(); ++u) {
+      double x = 0;
+      if (f.channels() == 3) {
+        for (int c = 0; c < 3; ++c) x += kLuminanceWeights[c] * f.at(u, v, k, l, c);
+      } else {
+        x = f.at(u, v, k, l, 0);
+      }
+      out[size_t(v) * s.nu() + u] = x;
+    }
+  }
+  return out;
+}
+
+// The camera centre of a camera_from_luminaire pose, in the luminaire frame (m).
+Eigen::Vector3d CameraCentre(const acquisition::Pose& p) { return -(p.rotation.transpose() * p.translation); }
+
+double RotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
+  const Eigen::AngleAxisd d(a * b.transpose());
+  return std::fabs(d.angle()) * 180.0 / M_PI;
+}
+
+json CalibrationJson(const calibration::Calibration& c, const json& summary,
+                     const acquisition::CameraPosesRecord* truth) {
+  json positions = json::array();
+  for (size_t i = 0; i < c.positions.size(); ++i) {
+    const calibration::PositionCalibration& p = c.positions[i];
+    json j = {{"index", p.index}, {"used", p.used}, {"reason", p.reason}, {"corners", p.corners},
+              {"rms_px", std::isfinite(p.rms_px) ? json(p.rms_px) : json(nullptr)}};
+    if (truth && p.used && i < truth->true_camera_from_luminaire.size()) {
+      const acquisition::Pose& t = truth->true_camera_from_luminaire[i];
+      j["rotation_error_deg"] = RotationAngleDeg(p.camera_from_luminaire.rotation, t.rotation);
+      j["centre_error_mm"] = 1000 * (CameraCentre(p.camera_from_luminaire) - CameraCentre(t)).norm();
+    }
+    positions.push_back(j);
+  }
+  json ladder = json::array();
+  for (const calibration::ModelScore& s : c.ladder) {
+    auto num = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+    ladder.push_back({{"lens", calibration::LensModelName(s.lens)}, {"rig", calibration::RigModelName(s.rig)},
+                      {"parameters", s.parameters}, {"train_rms_px", num(s.train_rms_px)},
+                      {"holdout_rms_px", num(s.holdout_rms_px)}, {"max_significance", num(s.max_significance)},
+                      {"monotonic", s.monotonic}, {"accepted", s.accepted}, {"verdict", s.verdict}});
+  }
+  auto num = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
+  json j = {{"usable", summary.value("usable", true)},
+            {"message", summary.value("message", "")},
+            {"views_used", summary.value("views_used", 0)},
+            {"views_dropped", summary.value("views_dropped", 0)},
+            {"lens_model", calibration::LensModelName(c.lens_model)},
+            {"rig_model", calibration::RigModelName(c.rig_model)},
+            {"choice", c.choice},
+            {"intrinsics", {{"fx", c.camera.fx}, {"fy", c.camera.fy}, {"cx", c.camera.cx}, {"cy", c.camera.cy},
+                            {"distortion", c.camera.distortion}}},
+            {"observations", c.observations},
+            {"residual_rms_px", num(c.residual_rms_px)},
+            {"residual_sigma_px", num(c.residual_sigma_px)},
+            {"projection_sigma_px", num(c.projection_sigma_px)},
+            {"ray_sigma_mm", num(c.ray_sigma_mm)},
+            {"has_covariance", c.has_covariance()},
+            {"ladder", ladder},
+            {"positions", positions}};
+  if (truth) {
+    const acquisition::CameraIntrinsics& t = truth->true_camera;
+    j["truth"] = {{"fx", t.fx}, {"fy", t.fy}, {"cx", t.cx}, {"cy", t.cy}, {"distortion", t.distortion},
+                  {"fx_error_px", c.camera.fx - t.fx}, {"fy_error_px", c.camera.fy - t.fy},
+                  {"cx_error_px", c.camera.cx - t.cx}, {"cy_error_px", c.camera.cy - t.cy}};
+  }
+  return j;
+}
+
+struct PatchData {
+  Patch patch;
+  resample::ResampledLightField resampled;
+  json resample_summary;
+  codec::CompressedLightField compressed;
+  json encode;  // chosen budget and stats
+  LightField true_calibration, nominal_calibration;  // reference stage (empty without)
+};
+
+class Runner {
+ public:
+  Runner(const fs::path& capture_dir, const PipelineConfig& config, const fs::path& out_dir,
+         const ProcessOptions& options)
+      : config_(config), options_(options), log_(options.console), manifest_(acquisition::ReadCaptureManifest(capture_dir)),
+        ws_(out_dir) {
+    if (options.budget) config_.budget = *options.budget;
+    if (!options_.stages.calibrate) options_.stages.calibrate = calibration::CalibrateCapture;
+    if (!options_.stages.resample) options_.stages.resample = resample::Resample;
+    const std::vector<std::string> names = config_.patches;
+    if (names.empty()) {
+      for (const Patch& p : manifest_.patches) patches_.push_back({.patch = p});
+    } else {
+      for (const std::string& n : names) patches_.push_back({.patch = manifest_.FindPatch(n)});
+    }
+    for (const PatchData& p : patches_) CheckPatchName(p.patch.name);
+    has_truth_ = fs::is_regular_file(manifest_.directory / "truth" / "camera_poses.yaml");
+    if (has_truth_) truth_poses_ = acquisition::ReadCameraPosesYaml(manifest_.directory / "truth" / "camera_poses.yaml");
+  }
+
+  ProcessResult Run() {
+    const Clock::time_point start = Clock::now();
+    log_("process " + manifest_.directory.string() + " -> " + ws_.out_dir().string() + " (config " +
+         (config_.name.empty() ? config_.file : config_.name) + ")");
+    Calibrate();
+    Resample();
+    Encode();
+    if (has_truth_ && config_.error_budget) Reference();
+    Report();
+    log_("done in " + Fixed(SecondsSince(start), 1) + " s");
+    WriteFileAtomic(ws_.dir() / "log.txt", log_.text());
+    ws_.Commit();
+    result_.out_dir = ws_.out_dir();
+    return result_;
+  }
+
+ private:
+  void Progress(const std::string& label, int64_t done, int64_t total) {
+    if (options_.progress) options_.progress(label, done, total);
+  }
+
+  // Starts a stage: reused (true) or to run (false, old outputs forgotten).
+  bool Begin(const std::string& stage, const StageKey& key, json* summary) {
+    if (std::optional<json> record = ws_.Reusable(stage, key)) {
+      *summary = record->value("summary", json::object());
+      log_("stage " + stage + ": reused (key " + key.hex() + ")");
+      result_.stages.push_back({stage, true, 0.0, key.hex()});
+      return true;
+    }
+    ws_.Forget(stage);
+    log_("stage " + stage + ": running (key " + key.hex() + ")");
+    return false;
+  }
+
+  void End(const std::string& stage, const StageKey& key, const std::vector<std::string>& outputs,
+           Clock::time_point start, const json& summary) {
+    const double seconds = SecondsSince(start);
+    ws_.Record(stage, key, outputs, seconds, summary);
+    log_("stage " + stage + ": done in " + Fixed(seconds, 2) + " s");
+    result_.stages.push_back({stage, false, seconds, key.hex()});
+  }
+
+  void AddLuminanceFrames(StageKey& key) const {
+    for (const acquisition::CapturePosition& p : manifest_.positions) {
+      for (const acquisition::CaptureFrame& f : p.luminance) key.AddFile(f.file, f.path);
+    }
+  }
+
+  void Calibrate() {
+    StageKey key("calibrate");
+    key.Add("version", kPipelineVersion);
+    key.AddJson("config", config_.SectionJson("calibrate"));
+    key.AddFile("capture.yaml", manifest_.directory / "capture.yaml");
+    for (const acquisition::CaptureFrame& f : manifest_.intrinsics) key.AddFile(f.file, f.path);
+    for (const acquisition::CapturePosition& p : manifest_.positions) key.AddFile(p.target.file, p.target.path);
+    calibrate_key_ = key.hex();
+    if (Begin("calibrate", key, &calibrate_summary_)) {
+      calibration_ = calibration::ReadCalibrationYaml(ws_.dir() / "calibration.yaml");
+      return;
+    }
+    const Clock::time_point start = Clock::now();
+    calibration::CalibrateSummary summary;
+    calibration_ = options_.stages.calibrate(
+        manifest_, config_.MakeDetectOptions(), config_.MakeCalibrateOptions(), &summary,
+        [this](const std::string& stage, int done, int total) { Progress("calibrate: " + stage, done, total); });
+    if (!summary.usable) {
+      throw Error({.file = (manifest_.directory / "capture.yaml").string(), .section = "calibrate",
+                   .rule = "the calibration is not usable: " + summary.message});
+    }
+    calibrate_summary_ = {{"usable", summary.usable}, {"message", summary.message}, {"seconds", summary.seconds},
+                          {"views_used", summary.views_used}, {"views_dropped", summary.views_dropped}};
+    calibration::WriteCalibrationYaml(ws_.dir() / "calibration.yaml", calibration_);
+    log_("  " + calibration::LensModelName(calibration_.lens_model) + " lens, " +
+         calibration::RigModelName(calibration_.rig_model) + ", residual RMS " +
+         Fixed(calibration_.residual_rms_px, 3) + " px, " + std::to_string(summary.views_used) + " views used, " +
+         std::to_string(summary.views_dropped) + " dropped" + (summary.message.empty() ? "" : ": " + summary.message));
+    End("calibrate", key, {"calibration.yaml"}, start, calibrate_summary_);
+  }
+
+  resample::ResampleOptions ResampleOptionsFor(const calibration::Calibration& c) const {
+    resample::ResampleOptions o = config_.MakeResampleOptions();
+    if (!c.has_covariance()) o.calibration_draws = 0;  // a calibration taken as given has no spread
+    return o;
+  }
+
+  void Resample() {
+    StageKey key("resample");
+    key.Add("version", kPipelineVersion);
+    key.Add("calibrate", calibrate_key_);
+    key.AddJson("config", config_.SectionJson("resample"));
+    AddLuminanceFrames(key);
+    resample_key_ = key.hex();
+    json summary;
+    if (Begin("resample", key, &summary)) {
+      for (PatchData& p : patches_) {
+        const std::string& n = p.patch.name;
+        p.resampled.radiance = io::ReadLightFieldNpy(ws_.dir() / ("lightfield_" + n + ".npy"));
+        p.resampled.noise_variance = io::ReadLightFieldNpy(ws_.dir() / ("noise_variance_" + n + ".npy"));
+        p.resampled.calibration_variance = io::ReadLightFieldNpy(ws_.dir() / ("calibration_variance_" + n + ".npy"));
+        p.resampled.coverage = CoverageFromField(io::ReadLightFieldNpy(ws_.dir() / ("coverage_" + n + ".npy")));
+        p.resample_summary = summary.value(n, json::object());
+      }
+      return;
+    }
+    const Clock::time_point start = Clock::now();
+    const resample::ResampleOptions options = ResampleOptionsFor(calibration_);
+    if (options.calibration_draws != config_.calibration_draws) {
+      log_("  the calibration has no covariance: no calibration draws");
+    }
+    std::vector<std::string> outputs;
+    for (PatchData& p : patches_) {
+      const std::string& n = p.patch.name;
+      p.resampled = options_.stages.resample(manifest_, calibration_, p.patch, options,
+                                             [this, &n](const std::string& stage, int64_t done, int64_t total) {
+                                               Progress("resample " + n + ": " + stage, done, total);
+                                             });
+      const resample::ResampleSummary& s = p.resampled.summary;
+      p.resample_summary = {{"seconds", s.seconds}, {"read_seconds", s.read_seconds}, {"cells", s.cells},
+                            {"covered_cells", s.covered_cells}, {"uncovered_cells", s.uncovered_cells},
+                            {"positions_used", s.positions_used}, {"calibration_draws", options.calibration_draws}};
+      summary[n] = p.resample_summary;
+      io::WriteLightFieldNpy(ws_.dir() / ("lightfield_" + n + ".npy"), p.resampled.radiance);
+      io::WriteLightFieldNpy(ws_.dir() / ("noise_variance_" + n + ".npy"), p.resampled.noise_variance);
+      io::WriteLightFieldNpy(ws_.dir() / ("calibration_variance_" + n + ".npy"), p.resampled.calibration_variance);
+      io::WriteLightFieldNpy(ws_.dir() / ("coverage_" + n + ".npy"),
+                             CoverageField(p.resampled.radiance.shape(), p.resampled.coverage));
+      for (const char* prefix : {"lightfield_", "noise_variance_", "calibration_variance_", "coverage_"}) {
+        outputs.push_back(prefix + n + ".npy");
+      }
+      log_("  " + n + ": " + p.resampled.radiance.shape().ToString() + ", " + std::to_string(s.covered_cells) +
+           " cells covered, " + std::to_string(s.uncovered_cells) + " unseen, " + std::to_string(s.positions_used) +
+           " positions, " + Fixed(s.seconds, 2) + " s");
+    }
+    End("resample", key, outputs, start, summary);
+  }
+
+  double MeasurementRms(const PatchData& p) const {
+    return Quadrature({RmsOfVariance(p.resampled.noise_variance), RmsOfVariance(p.resampled.calibration_variance)});
+  }
+
+  void Encode() {
+    StageKey key("encode");
+    key.Add("version", kPipelineVersion);
+    key.Add("resample", resample_key_);
+    json section = config_.SectionJson("encode");
+    if (options_.budget) {  // the command line's budget replaces the file's
+      section["budget"] = BudgetKindName(config_.budget.kind);
+      section["budget_value"] = config_.budget.value;
+    }
+    key.AddJson("config", section);
+    encode_key_ = key.hex();
+    json summary;
+    if (Begin("encode", key, &summary)) {
+      for (PatchData& p : patches_) {
+        p.compressed = codec::ReadWlf(ws_.dir() / (p.patch.name + ".wlf"));
+        p.encode = summary.value(p.patch.name, json::object());
+      }
+      return;
+    }
+    const Clock::time_point start = Clock::now();
+    std::vector<std::string> outputs;
+    for (PatchData& p : patches_) {
+      const Clock::time_point t = Clock::now();
+      json chosen;
+      const codec::EncodeOptions o = EncodeOptionsFor(config_, config_.budget, p.patch, MeasurementRms(p), &chosen);
+      p.compressed = codec::CompressedLightField::Encode(p.resampled.radiance, o);
+      const std::string file = p.patch.name + ".wlf";
+      p.compressed.mutable_stats().file_bytes = codec::WriteWlf(ws_.dir() / file, p.compressed, o.zstd_level);
+      p.encode = {{"file", file}, {"budget", chosen}, {"stats", StatsJson(p.compressed.stats())},
+                  {"seconds", SecondsSince(t)}};
+      summary[p.patch.name] = p.encode;
+      outputs.push_back(file);
+      const codec::EncodeStats& s = p.compressed.stats();
+      log_("  " + file + ": " + std::to_string(s.file_bytes) + " bytes, " + std::to_string(s.kept_coefficients) +
+           " of " + std::to_string(s.coefficients) + " coefficients, equation-5 relative RMS " +
+           Pct(s.predicted_relative_rms));
+    }
+    End("encode", key, outputs, start, summary);
+  }
+
+  calibration::Calibration TrueCalibration() const {
+    return calibration::KnownCalibration(truth_poses_.true_camera, truth_poses_.true_camera_from_luminaire,
+                                         truth_poses_.angles);
+  }
+
+  calibration::Calibration NominalCalibration() const {
+    std::vector<acquisition::Pose> poses;
+    std::vector<acquisition::GantryAngles> angles;
+    for (size_t i = 0; i < manifest_.positions.size(); ++i) {
+      poses.push_back(manifest_.NominalCameraFromLuminaire(i));
+      angles.push_back(manifest_.positions[i].nominal_angles);
+    }
+    return calibration::KnownCalibration(manifest_.nominal_camera, poses, angles);
+  }
+
+  void Reference() {
+    StageKey key("reference");
+    key.Add("version", kPipelineVersion);
+    key.AddJson("config", config_.SectionJson("resample"));
+    key.AddFile("capture.yaml", manifest_.directory / "capture.yaml");
+    key.AddFile("truth/camera_poses.yaml", manifest_.directory / "truth" / "camera_poses.yaml");
+    AddLuminanceFrames(key);
+    reference_key_ = key.hex();
+    json summary;
+    auto file = [](const std::string& n, const char* which) {
+      return "reference/lightfield_" + n + "_" + which + "_calibration.npy";
+    };
+    if (Begin("reference", key, &summary)) {
+      for (PatchData& p : patches_) {
+        p.true_calibration = io::ReadLightFieldNpy(ws_.dir() / file(p.patch.name, "true"));
+        p.nominal_calibration = io::ReadLightFieldNpy(ws_.dir() / file(p.patch.name, "nominal"));
+      }
+      return;
+    }
+    const Clock::time_point start = Clock::now();
+    fs::create_directories(ws_.dir() / "reference");
+    const calibration::Calibration truth = TrueCalibration(), nominal = NominalCalibration();
+    std::vector<std::string> outputs;
+    for (PatchData& p : patches_) {
+      const std::string& n = p.patch.name;
+      for (const auto& [which, cal, field] :
+           {std::tuple{"true", &truth, &p.true_calibration}, std::tuple{"nominal", &nominal, &p.nominal_calibration}}) {
+        *field = options_.stages
+                     .resample(manifest_, *cal, p.patch, ResampleOptionsFor(*cal),
+                               [this, &n, which](const std::string& stage, int64_t done, int64_t total) {
+                                 Progress(std::string("reference ") + n + " (" + which + "): " + stage, done, total);
+                               })
+                     .radiance;
+        io::WriteLightFieldNpy(ws_.dir() / file(n, which), *field);
+        outputs.push_back(file(n, which));
+      }
+    }
+    End("reference", key, outputs, start, {{"patches", patches_.size()}});
+  }
+
+  // Everything the report shows, computed from the stages' outputs.
+  void Report() {
+    StageKey key("report");
+    key.Add("version", kPipelineVersion);
+    key.Add("calibrate", calibrate_key_);
+    key.Add("resample", resample_key_);
+    key.Add("encode", encode_key_);
+    key.Add("reference", reference_key_);
+    key.AddJson("config", config_.SectionJson("report"));
+    key.Add("error_budget", has_truth_ && config_.error_budget ? "truth" : "predicted");
+    if (has_truth_ && config_.error_budget) {
+      for (const PatchData& p : patches_) {
+        key.AddFile("truth/lightfield_" + p.patch.name + ".npy", TruthFile(p));
+      }
+    }
+    json summary;
+    const bool reused = Begin("report", key, &summary);
+    const Clock::time_point start = Clock::now();
+    if (reused) {
+      report_ = json::parse(ReadFile(ws_.dir() / "report.json", 64 << 20));
+    } else {
+      BuildReport();
+    }
+    // The stage list covers this run, so it is refreshed even when reused.
+    json stages = json::array();
+    for (const StageOutcome& s : result_.stages) {
+      stages.push_back({{"name", s.name}, {"reused", s.reused}, {"seconds", s.seconds}, {"key", s.key}});
+    }
+    stages.push_back({{"name", "report"}, {"reused", reused}, {"seconds", SecondsSince(start)}, {"key", key.hex()}});
+    report_["stages"] = stages;
+    WriteFileAtomic(ws_.dir() / "report.json", report_.dump(2) + "\n");
+    if (reused) {
+      result_.stages.push_back({"report", true, 0.0, key.hex()});
+    } else {
+      WriteReportHtml(ws_.dir() / "report.html", report_, figures_);
+      std::vector<std::string> outputs = {"report.html"};
+      for (const Figure& f : figures_) outputs.push_back("figures/" + f.id + ".svg");
+      // report.json is rewritten on every run (the stage list), so it is not
+      // among the hashed outputs.
+      End("report", key, outputs, start, {{"figures", figures_.size()}});
+    }
+    result_.report = report_;
+  }
+
+  fs::path TruthFile(const PatchData& p) const {
+    return manifest_.directory / "truth" / ("lightfield_" + p.patch.name + ".npy");
+  }
+
+  void AddFigure(Figure f) {
+    fs::create_directories(ws_.dir() / "figures");
+    WriteFileAtomic(ws_.dir() / "figures" / (f.id + ".svg"), f.svg);
+    figures_.push_back(std::move(f));
+  }
+
+  void BuildReport() {
+    const fs::path work = ws_.dir() / ".figures-work";
+    fs::remove_all(work);
+    fs::remove_all(ws_.dir() / "figures");
+    const bool with_truth = has_truth_ && config_.error_budget;
+    report_ = {{"format", "nfp-report"},
+               {"format_version", kReportFormatVersion},
+               {"nfp_version", kPipelineVersion},
+               {"capture", {{"directory", manifest_.directory.string()},
+                            {"rig", manifest_.rig_name},
+                            {"simulated", manifest_.simulated},
+                            {"positions", manifest_.positions.size()},
+                            {"intrinsics_views", manifest_.intrinsics.size()},
+                            {"channels", manifest_.channels},
+                            {"has_truth", has_truth_}}},
+               {"config", config_.ToJson()},
+               {"calibration", CalibrationJson(calibration_, calibrate_summary_, has_truth_ ? &truth_poses_ : nullptr)}};
+    report_["patches"] = json::array();
+    for (PatchData& p : patches_) report_["patches"].push_back(PatchReport(p, with_truth, work));
+    PositionFigure(work);
+    fs::remove_all(work);
+  }
+
+  json PatchReport(PatchData& p, bool with_truth, const fs::path& work) {
+    const std::string& n = p.patch.name;
+    const LightField& measured = p.resampled.radiance;
+    const LightField decoded = p.compressed.Decode();
+    const codec::EncodeStats& stats = p.compressed.stats();
+    json j = {{"name", n},
+              {"grid", measured.shape().ToString()},
+              {"channels", measured.channels()},
+              {"resample", p.resample_summary},
+              {"encode", p.encode}};
+    // The predicted budget (no truth needed).
+    PredictedBudget pred;
+    pred.data_rms = measured.Rms();
+    const double denom = pred.data_rms > 0 ? pred.data_rms : 1;
+    pred.noise = RmsOfVariance(p.resampled.noise_variance) / denom;
+    pred.calibration = RmsOfVariance(p.resampled.calibration_variance) / denom;
+    pred.measurement = Quadrature({pred.noise, pred.calibration});
+    pred.compression_equation5 = stats.predicted_rms / denom;
+    pred.total = Quadrature({pred.measurement, pred.compression_equation5});
+    json budget = {{"predicted", pred.ToJson()}, {"truth", nullptr}, {"held_out", json::array()},
+                   {"held_out_mean_relative_rms", nullptr}};
+    const codec::Flux flux = codec::TotalFlux(p.compressed);
+    json flux_json = {{"compressed_lm", flux.luminous_lm}, {"measured_lm", LuminousFluxDense(measured, p.patch)},
+                      {"truth_lm", nullptr}, {"relative_difference", nullptr}};
+    json rd = json::array();
+    std::vector<Series> rd_series;
+
+    LightField truth;
+    if (with_truth) {
+      const LightField raw = io::ReadLightFieldNpy(TruthFile(p));
+      truth = TruthOnGrid(raw, measured.shape(), measured.channels(), TruthFile(p).string());
+      TruthBudget t;
+      t.truth_rms = truth.Rms();
+      t.resample_true_calibration = RelativeRms(p.true_calibration, truth, t.truth_rms);
+      t.resample_estimated_calibration = RelativeRms(measured, truth, t.truth_rms);
+      t.resample_nominal_calibration = RelativeRms(p.nominal_calibration, truth, t.truth_rms);
+      t.calibration_part = std::sqrt(std::max(0.0, t.resample_estimated_calibration * t.resample_estimated_calibration -
+                                                       t.resample_true_calibration * t.resample_true_calibration));
+      t.compression_equation5 = t.truth_rms > 0 ? stats.predicted_rms / t.truth_rms : 0;
+      t.compression_measured = RelativeRms(decoded, measured, t.truth_rms);
+      t.total_measured = RelativeRms(decoded, truth, t.truth_rms);
+      t.total_predicted = Quadrature({t.resample_estimated_calibration, t.compression_equation5});
+      budget["truth"] = t.ToJson();
+      // The truth file is RGB; its luminous flux is the truth's (the box
+      // average down to the grid keeps the mean, so either grid gives it).
+      const double truth_lm = LuminousFluxDense(raw, p.patch);
+      flux_json["truth_lm"] = truth_lm;
+      flux_json["relative_difference"] = truth_lm > 0 ? (flux.luminous_lm - truth_lm) / truth_lm : 0.0;
+      log_("  " + n + " error budget: resampling " + Pct(t.resample_true_calibration) + " (true calibration), " +
+           Pct(t.resample_estimated_calibration) + " (estimated), " + Pct(t.resample_nominal_calibration) +
+           " (nominal); compression " + Pct(t.compression_equation5) + " (equation 5), " +
+           Pct(t.compression_measured) + " (measured); total " + Pct(t.total_measured) + " measured, " +
+           Pct(t.total_predicted) + " predicted");
+      // Rate-distortion: total error against file size per calibration quality.
+      for (const auto& [quality, field] : {std::pair<const char*, const LightField*>{"true calibration", &p.true_calibration},
+                                           {"estimated calibration", &measured},
+                                           {"nominal rig", &p.nominal_calibration}}) {
+        Series s{quality, {}, {}};
+        for (double r : config_.rate_distortion) {
+          json chosen;
+          const codec::EncodeOptions o =
+              EncodeOptionsFor(config_, {BudgetChoice::Kind::kRelativeRms, r, 0}, p.patch, 0, &chosen);
+          const codec::CompressedLightField c = codec::CompressedLightField::Encode(*field, o);
+          const uint64_t bytes = codec::SerializeWlf(c, o.zstd_level).size();
+          const double total = RelativeRms(c.Decode(), truth, t.truth_rms);
+          rd.push_back({{"calibration", quality}, {"relative_rms_budget", r}, {"bytes", bytes},
+                        {"compression_relative_rms", t.truth_rms > 0 ? c.stats().predicted_rms / t.truth_rms : 0.0},
+                        {"total_relative_rms", total}});
+          s.x.push_back(double(bytes));
+          s.y.push_back(total);
+        }
+        rd_series.push_back(s);
+      }
+    } else {
+      log_("  " + n + " error budget (predicted): noise " + Pct(pred.noise) + ", calibration " + Pct(pred.calibration) +
+           ", compression " + Pct(pred.compression_equation5) + " (equation 5); total " + Pct(pred.total));
+      Series s{"estimated calibration (predicted total)", {}, {}};
+      for (double r : config_.rate_distortion) {
+        json chosen;
+        const codec::EncodeOptions o =
+            EncodeOptionsFor(config_, {BudgetChoice::Kind::kRelativeRms, r, 0}, p.patch, 0, &chosen);
+        const codec::CompressedLightField c = codec::CompressedLightField::Encode(measured, o);
+        const uint64_t bytes = codec::SerializeWlf(c, o.zstd_level).size();
+        const double total = Quadrature({pred.measurement, c.stats().predicted_rms / denom});
+        rd.push_back({{"calibration", "estimated calibration"}, {"relative_rms_budget", r}, {"bytes", bytes},
+                      {"compression_relative_rms", c.stats().predicted_rms / denom}, {"total_relative_rms", total},
+                      {"predicted", true}});
+        s.x.push_back(double(bytes));
+        s.y.push_back(total);
+      }
+      rd_series.push_back(s);
+    }
+    j["budget"] = budget;
+    j["flux"] = flux_json;
+    j["rate_distortion"] = rd;
+    j["coverage"] = {{"cells", measured.samples()},
+                     {"covered", p.resample_summary.value("covered_cells", int64_t{0})},
+                     {"uncovered", p.resample_summary.value("uncovered_cells", int64_t{0})}};
+    PatchFigures(p, decoded, truth, rd_series, with_truth, work);
+    return j;
+  }
+
+  void PatchFigures(const PatchData& p, const LightField& decoded, const LightField& truth,
+                    const std::vector<Series>& rd, bool with_truth, const fs::path& work) {
+    const std::string& n = p.patch.name;
+    const GridShape& g = decoded.shape();
+    const std::string unit = "cd/m^2";
+    // Views from the compressed file beside truth (or the measurement) and their difference.
+    const LightField& reference = with_truth ? truth : p.resampled.radiance;
+    const char* reference_name = with_truth ? "truth" : "measured (before compression)";
+    const std::array<std::pair<const char*, std::pair<double, double>>, 2> directions = {
+        {{"nadir", {0.5, 0.5}}, {"oblique", {KappaFromMu(kObliqueMu), 0.5}}}};
+    for (const auto& [dname, kl] : directions) {
+      const codec::Image slice = codec::DirectionalSlice(p.compressed, kl.first, kl.second);
+      std::vector<double> compressed(size_t(slice.width) * slice.height);
+      for (int y = 0; y < slice.height; ++y) {
+        for (int x = 0; x < slice.width; ++x) {
+          double v = 0;
+          if (slice.channels == 3) {
+            for (int c = 0; c < 3; ++c) v += kLuminanceWeights[c] * slice.at(x, y, c);
+          } else {
+            v = slice.at(x, y, 0);
+          }
+          compressed[size_t(y) * slice.width + x] = v;
+        }
+      }
+      const std::vector<double> ref = DenseDirectionalSlice(reference, kl.first, kl.second);
+      std::vector<double> diff(ref.size());
+      for (size_t i = 0; i < ref.size(); ++i) diff[i] = compressed[i] - ref[i];
+      const std::string where = std::string(dname) + " (kappa " + Fixed(kl.first, 2) + ", lambda " + Fixed(kl.second, 2) + ")";
+      auto map = [&](const std::string& title, const std::vector<double>& v, bool div) {
+        return HeatMap{.title = title, .xlabel = "u", .ylabel = "v", .cblabel = div ? "difference, " + unit : unit,
+                       .width = g.nu(), .height = g.nv(), .values = v, .diverging = div};
+      };
+      const std::string id = n + "_view_" + dname;
+      AddFigure({id + "_compressed", "View " + where + ": from " + n + ".wlf",
+                 "The patch seen from this direction, reconstructed from the compressed file (a directional slice).",
+                 HeatMapSvg(map("compressed", compressed, false), work, id + "_c")});
+      AddFigure({id + "_reference", std::string("View ") + where + ": " + reference_name,
+                 "The same view of the " + std::string(reference_name) + " light field.",
+                 HeatMapSvg(map(reference_name, ref, false), work, id + "_r")});
+      AddFigure({id + "_difference", "View " + where + ": difference",
+                 "Compressed minus " + std::string(reference_name) + ": blue too dark, red too bright.",
+                 HeatMapSvg(map("compressed - reference", diff, true), work, id + "_d")});
+    }
+    // Marginal error maps.
+    ErrorMaps maps;
+    std::string what;
+    if (with_truth) {
+      maps = MarginalRmsMaps(decoded, truth);
+      what = "RMS error of the compressed field against truth";
+    } else {
+      LightField sigma(g, decoded.channels());
+      for (size_t i = 0; i < sigma.data().size(); ++i) {
+        sigma.data()[i] = std::sqrt(std::max(0.0f, p.resampled.noise_variance.data()[i] +
+                                                        p.resampled.calibration_variance.data()[i]));
+      }
+      maps = MarginalRmsMaps(sigma, LightField(g, decoded.channels()));
+      what = "predicted RMS uncertainty (image noise and calibration)";
+    }
+    AddFigure({n + "_error_uv", "Error over (u, v)", "The " + what + " at each patch position, RMS over directions.",
+               HeatMapSvg({.title = "RMS error over (u, v)", .xlabel = "u", .ylabel = "v", .cblabel = unit,
+                           .width = g.nu(), .height = g.nv(), .values = maps.uv}, work, n + "_euv")});
+    AddFigure({n + "_error_kl", "Error over (kappa, lambda)",
+               "The " + what + " per direction, RMS over the patch; the direction disk is inscribed in the square.",
+               HeatMapSvg({.title = "RMS error over (kappa, lambda)", .xlabel = "kappa", .ylabel = "lambda",
+                           .cblabel = unit, .width = g.nk(), .height = g.nl(), .values = maps.kl}, work, n + "_ekl")});
+    AddFigure({n + "_rate_distortion", "Rate-distortion",
+               with_truth ? "Total relative RMS error against truth versus file size, encoding the field resampled "
+                            "with the true calibration, the estimated one and the nominal rig: where the curves "
+                            "flatten, the measurement, not compression, limits the error."
+                          : "Predicted total relative RMS error (measurement uncertainty and equation 5 in "
+                            "quadrature) versus file size.",
+               LinePlotSvg({.title = "total error vs file size", .xlabel = "file size (bytes)",
+                            .ylabel = "total relative RMS error", .log_x = true, .log_y = true, .series = rd},
+                           work, n + "_rd")});
+  }
+
+  void PositionFigure(const fs::path& work) {
+    Series rms{"reprojection RMS (px)", {}, {}};
+    for (const calibration::PositionCalibration& p : calibration_.positions) {
+      if (p.used && std::isfinite(p.rms_px)) {
+        rms.x.push_back(p.index);
+        rms.y.push_back(p.rms_px);
+      }
+    }
+    if (rms.x.empty()) return;
+    AddFigure({"positions_residuals", "Per-position residuals",
+               "Reprojection RMS of the board corners at each gantry position, after calibration.",
+               LinePlotSvg({.title = "per-position reprojection RMS", .xlabel = "position", .ylabel = "RMS (px)",
+                            .boxes = true, .series = {rms}}, work, "positions")});
+    if (!has_truth_) return;
+    Series centre{"camera centre error (mm)", {}, {}};
+    const json& positions = report_["calibration"]["positions"];
+    for (const json& p : positions) {
+      if (p.contains("centre_error_mm")) {
+        centre.x.push_back(p["index"].get<double>());
+        centre.y.push_back(p["centre_error_mm"].get<double>());
+      }
+    }
+    if (centre.x.empty()) return;
+    AddFigure({"positions_pose_error", "Per-position pose error (against truth)",
+               "Distance between the estimated and the true camera centre at each position.",
+               LinePlotSvg({.title = "camera centre error", .xlabel = "position", .ylabel = "error (mm)",
+                            .boxes = true, .series = {centre}}, work, "centres")});
+  }
+
+  PipelineConfig config_;
+  ProcessOptions options_;
+  Log log_;
+  acquisition::CaptureManifest manifest_;
+  Workspace ws_;
+  std::vector<PatchData> patches_;
+  bool has_truth_ = false;
+  acquisition::CameraPosesRecord truth_poses_;
+  calibration::Calibration calibration_;
+  json calibrate_summary_ = json::object();
+  std::string calibrate_key_, resample_key_, encode_key_, reference_key_;
+  json report_;
+  std::vector<Figure> figures_;
+  ProcessResult result_;
+};
+
+}  // namespace
+
+ProcessResult Process(const fs::path& capture_dir, const PipelineConfig& config, const fs::path& out_dir,
+                      const ProcessOptions& options) {
+  Runner runner(capture_dir, config, out_dir, options);
+  return runner.Run();
+}
+
+std::string FormatSummary(const ProcessResult& r) {
+  std::ostringstream s;
+  const json& j = r.report;
+  s << "nfp process: " << r.out_dir.string() << "\n  stages  ";
+  for (const StageOutcome& st : r.stages) {
+    s << st.name << (st.reused ? " (reused)" : " (" + Fixed(st.seconds, 1) + " s)") << "  ";
+  }
+  const json& cal = j.value("calibration", json::object());
+  s << "\n  calibration  " << cal.value("lens_model", "") << " lens, " << cal.value("rig_model", "")
+    << ", residual RMS " << (cal["residual_rms_px"].is_number() ? Fixed(cal["residual_rms_px"].get<double>(), 3) : "-")
+    << " px, " << cal.value("views_used", 0) << " views used, " << cal.value("views_dropped", 0) << " dropped\n";
+  for (const json& p : j.value("patches", json::array())) {
+    const json& stats = p["encode"].value("stats", json::object());
+    s << "  patch " << p.value("name", "") << "  " << p.value("grid", "") << ", " << p["encode"].value("file", "")
+      << " " << stats.value("file_bytes", 0) << " bytes (" << stats.value("kept_coefficients", 0) << " of "
+      << stats.value("coefficients", 0) << " coefficients)\n";
+    const json& b = p["budget"];
+    if (b["truth"].is_object()) {
+      const json& t = b["truth"];
+      s << "    error (relative RMS vs truth): resampling " << Pct(t["resample_true_calibration"]) << " true cal, "
+        << Pct(t["resample_estimated_calibration"]) << " estimated, " << Pct(t["resample_nominal_calibration"])
+        << " nominal\n    compression " << Pct(t["compression_equation5"]) << " (equation 5), "
+        << Pct(t["compression_measured"]) << " measured;  total " << Pct(t["total_measured"]) << " measured, "
+        << Pct(t["total_predicted"]) << " predicted\n";
+    } else {
+      const json& t = b["predicted"];
+      s << "    error (predicted, relative RMS): noise " << Pct(t["noise"]) << ", calibration " << Pct(t["calibration"])
+        << ", compression " << Pct(t["compression_equation5"]) << ";  total " << Pct(t["total"]) << "\n";
+    }
+    const json& f = p["flux"];
+    s << "    flux " << Fixed(f["compressed_lm"].get<double>(), 2) << " lm from the .wlf";
+    if (f["truth_lm"].is_number()) {
+      s << ", true " << Fixed(f["truth_lm"].get<double>(), 2) << " lm ("
+        << Fixed(100 * f["relative_difference"].get<double>(), 2) << " %)";
+    }
+    s << "\n";
+  }
+  s << "  report  " << (r.out_dir / "report.html").string() << ", " << (r.out_dir / "report.json").string() << "\n";
+  return s.str();
+}
+
+}  // namespace nfp::pipeline

@@ -1,0 +1,267 @@
+#include "nfp/pipeline/report.h"
+
+#include <fcntl.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <cerrno>
+#include <cmath>
+#include <cstring>
+#include <fstream>
+#include <sstream>
+
+#include "nfp/core/error.h"
+#include "nfp/core/file_io.h"
+
+extern char** environ;
+
+namespace nfp::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+
+constexpr uint64_t kMaxSvgBytes = 64 << 20;   // a plot; embedded images make it a few hundred kB at most
+constexpr uint64_t kMaxStderrBytes = 1 << 20;
+
+// gnuplot single-quoted string: only ' itself needs doubling.
+std::string Quote(const std::string& s) {
+  std::string out = "'";
+  for (char c : s) out += (c == '\'') ? std::string("''") : std::string(1, c);
+  return out + "'";
+}
+
+// Text for gnuplot's enhanced mode: _ ^ { } @ & ~ are markup.
+std::string Plain(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    if (std::strchr("_^{}@&~", c)) out += "\\\\";
+    out += c;
+  }
+  return out;
+}
+
+std::string Html(const std::string& s) {
+  std::string out;
+  for (char c : s) {
+    switch (c) {
+      case '&': out += "&amp;"; break;
+      case '<': out += "&lt;"; break;
+      case '>': out += "&gt;"; break;
+      case '"': out += "&quot;"; break;
+      default: out += c;
+    }
+  }
+  return out;
+}
+
+std::string Number(double x, int digits = 4) {
+  if (!std::isfinite(x)) return "-";
+  char text[64];
+  std::snprintf(text, sizeof text, "%.*g", digits, x);
+  return text;
+}
+
+std::string Percent(const nlohmann::json& j, const char* key) {
+  if (!j.contains(key) || !j[key].is_number()) return "-";
+  return Number(100 * j[key].get<double>(), 3) + " %";
+}
+
+}  // namespace
+
+std::string RunGnuplot(const std::string& script, const fs::path& workdir, int width_px, int height_px) {
+  fs::create_directories(workdir);
+  static int counter = 0;
+  const std::string stem = "plot" + std::to_string(++counter);
+  const fs::path script_path = workdir / (stem + ".gp");
+  const fs::path svg_path = workdir / (stem + ".svg");
+  const fs::path err_path = workdir / (stem + ".err");
+  std::ostringstream full;
+  full << "set terminal svg size " << width_px << "," << height_px << " dynamic enhanced font 'Helvetica,11' name "
+       << Quote(stem) << "\nset output " << Quote(svg_path.string()) << "\n"
+       << script << "\nunset output\n";
+  WriteFileAtomic(script_path, full.str());
+
+  posix_spawn_file_actions_t actions;
+  posix_spawn_file_actions_init(&actions);
+  posix_spawn_file_actions_addopen(&actions, 2, err_path.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_addopen(&actions, 1, "/dev/null", O_WRONLY, 0);
+  std::string program = "gnuplot", arg = script_path.string();
+  char* argv[] = {program.data(), arg.data(), nullptr};
+  pid_t pid = 0;
+  const int rc = posix_spawnp(&pid, "gnuplot", &actions, nullptr, argv, environ);
+  posix_spawn_file_actions_destroy(&actions);
+  if (rc != 0) {
+    throw Error({.field = "gnuplot",
+                 .rule = rc == ENOENT ? "gnuplot is not installed: apt-get install gnuplot-nox (scripts/setup.sh)"
+                                      : std::string("cannot start gnuplot: ") + std::strerror(rc)});
+  }
+  int status = 0;
+  while (waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  std::string err = fs::exists(err_path) ? ReadFile(err_path, kMaxStderrBytes) : "";
+  if (!WIFEXITED(status) || WEXITSTATUS(status) != 0 || !fs::exists(svg_path)) {
+    throw Error({.file = script_path.string(), .field = "gnuplot", .rule = "gnuplot failed: " + err});
+  }
+  std::string svg = ReadFile(svg_path, kMaxSvgBytes);
+  // Inline SVG in HTML: drop the XML prologue and DOCTYPE.
+  const size_t start = svg.find("<svg");
+  if (start == std::string::npos) throw Error({.file = svg_path.string(), .rule = "gnuplot wrote no <svg> element"});
+  fs::remove(script_path);
+  fs::remove(svg_path);
+  fs::remove(err_path);
+  return svg.substr(start);
+}
+
+std::string HeatMapSvg(const HeatMap& map, const fs::path& workdir, const std::string& name) {
+  NFP_CHECK_EQ(map.values.size(), size_t(map.width) * map.height);
+  fs::create_directories(workdir);
+  const fs::path data = workdir / (name + ".dat");
+  std::ostringstream text;
+  double lo = INFINITY, hi = -INFINITY, absmax = 0;
+  for (int y = 0; y < map.height; ++y) {
+    for (int x = 0; x < map.width; ++x) {
+      const double v = map.values[size_t(y) * map.width + x];
+      text << (x ? " " : "") << Number(v, 7);
+      lo = std::min(lo, v);
+      hi = std::max(hi, v);
+      absmax = std::max(absmax, std::fabs(v));
+    }
+    text << "\n";
+  }
+  WriteFileAtomic(data, text.str());
+  const double dx = (map.x1 - map.x0) / map.width, dy = (map.y1 - map.y0) / map.height;
+  std::ostringstream s;
+  s << "set title " << Quote(Plain(map.title)) << "\nset xlabel " << Quote(Plain(map.xlabel)) << "\nset ylabel "
+    << Quote(Plain(map.ylabel)) << "\nset cblabel " << Quote(Plain(map.cblabel)) << "\n"
+    << "set xrange [" << map.x0 << ":" << map.x1 << "]\nset yrange [" << map.y0 << ":" << map.y1 << "]\n"
+    << "set size ratio -1\nset tics out\n";
+  if (map.diverging) {
+    const double m = absmax > 0 ? absmax : 1;
+    s << "set palette defined (-1 '#2166ac', 0 '#f7f7f7', 1 '#b2182b')\nset cbrange [" << -m << ":" << m << "]\n";
+  } else {
+    s << "set palette defined (0 '#440154', 0.25 '#3b528b', 0.5 '#21918c', 0.75 '#5ec962', 1 '#fde725')\n";
+    if (hi > lo) s << "set cbrange [" << lo << ":" << hi << "]\n";
+  }
+  s << "plot " << Quote(data.string()) << " matrix using (" << map.x0 << " + ($1 + 0.5) * " << dx << "):("
+    << map.y0 << " + ($2 + 0.5) * " << dy << "):3 with image notitle\n";
+  std::string svg = RunGnuplot(s.str(), workdir, 420, 360);
+  fs::remove(data);
+  return svg;
+}
+
+std::string LinePlotSvg(const LinePlot& plot, const fs::path& workdir, const std::string& name) {
+  fs::create_directories(workdir);
+  const fs::path data = workdir / (name + ".dat");
+  std::ostringstream text;
+  for (const Series& series : plot.series) {
+    NFP_CHECK_EQ(series.x.size(), series.y.size());
+    for (size_t i = 0; i < series.x.size(); ++i) text << Number(series.x[i], 9) << " " << Number(series.y[i], 9) << "\n";
+    text << "\n\n";  // gnuplot's index separator
+  }
+  WriteFileAtomic(data, text.str());
+  std::ostringstream s;
+  s << "set title " << Quote(Plain(plot.title)) << "\nset xlabel " << Quote(Plain(plot.xlabel)) << "\nset ylabel "
+    << Quote(Plain(plot.ylabel)) << "\nset grid\nset key top right\n";
+  if (plot.log_x) s << "set logscale x\n";
+  if (plot.log_y) s << "set logscale y\n";
+  if (plot.boxes) s << "set style fill solid 0.6\nset boxwidth 0.8\nset yrange [0:*]\n";
+  s << "plot ";
+  for (size_t i = 0; i < plot.series.size(); ++i) {
+    s << (i ? ", " : "") << Quote(data.string()) << " index " << i << " using 1:2 "
+      << (plot.boxes ? "with boxes" : "with linespoints pt 7 ps 0.6 lw 1.5") << " title "
+      << Quote(Plain(plot.series[i].title));
+  }
+  s << "\n";
+  std::string svg = RunGnuplot(s.str(), workdir, 560, 360);
+  fs::remove(data);
+  return svg;
+}
+
+void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const std::vector<Figure>& figures) {
+  using nlohmann::json;
+  std::ostringstream h;
+  const json& capture = report.value("capture", json::object());
+  h << "<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">\n<title>nfp report: "
+    << Html(capture.value("directory", "")) << "</title>\n<style>\n"
+    << "body{font-family:Helvetica,Arial,sans-serif;max-width:1200px;margin:1em auto;padding:0 1em;color:#222}\n"
+    << "table{border-collapse:collapse;margin:0.5em 0 1em}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}"
+    << "th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}\n"
+    << ".figs{display:flex;flex-wrap:wrap;gap:12px}.fig{border:1px solid #ddd;padding:6px;max-width:580px}"
+    << ".fig p{font-size:0.9em;color:#444;margin:4px}\n</style></head><body>\n";
+  h << "<h1>Near-field photometry report</h1>\n<p>Capture <code>" << Html(capture.value("directory", ""))
+    << "</code>, rig <b>" << Html(capture.value("rig", "")) << "</b>, " << capture.value("positions", 0)
+    << " positions, channels " << Html(capture.value("channels", json::array()).dump()) << ", "
+    << (capture.value("has_truth", false) ? "with truth (simulated)" : "no truth") << "; configuration <b>"
+    << Html(report.value("config", json::object()).value("name", "")) << "</b>.</p>\n";
+
+  h << "<h2>Stages</h2>\n<table><tr><th>stage</th><th>ran / reused</th><th>seconds</th><th>key</th></tr>\n";
+  for (const json& s : report.value("stages", json::array())) {
+    h << "<tr><td>" << Html(s.value("name", "")) << "</td><td>" << (s.value("reused", false) ? "reused" : "ran")
+      << "</td><td>" << Number(s.value("seconds", 0.0), 3) << "</td><td><code>" << Html(s.value("key", ""))
+      << "</code></td></tr>\n";
+  }
+  h << "</table>\n";
+
+  const json& cal = report.value("calibration", json::object());
+  h << "<h2>Calibration</h2>\n<table><tr><th>lens model</th><th>rig model</th><th>views used</th><th>dropped</th>"
+    << "<th>residual RMS (px)</th><th>residual sigma (px)</th><th>projection sigma (px)</th><th>ray sigma (mm)</th></tr>"
+    << "<tr><td>" << Html(cal.value("lens_model", "")) << "</td><td>" << Html(cal.value("rig_model", "")) << "</td><td>"
+    << cal.value("views_used", 0) << "</td><td>" << cal.value("views_dropped", 0) << "</td><td>"
+    << Number(cal.value("residual_rms_px", NAN)) << "</td><td>" << Number(cal.value("residual_sigma_px", NAN))
+    << "</td><td>" << Number(cal.value("projection_sigma_px", NAN)) << "</td><td>"
+    << Number(cal.value("ray_sigma_mm", NAN)) << "</td></tr></table>\n<p>" << Html(cal.value("message", "")) << " "
+    << Html(cal.value("choice", "")) << "</p>\n";
+
+  for (const json& p : report.value("patches", json::array())) {
+    h << "<h2>Patch <code>" << Html(p.value("name", "")) << "</code></h2>\n";
+    const json& enc = p.value("encode", json::object());
+    const json& stats = enc.value("stats", json::object());
+    h << "<p>Grid " << Html(p.value("grid", "")) << "; " << Html(enc.value("file", "")) << ": "
+      << stats.value("file_bytes", 0) << " bytes, " << stats.value("kept_coefficients", 0) << " of "
+      << stats.value("coefficients", 0) << " coefficients kept (budget " << Html(enc.value("budget", json::object()).dump())
+      << ").</p>\n";
+    const json& b = p.value("budget", json::object());
+    h << "<table><tr><th>error (relative RMS)</th><th>value</th></tr>\n";
+    if (b.contains("truth") && b["truth"].is_object()) {
+      const json& t = b["truth"];
+      h << "<tr><td>resampling, true calibration</td><td>" << Percent(t, "resample_true_calibration") << "</td></tr>"
+        << "<tr><td>resampling, estimated calibration</td><td>" << Percent(t, "resample_estimated_calibration") << "</td></tr>"
+        << "<tr><td>resampling, nominal rig (uncalibrated)</td><td>" << Percent(t, "resample_nominal_calibration") << "</td></tr>"
+        << "<tr><td>of which calibration (quadrature difference)</td><td>" << Percent(t, "calibration_part") << "</td></tr>"
+        << "<tr><td>compression, equation 5</td><td>" << Percent(t, "compression_equation5") << "</td></tr>"
+        << "<tr><td>compression, measured</td><td>" << Percent(t, "compression_measured") << "</td></tr>"
+        << "<tr><th>total, measured against truth</th><th>" << Percent(t, "total_measured") << "</th></tr>"
+        << "<tr><th>total, predicted (parts in quadrature)</th><th>" << Percent(t, "total_predicted") << "</th></tr>\n";
+    }
+    if (b.contains("predicted") && b["predicted"].is_object()) {
+      const json& t = b["predicted"];
+      h << "<tr><td>predicted: image noise</td><td>" << Percent(t, "noise") << "</td></tr>"
+        << "<tr><td>predicted: calibration (covariance draws)</td><td>" << Percent(t, "calibration") << "</td></tr>"
+        << "<tr><td>predicted: compression, equation 5</td><td>" << Percent(t, "compression_equation5") << "</td></tr>"
+        << "<tr><th>predicted total</th><th>" << Percent(t, "total") << "</th></tr>\n";
+    }
+    if (b.contains("held_out_mean_relative_rms") && b["held_out_mean_relative_rms"].is_number()) {
+      h << "<tr><td>held-out images, predicted from the compressed field</td><td>"
+        << Percent(b, "held_out_mean_relative_rms") << "</td></tr>\n";
+    }
+    h << "</table>\n";
+    const json& flux = p.value("flux", json::object());
+    h << "<p>Luminous flux from the .wlf: " << Number(flux.value("compressed_lm", NAN), 6) << " lm";
+    if (flux.contains("truth_lm") && flux["truth_lm"].is_number()) {
+      h << "; true " << Number(flux["truth_lm"].get<double>(), 6) << " lm ("
+        << Number(100 * flux.value("relative_difference", NAN), 3) << " %)";
+    }
+    h << ".</p>\n";
+  }
+
+  h << "<h2>Figures</h2>\n<div class=\"figs\">\n";
+  for (const Figure& f : figures) {
+    h << "<div class=\"fig\" id=\"" << Html(f.id) << "\"><h3>" << Html(f.title) << "</h3>\n" << f.svg << "\n<p>"
+      << Html(f.caption) << "</p></div>\n";
+  }
+  h << "</div>\n<h2>Every number</h2>\n<p>All of the above and more is in <code>report.json</code> "
+    << "(schema: docs/report-schema.json).</p>\n</body></html>\n";
+  WriteFileAtomic(path, h.str());
+}
+
+}  // namespace nfp::pipeline
