@@ -10,6 +10,7 @@ add_library(nfp::pipeline ALIAS nfp_pipeline)
 target_include_directories(nfp_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(nfp_pipeline
   PUBLIC nfp::core nfp::codec nfp::acquisition nfp::calibration nlohmann_json::nlohmann_json
+  PRIVATE nfp::render
   PRIVATE nfp::io PkgConfig::XXHASH nfp_warnings)
 if(TARGET nfp::resample)
   target_link_libraries(nfp_pipeline PUBLIC nfp::resample)
@@ -19,9 +20,10 @@ else()
 endif()
 
 nfp_add_test(pipeline_test
-  SOURCES config_test.cc error_budget_test.cc stage_cache_test.cc
+  SOURCES config_test.cc error_budget_test.cc pipeline_test.cc stage_cache_test.cc
   LIBS nfp::pipeline nfp::io
   LABELS pipeline)
 if(TARGET pipeline_test)
-  target_compile_definitions(pipeline_test PRIVATE NFP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs")
+  target_compile_definitions(pipeline_test PRIVATE NFP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs"
+                             NFP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

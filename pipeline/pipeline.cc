@@ -9,7 +9,6 @@
 
 #include "nfp/acquisition/poses_yaml.h"
 #include "nfp/codec/photometry.h"
-#include "nfp/codec/slice.h"
 #include "nfp/codec/wlf.h"
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
@@ -17,6 +16,7 @@
 #include "nfp/pipeline/error_budget.h"
 #include "nfp/pipeline/report.h"
 #include "nfp/pipeline/stage_cache.h"
+#include "nfp/render/render.h"
 
 namespace nfp::pipeline {
 namespace {
@@ -29,9 +29,10 @@ constexpr int kReportFormatVersion = 1;
 // Per-level bits used with a byte or count budget and automatic quantization
 // (the automatic step needs an RMS budget to take its share from).
 constexpr int kFallbackQuantizationBits = 12;
-// Views in the report: nadir and two obliques 45 degrees off the normal, as
-// Nusselt (kappa, lambda) cell centres: mu = sin(45 deg) = 0.707.
+// Views in the report: nadir and one oblique 45 degrees off the normal
+// (mu = sin 45 deg), the patch's diagonal filling this fraction of the width.
 constexpr double kObliqueMu = 0.7071067811865476;
+constexpr double kViewFill = 0.8;
 
 double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
@@ -171,27 +172,6 @@ double LuminousFluxDense(const LightField& f, const Patch& patch) {
   return 4.0 * patch.area_m2() * sum / static_cast<double>(f.samples());
 }
 
-// The first channel's (or luminance's) image of the dense field at the cell
-// containing (kappa, lambda): x = u, y = v, as codec::DirectionalSlice.
-std::vector<double> DenseDirectionalSlice(const LightField& f, double kappa, double lambda) {
-  const GridShape& s = f.shape();
-  const int k = std::min(s.nk() - 1, static_cast<int>(kappa * s.nk()));
-  const int l = std::min(s.nl() - 1, static_cast<int>(lambda * s.nl()));
-  std::vector<double> out(size_t(s.nu()) * s.nv());
-  for (int v = 0; v < s.nv(); ++v) {
-    for (int u = 0; u < s.nu(); ++u) {
-      double x = 0;
-      if (f.channels() == 3) {
-        for (int c = 0; c < 3; ++c) x += kLuminanceWeights[c] * f.at(u, v, k, l, c);
-      } else {
-        x = f.at(u, v, k, l, 0);
-      }
-      out[size_t(v) * s.nu() + u] = x;
-    }
-  }
-  return out;
-}
-
 // The camera centre of a camera_from_luminaire pose, in the luminaire frame (m).
 Eigen::Vector3d CameraCentre(const acquisition::Pose& p) { return -(p.rotation.transpose() * p.translation); }
 
@@ -265,8 +245,7 @@ class Runner {
       : config_(config), options_(options), log_(options.console), manifest_(acquisition::ReadCaptureManifest(capture_dir)),
         ws_(out_dir) {
     if (options.budget) config_.budget = *options.budget;
-    if (!options_.stages.calibrate) options_.stages.calibrate = calibration::CalibrateCapture;
-    if (!options_.stages.resample) options_.stages.resample = resample::Resample;
+    NFP_CHECK(options_.stages.calibrate && options_.stages.resample);
     const std::vector<std::string> names = config_.patches;
     if (names.empty()) {
       for (const Patch& p : manifest_.patches) patches_.push_back({.patch = p});
@@ -549,7 +528,7 @@ class Runner {
     } else {
       WriteReportHtml(ws_.dir() / "report.html", report_, figures_);
       std::vector<std::string> outputs = {"report.html"};
-      for (const Figure& f : figures_) outputs.push_back("figures/" + f.id + ".svg");
+      for (const Figure& f : figures_) outputs.push_back("figures/" + f.file_name());
       // report.json is rewritten on every run (the stage list), so it is not
       // among the hashed outputs.
       End("report", key, outputs, start, {{"figures", figures_.size()}});
@@ -563,7 +542,7 @@ class Runner {
 
   void AddFigure(Figure f) {
     fs::create_directories(ws_.dir() / "figures");
-    WriteFileAtomic(ws_.dir() / "figures" / (f.id + ".svg"), f.svg);
+    WriteFileAtomic(ws_.dir() / "figures" / f.file_name(), f.svg.empty() ? f.png : f.svg);
     figures_.push_back(std::move(f));
   }
 
@@ -617,10 +596,11 @@ class Runner {
     json rd = json::array();
     std::vector<Series> rd_series;
 
-    LightField truth;
+    LightField truth, truth_full;  // on the pipeline's grid; on the truth's own grid
     if (with_truth) {
       const LightField raw = io::ReadLightFieldNpy(TruthFile(p));
       truth = TruthOnGrid(raw, measured.shape(), measured.channels(), TruthFile(p).string());
+      truth_full = TruthOnGrid(raw, raw.shape(), measured.channels(), TruthFile(p).string());
       TruthBudget t;
       t.truth_rms = truth.Rms();
       t.resample_true_calibration = RelativeRms(p.true_calibration, truth, t.truth_rms);
@@ -688,52 +668,54 @@ class Runner {
     j["coverage"] = {{"cells", measured.samples()},
                      {"covered", p.resample_summary.value("covered_cells", int64_t{0})},
                      {"uncovered", p.resample_summary.value("uncovered_cells", int64_t{0})}};
-    PatchFigures(p, decoded, truth, rd_series, with_truth, work);
+    json views = json::array();
+    PatchFigures(p, decoded, truth, truth_full, rd_series, with_truth, work, &views);
+    j["views"] = views;
     return j;
   }
 
   void PatchFigures(const PatchData& p, const LightField& decoded, const LightField& truth,
-                    const std::vector<Series>& rd, bool with_truth, const fs::path& work) {
+                    const LightField& truth_full, const std::vector<Series>& rd, bool with_truth,
+                    const fs::path& work, json* views) {
     const std::string& n = p.patch.name;
     const GridShape& g = decoded.shape();
     const std::string unit = "cd/m^2";
-    // Views from the compressed file beside truth (or the measurement) and their difference.
-    const LightField& reference = with_truth ? truth : p.resampled.radiance;
-    const char* reference_name = with_truth ? "truth" : "measured (before compression)";
-    const std::array<std::pair<const char*, std::pair<double, double>>, 2> directions = {
-        {{"nadir", {0.5, 0.5}}, {"oblique", {KappaFromMu(kObliqueMu), 0.5}}}};
-    for (const auto& [dname, kl] : directions) {
-      const codec::Image slice = codec::DirectionalSlice(p.compressed, kl.first, kl.second);
-      std::vector<double> compressed(size_t(slice.width) * slice.height);
-      for (int y = 0; y < slice.height; ++y) {
-        for (int x = 0; x < slice.width; ++x) {
-          double v = 0;
-          if (slice.channels == 3) {
-            for (int c = 0; c < 3; ++c) v += kLuminanceWeights[c] * slice.at(x, y, c);
-          } else {
-            v = slice.at(x, y, 0);
-          }
-          compressed[size_t(y) * slice.width + x] = v;
-        }
-      }
-      const std::vector<double> ref = DenseDirectionalSlice(reference, kl.first, kl.second);
-      std::vector<double> diff(ref.size());
-      for (size_t i = 0; i < ref.size(); ++i) diff[i] = compressed[i] - ref[i];
-      const std::string where = std::string(dname) + " (kappa " + Fixed(kl.first, 2) + ", lambda " + Fixed(kl.second, 2) + ")";
-      auto map = [&](const std::string& title, const std::vector<double>& v, bool div) {
-        return HeatMap{.title = title, .xlabel = "u", .ylabel = "v", .cblabel = div ? "difference, " + unit : unit,
-                       .width = g.nu(), .height = g.nv(), .values = v, .diverging = div};
-      };
-      const std::string id = n + "_view_" + dname;
-      AddFigure({id + "_compressed", "View " + where + ": from " + n + ".wlf",
-                 "The patch seen from this direction, reconstructed from the compressed file (a directional slice).",
-                 HeatMapSvg(map("compressed", compressed, false), work, id + "_c")});
-      AddFigure({id + "_reference", std::string("View ") + where + ": " + reference_name,
-                 "The same view of the " + std::string(reference_name) + " light field.",
-                 HeatMapSvg(map(reference_name, ref, false), work, id + "_r")});
-      AddFigure({id + "_difference", "View " + where + ": difference",
-                 "Compressed minus " + std::string(reference_name) + ": blue too dark, red too bright.",
-                 HeatMapSvg(map("compressed - reference", diff, true), work, id + "_d")});
+    // Figure 6: perspective views from the compressed file beside truth (or
+    // the measurement before compression) and their difference (nfp::render).
+    const LightField& reference = with_truth ? truth_full : p.resampled.radiance;
+    const std::string reference_name = with_truth ? "truth" : "measured (before compression)";
+    const double diag = std::hypot(p.patch.width_m, p.patch.height_m);
+    const double distance = std::max(manifest_.gantry.arm_length_m, 2 * diag);
+    const double fov_deg = 2 * std::atan(0.5 * diag / (kViewFill * distance)) * 180 / M_PI;
+    const Eigen::Vector3d centre = p.patch.PointAt(0.5, 0.5);
+    const int width = config_.view_size_px, height = std::max(16, config_.view_size_px * 3 / 4);
+    for (const auto& [dname, kappa] : {std::pair<const char*, double>{"nadir", 0.5}, {"oblique", KappaFromMu(kObliqueMu)}}) {
+      const Eigen::Vector3d d = DirectionAt(p.patch, kappa, 0.5);
+      const render::LookAtCamera cam =
+          render::MakeLookAtCamera(centre + distance * d, centre, p.patch.bitangent(), fov_deg, width, height);
+      render::RenderOptions ro;
+      ro.threads = config_.threads;
+      const render::View compressed = render::RenderLightFieldView(p.compressed, p.patch, cam.intrinsics,
+                                                                   cam.camera_from_luminaire, ro);
+      const render::View ref = render::RenderLightFieldView(reference, p.patch, cam.intrinsics,
+                                                            cam.camera_from_luminaire, ro);
+      const render::Comparison cmp = render::MakeComparison(ref, compressed);
+      const fs::path png = work / (n + "_" + dname + ".png");
+      fs::create_directories(work);
+      render::WritePng8(png, cmp.picture);
+      views->push_back({{"direction", dname}, {"kappa", kappa}, {"lambda", 0.5}, {"distance_m", distance},
+                        {"fov_deg", fov_deg}, {"width_px", width}, {"height_px", height},
+                        {"reference", reference_name}, {"rms_difference", cmp.rms_difference},
+                        {"rms_reference", cmp.rms_truth}, {"max_abs_difference", cmp.max_abs_difference},
+                        {"relative_rms", cmp.rms_truth > 0 ? cmp.rms_difference / cmp.rms_truth : 0.0}});
+      AddFigure({.id = n + "_view_" + dname,
+                 .title = "View " + std::string(dname) + ": " + reference_name + " | compressed | difference",
+                 .caption = "The patch seen by a pinhole camera " + Fixed(distance, 2) + " m away along (kappa " +
+                            Fixed(kappa, 2) + ", lambda 0.50): " + reference_name + ", rendered from " + n +
+                            ".wlf, and |dY| in false colour (top of the scale " + Fixed(cmp.difference_scale, 3) +
+                            " cd/m^2). Relative RMS difference " +
+                            Pct(cmp.rms_truth > 0 ? cmp.rms_difference / cmp.rms_truth : 0.0) + ".",
+                 .png = ReadFile(png, 64 << 20)});
     }
     // Marginal error maps.
     ErrorMaps maps;
@@ -830,7 +812,8 @@ std::string FormatSummary(const ProcessResult& r) {
   }
   const json& cal = j.value("calibration", json::object());
   s << "\n  calibration  " << cal.value("lens_model", "") << " lens, " << cal.value("rig_model", "")
-    << ", residual RMS " << (cal["residual_rms_px"].is_number() ? Fixed(cal["residual_rms_px"].get<double>(), 3) : "-")
+    << ", residual RMS "
+    << (cal.contains("residual_rms_px") && cal["residual_rms_px"].is_number() ? Fixed(cal["residual_rms_px"].get<double>(), 3) : "-")
     << " px, " << cal.value("views_used", 0) << " views used, " << cal.value("views_dropped", 0) << " dropped\n";
   for (const json& p : j.value("patches", json::array())) {
     const json& stats = p["encode"].value("stats", json::object());

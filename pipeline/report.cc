@@ -61,12 +61,30 @@ std::string Number(double x, int digits = 4) {
   return text;
 }
 
+// A number from `j`, NaN when absent or null.
+double Num(const nlohmann::json& j, const char* key) {
+  return j.contains(key) && j[key].is_number() ? j[key].get<double>() : NAN;
+}
+
 std::string Percent(const nlohmann::json& j, const char* key) {
   if (!j.contains(key) || !j[key].is_number()) return "-";
   return Number(100 * j[key].get<double>(), 3) + " %";
 }
 
 }  // namespace
+
+std::string Base64(const std::string& bytes) {
+  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
+  std::string out;
+  out.reserve((bytes.size() + 2) / 3 * 4);
+  for (size_t i = 0; i < bytes.size(); i += 3) {
+    const size_t n = std::min<size_t>(3, bytes.size() - i);
+    uint32_t chunk = 0;
+    for (size_t j = 0; j < 3; ++j) chunk = (chunk << 8) | (j < n ? static_cast<uint8_t>(bytes[i + j]) : 0u);
+    for (size_t j = 0; j < 4; ++j) out += j <= n ? kAlphabet[(chunk >> (18 - 6 * j)) & 63] : '=';
+  }
+  return out;
+}
 
 std::string RunGnuplot(const std::string& script, const fs::path& workdir, int width_px, int height_px) {
   fs::create_directories(workdir);
@@ -207,9 +225,9 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
     << "<th>residual RMS (px)</th><th>residual sigma (px)</th><th>projection sigma (px)</th><th>ray sigma (mm)</th></tr>"
     << "<tr><td>" << Html(cal.value("lens_model", "")) << "</td><td>" << Html(cal.value("rig_model", "")) << "</td><td>"
     << cal.value("views_used", 0) << "</td><td>" << cal.value("views_dropped", 0) << "</td><td>"
-    << Number(cal.value("residual_rms_px", NAN)) << "</td><td>" << Number(cal.value("residual_sigma_px", NAN))
-    << "</td><td>" << Number(cal.value("projection_sigma_px", NAN)) << "</td><td>"
-    << Number(cal.value("ray_sigma_mm", NAN)) << "</td></tr></table>\n<p>" << Html(cal.value("message", "")) << " "
+    << Number(Num(cal, "residual_rms_px")) << "</td><td>" << Number(Num(cal, "residual_sigma_px"))
+    << "</td><td>" << Number(Num(cal, "projection_sigma_px")) << "</td><td>"
+    << Number(Num(cal, "ray_sigma_mm")) << "</td></tr></table>\n<p>" << Html(cal.value("message", "")) << " "
     << Html(cal.value("choice", "")) << "</p>\n";
 
   for (const json& p : report.value("patches", json::array())) {
@@ -246,18 +264,24 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
     }
     h << "</table>\n";
     const json& flux = p.value("flux", json::object());
-    h << "<p>Luminous flux from the .wlf: " << Number(flux.value("compressed_lm", NAN), 6) << " lm";
+    h << "<p>Luminous flux from the .wlf: " << Number(Num(flux, "compressed_lm"), 6) << " lm";
     if (flux.contains("truth_lm") && flux["truth_lm"].is_number()) {
       h << "; true " << Number(flux["truth_lm"].get<double>(), 6) << " lm ("
-        << Number(100 * flux.value("relative_difference", NAN), 3) << " %)";
+        << Number(100 * Num(flux, "relative_difference"), 3) << " %)";
     }
     h << ".</p>\n";
   }
 
   h << "<h2>Figures</h2>\n<div class=\"figs\">\n";
   for (const Figure& f : figures) {
-    h << "<div class=\"fig\" id=\"" << Html(f.id) << "\"><h3>" << Html(f.title) << "</h3>\n" << f.svg << "\n<p>"
-      << Html(f.caption) << "</p></div>\n";
+    h << "<div class=\"fig\" id=\"" << Html(f.id) << "\"><h3>" << Html(f.title) << "</h3>\n";
+    if (!f.svg.empty()) {
+      h << f.svg;
+    } else {
+      h << "<img alt=\"" << Html(f.title) << "\" style=\"max-width:100%\" src=\"data:image/png;base64," << Base64(f.png)
+        << "\">";
+    }
+    h << "\n<p>" << Html(f.caption) << "</p></div>\n";
   }
   h << "</div>\n<h2>Every number</h2>\n<p>All of the above and more is in <code>report.json</code> "
     << "(schema: docs/report-schema.json).</p>\n</body></html>\n";

@@ -30,9 +30,9 @@ namespace nfp::pipeline {
 
 inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 1";
 
-// The libraries a run calls. A default-constructed member means the real
-// library (calibration::CalibrateCapture, resample::Resample); tests may
-// put in their own.
+// The libraries a run calls: LibraryStages() gives the real ones
+// (calibration::CalibrateCapture, resample::Resample); tests may put in
+// their own. Both must be set.
 struct StageFunctions {
   std::function<calibration::Calibration(const acquisition::CaptureManifest&, const calibration::DetectOptions&,
                                          const calibration::CalibrateOptions&, calibration::CalibrateSummary*,
@@ -44,12 +44,14 @@ struct StageFunctions {
       resample;
 };
 
+StageFunctions LibraryStages();
+
 // (label, done, total): a long stage's progress, for a progress bar.
 using ProcessProgress = std::function<void(const std::string& label, int64_t done, int64_t total)>;
 
 struct ProcessOptions {
   std::optional<BudgetChoice> budget;  // overrides the configuration's encode budget
-  StageFunctions stages;
+  StageFunctions stages;  // LibraryStages() for the real ones
   ProcessProgress progress;
   std::function<void(const std::string& line)> console;  // each log line as it happens
 };

@@ -41,12 +41,19 @@ struct LinePlot {
 };
 std::string LinePlotSvg(const LinePlot& plot, const std::filesystem::path& workdir, const std::string& name);
 
+// A plot (SVG, inlined in the page) or a picture (PNG bytes, embedded as a
+// data: URI); exactly one of svg and png is set.
 struct Figure {
-  std::string id;       // also the file name figures/ID.svg
+  std::string id;       // also the file name figures/ID.svg or figures/ID.png
   std::string title;
   std::string caption;  // what to look at, in words
   std::string svg;
+  std::string png;
+  std::string file_name() const { return id + (svg.empty() ? ".png" : ".svg"); }
 };
+
+// RFC 4648 base64 of `bytes` (for data: URIs).
+std::string Base64(const std::string& bytes);
 
 // The page: a summary table from `report` (report.json's content), the error
 // budget per patch, then every figure with its caption. Atomic write.

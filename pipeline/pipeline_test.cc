@@ -1,0 +1,215 @@
+// The stage runner with stand-in stages: the calibration taken from truth/
+// and a "resampling" that is the true light field plus seeded Gaussian noise
+// of a known variance. What is tested is the runner (stage order, reuse by
+// content hash, all-or-nothing output, report files, budget arithmetic on
+// the real codec); the real calibration and resampling are exercised end to
+// end in tests/pipeline_e2e_test.cc.
+#include "nfp/pipeline/pipeline.h"
+
+#include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <map>
+#include <random>
+#include <string>
+
+#include "nfp/acquisition/capture.h"
+#include "nfp/acquisition/poses_yaml.h"
+#include "nfp/acquisition/rig.h"
+#include "nfp/acquisition/scene.h"
+#include "nfp/core/error.h"
+#include "nfp/core/file_io.h"
+#include "nfp/io/npy.h"
+#include "nfp/pipeline/error_budget.h"
+
+namespace nfp::pipeline {
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+// The stand-in's noise, relative to the field's RMS.
+constexpr double kStandInNoise = 0.03;
+// Measured total against the quadrature prediction: the compression error is
+// uncorrelated with independent noise, so they add in quadrature up to the
+// sampling spread of a few thousand cells (issue 6 asks for 20 %).
+constexpr double kQuadratureTolerance = 0.2;
+
+std::string Replace(std::string text, const std::string& from, const std::string& to) {
+  const size_t at = text.find(from);
+  NFP_CHECK(at != std::string::npos);
+  return text.replace(at, from.size(), to);
+}
+
+std::map<std::string, std::string> Snapshot(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = ReadFile(e.path(), 64 << 20);
+  }
+  return out;
+}
+
+class Runner : public testing::Test {
+ protected:
+  static void SetUpTestSuite() {
+    root_ = new fs::path(fs::temp_directory_path() / ("nfp_pipeline_test_" + std::to_string(::getpid())));
+    fs::remove_all(*root_);
+    fs::create_directories(*root_);
+    std::string rig = ReadFile(fs::path(NFP_SOURCE_DIR) / "sim_rigs/default.yaml", 1 << 20);
+    rig = Replace(rig, "count: 80", "count: 4");
+    rig = Replace(rig, "views: 12", "views: 1");
+    rig = Replace(rig, "width_px: 640", "width_px: 64");
+    rig = Replace(rig, "height_px: 480", "height_px: 48");
+    rig = Replace(rig, "fx: 700", "fx: 70");
+    rig = Replace(rig, "fy: 700", "fy: 70");
+    rig = Replace(rig, "cx: 319.5", "cx: 31.5");
+    rig = Replace(rig, "cy: 239.5", "cy: 23.5");
+    rig = Replace(rig, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004]");
+    const fs::path rig_file = *root_ / "rig.yaml";
+    WriteFileAtomic(rig_file, rig);
+    const fs::path scene_file = fs::path(NFP_SOURCE_DIR) / "configs/scenes/lamp.yaml";
+    acquisition::SimulateOptions options;
+    options.truth_grid = GridShape{{8, 8, 8, 8}};
+    options.truth_samples_per_axis = 1;
+    options.luminance_subsamples_per_axis = 1;
+    options.target_subsamples_per_axis = 1;
+    acquisition::SimulateCapture(acquisition::LoadRigSpec(rig_file), acquisition::LoadScene(scene_file), rig_file,
+                                 scene_file, *root_ / "capture", options);
+  }
+  static void TearDownTestSuite() {
+    fs::remove_all(*root_);
+    delete root_;
+  }
+
+  static PipelineConfig Config() {
+    PipelineConfig c = ParsePipelineConfig(
+        "format_version: 1\nname: test\ngrid: {u: 4, v: 4, kappa: 8, lambda: 8}\n"
+        "resample: {calibration_draws: 0}\n"
+        "encode: {budget: relative_rms, budget_value: 0.05}\n"
+        "report: {rate_distortion: [0.02, 0.1], held_out_positions: 0, view_size_px: 32}\n",
+        "test.yaml");
+    c.threads = 2;
+    return c;
+  }
+
+  static ProcessOptions StandIns(int* calibrations, int* resamplings) {
+    ProcessOptions o;
+    o.stages.calibrate = [calibrations](const acquisition::CaptureManifest& m, const calibration::DetectOptions&,
+                                        const calibration::CalibrateOptions&, calibration::CalibrateSummary* s,
+                                        const calibration::CalibrateProgress&) {
+      ++*calibrations;
+      const acquisition::CameraPosesRecord r = acquisition::ReadCameraPosesYaml(m.directory / "truth/camera_poses.yaml");
+      s->usable = true;
+      s->views_used = static_cast<int>(r.angles.size());
+      return calibration::KnownCalibration(r.true_camera, r.true_camera_from_luminaire, r.angles);
+    };
+    o.stages.resample = [resamplings](const acquisition::CaptureManifest& m, const calibration::Calibration&,
+                                      const Patch& patch, const resample::ResampleOptions& ro,
+                                      const resample::ResampleProgress&) {
+      ++*resamplings;
+      const LightField truth = io::ReadLightFieldNpy(m.directory / "truth" / ("lightfield_" + patch.name + ".npy"));
+      resample::ResampledLightField r;
+      r.radiance = TruthOnGrid(truth, ro.grid, 1, "truth");
+      const double sigma = kStandInNoise * r.radiance.Rms();
+      std::mt19937_64 rng(ro.seed + *resamplings);
+      std::normal_distribution<double> noise(0, sigma);
+      for (float& x : r.radiance.data()) x += static_cast<float>(noise(rng));
+      r.noise_variance = LightField(ro.grid, 1);
+      for (float& v : r.noise_variance.data()) v = static_cast<float>(sigma * sigma);
+      r.calibration_variance = LightField(ro.grid, 1);
+      r.coverage.assign(ro.grid.samples(), 1);
+      r.summary.cells = r.summary.covered_cells = ro.grid.samples();
+      return r;
+    };
+    return o;
+  }
+
+  static fs::path* root_;
+};
+fs::path* Runner::root_ = nullptr;
+
+TEST_F(Runner, WritesEveryOutputAndTheBudgetAddsUp) {
+  int calibrations = 0, resamplings = 0;
+  const fs::path out = *root_ / "out_budget";
+  const ProcessResult r = Process(*root_ / "capture", Config(), out, StandIns(&calibrations, &resamplings));
+  EXPECT_EQ(calibrations, 1);
+  EXPECT_EQ(resamplings, 3);  // estimated, then true and nominal for the reference stage
+  for (const char* f : {"calibration.yaml", "lightfield_opening.npy", "noise_variance_opening.npy",
+                        "calibration_variance_opening.npy", "coverage_opening.npy", "opening.wlf", "report.json",
+                        "report.html", "log.txt", ".stages/calibrate.json", ".stages/report.json",
+                        "reference/lightfield_opening_true_calibration.npy", "figures/opening_rate_distortion.svg",
+                        "figures/opening_view_nadir.png"}) {
+    EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
+  }
+  const json report = json::parse(ReadFile(out / "report.json", 64 << 20));
+  const json& t = report["patches"][0]["budget"]["truth"];
+  ASSERT_TRUE(t.is_object());
+  // The stand-in adds exactly kStandInNoise of the (noisy field's) RMS.
+  EXPECT_NEAR(t["resample_estimated_calibration"].get<double>(), kStandInNoise, 0.2 * kStandInNoise);
+  const double measured = t["total_measured"], predicted = t["total_predicted"];
+  EXPECT_NEAR(measured, predicted, kQuadratureTolerance * predicted);
+  // Equation 5 is exact: the measured compression error equals it.
+  EXPECT_NEAR(t["compression_measured"].get<double>(), t["compression_equation5"].get<double>(),
+              1e-5 * t["compression_equation5"].get<double>() + 1e-7);
+  const std::string html = ReadFile(out / "report.html", 64 << 20);
+  EXPECT_NE(html.find("<svg"), std::string::npos);
+  EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
+  EXPECT_EQ(html.find("<script"), std::string::npos);  // nothing to fetch, nothing to run
+  EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org"));  // only SVG namespaces
+}
+
+TEST_F(Runner, ReusesUnchangedStagesAndRedoesChangedOnes) {
+  int calibrations = 0, resamplings = 0;
+  const fs::path out = *root_ / "out_reuse";
+  Process(*root_ / "capture", Config(), out, StandIns(&calibrations, &resamplings));
+  ASSERT_EQ(calibrations, 1);
+  ASSERT_EQ(resamplings, 3);
+  const ProcessResult again = Process(*root_ / "capture", Config(), out, StandIns(&calibrations, &resamplings));
+  EXPECT_EQ(calibrations, 1);
+  EXPECT_EQ(resamplings, 3);
+  for (const StageOutcome& s : again.stages) EXPECT_TRUE(s.reused) << s.name;
+  EXPECT_NE(ReadFile(out / "log.txt", 1 << 20).find("stage resample: reused"), std::string::npos);
+
+  // A new encode budget redoes encode and report only.
+  PipelineConfig c = Config();
+  c.budget.value = 0.1;
+  const ProcessResult changed = Process(*root_ / "capture", c, out, StandIns(&calibrations, &resamplings));
+  EXPECT_EQ(calibrations, 1);
+  EXPECT_EQ(resamplings, 3);
+  std::map<std::string, bool> reused;
+  for (const StageOutcome& s : changed.stages) reused[s.name] = s.reused;
+  EXPECT_TRUE(reused["calibrate"]);
+  EXPECT_TRUE(reused["resample"]);
+  EXPECT_TRUE(reused["reference"]);
+  EXPECT_FALSE(reused["encode"]);
+  EXPECT_FALSE(reused["report"]);
+
+  // A new grid redoes resampling (estimated and reference) but not calibration.
+  c.grid = GridShape{{4, 4, 4, 4}};
+  Process(*root_ / "capture", c, out, StandIns(&calibrations, &resamplings));
+  EXPECT_EQ(calibrations, 1);
+  EXPECT_EQ(resamplings, 6);
+}
+
+TEST_F(Runner, AFailingStageLeavesTheOutputAsItWas) {
+  int calibrations = 0, resamplings = 0;
+  const fs::path out = *root_ / "out_fail";
+  Process(*root_ / "capture", Config(), out, StandIns(&calibrations, &resamplings));
+  const auto before = Snapshot(out);
+  ProcessOptions failing = StandIns(&calibrations, &resamplings);
+  failing.stages.resample = [](const acquisition::CaptureManifest&, const calibration::Calibration&, const Patch&,
+                               const resample::ResampleOptions&, const resample::ResampleProgress&)
+      -> resample::ResampledLightField { throw Error({.file = "positions/0002/luminance_0.png", .rule = "NaN"}); };
+  PipelineConfig c = Config();
+  c.seed = 2;  // the resample stage must run again
+  EXPECT_THROW(Process(*root_ / "capture", c, out, failing), Error);
+  EXPECT_EQ(Snapshot(out), before);
+  // No staging directory left beside it.
+  for (const auto& e : fs::directory_iterator(*root_)) {
+    EXPECT_EQ(e.path().filename().string().find(".nfp-tmp"), std::string::npos) << e.path();
+  }
+}
+
+}  // namespace
+}  // namespace nfp::pipeline
