@@ -26,4 +26,5 @@ nfp_add_test(pipeline_test
 if(TARGET pipeline_test)
   target_compile_definitions(pipeline_test PRIVATE NFP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs"
                              NFP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  target_include_directories(pipeline_test PRIVATE ${PROJECT_SOURCE_DIR})
 endif()

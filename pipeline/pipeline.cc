@@ -566,6 +566,9 @@ class Runner {
     report_["patches"] = json::array();
     for (PatchData& p : patches_) report_["patches"].push_back(PatchReport(p, with_truth, work));
     PositionFigure(work);
+    report_["held_out"] = HeldOut();
+    report_["figures"] = json::array();
+    for (const Figure& f : figures_) report_["figures"].push_back("figures/" + f.file_name());
     fs::remove_all(work);
   }
 
@@ -588,8 +591,7 @@ class Runner {
     pred.measurement = Quadrature({pred.noise, pred.calibration});
     pred.compression_equation5 = stats.predicted_rms / denom;
     pred.total = Quadrature({pred.measurement, pred.compression_equation5});
-    json budget = {{"predicted", pred.ToJson()}, {"truth", nullptr}, {"held_out", json::array()},
-                   {"held_out_mean_relative_rms", nullptr}};
+    json budget = {{"predicted", pred.ToJson()}, {"truth", nullptr}};
     const codec::Flux flux = codec::TotalFlux(p.compressed);
     json flux_json = {{"compressed_lm", flux.luminous_lm}, {"measured_lm", LuminousFluxDense(measured, p.patch)},
                       {"truth_lm", nullptr}, {"relative_difference", nullptr}};
@@ -748,6 +750,10 @@ class Runner {
                LinePlotSvg({.title = "total error vs file size", .xlabel = "file size (bytes)",
                             .ylabel = "total relative RMS error", .log_x = true, .log_y = true, .series = rd},
                            work, n + "_rd")});
+  }
+
+  json HeldOut() {
+    return {{"positions", json::array()}, {"mean_relative_rms", nullptr}, {"note", "not computed"}};
   }
 
   void PositionFigure(const fs::path& work) {

@@ -22,6 +22,7 @@
 #include "nfp/core/file_io.h"
 #include "nfp/io/npy.h"
 #include "nfp/pipeline/error_budget.h"
+#include "tests/json_schema_check.h"
 
 namespace nfp::pipeline {
 namespace {
@@ -143,6 +144,14 @@ TEST_F(Runner, WritesEveryOutputAndTheBudgetAddsUp) {
     EXPECT_TRUE(fs::is_regular_file(out / f)) << f;
   }
   const json report = json::parse(ReadFile(out / "report.json", 64 << 20));
+  const json schema = json::parse(ReadFile(fs::path(NFP_SOURCE_DIR) / "docs/report-schema.json", 1 << 20));
+  const std::vector<std::string> errors = testing_support::JsonSchemaErrors(schema, report);
+  EXPECT_TRUE(errors.empty()) << errors.size() << " schema errors, first: " << errors.front();
+  // The check can fail: a report without its patches does not validate.
+  json broken = report;
+  broken["patches"][0].erase("flux");
+  broken["stages"][0]["key"] = "not hex";
+  EXPECT_EQ(testing_support::JsonSchemaErrors(schema, broken).size(), 2u);
   const json& t = report["patches"][0]["budget"]["truth"];
   ASSERT_TRUE(t.is_object());
   // The stand-in adds exactly kStandInNoise of the (noisy field's) RMS.

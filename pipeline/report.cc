@@ -258,10 +258,6 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
         << "<tr><td>predicted: compression, equation 5</td><td>" << Percent(t, "compression_equation5") << "</td></tr>"
         << "<tr><th>predicted total</th><th>" << Percent(t, "total") << "</th></tr>\n";
     }
-    if (b.contains("held_out_mean_relative_rms") && b["held_out_mean_relative_rms"].is_number()) {
-      h << "<tr><td>held-out images, predicted from the compressed field</td><td>"
-        << Percent(b, "held_out_mean_relative_rms") << "</td></tr>\n";
-    }
     h << "</table>\n";
     const json& flux = p.value("flux", json::object());
     h << "<p>Luminous flux from the .wlf: " << Number(Num(flux, "compressed_lm"), 6) << " lm";

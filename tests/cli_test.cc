@@ -140,19 +140,18 @@ TEST_F(Cli, SimulateRejectsABadRigFileByLineAndCreatesNothing) {
   EXPECT_NE(scene.output.find("no_such_scene"), std::string::npos) << scene.output;
 }
 
-TEST(CliDemo, WritesItsOutputsAndAgreesWithItself) {
+// The whole demo takes minutes (tests/pipeline_e2e_test.cc covers the
+// pipeline on small rigs); here only that a bad configuration stops it
+// before the simulation starts.
+TEST(CliDemo, RejectsAnUnknownConfigurationBeforeSimulating) {
   const fs::path dir = fs::temp_directory_path() / ("nfp_demo_test_" + std::to_string(::getpid()));
   fs::remove_all(dir);
-  const Result r = Nfp("demo --size 16 -o " + dir.string());
-  ASSERT_EQ(r.status, 0) << r.output;
-  for (const char* name : {"lamp.npy", "lamp.wlf", "lamp.json", "slice_nadir.png", "angular_centre.png", "intensity.exr"}) {
-    EXPECT_TRUE(fs::exists(dir / name)) << name;
-  }
-  const nlohmann::json j = nlohmann::json::parse(ReadFile(dir / "lamp.json", 1 << 20));
-  EXPECT_NEAR(j["measured_rms"].get<double>(), j["predicted_rms"].get<double>(),
-              1e-4 * j["predicted_rms"].get<double>() + 1e-6 * j["data_rms"].get<double>());
-  EXPECT_NEAR(j["flux"]["luminous_lm"].get<double>(), j["dense_luminous_flux_lm"].get<double>(),
-              1e-3 * j["dense_luminous_flux_lm"].get<double>());
+  const Result r = Nfp("demo --config no_such_preset --capture " + (dir / "capture").string() + " -o " +
+                       (dir / "out").string());
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("no_such_preset"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(dir / "capture"));
+  EXPECT_FALSE(fs::exists(dir / "out"));
   fs::remove_all(dir);
 }
 
