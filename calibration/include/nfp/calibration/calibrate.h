@@ -3,6 +3,41 @@
 // loss over intrinsics, distortion and the poses (free per position, or a
 // parametric gantry), model selection on held-out views, and the covariance
 // scaled by the residual variance (see calibration.h for what it is over).
+//
+// The problem. Every used view contributes one residual pair per corner:
+// the corner's predicted pixel minus the detected one (pixels, OpenCV's
+// convention: integer coordinates at pixel centres). An intrinsics view has
+// its own camera_from_board pose (a nuisance parameter); a gantry position
+// has either a free camera_from_luminaire pose, with the board's pose in the
+// luminaire frame known from the manifest (camera_from_board =
+// camera_from_luminaire * luminaire_from_board), or the pose the parametric
+// gantry gives at its nominal angles. The board fixes the luminaire frame,
+// so no pose has gauge freedom. All derivatives are Ceres's automatic ones
+// (no hand-written Jacobian).
+//
+// Model selection (the "ladder"). Lens models are tried simplest first,
+// each warm-started from the last accepted one, with free poses. A rung is
+// accepted only if (1) its held-out RMS (k-fold over views: fit on the other
+// folds, then refit only the held-out views' own poses and score them) is
+// below the accepted model's by more than `ladder_margin`, (2) every
+// coefficient it adds has |value| / sigma above `min_significance`, and (3)
+// the distortion stays radially monotonic out to the image corners. Then the
+// parametric gantry is tried with the chosen lens: its held-out positions are
+// predicted from the gantry alone (nothing is refit), and it is chosen when
+// that is within `rig_margin` of the free poses' score, because it explains
+// every position with 7 numbers instead of 6 per position (model only what
+// the rig requires). The parametric gantry holds elevation_offset_deg and
+// arm_length_error_m at zero: a rotation about the elevation axis through
+// the centre and a shift along the arm are fixed transforms in the arm
+// frame, exactly absorbed by the mount offset and tilt (they would make the
+// problem rank-deficient); the poses are unaffected.
+//
+// Degradations, stated in CalibrateSummary::message and never silent:
+// a single view fixes the principal point at the image centre (or the
+// nominal camera's) and scores the ladder on training RMS; views more
+// edge-on than `max_view_tilt_deg` are dropped as grazing; a rank-deficient
+// covariance, or a focal length / principal point sigma above the stated
+// limits (e.g. all views fronto-parallel), makes the calibration unusable.
 #pragma once
 
 #include <functional>
@@ -18,27 +53,85 @@
 
 namespace nfp::calibration {
 
+// Ceres's linear solvers for the normal equations (Solver::Options::linear_solver_type).
+enum class LinearSolver { kDenseSchur, kSparseSchur, kIterativeSchur, kSparseNormalCholesky };
+std::string LinearSolverName(LinearSolver s);  // "dense_schur", ...
+LinearSolver ParseLinearSolver(const std::string& name);
+
 struct CalibrateOptions {
   std::optional<LensModel> lens;  // nullopt: climb the ladder (automatic)
   std::optional<RigModel> rig;    // nullopt: choose (automatic); ignored without a capture
-  int holdout_folds = 5;          // views are split into this many folds for held-out scores
-  double robust_loss_scale_px = 1.0;  // Huber scale
+  // Views are split into this many folds for held-out scores (view i in fold
+  // i mod k); 0: no held-out scoring (the ladder then needs a fixed lens and
+  // rig). Fewer views than folds: one fold per view.
+  int holdout_folds = 5;
+  // Huber loss scale (pixels): ten times the 0.1 px noise of good corners, so
+  // inliers stay in the quadratic part, where the covariance is exact, and a
+  // misdetected corner costs linearly.
+  double robust_loss_scale_px = 1.0;
+  // A rung must lower the held-out RMS by more than this fraction. A
+  // coefficient that only fits noise raises it, by about (coefficients /
+  // residuals): 0.01 % for the default rig; a real but small term gains
+  // little more than that against the noise (k2 of the default lens: 0.8 %
+  // at 0.1 px noise), so the bar is 0.2 %, twenty times the noise-fitting
+  // change, with significance (below) as the second guard.
+  double ladder_margin = 0.002;
+  // New coefficients must have |value| / sigma above this. 2 is the usual 5 %
+  // test per coefficient; the held-out margin must be passed as well, so a
+  // coefficient that fits only noise rarely gets through both. A stricter 3
+  // rejected the default lens's real p2 (2.6 sigma at 0.1 px noise), and the
+  // missing decentering then biased the principal point by 1 px (7 sigma).
+  double min_significance = 2.0;
+  // Stop climbing after this many consecutive rejected rungs (each later rung
+  // contains the rejected rung's coefficients).
+  int ladder_patience = 1;
+  // The parametric gantry is chosen when its held-out RMS is at most (1 +
+  // rig_margin) times the free poses': 5 % more RMS means an unmodelled
+  // per-position scatter of at most sqrt(1.05^2 - 1) = 0.32 of the noise.
+  double rig_margin = 0.05;
+  int min_corners_per_view = 8;      // fewer: the view is dropped (a pose has 6 unknowns)
+  double max_view_tilt_deg = 80;     // board normal against the camera axis; steeper: dropped as grazing
+  // Limits beyond which the calibration is unusable (degenerate views).
+  double max_focal_sigma_rel = 0.01;      // sigma(fx) / fx
+  double max_principal_sigma_px = 10.0;   // sigma(cx), sigma(cy)
+  LinearSolver linear_solver = LinearSolver::kSparseSchur;
+  int max_iterations = 200;
+  bool compute_covariance = true;  // false: no covariance, significance or uncertainty (fast re-solves)
+  bool use_calibrate_camera = true;  // start from cv::calibrateCamera (else the nominal camera and solvePnP)
   int threads = 0;                // 0: all cores
   void Validate() const;          // throws nfp::Error naming the field
+};
+
+// What happened to one input view.
+struct ViewOutcome {
+  std::string image;
+  ViewKind kind = ViewKind::kIntrinsics;
+  int position = -1;
+  bool used = false;
+  std::string reason;  // why dropped (detection's reason or the solver's)
+  int corners = 0;
+  double rms_px = std::numeric_limits<double>::quiet_NaN();  // per coordinate, final model
+  double tilt_deg = std::numeric_limits<double>::quiet_NaN();  // board normal against the camera axis
 };
 
 struct CalibrateSummary {
   bool usable = false;            // false: see message; the Calibration must not be used
   std::string message;            // termination and any degradation, in words
+  std::string termination;        // Ceres's termination of the final solve ("CONVERGENCE", ...)
   double seconds = 0;
   int views_used = 0;
   int views_dropped = 0;
+  int solves = 0;                 // Ceres solves run (ladder, folds, final)
+  std::vector<ViewOutcome> views; // one per input view, in input order
+  std::vector<std::string> degradations;  // each stated degradation, in words
 };
 
 // Calibrates from `views` (detection's output). With `capture` (not null)
 // the kPosition views give the gantry poses and the rig model is chosen;
-// without, only intrinsics (a plain folder of photos). Throws nfp::Error for
-// invalid options, NaN observations, or too few usable views to solve.
+// without, only intrinsics (a plain folder of photos). Residual statistics
+// are per coordinate (x and y residuals pooled). Throws nfp::Error for
+// invalid options, NaN or out-of-range observations, views whose sizes
+// disagree, or no usable view.
 Calibration Calibrate(const std::vector<ViewObservations>& views, const acquisition::CaptureManifest* capture,
                       const acquisition::CalibrationBoard& board, const CalibrateOptions& options,
                       CalibrateSummary* summary = nullptr);
@@ -48,5 +141,11 @@ using CalibrateProgress = std::function<void(const std::string& stage, int done,
 Calibration CalibrateCapture(const acquisition::CaptureManifest& capture, const DetectOptions& detect,
                              const CalibrateOptions& options, CalibrateSummary* summary = nullptr,
                              const CalibrateProgress& progress = {});
+
+// Whether the lens is radially monotonic over the image: |Distort(r u)|
+// increases with r along the rays to the four image corners until it
+// reaches them (checked on 400 steps each). False also when a ray never
+// reaches its corner (the model folds over inside the image).
+bool DistortionMonotonic(const acquisition::CameraIntrinsics& camera);
 
 }  // namespace nfp::calibration
