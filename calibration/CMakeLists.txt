@@ -16,3 +16,8 @@ nfp_add_test(calibration_solve_test
 if(NFP_BUILD_TESTS)
   target_compile_definitions(calibration_solve_test PRIVATE NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs")
 endif()
+
+nfp_add_test(calibration_test
+  SOURCES calibration_test.cc
+  LIBS nfp::calibration
+  LABELS calibration)
