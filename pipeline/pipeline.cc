@@ -615,6 +615,22 @@ class Runner {
       t.total_measured = RelativeRms(decoded, truth, t.truth_rms);
       t.total_predicted = Quadrature({t.resample_estimated_calibration, t.compression_equation5});
       budget["truth"] = t.ToJson();
+      // Where the resampling error lives: in the cells no camera covers (left
+      // zero) or in the covered ones; and the flux the covered cells carry.
+      double covered2 = 0, uncovered2 = 0, covered_y = 0;
+      const std::vector<uint8_t>& cov = p.resampled.coverage;
+      for (int ch = 0; ch < truth.channels(); ++ch) {
+        const double w = truth.channels() == 3 ? kLuminanceWeights[ch] : (ch == 0 ? 1.0 : 0.0);
+        for (int64_t i = 0; i < truth.samples(); ++i) {
+          const double d = double(measured.channel(ch)[i]) - truth.channel(ch)[i];
+          (cov[i] ? covered2 : uncovered2) += d * d;
+          if (cov[i]) covered_y += w * truth.channel(ch)[i];
+        }
+      }
+      const double cells = double(truth.samples()) * truth.channels();
+      budget["truth"]["resample_estimated_covered_cells"] = std::sqrt(covered2 / cells) / t.truth_rms;
+      budget["truth"]["resample_estimated_uncovered_cells"] = std::sqrt(uncovered2 / cells) / t.truth_rms;
+      flux_json["truth_covered_cells_lm"] = 4 * p.patch.area_m2() * covered_y / double(truth.samples());
       // The truth file is RGB; its luminous flux is the truth's (the box
       // average down to the grid keeps the mean, so either grid gives it).
       const double truth_lm = LuminousFluxDense(raw, p.patch);

@@ -7,3 +7,13 @@ if(TARGET cli_test)
   target_compile_definitions(cli_test PRIVATE NFP_BINARY="$<TARGET_FILE:nfp>")
   add_dependencies(cli_test nfp)
 endif()
+
+# The pipeline end to end on small simulated captures of the three scenes.
+nfp_add_test(pipeline_e2e_test
+  SOURCES pipeline_e2e_test.cc
+  LIBS nfp::pipeline nfp::resample nfp::acquisition nfp::codec nfp::io
+  LABELS e2e)
+if(TARGET pipeline_e2e_test)
+  target_include_directories(pipeline_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(pipeline_e2e_test PRIVATE NFP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+endif()
