@@ -218,10 +218,10 @@ TEST_P(Scenes, BudgetFluxAndReport) {
   EXPECT_NEAR(p["flux"]["truth_lm"].get<double>(), true_lm, 1e-6 * true_lm);
   EXPECT_NEAR(wlf_lm, true_lm, c.resampling_flux_tolerance * true_lm);
   // The measured field's flux (dense mean of lightfield_P.npy) against the .wlf's.
-  const LightField measured = io::ReadLightFieldNpy(out / ("lightfield_" + c.patch + ".npy"));
+  const LightField field = io::ReadLightFieldNpy(out / ("lightfield_" + c.patch + ".npy"));
   double measured_sum = 0;
-  for (float x : measured.channel(0)) measured_sum += x;
-  const double measured_lm = 4 * wlf.patch().area_m2() * measured_sum / static_cast<double>(measured.samples());
+  for (float x : field.channel(0)) measured_sum += x;
+  const double measured_lm = 4 * wlf.patch().area_m2() * measured_sum / static_cast<double>(field.samples());
   EXPECT_NEAR(wlf_lm, measured_lm, kFluxTolerance * measured_lm);
 }
 
