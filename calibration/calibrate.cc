@@ -519,6 +519,71 @@ std::pair<double, double> Uncertainty(const Context& ctx, const Rung& r, int wid
                .rule = rule});
 }
 
+
+// Monotonicity check: directions from the principal point, and steps of
+// 1/200 of the way to the border along each, out to four times that
+// undistorted (a barrel lens reaches the border from further out).
+constexpr int kMonotonicDirections = 64;
+constexpr int kMonotonicStepsPerRadius = 200;
+constexpr int kMonotonicMaxRadii = 4;
+
+// Normalised distance from the principal point to the image border
+// (OpenCV's pixel edges, -0.5 and size - 0.5) along the unit direction u.
+double BorderRadius(const acquisition::CameraIntrinsics& c, const Eigen::Vector2d& u) {
+  const double x_lo = (-0.5 - c.cx) / c.fx, x_hi = (c.width_px - 0.5 - c.cx) / c.fx;
+  const double y_lo = (-0.5 - c.cy) / c.fy, y_hi = (c.height_px - 0.5 - c.cy) / c.fy;
+  double t = std::numeric_limits<double>::infinity();
+  if (u.x() > 0) t = std::min(t, x_hi / u.x());
+  if (u.x() < 0) t = std::min(t, x_lo / u.x());
+  if (u.y() > 0) t = std::min(t, y_hi / u.y());
+  if (u.y() < 0) t = std::min(t, y_lo / u.y());
+  return t;
+}
+
+int DirectionBin(const Eigen::Vector2d& q) {
+  const double a = std::atan2(q.y(), q.x());
+  const int bin = static_cast<int>(std::floor((a < 0 ? a + 2 * std::numbers::pi : a) / (2 * std::numbers::pi) * kMonotonicDirections));
+  return std::clamp(bin, 0, kMonotonicDirections - 1);
+}
+
+// Per direction bin (kMonotonicDirections from +x, as atan2): the fraction
+// of the way to the border out to which the lens is radially monotonic.
+std::vector<double> MonotonicReach(const acquisition::CameraIntrinsics& camera) {
+  std::vector<double> out(kMonotonicDirections, 1.0);
+  for (int k = 0; k < kMonotonicDirections; ++k) {
+    const double angle = 2 * std::numbers::pi * (k + 0.5) / kMonotonicDirections;
+    const Eigen::Vector2d u(std::cos(angle), std::sin(angle));
+    const double border = BorderRadius(camera, u);
+    if (!(border > 0)) continue;
+    double last = 0, reached = 0;
+    for (int i = 1; i <= kMonotonicStepsPerRadius * kMonotonicMaxRadii; ++i) {
+      const double rd = camera.Distort(u * (border * i / kMonotonicStepsPerRadius)).norm();
+      if (!std::isfinite(rd) || !(rd > last)) break;
+      last = rd;
+      reached = std::min(rd, border);
+      if (rd >= border) break;
+    }
+    out[static_cast<size_t>(k)] = reached / border;
+  }
+  return out;
+}
+
+// Per direction bin: how far out the observed corners reach, as a fraction
+// of the way from the principal point to the border.
+std::vector<double> ObservedReach(const std::vector<ViewData>& views, const acquisition::CameraIntrinsics& c) {
+  std::vector<double> out(kMonotonicDirections, 0.0);
+  for (const ViewData& v : views) {
+    for (const Eigen::Vector2d& p : v.pixels) {
+      const Eigen::Vector2d q((p.x() - c.cx) / c.fx, (p.y() - c.cy) / c.fy);
+      const double r = q.norm();
+      if (!(r > 0)) continue;
+      double& o = out[static_cast<size_t>(DirectionBin(q))];
+      o = std::max(o, r / BorderRadius(c, q / r));
+    }
+  }
+  return out;
+}
+
 }  // namespace
 
 std::string LinearSolverName(LinearSolver s) {
@@ -565,32 +630,12 @@ void CalibrateOptions::Validate() const {
     fail("holdout_folds", 0, "0 (no held-out scores) needs a fixed lens and rig model");
 }
 
-bool DistortionMonotonic(const acquisition::CameraIntrinsics& camera) {
-  // Steps of 1/200 of the corner's radius, up to four times it.
-  constexpr int kStepsPerRadius = 200;
-  constexpr int kMaxRadii = 4;
-  const double w = camera.width_px, h = camera.height_px;
-  for (const Eigen::Vector2d& corner : {Eigen::Vector2d(-0.5, -0.5), Eigen::Vector2d(w - 0.5, -0.5),
-                                       Eigen::Vector2d(-0.5, h - 0.5), Eigen::Vector2d(w - 0.5, h - 0.5)}) {
-    const Eigen::Vector2d target((corner.x() - camera.cx) / camera.fx, (corner.y() - camera.cy) / camera.fy);
-    const double radius = target.norm();
-    if (!(radius > 0)) continue;
-    const Eigen::Vector2d u = target / radius;
-    double last = 0;
-    bool reached = false;
-    for (int k = 1; k <= kStepsPerRadius * kMaxRadii; ++k) {
-      const double rd = camera.Distort(u * (radius * k / kStepsPerRadius)).norm();
-      if (!std::isfinite(rd) || !(rd > last)) return false;
-      last = rd;
-      if (rd >= radius) {
-        reached = true;
-        break;
-      }
-    }
-    if (!reached) return false;
-  }
-  return true;
+double MonotonicFraction(const acquisition::CameraIntrinsics& camera) {
+  const std::vector<double> reach = MonotonicReach(camera);
+  return *std::min_element(reach.begin(), reach.end());
 }
+
+bool DistortionMonotonic(const acquisition::CameraIntrinsics& camera) { return MonotonicFraction(camera) >= 1; }
 
 Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureManifest* capture,
                       const acquisition::CalibrationBoard& board, const CalibrateOptions& options,
@@ -813,7 +858,7 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
   }
   Calibration c;
   std::optional<Rung> accepted;
-  std::string choice;
+  std::string choice, accepted_fold_note;
   int rejections = 0;
   for (LensModel lens : rungs) {
     Rung r;
@@ -824,10 +869,29 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
       if (std::find(free.begin(), free.end(), i) == free.end()) r.params.distortion[static_cast<size_t>(i)] = 0;
     }
     FitRung(ctx, r);
-    r.score.monotonic = DistortionMonotonic(CameraOf(r.params, width, height));
+    const CameraIntrinsics rung_camera = CameraOf(r.params, width, height);
+    const std::vector<double> reach = MonotonicReach(rung_camera), observed = ObservedReach(data, rung_camera);
+    const double min_reach = *std::min_element(reach.begin(), reach.end());
+    double inside = 1;  // the worst fold inside the observed corners (fraction of the way to the border)
+    double observed_there = 0;
+    for (size_t b = 0; b < reach.size(); ++b) {
+      if (observed[b] > reach[b] && reach[b] < inside) {
+        inside = reach[b];
+        observed_there = observed[b];
+      }
+    }
+    r.score.monotonic = min_reach >= 1;
+    std::string fold_note;
     std::vector<std::string> faults;
     if (!r.stats.converged) faults.push_back("solver: " + r.stats.termination);
-    if (!r.score.monotonic) faults.push_back("distortion not monotonic out to the image corners");
+    if (inside < 1) {
+      faults.push_back("distortion folds over " + Fixed(100 * inside, 0) +
+                       " % of the way to the image border, inside the observed corners (" + Fixed(100 * observed_there, 0) + " %)");
+    } else if (min_reach < 1) {
+      fold_note = "distortion monotonic only " + Fixed(100 * min_reach, 0) +
+                  " % of the way to the image border, beyond every observed corner: pixels farther out are outside the "
+                  "model's valid field";
+    }
     if (options.compute_covariance && !r.covariance.ok) faults.push_back("covariance rank-deficient");
     if (!accepted) {
       r.score.max_significance = MinSignificance(r, free);
@@ -839,8 +903,10 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
         r.score.verdict += f;
         summary.degradations.push_back("lens " + LensModelName(lens) + f);
       }
+      if (!fold_note.empty()) r.score.verdict += "; " + fold_note;
       c.ladder.push_back(r.score);
       accepted = std::move(r);
+      accepted_fold_note = fold_note;
       continue;
     }
     std::vector<int> added;
@@ -869,8 +935,10 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
       r.score.accepted = true;
       r.score.verdict = "accepted: held-out RMS " + Fixed(was, 4) + " -> " + Fixed(now, 4) + " px (" + Percent(now, was) +
                         "), new coefficients >= " + Fixed(r.score.max_significance, 1) + " sigma";
+      if (!fold_note.empty()) r.score.verdict += "; " + fold_note;
       c.ladder.push_back(r.score);
       accepted = std::move(r);
+      accepted_fold_note = fold_note;
       rejections = 0;
       continue;
     }
@@ -884,6 +952,8 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
                          : ": the last rung that lowered the held-out RMS by more than " +
                                Fixed(100 * options.ladder_margin, 1) + " % with every new coefficient above " +
                                Fixed(options.min_significance, 1) + " sigma and the distortion monotonic");
+
+  if (!accepted_fold_note.empty()) summary.degradations.push_back("lens " + LensModelName(accepted->model.lens) + ": " + accepted_fold_note);
 
   // The rig: free poses against the parametric gantry, with the chosen lens.
   Rung chosen = std::move(*accepted);
@@ -903,7 +973,7 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
       g.params = chosen.params;
       g.params.gantry.fill(0);
       FitRung(ctx, g);
-      g.score.monotonic = DistortionMonotonic(CameraOf(g.params, width, height));
+      g.score.monotonic = MonotonicFraction(CameraOf(g.params, width, height)) >= 1;
       const double now = Score(g.score), was = Score(chosen.score);
       const bool ok = g.stats.converged && (!options.compute_covariance || g.covariance.ok);
       if (forced) {
@@ -972,17 +1042,15 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
 
   // Global parameters and their covariance.
   std::vector<int> index = {0, 1, 2, 3};
-  c.global_names = {"fx", "fy", "cx", "cy"};
-  for (int i : FreeDistortionCoefficients(c.lens_model)) {
-    index.push_back(kDistortionOffset + i);
-    c.global_names.push_back(DistortionName(i));
-  }
+  c.global_names = GlobalParameterNames(c.lens_model, c.rig_model);
+  for (int i : FreeDistortionCoefficients(c.lens_model)) index.push_back(kDistortionOffset + i);
   if (c.rig_model == RigModel::kParametricGantry) {
     for (int i = 0; i < kGantrySize; ++i) {
       index.push_back(kGantryOffset + i);
-      c.global_names.push_back(kGantryNames[i]);
+      NFP_CHECK_EQ(c.global_names[index.size() - 1], std::string(kGantryNames[i]));
     }
   }
+  NFP_CHECK_EQ(c.global_names.size(), index.size());
   const int ng = static_cast<int>(index.size());
   const bool have_cov = options.compute_covariance && chosen.covariance.ok;
   if (have_cov) {

@@ -21,7 +21,8 @@
 // folds, then refit only the held-out views' own poses and score them) is
 // below the accepted model's by more than `ladder_margin`, (2) every
 // coefficient it adds has |value| / sigma above `min_significance`, and (3)
-// the distortion stays radially monotonic out to the image corners. Then the
+// the distortion stays radially monotonic out to the image corners
+// (MonotonicFraction below: beyond the observed corners only a stated degradation). Then the
 // parametric gantry is tried with the chosen lens: its held-out positions are
 // predicted from the gantry alone (nothing is refit), and it is chosen when
 // that is within `rig_margin` of the free poses' score, because it explains
@@ -142,10 +143,14 @@ Calibration CalibrateCapture(const acquisition::CaptureManifest& capture, const 
                              const CalibrateOptions& options, CalibrateSummary* summary = nullptr,
                              const CalibrateProgress& progress = {});
 
-// Whether the lens is radially monotonic over the image: |Distort(r u)|
-// increases with r along the rays to the four image corners until it
-// reaches them (checked on 400 steps each). False also when a ray never
-// reaches its corner (the model folds over inside the image).
-bool DistortionMonotonic(const acquisition::CameraIntrinsics& camera);
+// How far the lens stays radially monotonic: along 64 directions from the
+// principal point, |Distort(r u)| must increase with r (steps of 1/200 of
+// the way) until it reaches the image border. Returns the smallest fraction
+// of the way to the border reached (1: monotonic over the whole image).
+// The ladder refuses a rung that folds inside the observed corners and
+// accepts, with a stated degradation, one that folds only beyond them (a
+// strong barrel lens whose image corners no ray reaches).
+double MonotonicFraction(const acquisition::CameraIntrinsics& camera);
+bool DistortionMonotonic(const acquisition::CameraIntrinsics& camera);  // MonotonicFraction == 1
 
 }  // namespace nfp::calibration
