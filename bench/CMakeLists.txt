@@ -7,3 +7,9 @@ target_link_libraries(codec_bench PRIVATE nfp::codec zfp::zfp benchmark::benchma
 add_executable(acquisition_bench acquisition_bench.cc)
 target_link_libraries(acquisition_bench PRIVATE nfp::acquisition benchmark::benchmark_main nfp_warnings)
 target_compile_definitions(acquisition_bench PRIVATE NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes")
+
+# Calibration speed against accuracy on synthetic observations (docs/calibration.md).
+add_executable(calibration_bench calibration_bench.cc)
+target_link_libraries(calibration_bench PRIVATE nfp_calibration_synthetic opencv_core opencv_calib3d
+                      benchmark::benchmark_main nfp_warnings)
+target_compile_definitions(calibration_bench PRIVATE NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs")

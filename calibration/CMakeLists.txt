@@ -9,9 +9,13 @@ target_link_libraries(nfp_calibration
   PUBLIC nfp::core nfp::acquisition
   PRIVATE nfp::io Ceres::ceres opencv_core opencv_calib3d Threads::Threads nfp_warnings)
 
+# Synthetic observations for the solver's tests and benchmark.
+add_library(nfp_calibration_synthetic STATIC synthetic_views.cc)
+target_link_libraries(nfp_calibration_synthetic PUBLIC nfp::calibration nfp::acquisition PRIVATE nfp_warnings)
+
 nfp_add_test(calibration_solve_test
   SOURCES solve_model_test.cc calibrate_test.cc
-  LIBS nfp::calibration Ceres::ceres
+  LIBS nfp::calibration nfp_calibration_synthetic Ceres::ceres
   LABELS calibration)
 if(NFP_BUILD_TESTS)
   target_compile_definitions(calibration_solve_test PRIVATE NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs")
