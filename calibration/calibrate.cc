@@ -311,7 +311,6 @@ double HoldoutRms(Context& ctx, const Model& m, const Params& start) {
   for (int f = 0; f < k; ++f) {
     std::vector<int> train, test;
     for (int v = 0; v < static_cast<int>(ctx.views.size()); ++v) (v % k == f ? test : train).push_back(v);
-    // A parametric fold needs a position to train the gantry on.
     Params p = start;
     {
       Bundle b(ctx, m, p, train, false);
@@ -322,8 +321,7 @@ double HoldoutRms(Context& ctx, const Model& m, const Params& start) {
         Bundle b(ctx, m, p, {v}, true);
         b.Solve();
       }
-      Bundle b(ctx, m, p, {v}, true);
-      ssr += b.ViewSsr(v);
+      ssr += ViewSquaredResiduals(ctx, m, p, v);
       corners += static_cast<int>(ctx.views[static_cast<size_t>(v)].points.size());
     }
   }
