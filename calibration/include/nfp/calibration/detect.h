@@ -22,7 +22,11 @@ struct DetectOptions {
   double min_sharpness = 5;           // variance of the Laplacian (8-bit scale) below: blurred
   double max_saturated_fraction = 0.02;  // of the board's pixels at the top code
   double max_board_tilt_deg = 75;     // steeper (more edge-on): unusable
-  bool refine_corners = true;         // cv::cornerSubPix after detection
+  bool refine_corners = true;         // sub-pixel refinement after detection
+  // The refinement: Forstner's criterion (cornerSubPix's) over the corner's
+  // squares with the ChArUco markers masked out; false: cv::cornerSubPix with
+  // a square window that fits between the corner and the markers.
+  bool masked_refinement = true;
   int threads = 0;                    // 0: all cores
   void Validate() const;              // throws nfp::Error naming the field
 };

@@ -25,6 +25,17 @@ struct ViewDiagnostics {
   // the nominal camera (NaN when not computed): near 90 is edge-on.
   double board_tilt_deg = std::numeric_limits<double>::quiet_NaN();
   double refine_shift_rms_px = std::numeric_limits<double>::quiet_NaN();  // sub-pixel refinement's moves
+  int corners_dropped = 0;  // found, then left out: the refinement moved them too far
+  int markers_found = 0;    // ChArUco: decoded markers (after refineDetectedMarkers)
+  // Chessboard whose pattern looks the same turned 180 degrees (inner corners
+  // cols + rows even) or 90 degrees (square): the numbering could not be told
+  // from the image. Positions resolve it with the nominal pose; an intrinsics
+  // view keeps a consistent numbering (the same object points either way).
+  bool orientation_ambiguous = false;
+  // kPosition: RMS distance of the found corners from where the nominal
+  // camera and nominal gantry pose put them (NaN otherwise). Gantry and lens
+  // errors make it a few pixels; a wrong numbering makes it hundreds.
+  double nominal_offset_rms_px = std::numeric_limits<double>::quiet_NaN();
 };
 
 struct ViewObservations {

@@ -1,0 +1,5 @@
+#include "nfp/calibration/detect.h"
+
+#include <gtest/gtest.h>
+
+TEST(Placeholder, Builds) {}
