@@ -1,6 +1,7 @@
 #include "nfp/render/render.h"
 
 #include <algorithm>
+#include <cstdio>
 #include <atomic>
 #include <cmath>
 #include <exception>
@@ -73,7 +74,16 @@ void EvalField(const PatchField& field, codec::Interpolation interpolation, RowH
   const int channels = field.compressed ? field.compressed->channels() : field.dense->channels();
   hits.values.resize(n * channels);
   if (field.compressed) {
-    field.compressed->EvalBatch(hits.points, interpolation, hits.values);
+    // Chunks stay below the size at which EvalBatch starts threads of its
+    // own: the rows are already spread over threads.
+    constexpr size_t kChunk = 1 << 15;
+    const std::span<const float> points(hits.points);
+    const std::span<float> values(hits.values);
+    for (size_t begin = 0; begin < n; begin += kChunk) {
+      const size_t count = std::min(kChunk, n - begin);
+      field.compressed->EvalBatch(points.subspan(4 * begin, 4 * count), interpolation,
+                                  values.subspan(begin * channels, count * channels));
+    }
     return;
   }
   for (size_t i = 0; i < n; ++i) {
@@ -187,7 +197,7 @@ View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& came
 
   const int width = camera.width_px, height = camera.height_px;
   const int s = options.samples_per_axis;
-  const double per_pixel = 1.0 / (s * s);
+  const double rays_per_pixel = s * s;  // dividing keeps a fully covered pixel's coverage exactly 1
   View view;
   view.radiance.width = width;
   view.radiance.height = height;
@@ -247,9 +257,9 @@ View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& came
           const int missed = s * s - hit_count[x];
           for (int c = 0; c < channels; ++c) {
             const double sum = acc[static_cast<size_t>(x) * channels + c] + missed * double{options.background[c]};
-            view.radiance.data[p * channels + c] = static_cast<float>(sum * per_pixel);
+            view.radiance.data[p * channels + c] = static_cast<float>(sum / rays_per_pixel);
           }
-          view.coverage[p] = static_cast<float>(hit_count[x] * per_pixel);
+          view.coverage[p] = static_cast<float>(hit_count[x] / rays_per_pixel);
         }
       } catch (...) {
         std::lock_guard<std::mutex> lock(failure_mutex);
@@ -327,6 +337,26 @@ LookAtCamera MakeLookAtCamera(const Eigen::Vector3d& from_m, const Eigen::Vector
   k.cx = 0.5 * (width_px - 1);
   k.cy = 0.5 * (height_px - 1);
   return out;
+}
+
+LookAtCamera MakePatchCamera(const Patch& patch, double off_normal_deg, double azimuth_deg, double fov_deg,
+                             int width_px, int height_px, double distance_m) {
+  ValidatePatch(patch, "patch");
+  if (!(off_normal_deg >= 0.0 && off_normal_deg < 90.0)) {
+    throw Error({.field = "off_normal_deg", .value = std::to_string(off_normal_deg), .rule = "must be in [0, 90)"});
+  }
+  if (!std::isfinite(azimuth_deg)) throw Error({.field = "azimuth_deg", .rule = "must be finite"});
+  const double radius_m = distance_m > 0.0 ? distance_m : 3.0 * std::hypot(patch.width_m, patch.height_m);
+  constexpr double kDegToRad = std::numbers::pi / 180.0;
+  const double theta = off_normal_deg * kDegToRad, phi = azimuth_deg * kDegToRad;
+  const Eigen::Vector3d b = patch.bitangent();
+  const Eigen::Vector3d direction = std::cos(theta) * patch.normal +
+                                    std::sin(theta) * (std::cos(phi) * patch.tangent + std::sin(phi) * b);
+  const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
+  // B is the natural up; once the camera sits nearly over the v axis, N is.
+  constexpr double kMinUpSine = 0.1;
+  const Eigen::Vector3d up = direction.cross(b).norm() > kMinUpSine ? b : Eigen::Vector3d(patch.normal);
+  return MakeLookAtCamera(centre + radius_m * direction, centre, up, fov_deg, width_px, height_px);
 }
 
 CameraIntrinsics ReadCameraIntrinsicsFile(const fs::path& path) {
@@ -528,6 +558,21 @@ Comparison MakeComparison(const View& truth, const View& compressed, const Compa
     for (int y = 0; y < h; ++y)
       std::copy_n(&panels[k].rgb[static_cast<size_t>(y) * w * 3], static_cast<size_t>(w) * 3,
                   &out.picture.rgb[(static_cast<size_t>(y) * out.picture.width + k * (w + gap)) * 3]);
+  if (options.labels) {
+    char scale[64];
+    std::snprintf(scale, sizeof scale, "|dY| <= %.4g ", out.difference_scale);
+    const std::string names[3] = {"truth", "compressed", scale + options.units};
+    cv::Mat canvas(out.picture.height, out.picture.width, CV_8UC3, out.picture.rgb.data());
+    // Scaled to the panel so that the longest label fits in its width.
+    const double font_scale = std::clamp(w / 400.0, 0.3, 1.5);
+    const int thickness = std::max(1, static_cast<int>(std::lround(font_scale * 1.5)));
+    for (int k = 0; k < 3; ++k) {
+      int baseline = 0;
+      const cv::Size size = cv::getTextSize(names[k], cv::FONT_HERSHEY_SIMPLEX, font_scale, thickness, &baseline);
+      cv::putText(canvas, names[k], cv::Point(k * (w + gap) + 4, 4 + size.height), cv::FONT_HERSHEY_SIMPLEX, font_scale,
+                  cv::Scalar(255, 255, 255), thickness, cv::LINE_AA);
+    }
+  }
   return out;
 }
 
