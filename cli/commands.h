@@ -18,5 +18,6 @@ void SetupDemo(CLI::App& app, Run& run);
 void SetupSimulate(CLI::App& app, Run& run);
 void SetupRender(CLI::App& app, Run& run);
 void SetupTable1(CLI::App& app, Run& run);
+void SetupResample(CLI::App& app, Run& run);
 
 }  // namespace nfp::cli
