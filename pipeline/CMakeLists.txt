@@ -9,15 +9,9 @@ add_library(nfp_pipeline
 add_library(nfp::pipeline ALIAS nfp_pipeline)
 target_include_directories(nfp_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(nfp_pipeline
-  PUBLIC nfp::core nfp::codec nfp::acquisition nfp::calibration nlohmann_json::nlohmann_json
+  PUBLIC nfp::core nfp::codec nfp::acquisition nfp::calibration nfp::resample nlohmann_json::nlohmann_json
   PRIVATE nfp::render
   PRIVATE nfp::io PkgConfig::XXHASH nfp_warnings)
-if(TARGET nfp::resample)
-  target_link_libraries(nfp_pipeline PUBLIC nfp::resample)
-else()
-  # Until resample/ has its library: its declared header only.
-  target_include_directories(nfp_pipeline PUBLIC ${PROJECT_SOURCE_DIR}/resample/include)
-endif()
 
 nfp_add_test(pipeline_test
   SOURCES config_test.cc error_budget_test.cc pipeline_test.cc stage_cache_test.cc

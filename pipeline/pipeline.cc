@@ -17,6 +17,7 @@
 #include "nfp/pipeline/report.h"
 #include "nfp/pipeline/stage_cache.h"
 #include "nfp/render/render.h"
+#include "nfp/resample/photometry.h"
 
 namespace nfp::pipeline {
 namespace {
@@ -566,7 +567,7 @@ class Runner {
     report_["patches"] = json::array();
     for (PatchData& p : patches_) report_["patches"].push_back(PatchReport(p, with_truth, work));
     PositionFigure(work);
-    report_["held_out"] = HeldOut();
+    report_["held_out"] = HeldOut(work);
     report_["figures"] = json::array();
     for (const Figure& f : figures_) report_["figures"].push_back("figures/" + f.file_name());
     fs::remove_all(work);
@@ -768,8 +769,114 @@ class Runner {
                            work, n + "_rd")});
   }
 
-  json HeldOut() {
-    return {{"positions", json::array()}, {"mean_relative_rms", nullptr}, {"note", "not computed"}};
+  // Leave-one-position-out (issue 6, item 3, without truth): for a few used
+  // positions spread over the gantry, resample and encode without that
+  // position, render its view from the compressed field with its calibrated
+  // camera (nfp::render), and compare with its own radiance image, pixel by
+  // pixel where a patch is seen in a covered cell. The observed image has its
+  // own noise, reported beside the difference (noise_relative_rms); the part
+  // above it (excess) is the light field's error in that view.
+  json HeldOut(const fs::path& work) {
+    json positions = json::array();
+    std::vector<int> used;
+    for (size_t i = 0; i < calibration_.positions.size(); ++i) {
+      if (calibration_.positions[i].used) used.push_back(static_cast<int>(i));
+    }
+    const int count = std::min<int>(config_.held_out_positions, static_cast<int>(used.size()) - 3);
+    if (count <= 0) {
+      return {{"positions", positions}, {"mean_relative_rms", nullptr},
+              {"note", config_.held_out_positions ? "too few positions to hold one out" : "not asked for"}};
+    }
+    resample::ResampleOptions options = config_.MakeResampleOptions();
+    options.calibration_draws = 0;  // the check is on the radiance, not its spread
+    const resample::Photometry photometry(manifest_, calibration_.camera);
+    double sum_rel = 0;
+    for (int j = 0; j < count; ++j) {
+      const int i = used[static_cast<size_t>((j + 0.5) * static_cast<double>(used.size()) / count)];
+      calibration::Calibration without = calibration_;
+      without.positions[i].used = false;
+      without.positions[i].reason = "held out";
+      std::vector<codec::CompressedLightField> fields;
+      std::vector<std::vector<uint8_t>> coverage;
+      for (const PatchData& p : patches_) {
+        const resample::ResampledLightField r = options_.stages.resample(
+            manifest_, without, p.patch, options, [this, i](const std::string& stage, int64_t done, int64_t total) {
+              Progress("held out " + std::to_string(i) + ": " + stage, done, total);
+            });
+        json chosen;
+        const double m = Quadrature({RmsOfVariance(r.noise_variance), RmsOfVariance(r.calibration_variance)});
+        fields.push_back(codec::CompressedLightField::Encode(
+            r.radiance, EncodeOptionsFor(config_, config_.budget, p.patch, m, &chosen)));
+        coverage.push_back(r.coverage);
+      }
+      std::vector<render::PatchField> pf;
+      for (size_t k = 0; k < patches_.size(); ++k) pf.push_back({&patches_[k].patch, &fields[k], nullptr});
+      render::RenderOptions ro;
+      ro.threads = config_.threads;
+      const acquisition::Pose& pose = calibration_.positions[i].camera_from_luminaire;
+      const render::View view = render::RenderView(pf, calibration_.camera, pose, ro);
+      const resample::RadianceImage observed = photometry.ReadPosition(manifest_.positions[i]);
+      const Eigen::Vector3d centre = CameraCentre(pose);
+      double d2 = 0, o2 = 0, var = 0;
+      int64_t pixels = 0;
+      render::View seen = view;  // the observed image where compared, for the figure
+      for (float& x : seen.radiance.data) x = 0;
+      for (int y = 0; y < view.height(); ++y) {
+        for (int x = 0; x < view.width(); ++x) {
+          if (view.coverage[size_t(y) * view.width() + x] < 1.0f) continue;
+          // The nearest patch front this pixel sees, and whether its cell is covered.
+          const Eigen::Vector3d ray = pose.rotation.transpose() * calibration_.camera.Unproject({double(x), double(y)});
+          double best = INFINITY;
+          bool covered = false;
+          for (size_t k = 0; k < patches_.size(); ++k) {
+            const render::PatchHit hit = render::IntersectPatch(patches_[k].patch, centre, ray);
+            if (!hit.front || hit.distance_m >= best) continue;
+            best = hit.distance_m;
+            const GridShape& g = fields[k].shape();
+            std::array<int, 4> cell{};
+            for (int a = 0; a < 4; ++a) cell[a] = std::min(g.size[a] - 1, static_cast<int>(hit.q[a] * g.size[a]));
+            covered = coverage[k][g.Index(cell[0], cell[1], cell[2], cell[3])] != 0;
+          }
+          bool valid = covered;
+          for (int c = 0; c < observed.channels && valid; ++c) valid = observed.Valid(c, x, y);
+          if (!valid) continue;
+          for (int c = 0; c < observed.channels; ++c) {
+            const double o = observed.radiance[observed.Offset(c, x, y)];
+            const double d = view.radiance.at(x, y, c) - o;
+            d2 += d * d;
+            o2 += o * o;
+            var += observed.variance[observed.Offset(c, x, y)];
+            seen.radiance.data[(size_t(y) * view.width() + x) * view.channels() + c] = static_cast<float>(o);
+          }
+          ++pixels;
+        }
+      }
+      const double n = std::max<double>(1, double(pixels) * observed.channels);
+      const double obs_rms = std::sqrt(o2 / n);
+      const double rel = obs_rms > 0 ? std::sqrt(d2 / n) / obs_rms : 0;
+      const double noise = obs_rms > 0 ? std::sqrt(var / n) / obs_rms : 0;
+      positions.push_back({{"position", manifest_.positions[i].index}, {"pixels", pixels}, {"observed_rms", obs_rms},
+                           {"relative_rms", rel}, {"noise_relative_rms", noise},
+                           {"excess_relative_rms", std::sqrt(std::max(0.0, rel * rel - noise * noise))}});
+      sum_rel += rel;
+      log_("  held out position " + std::to_string(manifest_.positions[i].index) + ": its image predicted to " +
+           Pct(rel) + " relative RMS over " + std::to_string(pixels) + " px (image noise " + Pct(noise) + ")");
+      if (j == 0) {
+        const render::Comparison cmp = render::MakeComparison(seen, view);
+        const fs::path png = work / "held_out.png";
+        fs::create_directories(work);
+        render::WritePng8(png, cmp.picture);
+        AddFigure({.id = "held_out_view",
+                   .title = "Held-out position " + std::to_string(manifest_.positions[i].index) +
+                            ": observed | predicted | difference",
+                   .caption = "The radiance image of a position left out of resampling, beside its view rendered "
+                              "from the light field compressed without it, and |dY| in false colour; compared "
+                              "where a patch is seen in a covered cell (black elsewhere in the first panel).",
+                   .png = ReadFile(png, 64 << 20)});
+      }
+    }
+    return {{"positions", positions}, {"mean_relative_rms", sum_rel / count},
+            {"note", "each position resampled out and predicted from the compressed light field"}};
   }
 
   void PositionFigure(const fs::path& work) {

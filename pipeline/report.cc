@@ -268,6 +268,17 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
     h << ".</p>\n";
   }
 
+  const json& held = report.value("held_out", json::object());
+  if (!held.value("positions", json::array()).empty()) {
+    h << "<h2>Held-out positions</h2>\n<p>" << Html(held.value("note", "")) << ".</p>\n<table><tr><th>position</th>"
+      << "<th>pixels</th><th>relative RMS</th><th>image noise</th><th>excess over noise</th></tr>\n";
+    for (const json& p : held["positions"]) {
+      h << "<tr><td>" << p.value("position", 0) << "</td><td>" << p.value("pixels", 0) << "</td><td>"
+        << Percent(p, "relative_rms") << "</td><td>" << Percent(p, "noise_relative_rms") << "</td><td>"
+        << Percent(p, "excess_relative_rms") << "</td></tr>\n";
+    }
+    h << "</table>\n";
+  }
   h << "<h2>Figures</h2>\n<div class=\"figs\">\n";
   for (const Figure& f : figures) {
     h << "<div class=\"fig\" id=\"" << Html(f.id) << "\"><h3>" << Html(f.title) << "</h3>\n";
