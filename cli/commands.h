@@ -16,5 +16,6 @@ void SetupEval(CLI::App& app, Run& run);
 void SetupSlice(CLI::App& app, Run& run);
 void SetupDemo(CLI::App& app, Run& run);
 void SetupSimulate(CLI::App& app, Run& run);
+void SetupCalibrate(CLI::App& app, Run& run);
 
 }  // namespace nfp::cli

@@ -16,6 +16,8 @@ struct Command {
 };
 
 constexpr Command kCommands[] = {
+    {"calibrate", "Calibrate the camera and gantry poses from a capture (or a folder of board photos)",
+     nfp::cli::SetupCalibrate},
     {"demo", "Encode the built-in lamp light field and write what it made", nfp::cli::SetupDemo},
     {"encode", "Compress a dense light field (.npy or .exr atlas) into a .wlf file", nfp::cli::SetupEncode},
     {"decode", "Expand a .wlf file into a dense light field (.npy or .exr atlas)", nfp::cli::SetupDecode},
