@@ -55,8 +55,9 @@ void RunCalibrate(benchmark::State& state, int positions, const CalibrateOptions
   const internal::Synthetic& s = Data(positions);
   Calibration c;
   for (auto _ : state) {
+    // The result is used below; benchmark::DoNotOptimize on a double member
+    // miscompiled here (GCC 12, benchmark 1.7's "+m,r" constraint: fx read 0).
     c = Calibrate(s.views, &s.capture, s.rig.board, o);
-    benchmark::DoNotOptimize(c.camera.fx);
   }
   Report(state, s, c.camera, &c);
 }

@@ -4,7 +4,7 @@ docs/calibration.md (between the generated-table markers). Every figure is
 the median of REPETITIONS runs of one program invocation; ratios compare rows
 of that same run. Nothing is typed by hand.
 
-Usage: scripts/calibration_bench.py [--build-dir build-bench] [--doc docs/calibration.md]
+Usage: scripts/calibration_bench.py [--build-dir build] [--doc docs/calibration.md]
 """
 import argparse
 import datetime
@@ -49,7 +49,8 @@ HEADER = ("| case | CPU ms | vs baseline | fx error (ppm) | principal point erro
 def render(m, cpu, when):
     base = m["BM_Positions/n:80"]
     out = [BEGIN, "",
-           f"Generated {when} on {cpu}, one thread, median of {REPETITIONS} repetitions of "
+           f"Generated {when} on {cpu} (shared with other jobs: CPU time, not wall time), one thread, "
+           f"median of {REPETITIONS} repetitions of "
            "`bench/calibration_bench` (synthetic default rig, 0.1 px noise, seed 11, 12 intrinsics views plus the "
            "positions; free poses unless stated). Baseline of every ratio: k1k2p, sparse_schur, 80 positions.", ""]
     out += ["**Lens models** (40 positions, fixed model, no held-out folds):", "", HEADER]
@@ -70,7 +71,7 @@ def render(m, cpu, when):
 def main():
     ap = argparse.ArgumentParser()
     root = Path(__file__).resolve().parent.parent
-    ap.add_argument("--build-dir", default=str(root / "build-bench"))
+    ap.add_argument("--build-dir", default=str(root / "build"))
     ap.add_argument("--doc", default=str(root / "docs" / "calibration.md"))
     a = ap.parse_args()
     exe = Path(a.build_dir) / "bench" / "calibration_bench"
