@@ -19,5 +19,7 @@ void SetupSimulate(CLI::App& app, Run& run);
 void SetupRender(CLI::App& app, Run& run);
 void SetupTable1(CLI::App& app, Run& run);
 void SetupResample(CLI::App& app, Run& run);
+void SetupCalibrate(CLI::App& app, Run& run);
+void SetupProcess(CLI::App& app, Run& run);
 
 }  // namespace nfp::cli

@@ -16,11 +16,14 @@ struct Command {
 };
 
 constexpr Command kCommands[] = {
-    {"demo", "Encode the built-in lamp light field and write what it made", nfp::cli::SetupDemo},
+    {"calibrate", "Calibrate the camera and gantry poses from a capture (or a folder of board photos)",
+     nfp::cli::SetupCalibrate},
+    {"demo", "The whole job: simulate the default rig and the lamp, process it, write the .wlf and the report", nfp::cli::SetupDemo},
     {"encode", "Compress a dense light field (.npy or .exr atlas) into a .wlf file", nfp::cli::SetupEncode},
     {"decode", "Expand a .wlf file into a dense light field (.npy or .exr atlas)", nfp::cli::SetupDecode},
     {"info", "Describe a .wlf file: grid, coefficients, bytes, error, flux", nfp::cli::SetupInfo},
     {"eval", "Evaluate a .wlf file at points (u, v, kappa, lambda) from a .npy", nfp::cli::SetupEval},
+    {"process", "Calibrate, resample, encode and report a capture directory (cached stages)", nfp::cli::SetupProcess},
     {"render", "Render a perspective view of a .wlf luminaire (beside a dense truth, optionally)", nfp::cli::SetupRender},
     {"resample", "Resample a calibrated capture onto a patch's light-field grid", nfp::cli::SetupResample},
     {"simulate", "Simulate a gantry rig photographing a scene into a capture directory", nfp::cli::SetupSimulate},

@@ -13,6 +13,9 @@ target_link_libraries(nfp_pipeline
   PRIVATE nfp::render
   PRIVATE nfp::io PkgConfig::XXHASH nfp_warnings)
 
+# The real stage libraries, apart so that the runner's tests link without them.
+target_sources(nfp_pipeline PRIVATE library_stages.cc)
+
 nfp_add_test(pipeline_test
   SOURCES config_test.cc error_budget_test.cc pipeline_test.cc stage_cache_test.cc
   LIBS nfp::pipeline nfp::io
