@@ -126,18 +126,9 @@ pipeline::PipelineConfig Config() {
       "e2e.yaml");
 }
 
-// TEMPORARY until calibration::CalibrateCapture lands (calib-detect): the
-// true calibration stands in for the estimated one; resampling is real.
 pipeline::ProcessOptions Options() {
   pipeline::ProcessOptions o;
-  o.stages.resample = resample::Resample;
-  o.stages.calibrate = [](const acquisition::CaptureManifest& m, const calibration::DetectOptions&,
-                          const calibration::CalibrateOptions&, calibration::CalibrateSummary* s,
-                          const calibration::CalibrateProgress&) {
-    const acquisition::CameraPosesRecord r = acquisition::ReadCameraPosesYaml(m.directory / "truth/camera_poses.yaml");
-    s->usable = true;
-    return calibration::KnownCalibration(r.true_camera, r.true_camera_from_luminaire, r.angles);
-  };
+  o.stages = pipeline::LibraryStages();
   return o;
 }
 
