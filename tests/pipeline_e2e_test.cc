@@ -74,15 +74,19 @@ SceneCase Case(const std::string& scene) {
   if (scene == "lamp") return {"lamp", "opening", 0.16, {}, kPositions, true};  // EXR frames: the NaN test damages one
   if (scene == "spheres") return {"spheres", "below", 0.14, {}};
   // The window faces -y: the gantry is centred on it, with a longer arm, and
-  // visits the whole sphere; the board hangs in the window plane facing out.
+  // visits the whole sphere; the board, twice the default's size so that its
+  // markers stay readable at 1.5 m, hangs in the window plane facing out.
   return {"room",
           "window",
           0.19,
-          {{"arm_length_m: 1.0", "arm_length_m: 2.0"},
+          {{"arm_length_m: 1.0", "arm_length_m: 1.5"},
            {"center_in_luminaire_m: [0, 0, 0]", "center_in_luminaire_m: [2, 0, 1.3]"},
            {"hemisphere: lower", "hemisphere: full"},
+           {"square_length_m: 0.05", "square_length_m: 0.1"},
+           {"marker_length_m: 0.0375", "marker_length_m: 0.075"},
+           {"margin_m: 0.05", "margin_m: 0.1"},
            {"rvec: [0, 0, 0]", "rvec: [-1.5707963267948966, 0, 0]"},
-           {"tvec_m: [-0.25, -0.2, 0]", "tvec_m: [1.75, -0.01, 1.5]"}},
+           {"tvec_m: [-0.25, -0.2, 0]", "tvec_m: [1.5, -0.01, 1.7]"}},
           2 * kPositions};
 }
 
