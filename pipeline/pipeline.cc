@@ -509,6 +509,9 @@ class Runner {
       }
     }
     json summary;
+    // report.json is rewritten every run and not among the hashed outputs:
+    // without it the stage cannot be reused.
+    if (!fs::exists(ws_.dir() / "report.json")) ws_.Forget("report");
     const bool reused = Begin("report", key, &summary);
     const Clock::time_point start = Clock::now();
     if (reused) {
