@@ -1,7 +1,9 @@
 add_executable(nfp
   main.cc
+  calibrate_command.cc
   codec_commands.cc
   demo_command.cc
+  process_command.cc
   progress.cc
   render_command.cc
   report.cc
@@ -9,5 +11,5 @@ add_executable(nfp
   simulate_command.cc
   table1_command.cc)
 target_include_directories(nfp PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(nfp PRIVATE nfp::acquisition nfp::codec nfp::render nfp::resample nfp::io CLI11::CLI11 nlohmann_json::nlohmann_json nfp_warnings)
+target_link_libraries(nfp PRIVATE nfp::acquisition nfp::calibration nfp::resample nfp::codec nfp::render nfp::pipeline nfp::io CLI11::CLI11 nlohmann_json::nlohmann_json nfp_warnings)
 target_compile_definitions(nfp PRIVATE NFP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
