@@ -97,6 +97,9 @@ TEST(CalibrateCapture, SimulatedCaptureThroughDetectionMatchesTheTruth) {
   ASSERT_GT(used, 0);
   std::printf("  rotation RMS %.4f deg over %d positions\n", std::sqrt(r2 / used), used);
   EXPECT_LT(std::sqrt(r2 / used), kRotationRmsToleranceDeg);
+  // Resampling draws calibrations from the covariance: the held entries
+  // (zero variance) must not stop it.
+  EXPECT_EQ(SampleCalibrations(c, 4, 1).size(), 4u);
   // The file round-trips through the coordinator's writer and reader.
   WriteCalibrationYaml(dir / "calibration.yaml", c);
   const Calibration back = ReadCalibrationYaml(dir / "calibration.yaml");

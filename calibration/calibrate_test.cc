@@ -146,6 +146,7 @@ TEST(Calibrate, DefaultRigMeetsTheIssueTolerancesAndPicksTheTrueLensModel) {
   EXPECT_GT(c.projection_sigma_px, 0);
   EXPECT_GT(c.ray_sigma_mm, 0);
   EXPECT_EQ(summary.views_used + summary.views_dropped, static_cast<int>(s.views.size()));
+  EXPECT_EQ(SampleCalibrations(c, 4, 1).size(), 4u);  // resampling's draws accept this covariance
 }
 
 TEST(Calibrate, AtFourTimesTheNoiseErrorsStayWithinThePredictedSigma) {
