@@ -515,12 +515,17 @@ void RefineCorners(const cv::Mat& grey, const cv::Mat& homography, const Context
 }
 
 // Variance of the Laplacian (8-bit scale) and the saturated share, over `mask`.
-void MeasureImage(const cv::Mat& img8, const Frame& frame, const cv::Mat& mask, ViewDiagnostics& diag) {
+// The board's edges per pixel fall as its squares grow, and the variance of
+// the Laplacian with them: it is scaled to squares of kReferenceSquarePx (the
+// default rig's head-on 35 px) so one threshold serves every distance.
+constexpr double kReferenceSquarePx = 35;
+void MeasureImage(const cv::Mat& img8, const Frame& frame, const cv::Mat& mask, double square_px,
+                  ViewDiagnostics& diag) {
   cv::Mat laplacian;
   cv::Laplacian(img8, laplacian, CV_64F);
   cv::Scalar mean, stddev;
   cv::meanStdDev(laplacian, mean, stddev, mask);
-  diag.sharpness = stddev[0] * stddev[0];
+  diag.sharpness = stddev[0] * stddev[0] * (square_px > 0 ? square_px / kReferenceSquarePx : 1.0);
   if (frame.top_code > 0) {
     const cv::Mat saturated = frame.grey >= static_cast<float>(frame.top_code);
     const double n = mask.empty() ? static_cast<double>(frame.grey.total()) : cv::countNonZero(mask);
@@ -593,7 +598,19 @@ ViewObservations DetectOne(const Task& task, const Frame& frame, const Context& 
     homography = BoardHomography(board, ids, pixels);
   }
   d.corners_found = static_cast<int>(ids.size());
-  MeasureImage(img8, frame, homography.empty() ? cv::Mat() : BoardMask(board, homography, frame.grey.size()), d);
+  // Mean square size in pixels: the pattern's area through the homography over its squares.
+  double square_px = 0;
+  cv::Mat mask;
+  if (!homography.empty()) {
+    mask = BoardMask(board, homography, frame.grey.size());
+    const Eigen::Vector2d lo = board.pattern_min_m(), hi = board.pattern_max_m();
+    std::vector<cv::Point2f> outline;
+    for (const auto& [x, y] : {std::pair{lo.x(), lo.y()}, {hi.x(), lo.y()}, {hi.x(), hi.y()}, {lo.x(), hi.y()}}) {
+      outline.push_back(Apply(homography, x, y));
+    }
+    square_px = std::sqrt(std::abs(cv::contourArea(outline)) / (board.squares_x() * board.squares_y()));
+  }
+  MeasureImage(img8, frame, mask, square_px, d);
   if (ctx.camera) d.board_tilt_deg = BoardTiltDeg(board, *ctx.camera, ids, pixels);
   if (task.nominal_camera_from_board && ctx.camera && !ids.empty()) {
     d.nominal_offset_rms_px = RmsDistance(pixels, Project(*ctx.camera, *task.nominal_camera_from_board, board, ids));

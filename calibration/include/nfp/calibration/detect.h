@@ -19,7 +19,10 @@ namespace nfp::calibration {
 
 struct DetectOptions {
   int min_corners = 12;               // fewer: unusable
-  double min_sharpness = 5;           // variance of the Laplacian (8-bit scale) below: blurred
+  // Below: blurred. The variance of the Laplacian over the board (8-bit
+  // stretched image) times square_px / 35 (see docs/calibration-detection.md):
+  // simulated frames give 4000 to 21000, a 2-px Gaussian blur about 170.
+  double min_sharpness = 300;
   double max_saturated_fraction = 0.02;  // of the board's pixels at the top code
   double max_board_tilt_deg = 75;     // steeper (more edge-on): unusable
   bool refine_corners = true;         // sub-pixel refinement after detection

@@ -19,7 +19,9 @@ enum class ViewKind {
 struct ViewDiagnostics {
   int corners_found = 0;
   int corners_possible = 0;
-  double sharpness = std::numeric_limits<double>::quiet_NaN();  // variance of the Laplacian, 8-bit scale
+  // Variance of the Laplacian of the stretched 8-bit image over the board
+  // (the whole image if not found), times the mean square size / 35 px.
+  double sharpness = std::numeric_limits<double>::quiet_NaN();
   double saturated_fraction = 0;  // of the pixels at the top code
   // Angle between the camera's axis and the board normal, from a PnP with
   // the nominal camera (NaN when not computed): near 90 is edge-on.
