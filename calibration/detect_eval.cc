@@ -2,7 +2,8 @@
 // capture against its truth (corner RMS, bias and worst error, with and
 // without the sub-pixel refinement), the reasons views were rejected, and the
 // median detection time per image (one thread). An evaluation tool: it reads
-// truth/, which calibration never does.
+// truth/, which calibration never does. NFP_DUMP=IMAGE prints that view's
+// corner errors.
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
@@ -54,10 +55,12 @@ int main(int argc, char** argv) {
     DetectOptions options;
     options.threads = threads;
     const auto refined = DetectCapture(capture, options);
+    Report("masked", capture, truth, refined);
+    options.masked_refinement = false;
+    Report("subpix", capture, truth, DetectCapture(capture, options));
+    options.masked_refinement = true;
     options.refine_corners = false;
-    const auto raw = DetectCapture(capture, options);
-    Report("refined", capture, truth, refined);
-    Report("unrefined", capture, truth, raw);
+    Report("unrefined", capture, truth, DetectCapture(capture, options));
     std::map<std::string, int> reasons;
     for (const auto& v : refined) {
       if (!v.usable) {

@@ -30,11 +30,11 @@ struct DetectOptions {
   // squares with the ChArUco markers masked out; false: cv::cornerSubPix with
   // a square window that fits between the corner and the markers.
   bool masked_refinement = true;
-  int threads = 0;                    // 0: all cores
+  int threads = 0;                    // 0: all cores; results do not depend on it
   void Validate() const;              // throws nfp::Error naming the field
 };
 
-// (done, total) images.
+// (done, total) images; called from the worker threads, one call at a time.
 using DetectProgress = std::function<void(int done, int total)>;
 
 // Every intrinsics view and every position's target frame of a capture, in
