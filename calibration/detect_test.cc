@@ -65,24 +65,29 @@ fs::path TestRig(const fs::path& dir, bool chessboard) {
   return path;
 }
 
-// Simulated once for the whole suite (a few seconds each).
+// Each capture is simulated once per process, when a test first needs it
+// (CTest runs every test in its own process; a few seconds each).
 class DetectCaptureTest : public testing::Test {
  protected:
   static void SetUpTestSuite() {
     dir_ = fs::temp_directory_path() / ("nfp_detect_test_" + std::to_string(::getpid()));
     fs::remove_all(dir_);
     fs::create_directories(dir_);
+  }
+  static void TearDownTestSuite() { fs::remove_all(dir_); }
+
+  static fs::path Simulated(bool chessboard) {
+    const fs::path out = dir_ / (chessboard ? "chess" : "charuco");
+    if (fs::exists(out)) return out;
     acquisition::SimulateOptions options;
     options.write_truth_light_field = false;
     options.luminance_subsamples_per_axis = 1;
     const fs::path scene = fs::path(NFP_SCENES_DIR) / "lamp.yaml";
-    for (bool chess : {false, true}) {
-      const fs::path rig = TestRig(dir_, chess);
-      acquisition::SimulateCapture(acquisition::LoadRigSpec(rig), acquisition::LoadScene(scene), rig, scene,
-                                   dir_ / (chess ? "chess" : "charuco"), options);
-    }
+    const fs::path rig = TestRig(dir_, chessboard);
+    acquisition::SimulateCapture(acquisition::LoadRigSpec(rig), acquisition::LoadScene(scene), rig, scene, out,
+                                 options);
+    return out;
   }
-  static void TearDownTestSuite() { fs::remove_all(dir_); }
 
   static fs::path dir_;
 };
@@ -122,8 +127,8 @@ void ExpectWellFormed(const std::vector<ViewObservations>& views, const Calibrat
   }
 }
 
-TEST_F(DetectCaptureTest, CharucoCornersMatchTheTrueProjection) {
-  const auto capture = acquisition::ReadCaptureManifest(dir_ / "charuco");
+TEST_F(DetectCaptureTest, CharucoCornersMatchTheTrueProjectionWithAnyThreadCount) {
+  const auto capture = acquisition::ReadCaptureManifest(Simulated(false));
   DetectOptions options;
   options.threads = 2;
   int progress_calls = 0;
@@ -172,10 +177,24 @@ TEST_F(DetectCaptureTest, CharucoCornersMatchTheTrueProjection) {
   std::printf("ChArUco unrefined: RMS %.4f px; cornerSubPix: RMS %.4f px, worst %.3f px\n", raw.rms, subpix.rms,
               subpix.worst);
   EXPECT_LT(refined.rms, subpix.rms);  // the mask is why the refinement is ours
+
+  // The thread count changes nothing (the first run used 2).
+  for (int threads : {1, 3}) {
+    DetectOptions o;
+    o.threads = threads;
+    const auto again = DetectCapture(capture, o);
+    ASSERT_EQ(again.size(), views.size());
+    for (size_t i = 0; i < views.size(); ++i) {
+      EXPECT_EQ(again[i].image, views[i].image);
+      EXPECT_EQ(again[i].ids, views[i].ids);
+      EXPECT_EQ(again[i].pixels, views[i].pixels);
+      EXPECT_EQ(again[i].reason, views[i].reason);
+    }
+  }
 }
 
 TEST_F(DetectCaptureTest, SymmetricChessboardIsNumberedByTheNominalPose) {
-  const auto capture = acquisition::ReadCaptureManifest(dir_ / "chess");
+  const auto capture = acquisition::ReadCaptureManifest(Simulated(true));
   ASSERT_EQ(capture.board.type(), acquisition::BoardType::kChessboard);
   const auto views = DetectCapture(capture, {});
   ExpectWellFormed(views, capture.board);
@@ -214,21 +233,6 @@ TEST_F(DetectCaptureTest, SymmetricChessboardIsNumberedByTheNominalPose) {
   std::printf("chessboard refined: %zu corners, RMS %.4f px, worst %.3f px\n", a.corners, a.rms, a.worst);
 }
 
-TEST_F(DetectCaptureTest, ResultsDoNotDependOnTheThreadCount) {
-  const auto capture = acquisition::ReadCaptureManifest(dir_ / "charuco");
-  DetectOptions one, three;
-  one.threads = 1;
-  three.threads = 3;
-  const auto a = DetectCapture(capture, one), b = DetectCapture(capture, three);
-  ASSERT_EQ(a.size(), b.size());
-  for (size_t i = 0; i < a.size(); ++i) {
-    EXPECT_EQ(a[i].image, b[i].image);
-    EXPECT_EQ(a[i].ids, b[i].ids);
-    EXPECT_EQ(a[i].pixels, b[i].pixels);
-    EXPECT_EQ(a[i].reason, b[i].reason);
-  }
-}
-
 // A copy of the ChArUco capture with position `position`'s target frame changed by `edit`.
 fs::path EditedCopy(const fs::path& from, const fs::path& to, int position,
                     const std::function<void(cv::Mat& dn16)>& edit) {
@@ -242,8 +246,9 @@ fs::path EditedCopy(const fs::path& from, const fs::path& to, int position,
   return to;
 }
 
-TEST_F(DetectCaptureTest, BlurredSaturatedAndEdgeOnFramesAreRejectedWithTheReason) {
-  const fs::path source = dir_ / "charuco";
+// (One test, as each test process simulates the capture again under CTest.)
+TEST_F(DetectCaptureTest, BlurredSaturatedEdgeOnAndWrongSizeFrames) {
+  const fs::path source = Simulated(false);
   // Sharpness measured on this frame (unscaled): 8400 sharp, 2000, 1050, 430,
   // 170 after a Gaussian blur of 0.7, 1, 1.5, 2 px; the default rig's frames
   // are all above 4000.
@@ -295,10 +300,9 @@ TEST_F(DetectCaptureTest, BlurredSaturatedAndEdgeOnFramesAreRejectedWithTheReaso
     }
   }
   EXPECT_EQ(edge_on, 2);
-}
 
-TEST_F(DetectCaptureTest, WrongImageSizeIsAnErrorNamingTheFile) {
-  const fs::path copy = EditedCopy(dir_ / "charuco", dir_ / "small_frame", 1, [](cv::Mat& m) {
+  // A frame of the wrong size is an error naming it, not a rejection.
+  const fs::path copy = EditedCopy(Simulated(false), dir_ / "small_frame", 1, [](cv::Mat& m) {
     cv::resize(m, m, cv::Size(320, 240));
   });
   const auto capture = acquisition::ReadCaptureManifest(copy);
