@@ -19,7 +19,10 @@ namespace nfp::calibration {
 
 struct DetectOptions {
   int min_corners = 12;               // fewer: unusable
-  double min_sharpness = 5;           // variance of the Laplacian (8-bit scale) below: blurred
+  // Below: blurred. The variance of the Laplacian over the board (8-bit
+  // stretched image) times square_px / 35 (see docs/calibration-detection.md):
+  // simulated frames give 4000 to 21000, a 2-px Gaussian blur about 170.
+  double min_sharpness = 300;
   double max_saturated_fraction = 0.02;  // of the board's pixels at the top code
   double max_board_tilt_deg = 75;     // steeper (more edge-on): unusable
   bool refine_corners = true;         // sub-pixel refinement after detection
@@ -27,11 +30,11 @@ struct DetectOptions {
   // squares with the ChArUco markers masked out; false: cv::cornerSubPix with
   // a square window that fits between the corner and the markers.
   bool masked_refinement = true;
-  int threads = 0;                    // 0: all cores
+  int threads = 0;                    // 0: all cores; results do not depend on it
   void Validate() const;              // throws nfp::Error naming the field
 };
 
-// (done, total) images.
+// (done, total) images; called from the worker threads, one call at a time.
 using DetectProgress = std::function<void(int done, int total)>;
 
 // Every intrinsics view and every position's target frame of a capture, in
