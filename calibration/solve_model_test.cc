@@ -84,12 +84,14 @@ TEST(SolveModel, AutomaticDerivativesAgreeWithNumericOnes) {
   std::vector<double> pose = {0.1, -0.2, 0.05, 0.02, -0.03, 0.9};
   std::vector<double> gantry = {0.1, -0.05, 0.002, 0.001, -0.002, 0.003, 0.2, -0.1, 0.3};
   ceres::NumericDiffOptions numeric;
-  ceres::GradientChecker::ProbeResults results;
+  // No ProbeResults here: its Eigen matrices are allocated inside libceres and
+  // freed in this binary, which AddressSanitizer reports as a bad free
+  // (Eigen's aligned allocation differs across the library boundary).
   {
     std::unique_ptr<ceres::CostFunction> f(PoseReprojection::Create({300, 200}, {0.12, -0.08, 0.0}));
     ceres::GradientChecker checker(f.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), numeric);
     const double* params[3] = {intrinsics.data(), distortion.data(), pose.data()};
-    EXPECT_TRUE(checker.Probe(params, kGradientRelativePrecision, &results)) << results.error_log;
+    EXPECT_TRUE(checker.Probe(params, kGradientRelativePrecision, nullptr));
   }
   {
     acquisition::GantryGeometry geometry;
@@ -97,7 +99,7 @@ TEST(SolveModel, AutomaticDerivativesAgreeWithNumericOnes) {
         GantryReprojection::Create({300, 200}, {0.12, -0.08, 0.0}, geometry, acquisition::GantryAngles{-40, 75}));
     ceres::GradientChecker checker(f.get(), static_cast<const std::vector<const ceres::Manifold*>*>(nullptr), numeric);
     const double* params[3] = {intrinsics.data(), distortion.data(), gantry.data()};
-    EXPECT_TRUE(checker.Probe(params, kGradientRelativePrecision, &results)) << results.error_log;
+    EXPECT_TRUE(checker.Probe(params, kGradientRelativePrecision, nullptr));
   }
 }
 
