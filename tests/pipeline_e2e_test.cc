@@ -221,7 +221,7 @@ TEST_P(Scenes, BudgetFluxAndReport) {
 }
 
 INSTANTIATE_TEST_SUITE_P(Pipeline, Scenes, testing::Values("lamp", "spheres", "room"),
-                         [](const testing::TestParamInfo<std::string>& info) { return info.param; });
+                         [](const testing::TestParamInfo<std::string>& scene) { return scene.param; });
 
 TEST(PipelineFailures, BadCapturesFailClearlyAndLeaveTheOutputAsItWas) {
   const fs::path good = Capture("lamp");
