@@ -169,6 +169,12 @@ Tracer::Tracer(const Scene& scene, const TracerOptions& options) : scene_(scene)
   double total = 0.0;
   for (double w : weights) light_cdf_.push_back(total += w);
   for (double& c : light_cdf_) c /= total;
+  light_pdf_area_.assign(scene_.objects.size(), 0.0);
+  for (size_t li = 0; li < lights_.size(); ++li) {
+    const double p_pick = light_cdf_[li] - (li > 0 ? light_cdf_[li - 1] : 0.0);
+    const Object& o = scene_.objects[static_cast<size_t>(lights_[li])];
+    light_pdf_area_[static_cast<size_t>(lights_[li])] = p_pick / o.area_m2();
+  }
   if (static_cast<int>(scene_.objects.size()) > options_.bvh_min_objects) BuildBvh();
 }
 
@@ -426,6 +432,11 @@ Tracer::LightSample Tracer::SampleLight(Rng& rng) const {
   return s;
 }
 
+double Tracer::LightPdfSolidAngle(int object, double dist2, double cos_y) const {
+  if (!(cos_y > 0.0)) return 0.0;
+  return light_pdf_area_[static_cast<size_t>(object)] * dist2 / cos_y;
+}
+
 Eigen::Vector3d Tracer::DirectLight(const Eigen::Vector3d& p, const Eigen::Vector3d& n, const Eigen::Vector3d& wo,
                                     const Material& m, Rng& rng, TraceStats* stats) const {
   const LightSample s = SampleLight(rng);
@@ -443,7 +454,14 @@ Eigen::Vector3d Tracer::DirectLight(const Eigen::Vector3d& p, const Eigen::Vecto
   if (profile <= 0.0) return Eigen::Vector3d::Zero();
   Eigen::Vector3d f;
   if (m.kind == MaterialKind::kDiffuse) {
-    f = m.rgb / kPi;
+    // Multiple importance sampling with the cosine-weighted bounce (balance
+    // heuristic; Veach 1997, ch. 9): light sampling alone has weight
+    // cos cos / (dist^2 pdf), unbounded next to an emitter (the lamp's back
+    // plate 17 mm above a tube: single samples of 10^6 cd/m^2, which the
+    // simulated sensor clips). With the weight the sample is at most
+    // rgb * Le; the bounce's emitter hits carry the complement (Radiance).
+    const double p_light = s.pdf_area * dist2 / cos_y, p_bsdf = cos_x / kPi;
+    f = m.rgb / kPi * (p_light / (p_light + p_bsdf));
   } else {
     const double c = std::max(0.0, Reflect(-wo, n).dot(wi));
     f = m.rgb * ((m.exponent + 2.0) / (2.0 * kPi) * std::pow(c, m.exponent));
@@ -458,12 +476,22 @@ Eigen::Vector3d Tracer::Radiance(const Ray& first, Rng& rng, TraceStats* stats) 
   Eigen::Vector3d throughput = Eigen::Vector3d::Ones();
   Ray ray = first;
   bool count_emission = true;
+  // After a diffuse bounce with NEE: its direction's solid-angle density, for
+  // the MIS weight of an emitter the bounce hits (0: full weight).
+  double bsdf_pdf = 0.0;
   for (int bounce = 0;; ++bounce) {
     Hit hit;
     if (!Intersect(ray, std::numeric_limits<double>::infinity(), &hit, stats)) break;
     const Material& m = scene_.materials[static_cast<size_t>(scene_.objects[static_cast<size_t>(hit.object)].material)];
     if (m.kind == MaterialKind::kEmitter) {  // emitters are opaque and do not reflect
-      if (count_emission) radiance += throughput.cwiseProduct(Emitted(hit, ray.direction));
+      if (count_emission) {
+        double w = 1.0;
+        if (bsdf_pdf > 0.0) {
+          const double p_light = LightPdfSolidAngle(hit.object, hit.t * hit.t, -hit.normal.dot(ray.direction));
+          w = bsdf_pdf / (bsdf_pdf + p_light);
+        }
+        radiance += throughput.cwiseProduct(Emitted(hit, ray.direction)) * w;
+      }
       break;
     }
     if (bounce >= max_bounces_) break;
@@ -475,13 +503,19 @@ Eigen::Vector3d Tracer::Radiance(const Ray& first, Rng& rng, TraceStats* stats) 
       next = Reflect(ray.direction, n);
       throughput = throughput.cwiseProduct(m.rgb);
       count_emission = true;
+      bsdf_pdf = 0.0;
     } else {
       if (use_nee_) radiance += throughput.cwiseProduct(DirectLight(p, n, wo, m, rng, stats));
       count_emission = !use_nee_;
+      bsdf_pdf = 0.0;
       const double u1 = rng.Uniform(), u2 = rng.Uniform();
       if (m.kind == MaterialKind::kDiffuse) {
         next = Around(n, std::sqrt(1.0 - u1), 2.0 * kPi * u2);  // cosine-weighted
         throughput = throughput.cwiseProduct(m.rgb);
+        if (use_nee_) {  // the MIS partner of DirectLight's diffuse weight
+          count_emission = true;
+          bsdf_pdf = std::max(next.dot(n), 1e-300) / kPi;
+        }
       } else {
         // Phong lobe about the mirror direction, pdf (e + 1) / (2 pi) cos^e(alpha);
         // f cos / pdf = rgb (e + 2) / (e + 1) cos(theta_i).

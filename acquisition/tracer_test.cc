@@ -356,6 +356,60 @@ INSTANTIATE_TEST_SUITE_P(Tracer, NeeAgreesWithBsdfSampling, ::testing::Values(-1
                                                        : "Phong" + std::to_string(static_cast<int>(param_info.param));
                          });
 
+// A diffuse surface right next to an emitter (the lamp's back plate 17 mm
+// above a tube): light sampling alone weighs a sample cos cos / (dist^2 pdf),
+// so rare samples near the closest light point reach 10^2..10^3 times the
+// mean; a simulated sensor clips them and the captured flux comes out low.
+// With MIS against the cosine-weighted bounce, one direct-light sample (NEE
+// plus the bounce's emitter hit) is at most 2 albedo Le, and the mean is
+// still that of BSDF sampling alone.
+TEST(Tracer, DirectLightNextToEmitterIsBounded) {
+  constexpr double kLe = 1000.0, kAlbedo = 0.8;
+  // NEE term <= albedo Le, bounce term <= albedo Le (balance heuristic).
+  constexpr double kMaxSample = 2.0 * kAlbedo * kLe;
+  Scene scene;
+  scene.materials.push_back(Emitter(Eigen::Vector3d::Constant(kLe)));
+  Material surface;
+  surface.name = "s";
+  surface.kind = MaterialKind::kDiffuse;
+  surface.rgb = Eigen::Vector3d::Constant(kAlbedo);
+  scene.materials.push_back(surface);
+  scene.objects.push_back(Sphere({0, 0, -0.015}, 0.013, 0));  // 2 mm below the plane
+  Object plane;
+  plane.shape = ShapeKind::kRectangle;
+  plane.material = 1;
+  plane.half_size_m = {1, 1, 0};
+  plane.world_from_local = Eigen::Quaterniond::FromTwoVectors(Eigen::Vector3d::UnitZ(), -Eigen::Vector3d::UnitZ())
+                               .toRotationMatrix();
+  scene.objects.push_back(plane);
+  constexpr int kSamples = 40000;
+  double mean[2], variance[2], max_sample[2];
+  for (int nee = 0; nee < 2; ++nee) {
+    TracerOptions options;
+    options.next_event = nee == 1;
+    options.max_bounces = 1;  // direct light only
+    const Tracer tracer(scene, options);
+    double sum = 0, sum2 = 0, top = 0;
+    for (int i = 0; i < kSamples; ++i) {
+      Rng rng(9, static_cast<uint64_t>(nee), static_cast<uint64_t>(i));
+      // A view ray from below, past the sphere, onto the plane within 12 mm of
+      // its closest point.
+      const double r = 0.012 * std::sqrt((i + 0.5) / kSamples), phi = 2.3999632 * i;
+      const Eigen::Vector3d target(r * std::cos(phi), r * std::sin(phi), 0.0);
+      const Eigen::Vector3d eye = target + Eigen::Vector3d(0.3, 0.0, -0.05);
+      const double y = Y(tracer.Radiance({eye, (target - eye).normalized()}, rng, nullptr));
+      sum += y;
+      sum2 += y * y;
+      top = std::max(top, y);
+    }
+    mean[nee] = sum / kSamples;
+    variance[nee] = (sum2 / kSamples - mean[nee] * mean[nee]) / kSamples;
+    max_sample[nee] = top;
+  }
+  EXPECT_LE(max_sample[1], kMaxSample * (1 + 1e-9));
+  EXPECT_NEAR(mean[0], mean[1], kNeeSigmas * std::sqrt(variance[0] + variance[1]));
+}
+
 // The same agreement for every emitter shape, which checks the area sampling
 // and pdf of each shape's light sampler.
 class LightSamplingAgrees : public ::testing::TestWithParam<int> {};

@@ -96,6 +96,9 @@ class Tracer {
   int BuildNode(int begin, int end, const std::vector<Eigen::AlignedBox3d>& boxes,
                 const std::vector<Eigen::Vector3d>& centroids);
   LightSample SampleLight(Rng& rng) const;
+  // Solid-angle density with which SampleLight reaches a light point seen at
+  // distance^2 `dist2` and cosine `cos_y` (its normal against the ray back).
+  double LightPdfSolidAngle(int object, double dist2, double cos_y) const;
   Eigen::Vector3d Emitted(const Hit& hit, const Eigen::Vector3d& direction) const;
   Eigen::Vector3d DirectLight(const Eigen::Vector3d& p, const Eigen::Vector3d& n, const Eigen::Vector3d& wo,
                               const Material& m, Rng& rng, TraceStats* stats) const;
@@ -108,6 +111,7 @@ class Tracer {
   std::vector<int> order_;            // object indices in BVH leaf order
   std::vector<int> lights_;           // emitting objects
   std::vector<double> light_cdf_;     // by area times luminance
+  std::vector<double> light_pdf_area_; // per object: the chance of picking it over its area (0: not a light)
 };
 
 }  // namespace nfp::acquisition
