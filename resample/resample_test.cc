@@ -418,6 +418,28 @@ TEST(DynamicRange, ABracketMeasuresOneMillionToOne) {
 // resampler's non-linearity at triangle switches). At ten times these
 // sigmas the ratio falls to 1.6: a 0.5 px shift moves lookups across the
 // lamp's 1 mm louver blades (a sixth of a pixel here), far from linear.
+// The lamp at the default bracket (shortest frame 0.5 ms: about 133000 cd/m^2
+// at full well) saturates no pixel: nothing in it is brighter than its tubes
+// (~15000 cd/m^2). Path-tracing fireflies of light sampling next to the tubes
+// (10^6 cd/m^2 single samples on the back plate) used to saturate a few per
+// thousand pixels of the opening; the resampler drops a saturated camera at
+// that point, so the captured flux came out 3-4 % low against the truth.
+TEST(Saturation, TheLampAtTheDefaultBracketSaturatesNoPixel) {
+  const SceneCase s = Scene("lamp");
+  const fs::path dir = SimulatedCapture(s.spec, s.positions);
+  const ResampledLightField r = ResampleCapture(dir, s.patch, Method::kDirectionInterpolation);
+  const LightField truth = TruthFor(dir, s.patch, r.radiance.channels());
+  double sum_r = 0, sum_t = 0;
+  for (int64_t i = 0; i < truth.samples(); ++i) {
+    if (!r.coverage[static_cast<size_t>(i)]) continue;
+    sum_r += r.radiance.channel(0)[static_cast<size_t>(i)];
+    sum_t += truth.channel(0)[static_cast<size_t>(i)];
+  }
+  RecordProperty("covered_flux_ratio", std::to_string(sum_r / sum_t));
+  std::cout << "lamp: saturated px " << r.summary.saturated_px << ", covered flux ratio " << sum_r / sum_t << "\n";
+  EXPECT_EQ(r.summary.saturated_px, 0);
+}
+
 TEST(CalibrationUncertainty, DrawsFromTheCovarianceScaleWithIt) {
   constexpr double kQuadrupleTolerance = 0.25;  // relative, on the mean variance
   const SceneCase s = Scene("lamp");
