@@ -29,4 +29,15 @@ figure="$(ls "$out/demo_out/figures/"*view_oblique*.png 2>/dev/null | head -1 ||
   fi
 } > docs/demo.md.tmp
 mv docs/demo.md.tmp docs/demo.md
+# The same block (and picture) between the README's DEMO markers.
+python3 - <<'PY'
+import re
+doc = open("docs/demo.md").read()
+body = doc[doc.index("```"):].replace("](images/", "](docs/images/")
+readme = open("README.md").read()
+readme = re.sub(r"(<!-- BEGIN DEMO \(scripts/demo_doc.sh\) -->\n).*?(<!-- END DEMO -->)",
+                lambda m: m.group(1) + body.rstrip() + "\n" + m.group(2), readme, flags=re.S)
+open("README.md.tmp", "w").write(readme)
+PY
+mv README.md.tmp README.md
 echo "wrote docs/demo.md"
