@@ -4,7 +4,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <mutex>
+#include <functional>
 #include <optional>
 
 #include "cli/commands.h"
@@ -89,18 +89,7 @@ int RunCalibrate(const CalibrateArgs& a) {
   options.Validate();
   calibration::DetectOptions detect;
   detect.threads = a.threads;
-  std::unique_ptr<ProgressBar> bar;
-  std::string stage;
-  std::mutex mutex;
-  auto progress = [&](const std::string& now, int done, int total) {
-    std::lock_guard<std::mutex> lock(mutex);
-    if (now != stage) {
-      bar.reset();
-      stage = now;
-      bar = std::make_unique<ProgressBar>(now, total);
-    }
-    bar->Update(done);
-  };
+  StagedProgress progress;
   CalibrateSummary summary;
   Calibration c;
   if (!a.images.empty()) {
@@ -110,15 +99,15 @@ int RunCalibrate(const CalibrateArgs& a) {
     std::printf("calibrate  images %s (board %s) -> %s\n", a.images.c_str(), a.board.c_str(), a.output.c_str());
     const std::vector<calibration::ViewObservations> views = calibration::DetectImageFolder(
         a.images, board, detect, [&](int done, int total) { progress("detect", done, total); });
-    bar.reset();
+    progress.Finish();
     c = calibration::Calibrate(views, nullptr, board, options, &summary);
   } else {
     if (a.capture.empty()) throw Error({.field = "CAPTURE_DIR", .rule = "give a capture directory or --images DIR"});
     const acquisition::CaptureManifest capture = acquisition::ReadCaptureManifest(a.capture);
     std::printf("calibrate  capture %s (%zu positions, %zu intrinsics views) -> %s\n", a.capture.c_str(),
                 capture.positions.size(), capture.intrinsics.size(), a.output.c_str());
-    c = calibration::CalibrateCapture(capture, detect, options, &summary, progress);
-    bar.reset();
+    c = calibration::CalibrateCapture(capture, detect, options, &summary, std::ref(progress));
+    progress.Finish();
   }
   PrintSummary(c, summary);
   if (!summary.usable) {

@@ -6,7 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <memory>
-#include <mutex>
+#include <functional>
 
 #include "cli/commands.h"
 #include "cli/process_support.h"
@@ -64,21 +64,10 @@ int RunDemo(const DemoArgs& a) {
     const acquisition::RigSpec rig = acquisition::LoadRigSpec(rig_file);
     acquisition::SimulateOptions options;  // as nfp simulate's defaults: truth at 32^4
     options.threads = a.threads;
-    std::unique_ptr<ProgressBar> bar;
-    std::string stage;
-    std::mutex mutex;
+    StagedProgress progress("simulate ");
     const acquisition::SimulateSummary s = acquisition::SimulateCapture(
-        rig, acquisition::LoadScene(scene_file), rig_file, scene_file, capture, options,
-        [&](const std::string& now, int64_t done, int64_t total) {
-          std::lock_guard<std::mutex> lock(mutex);
-          if (now != stage) {
-            bar.reset();
-            stage = now;
-            bar = std::make_unique<ProgressBar>("simulate " + now, total);
-          }
-          bar->Update(done);
-        });
-    bar.reset();
+        rig, acquisition::LoadScene(scene_file), rig_file, scene_file, capture, options, std::ref(progress));
+    progress.Finish();
     std::printf("1. simulate   %s photographs the lamp scene: %d positions + %d intrinsics views, %d frames at %dx%d px, "
                 "truth %s (%.1f s)\n",
                 rig_file.filename().string().c_str(), s.positions, s.intrinsics_views, s.frames, rig.camera.width_px,

@@ -42,4 +42,19 @@ void ProgressBar::Draw(int64_t done, bool final) {
   std::fflush(stderr);
 }
 
+void StagedProgress::operator()(const std::string& stage, int64_t done, int64_t total) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (!bar_ || stage != stage_) {
+    bar_.reset();
+    stage_ = stage;
+    bar_ = std::make_unique<ProgressBar>(prefix_ + stage, total);
+  }
+  bar_->Update(done);
+}
+
+void StagedProgress::Finish() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  bar_.reset();
+}
+
 }  // namespace nfp::cli

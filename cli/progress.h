@@ -7,6 +7,8 @@
 
 #include <chrono>
 #include <cstdint>
+#include <memory>
+#include <mutex>
 #include <string>
 
 namespace nfp::cli {
@@ -27,6 +29,22 @@ class ProgressBar {
   int last_decile_ = -1;
   std::chrono::steady_clock::time_point start_, last_draw_;
   int64_t done_ = 0;
+};
+
+// One bar per stage for a progress callback that reports (stage, done,
+// total), as SimulateCapture, Resample and CalibrateCapture do: a new stage
+// finishes the previous bar. Thread-safe. Pass it as std::ref(progress).
+class StagedProgress {
+ public:
+  explicit StagedProgress(std::string label_prefix = "") : prefix_(std::move(label_prefix)) {}
+  void operator()(const std::string& stage, int64_t done, int64_t total);
+  void Finish();  // ends the current bar's line
+
+ private:
+  std::mutex mutex_;
+  std::string prefix_;
+  std::string stage_;
+  std::unique_ptr<ProgressBar> bar_;
 };
 
 }  // namespace nfp::cli

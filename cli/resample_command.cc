@@ -3,7 +3,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <mutex>
+#include <functional>
 #include <nlohmann/json.hpp>
 #include <sstream>
 
@@ -105,20 +105,9 @@ int RunResample(const ResampleArgs& a) {
   options.threads = a.threads;
   std::printf("resample  %s, patch %s, %s, grid %s, %d^4 sub-samples per cell\n", a.capture.c_str(), patch.name.c_str(),
               a.method.c_str(), options.grid.ToString().c_str(), a.subsamples);
-  std::unique_ptr<ProgressBar> bar;
-  std::string stage;
-  std::mutex mutex;
-  const resample::ResampledLightField r =
-      resample::Resample(m, cal, patch, options, [&](const std::string& now, int64_t done, int64_t total) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (now != stage) {
-          bar.reset();
-          stage = now;
-          bar = std::make_unique<ProgressBar>(now, total);
-        }
-        bar->Update(done);
-      });
-  bar.reset();
+  StagedProgress progress;
+  const resample::ResampledLightField r = resample::Resample(m, cal, patch, options, std::ref(progress));
+  progress.Finish();
   const fs::path out(a.output);
   io::WriteLightFieldNpy(out, r.radiance);
   LightField total = r.noise_variance;

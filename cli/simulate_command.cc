@@ -2,7 +2,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <memory>
-#include <mutex>
+#include <functional>
 
 #include "cli/commands.h"
 #include "cli/progress.h"
@@ -63,21 +63,10 @@ int RunSimulate(const SimulateArgs& a) {
   options.threads = a.threads;
   std::printf("simulate  rig %s (%s), scene %s -> %s\n", rig_file.string().c_str(), rig.name.c_str(), scene_file.string().c_str(),
               a.output.c_str());
-  std::unique_ptr<ProgressBar> bar;
-  std::string stage;
-  std::mutex mutex;
-  const acquisition::SimulateSummary s = acquisition::SimulateCapture(
-      rig, scene, rig_file, scene_file, a.output, options,
-      [&](const std::string& now, int64_t done, int64_t total) {
-        std::lock_guard<std::mutex> lock(mutex);
-        if (now != stage) {
-          bar.reset();
-          stage = now;
-          bar = std::make_unique<ProgressBar>(now, total);
-        }
-        bar->Update(done);
-      });
-  bar.reset();
+  StagedProgress progress;
+  const acquisition::SimulateSummary s =
+      acquisition::SimulateCapture(rig, scene, rig_file, scene_file, a.output, options, std::ref(progress));
+  progress.Finish();
   std::printf("  positions     %d (plus %d intrinsics views), %d frames, %dx%d px\n", s.positions,
               s.intrinsics_views, s.frames, rig.camera.width_px, rig.camera.height_px);
   std::printf("  rays          %.4g traced in %.1f s: %.3g rays/s\n", double(s.rays), s.trace_seconds,
