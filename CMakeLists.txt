@@ -34,6 +34,9 @@ endif()
 if(NFP_BUILD_TESTS)
   enable_testing()
   include(GoogleTest)
+  # Header-only helpers shared by test suites (tests/support/include/nfp/test_support/).
+  add_library(nfp_test_support INTERFACE)
+  target_include_directories(nfp_test_support INTERFACE ${PROJECT_SOURCE_DIR}/tests/support/include)
 endif()
 
 # nfp_add_test(NAME SOURCES... LIBS ... LABELS ...): one GoogleTest binary, its cases registered with CTest.
@@ -43,7 +46,7 @@ function(nfp_add_test name)
     return()
   endif()
   add_executable(${name} ${ARG_SOURCES})
-  target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gtest_main nfp_warnings)
+  target_link_libraries(${name} PRIVATE ${ARG_LIBS} nfp_test_support GTest::gtest GTest::gtest_main nfp_warnings)
   gtest_discover_tests(${name} PROPERTIES LABELS "${ARG_LABELS}" DISCOVERY_TIMEOUT 60)
 endfunction()
 

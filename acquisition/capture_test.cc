@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include "nfp/test_support/rig_text.h"
+
 #include <filesystem>
 #include <OpenImageIO/imageio.h>
 #include <opencv2/calib3d.hpp>
@@ -21,12 +23,7 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
+using test_support::Replace;
 
 // The default rig, shrunk to test size: 3 positions, 2 views, a 320 x 240
 // camera, one exposure; optionally a chessboard instead of the ChArUco board.
@@ -34,12 +31,7 @@ fs::path SmallRig(const fs::path& dir, bool chessboard) {
   std::string text = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
   text = Replace(text, "count: 80", "count: 3");
   text = Replace(text, "views: 12", "views: 2");
-  text = Replace(text, "width_px: 640", "width_px: 320");
-  text = Replace(text, "height_px: 480", "height_px: 240");
-  text = Replace(text, "fx: 700", "fx: 350");
-  text = Replace(text, "fy: 700", "fy: 350");
-  text = Replace(text, "cx: 319.5", "cx: 159.5");
-  text = Replace(text, "cy: 239.5", "cy: 119.5");
+  text = test_support::ShrinkDefaultCamera(text, 2);
   text = Replace(text, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004]");
   if (chessboard) {
     text = Replace(text, "type: charuco\n  squares_x: 10\n  squares_y: 8\n",

@@ -2,6 +2,8 @@
 // in every frame, calibrate, and compare with truth/camera_poses.yaml, which
 // only this test reads.
 #include <gtest/gtest.h>
+
+#include "nfp/test_support/rig_text.h"
 #include <unistd.h>
 
 #include <Eigen/Geometry>
@@ -31,12 +33,7 @@ constexpr double kPrincipalPointTolerancePx = 1.5;
 constexpr double kRotationRmsToleranceDeg = 0.25;
 constexpr double kResidualRmsMaxPx = 0.3;  // good detections on rendered boards
 
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
+using test_support::Replace;
 
 TEST(CalibrateCapture, SimulatedCaptureThroughDetectionMatchesTheTruth) {
   const fs::path dir = fs::temp_directory_path() / ("nfp_calibrate_capture_test_" + std::to_string(::getpid()));
@@ -46,12 +43,7 @@ TEST(CalibrateCapture, SimulatedCaptureThroughDetectionMatchesTheTruth) {
   std::string text = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
   text = Replace(text, "count: 80", "count: 12");
   text = Replace(text, "views: 12", "views: 8");
-  text = Replace(text, "width_px: 640", "width_px: 320");
-  text = Replace(text, "height_px: 480", "height_px: 240");
-  text = Replace(text, "fx: 700", "fx: 350");
-  text = Replace(text, "fy: 700", "fy: 350");
-  text = Replace(text, "cx: 319.5", "cx: 159.5");
-  text = Replace(text, "cy: 239.5", "cy: 119.5");
+  text = test_support::ShrinkDefaultCamera(text, 2);
   text = Replace(text, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004]");
   const fs::path rig_file = dir / "rig.yaml";
   WriteFileAtomic(rig_file, text);

@@ -1,6 +1,8 @@
 #include "nfp/calibration/detect.h"
 
 #include <gtest/gtest.h>
+
+#include "nfp/test_support/rig_text.h"
 #include <unistd.h>
 
 #include <opencv2/core.hpp>
@@ -37,12 +39,7 @@ constexpr double kCornerWorst_px = 0.5;
 constexpr double kOpenCVCharucoBias_px = 0.5;
 constexpr double kBiasTolerance_px = 0.1;  // of the mean over all corners
 
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const size_t at = text.find(from);
-  EXPECT_NE(at, std::string::npos) << from;
-  if (at != std::string::npos) text.replace(at, from.size(), to);
-  return text;
-}
+using test_support::Replace;
 
 // The default rig at 640 x 480 with a few positions: the pole, two at 45
 // degrees latitude and two on the equator (the board edge-on), three views.

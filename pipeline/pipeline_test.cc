@@ -7,6 +7,8 @@
 #include "nfp/pipeline/pipeline.h"
 
 #include <gtest/gtest.h>
+
+#include "nfp/test_support/rig_text.h"
 #include <unistd.h>
 
 #include <filesystem>
@@ -37,11 +39,7 @@ constexpr double kStandInNoise = 0.03;
 // sampling spread of a few thousand cells (issue 6 asks for 20 %).
 constexpr double kQuadratureTolerance = 0.2;
 
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const size_t at = text.find(from);
-  NFP_CHECK(at != std::string::npos);
-  return text.replace(at, from.size(), to);
-}
+using test_support::Replace;
 
 std::map<std::string, std::string> Snapshot(const fs::path& dir) {
   std::map<std::string, std::string> out;
@@ -60,12 +58,7 @@ class Runner : public testing::Test {
     std::string rig = ReadFile(fs::path(NFP_SOURCE_DIR) / "sim_rigs/default.yaml", 1 << 20);
     rig = Replace(rig, "count: 80", "count: 4");
     rig = Replace(rig, "views: 12", "views: 1");
-    rig = Replace(rig, "width_px: 640", "width_px: 64");
-    rig = Replace(rig, "height_px: 480", "height_px: 48");
-    rig = Replace(rig, "fx: 700", "fx: 70");
-    rig = Replace(rig, "fy: 700", "fy: 70");
-    rig = Replace(rig, "cx: 319.5", "cx: 31.5");
-    rig = Replace(rig, "cy: 239.5", "cy: 23.5");
+    rig = test_support::ShrinkDefaultCamera(rig, 10);
     rig = Replace(rig, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004]");
     const fs::path rig_file = *root_ / "rig.yaml";
     WriteFileAtomic(rig_file, rig);

@@ -4,6 +4,8 @@
 // right, the report validates against its schema, bad captures fail cleanly
 // and leave the output as it was, and reruns reuse what did not change.
 #include <gtest/gtest.h>
+
+#include "nfp/test_support/rig_text.h"
 #include <unistd.h>
 
 #include <cmath>
@@ -37,11 +39,7 @@ constexpr double kFluxTolerance = 0.01;
 // Small rigs: 30 positions (60 for the room's full sphere) at 320 x 240.
 constexpr int kPositions = 30;
 
-std::string Replace(std::string text, const std::string& from, const std::string& to) {
-  const size_t at = text.find(from);
-  NFP_CHECK(at != std::string::npos);
-  return text.replace(at, from.size(), to);
-}
+using test_support::Replace;
 
 fs::path Root() {
   static const fs::path root = [] {
@@ -98,12 +96,7 @@ fs::path Capture(const std::string& scene) {
   std::string rig = ReadFile(fs::path(NFP_SOURCE_DIR) / "sim_rigs/default.yaml", 1 << 20);
   rig = Replace(rig, "count: 80", "count: " + std::to_string(c.positions));
   rig = Replace(rig, "views: 12", "views: 6");
-  rig = Replace(rig, "width_px: 640", "width_px: 320");
-  rig = Replace(rig, "height_px: 480", "height_px: 240");
-  rig = Replace(rig, "fx: 700", "fx: 350");
-  rig = Replace(rig, "fy: 700", "fy: 350");
-  rig = Replace(rig, "cx: 319.5", "cx: 159.5");
-  rig = Replace(rig, "cy: 239.5", "cy: 119.5");
+  rig = test_support::ShrinkDefaultCamera(rig, 2);
   for (const auto& [from, to] : c.edits) rig = Replace(rig, from, to);
   const fs::path rig_file = Root() / (scene + "_rig.yaml");
   WriteFileAtomic(rig_file, rig);
