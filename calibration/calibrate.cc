@@ -383,6 +383,44 @@ Pose GantryPose(const acquisition::GantryGeometry& geometry, const acquisition::
 }
 
 
+// How far the free poses lie from a fitted gantry's poses, as the covariance
+// of a predicted pose (rvec then tvec deltas, WithParameters' convention):
+// the mean of d d^T over the positions posed from their own views, so the
+// gantry's bias, the rig's jitter and the free poses' own error all count.
+struct PredictedPoseScatter {
+  Eigen::Matrix<double, 6, 6> covariance = Eigen::Matrix<double, 6, 6>::Zero();
+  int samples = 0;
+  double rotation_rms_deg = 0, translation_rms_mm = 0;
+};
+
+PredictedPoseScatter PredictedPoseCovariance(const Calibration& c, const acquisition::CaptureManifest& capture,
+                                             const std::array<double, kGantrySize>& gantry) {
+  PredictedPoseScatter out;
+  for (size_t s = 0; s < c.positions.size(); ++s) {
+    const PositionCalibration& pc = c.positions[s];
+    if (!pc.used || pc.predicted) continue;
+    const Pose g = GantryPose(capture.gantry, pc.nominal_angles, gantry);
+    const Eigen::Vector3d r = pc.camera_from_luminaire.rvec();
+    Eigen::Vector3d rg = g.rvec();
+    // The same rotation near angle pi may come with the opposite axis.
+    if ((r - rg).norm() > 1.0 && rg.norm() > 0) rg -= 2 * std::numbers::pi * rg.normalized();
+    Eigen::Matrix<double, 6, 1> d;
+    d << r - rg, pc.camera_from_luminaire.translation - g.translation;
+    out.covariance += d * d.transpose();
+    out.rotation_rms_deg += d.head<3>().squaredNorm();
+    out.translation_rms_mm += d.tail<3>().squaredNorm();
+    ++out.samples;
+  }
+  if (out.samples == 0) return out;
+  const double n = out.samples;
+  out.covariance /= n;
+  // Too few positions for a full 6 x 6 estimate: keep the variances only.
+  if (out.samples < 12) out.covariance = Eigen::Matrix<double, 6, 6>(out.covariance.diagonal().asDiagonal());
+  out.rotation_rms_deg = std::sqrt(out.rotation_rms_deg / n) * 180.0 / std::numbers::pi;
+  out.translation_rms_mm = std::sqrt(out.translation_rms_mm / n) * 1000.0;
+  return out;
+}
+
 // Fits `r` on all views from r.params: solve, covariance, held-out score.
 void FitRung(Context& ctx, Rung& r) {
   const auto t0 = std::chrono::steady_clock::now();
@@ -955,6 +993,29 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
 
   // The rig: free poses against the parametric gantry, with the chosen lens.
   Rung chosen = std::move(*accepted);
+  // Under free poses: the gantry fitted to the same views, to predict the
+  // poses of positions whose own view was dropped.
+  std::optional<std::array<double, kGantrySize>> gantry_predictor;
+  const bool some_position_unseen = [&] {
+    if (!capture) return false;
+    for (size_t s = 0; s < capture->positions.size(); ++s) {
+      const int input = seen_position[s];
+      if (input < 0) return true;
+      bool in_data = false;
+      for (const ViewData& d : data) in_data = in_data || d.input == input;
+      if (!in_data) return true;
+    }
+    return false;
+  }();
+  auto fit_gantry = [&] {
+    Rung g;
+    g.model = {chosen.model.lens, RigModel::kParametricGantry, fix_pp};
+    g.params = chosen.params;
+    g.params.gantry.fill(0);
+    FitRung(ctx, g);
+    g.score.monotonic = MonotonicFraction(CameraOf(g.params, width, height)) >= 1;
+    return g;
+  };
   if (any_position) {
     const std::string obstacle = ParametricGantryObstacle(ctx);
     const bool forced = options.rig.has_value();
@@ -965,13 +1026,12 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
       choice += "; rig free_poses (parametric gantry not tried: " + obstacle + ")";
     } else if (forced && *options.rig == RigModel::kFreePoses) {
       choice += "; rig free_poses (fixed by the caller)";
+      if (options.predict_unseen_poses && some_position_unseen) {
+        const Rung g = fit_gantry();
+        if (g.stats.converged) gantry_predictor = g.params.gantry;
+      }
     } else {
-      Rung g;
-      g.model = {chosen.model.lens, RigModel::kParametricGantry, fix_pp};
-      g.params = chosen.params;
-      g.params.gantry.fill(0);
-      FitRung(ctx, g);
-      g.score.monotonic = MonotonicFraction(CameraOf(g.params, width, height)) >= 1;
+      Rung g = fit_gantry();
       const double now = Score(g.score), was = Score(chosen.score);
       const bool ok = g.stats.converged && (!options.compute_covariance || g.covariance.ok);
       if (forced) {
@@ -998,6 +1058,7 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
         choice += "; rig free_poses: the parametric gantry " + g.score.verdict.substr(10) +
                   " (the rig moves in ways the gantry model does not hold, e.g. per-position jitter)";
         c.ladder.push_back(g.score);
+        if (options.predict_unseen_poses && some_position_unseen && g.stats.converged) gantry_predictor = g.params.gantry;
       }
     }
   }
@@ -1091,13 +1152,34 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
         }
       } else if (c.rig_model == RigModel::kParametricGantry) {
         pc.used = true;
+        pc.predicted = true;
         pc.reason = "pose predicted by the parametric gantry (target view not used: " + why + ")";
         pc.camera_from_luminaire = GantryPose(capture->gantry, pc.nominal_angles, p.gantry);
+      } else if (gantry_predictor) {
+        pc.used = true;
+        pc.predicted = true;
+        pc.reason = "pose predicted by the gantry fitted to the other positions (target view not used: " + why + ")";
+        pc.camera_from_luminaire = GantryPose(capture->gantry, pc.nominal_angles, *gantry_predictor);
       } else {
         pc.used = false;
         pc.reason = why;
       }
     }
+  }
+
+  if (capture && gantry_predictor) {
+    const PredictedPoseScatter scatter = PredictedPoseCovariance(c, *capture, *gantry_predictor);
+    int predicted = 0;
+    for (size_t s = 0; s < c.positions.size(); ++s) {
+      if (!c.positions[s].predicted) continue;
+      ++predicted;
+      if (have_cov) c.pose_covariance[s] = scatter.covariance;
+    }
+    choice += "; " + std::to_string(predicted) + " position" + (predicted == 1 ? "" : "s") +
+              " without a usable target view posed by the gantry fitted to the " + std::to_string(scatter.samples) +
+              " others (free poses scatter about it by " + Fixed(scatter.rotation_rms_deg, 3) + " deg and " +
+              Fixed(scatter.translation_rms_mm, 2) + " mm RMS, taken as their uncertainty)";
+    c.choice = choice;
   }
 
   // Uncertainty and observability.

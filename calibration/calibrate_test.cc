@@ -280,8 +280,10 @@ TEST(Calibrate, GrazingViewsThatDetectionPassedAreDroppedWithTheReason) {
       EXPECT_FALSE(o.used);
       EXPECT_NE(o.reason.find("grazing"), std::string::npos) << o.reason;
       if (o.kind == ViewKind::kPosition) {
-        EXPECT_FALSE(c.positions[static_cast<size_t>(o.position)].used);
-        EXPECT_NE(c.positions[static_cast<size_t>(o.position)].reason.find("grazing"), std::string::npos);
+        // Its pose is predicted by the gantry fitted to the others.
+        const PositionCalibration& p = c.positions[static_cast<size_t>(o.position)];
+        EXPECT_TRUE(p.used && p.predicted);
+        EXPECT_NE(p.reason.find("grazing"), std::string::npos) << p.reason;
       }
     } else {
       EXPECT_TRUE(o.used) << o.image << " " << o.reason;
@@ -289,6 +291,47 @@ TEST(Calibrate, GrazingViewsThatDetectionPassedAreDroppedWithTheReason) {
   }
   EXPECT_GT(grazing, 0);
   ExpectWithinPredicted(c, s.real.true_camera);
+}
+
+// Under free poses, positions whose board was lost are posed by a gantry
+// fitted to the others: each predicted pose is off the truth by no more than
+// its covariance (the free poses' scatter about that gantry) allows, and
+// without prediction those positions are left out.
+TEST(Calibrate, UnseenPositionsGetGantryPosesWithinTheirCovariance) {
+  const Synthetic s = Make(DefaultRig(), 0.1, 5, 40);
+  CalibrateSummary summary;
+  const Calibration c = Calibrate(s.views, &s.capture, s.rig.board, Fixed(LensModel::kK1K2P, RigModel::kFreePoses), &summary);
+  ASSERT_TRUE(summary.usable) << summary.message;
+  EXPECT_NE(c.choice.find("posed by the gantry"), std::string::npos) << c.choice;
+  int predicted = 0;
+  double worst_sigmas = 0;
+  for (size_t i = 0; i < c.positions.size(); ++i) {
+    const PositionCalibration& p = c.positions[i];
+    ASSERT_TRUE(p.used) << p.reason;
+    if (!p.predicted) continue;
+    ++predicted;
+    const Pose& truth = s.real.true_camera_from_luminaire[i];
+    Eigen::Matrix<double, 6, 1> d;
+    d << p.camera_from_luminaire.rvec() - truth.rvec(), p.camera_from_luminaire.translation - truth.translation;
+    const Eigen::Matrix<double, 6, 6>& cov = c.pose_covariance[i];
+    EXPECT_TRUE(c.pose_global_covariance[i].isZero());
+    for (int k = 0; k < 6; ++k) {
+      ASSERT_GT(cov(k, k), 0) << p.index;
+      EXPECT_LT(std::abs(d[k]), kPredictedSigmaMultiple * std::sqrt(cov(k, k))) << "position " << p.index << " component " << k;
+      worst_sigmas = std::max(worst_sigmas, std::abs(d[k]) / std::sqrt(cov(k, k)));
+    }
+  }
+  std::printf("  %d predicted poses, worst component %.2f sigma\n", predicted, worst_sigmas);
+  EXPECT_GT(predicted, 0);
+  // The draws carry that covariance into the calibrations resampling uses.
+  EXPECT_NO_THROW(SampleCalibrations(c, 2, 1));
+
+  CalibrateOptions without = Fixed(LensModel::kK1K2P, RigModel::kFreePoses);
+  without.predict_unseen_poses = false;
+  const Calibration w = Calibrate(s.views, &s.capture, s.rig.board, without);
+  int left_out = 0;
+  for (const PositionCalibration& p : w.positions) left_out += !p.used && !p.predicted;
+  EXPECT_EQ(left_out, predicted);
 }
 
 TEST(Calibrate, ASingleViewHoldsThePrincipalPointAndSaysSo) {

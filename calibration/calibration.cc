@@ -325,6 +325,7 @@ std::string FormatCalibrationYaml(const Calibration& c) {
     out << "    latitude_deg: " << YamlNumber(p.nominal_angles.latitude_deg) << "\n";
     out << "    longitude_deg: " << YamlNumber(p.nominal_angles.longitude_deg) << "\n";
     out << "    used: " << (p.used ? "true" : "false") << "\n";
+    if (p.predicted) out << "    predicted: true\n";
     if (!p.reason.empty()) out << "    reason: " << Quoted(p.reason) << "\n";
     out << "    corners: " << p.corners << "\n";
     Line(out, "    ", "rms_px", p.rms_px);
@@ -425,6 +426,7 @@ Calibration ReadCalibrationYaml(const std::filesystem::path& path) {
     pc.index = p.Integer("index", 0, 1 << 20);
     pc.nominal_angles = {p.Number("latitude_deg", -90, 90), p.Number("longitude_deg", -360, 720)};
     pc.used = p.Bool("used");
+    pc.predicted = p.Bool("predicted", false);
     pc.reason = p.String("reason", "");
     pc.corners = p.Integer("corners", 0, 1 << 20);
     pc.rms_px = OptionalNumber(p, "rms_px", 0, kMaxPixels);

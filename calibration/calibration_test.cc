@@ -170,6 +170,8 @@ TEST(CalibrationYaml, RoundTripsExactly) {
   c.positions[1].rms_px = std::numeric_limits<double>::quiet_NaN();
   c.pose_covariance[1].setZero();
   c.pose_global_covariance[1].setZero();
+  c.positions[2].predicted = true;  // posed by the gantry: its covariance has no cross block
+  c.pose_global_covariance[2].setZero();
   c.observations = 1234;
   c.degrees_of_freedom = 2000;
   c.residual_rms_px = 0.11;
@@ -205,6 +207,9 @@ TEST(CalibrationYaml, RoundTripsExactly) {
   EXPECT_EQ(r.camera.distortion, c.camera.distortion);
   EXPECT_EQ(r.global_covariance, c.global_covariance);
   EXPECT_EQ(r.pose_global_covariance[2], c.pose_global_covariance[2]);
+  EXPECT_EQ(r.pose_covariance[2], c.pose_covariance[2]);
+  EXPECT_TRUE(r.positions[2].predicted);
+  EXPECT_FALSE(r.positions[0].predicted);
   EXPECT_FALSE(r.positions[1].used);
   EXPECT_EQ(r.positions[1].reason, c.positions[1].reason);
   EXPECT_TRUE(std::isnan(r.positions[1].rms_px));

@@ -90,6 +90,12 @@ struct CalibrateOptions {
   // rig_margin) times the free poses': 5 % more RMS means an unmodelled
   // per-position scatter of at most sqrt(1.05^2 - 1) = 0.32 of the noise.
   double rig_margin = 0.05;
+  // With free poses, a position whose target view is dropped (the board lost
+  // at grazing angles) has no pose of its own. true: predict it from a
+  // parametric gantry fitted to the same views (as the gantry model would),
+  // with the scatter of the free poses about that gantry as its covariance,
+  // so that its images are still used. false: leave the position out.
+  bool predict_unseen_poses = true;
   int min_corners_per_view = 8;      // fewer: the view is dropped (a pose has 6 unknowns)
   double max_view_tilt_deg = 80;     // board normal against the camera axis; steeper: dropped as grazing
   // Limits beyond which the calibration is unusable (degenerate views).

@@ -62,6 +62,10 @@ struct PositionCalibration {
   int index = 0;               // the manifest's position index
   acquisition::GantryAngles nominal_angles;
   bool used = false;           // false: no pose (the view was left out); see reason
+  // The pose comes from the fitted gantry, not from this position's own view
+  // (its board was not usable); with free poses its covariance is the scatter
+  // of the free poses about the gantry, uncorrelated with the globals.
+  bool predicted = false;
   std::string reason;          // why left out
   acquisition::Pose camera_from_luminaire;
   int corners = 0;             // observations used
