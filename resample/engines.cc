@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 #include "nfp/core/error.h"
 #include "resample/internal.h"
@@ -552,9 +553,16 @@ class SplatEngine : public Engine {
 
 }  // namespace
 
+Eigen::Vector2d DirectionTriangulation::Angular(const Eigen::Vector2d& mu) {
+  const double r = mu.norm();
+  if (!(r > 0)) return mu;
+  return mu * (std::asin(std::min(r, 1.0)) / (r * (std::numbers::pi / 2)));
+}
+
 void DirectionTriangulation::Build(const std::vector<Eigen::Vector2d>& mu, const std::vector<int>& ids) {
   NFP_CHECK_EQ(mu.size(), ids.size());
-  mu_ = mu;
+  mu_.resize(mu.size());
+  for (size_t i = 0; i < mu.size(); ++i) mu_[i] = Angular(mu[i]);
   ids_ = ids;
   tris_.clear();
   bucket_start_.assign(kBuckets * kBuckets + 1, 0);
@@ -625,9 +633,10 @@ void DirectionTriangulation::Build(const std::vector<Eigen::Vector2d>& mu, const
   }
 }
 
-bool DirectionTriangulation::Locate(const Eigen::Vector2d& q, std::array<int, 3>& ids, std::array<double, 3>& weights,
+bool DirectionTriangulation::Locate(const Eigen::Vector2d& q_mu, std::array<int, 3>& ids, std::array<double, 3>& weights,
                                     std::array<Eigen::Vector2d, 3>* corners) const {
   if (tris_.empty()) return false;
+  const Eigen::Vector2d q = Angular(q_mu);
   const int bx = std::clamp(static_cast<int>((q.x() + 1.0) * 0.5 * kBuckets), 0, kBuckets - 1);
   const int by = std::clamp(static_cast<int>((q.y() + 1.0) * 0.5 * kBuckets), 0, kBuckets - 1);
   const size_t b = static_cast<size_t>(by * kBuckets + bx);

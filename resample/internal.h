@@ -47,6 +47,12 @@ struct SampleLattice {
 // one patch point, with point location.
 class DirectionTriangulation {
  public:
+  // Directions are triangulated and interpolated in azimuthal equidistant
+  // coordinates (theta / 90 deg along the azimuth), not in mu: in mu the rings
+  // of a gantry crowd towards the rim (mu = sin theta), and a radiance that
+  // falls off with theta is concave in mu there, so linear weights in mu
+  // underestimate it between rings. Corners come back in these coordinates.
+  static Eigen::Vector2d Angular(const Eigen::Vector2d& mu);
   // `mu` are the directions, `ids` what each stands for (camera indices).
   void Build(const std::vector<Eigen::Vector2d>& mu, const std::vector<int>& ids);
   // For q inside a triangle: its three ids and barycentric weights, true.

@@ -36,7 +36,16 @@ using nlohmann::json;
 // in quadrature), and the flux from the .wlf within 1 % of the true flux.
 constexpr double kTotalVsPredicted = 0.20;
 constexpr double kFluxTolerance = 0.01;
-// Small rigs: 30 positions (60 for the room's full sphere) at 320 x 240.
+// The .wlf against the field it encodes: Haar details have zero mean, so only
+// the quantization of the root changes the flux: by 3e-6 to 1.3e-4 here,
+// depending on the step the auto budget chose.
+constexpr double kCodecFluxTolerance = 1e-3;
+// Small rigs at 320 x 240. The flux needs cameras close enough in angle
+// where each scene's light field changes: the lamp meets 1 % with 30
+// positions (-0.4 %), the spheres need 200 (-0.9 %; -6.7 % with 30: their
+// light falls off between the rings at 53 and 77 degrees), and the room,
+// whose gantry visits the whole sphere so that half the positions see the
+// window, 400 (+0.2 %; -12 % with 60).
 constexpr int kPositions = 30;
 
 using test_support::Replace;
@@ -54,29 +63,19 @@ fs::path Root() {
 struct SceneCase {
   std::string scene;
   std::string patch;
-  // Relative flux error against truth that the resampler leaves on this small
-  // rig (measured with the true calibration, 30 positions, 8x8x16x16: lamp
-  // -14 %, spheres -12 %, room -17 %, of which 5 %, 1 % and 2 % are cells no
-  // camera covers and the rest interpolation between cameras 25 degrees
-  // apart across sharp angular structure; with 200 positions spheres and room
-  // come to -1.8 % and -2.7 %). Issue 6's 1 % is met by the pipeline's own
-  // part (kFluxTolerance: the .wlf against the field it encodes), not yet by
-  // resampling at this camera density.
-  double resampling_flux_tolerance = 0;
   std::vector<std::pair<std::string, std::string>> edits;  // on the small rig
   int positions = kPositions;
   bool exr = false;
 };
 
 SceneCase Case(const std::string& scene) {
-  if (scene == "lamp") return {"lamp", "opening", 0.16, {}, kPositions, true};  // EXR frames: the NaN test damages one
-  if (scene == "spheres") return {"spheres", "below", 0.14, {}};
+  if (scene == "lamp") return {"lamp", "opening", {}, kPositions, true};  // EXR frames: the NaN test damages one
+  if (scene == "spheres") return {"spheres", "below", {}, 200};
   // The window faces -y: the gantry is centred on it, with a longer arm, and
   // visits the whole sphere; the board, twice the default's size so that its
   // markers stay readable at 1.5 m, hangs in the window plane facing out.
   return {"room",
           "window",
-          0.19,
           {{"arm_length_m: 1.0", "arm_length_m: 1.5"},
            {"center_in_luminaire_m: [0, 0, 0]", "center_in_luminaire_m: [2, 0, 1.3]"},
            {"hemisphere: lower", "hemisphere: full"},
@@ -85,7 +84,7 @@ SceneCase Case(const std::string& scene) {
            {"margin_m: 0.05", "margin_m: 0.1"},
            {"rvec: [0, 0, 0]", "rvec: [-1.5707963267948966, 0, 0]"},
            {"tvec_m: [-0.25, -0.2, 0]", "tvec_m: [1.5, -0.01, 1.7]"}},
-          2 * kPositions};
+          400};
 }
 
 // Simulates a scene once per test binary.
@@ -204,13 +203,13 @@ TEST_P(Scenes, BudgetFluxAndReport) {
   const double true_lm = 4 * wlf.patch().area_m2() * sum / static_cast<double>(truth.samples());
   const double wlf_lm = codec::TotalFlux(wlf).luminous_lm;
   EXPECT_NEAR(p["flux"]["truth_lm"].get<double>(), true_lm, 1e-6 * true_lm);
-  EXPECT_NEAR(wlf_lm, true_lm, c.resampling_flux_tolerance * true_lm);
+  EXPECT_NEAR(wlf_lm, true_lm, kFluxTolerance * true_lm) << p["flux"].dump();
   // The measured field's flux (dense mean of lightfield_P.npy) against the .wlf's.
   const LightField field = io::ReadLightFieldNpy(out / ("lightfield_" + c.patch + ".npy"));
   double measured_sum = 0;
   for (float x : field.channel(0)) measured_sum += x;
   const double measured_lm = 4 * wlf.patch().area_m2() * measured_sum / static_cast<double>(field.samples());
-  EXPECT_NEAR(wlf_lm, measured_lm, kFluxTolerance * measured_lm);
+  EXPECT_NEAR(wlf_lm, measured_lm, kCodecFluxTolerance * measured_lm);
 }
 
 INSTANTIATE_TEST_SUITE_P(Pipeline, Scenes, testing::Values("lamp", "spheres", "room"),
@@ -252,8 +251,8 @@ TEST(PipelineFailures, BadCapturesFailClearlyAndLeaveTheOutputAsItWas) {
 
 TEST(PipelineReuse, RerunReusesAndAConfigChangeRedoesOnlyWhatItAffects) {
   const fs::path out = Root() / "out_reuse";
-  pipeline::Process(Capture("spheres"), Config(), out, Options());
-  const pipeline::ProcessResult again = pipeline::Process(Capture("spheres"), Config(), out, Options());
+  pipeline::Process(Capture("lamp"), Config(), out, Options());
+  const pipeline::ProcessResult again = pipeline::Process(Capture("lamp"), Config(), out, Options());
   for (const pipeline::StageOutcome& s : again.stages) EXPECT_TRUE(s.reused) << s.name;
   const std::string log = ReadFile(out / "log.txt", 1 << 20);
   EXPECT_NE(log.find("stage calibrate: reused"), std::string::npos) << log;
@@ -261,7 +260,7 @@ TEST(PipelineReuse, RerunReusesAndAConfigChangeRedoesOnlyWhatItAffects) {
 
   pipeline::ProcessOptions options = Options();
   options.budget = pipeline::ParseBudgetSpec("relative_rms:0.05");
-  const pipeline::ProcessResult changed = pipeline::Process(Capture("spheres"), Config(), out, options);
+  const pipeline::ProcessResult changed = pipeline::Process(Capture("lamp"), Config(), out, options);
   std::map<std::string, bool> reused;
   for (const pipeline::StageOutcome& s : changed.stages) reused[s.name] = s.reused;
   EXPECT_TRUE(reused.at("calibrate"));
@@ -270,7 +269,7 @@ TEST(PipelineReuse, RerunReusesAndAConfigChangeRedoesOnlyWhatItAffects) {
   EXPECT_FALSE(reused.at("encode"));
   EXPECT_FALSE(reused.at("report"));
   const json record = json::parse(ReadFile(out / ".stages/encode.json", 1 << 20));
-  EXPECT_EQ(record["summary"]["below"]["budget"]["kind"], "relative_rms");
+  EXPECT_EQ(record["summary"]["opening"]["budget"]["kind"], "relative_rms");
 }
 
 }  // namespace
