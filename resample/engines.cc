@@ -204,9 +204,11 @@ class InterpolationEngine : public Engine {
             if (!tri.Locate(q, cam, w, &corner)) continue;
             ++covered[static_cast<size_t>(kl)];
             if (nearest_) {
+              // The corners are in the triangulation's angular coordinates.
+              const Eigen::Vector2d qa = DirectionTriangulation::Angular(q);
               int best = 0;
               for (int i = 1; i < 3; ++i) {
-                if ((corner[i] - q).squaredNorm() < (corner[best] - q).squaredNorm()) best = i;
+                if ((corner[i] - qa).squaredNorm() < (corner[best] - qa).squaredNorm()) best = i;
               }
               w = {0, 0, 0};
               w[best] = 1;

@@ -105,7 +105,7 @@ TEST_P(Accuracy, RelativeRmsAgainstTruthWithinBound) {
 // through diffuse interreflections), both inside the measured figure. The
 // uniform scene (below) shows the machinery's own floor. Coverage: the
 // gantry's lowest ring leaves the outer directions uncovered (measured 86.7 %
-// of the disk's cells covered on the hemisphere, 82.7 % for the room).
+// of the disk's cells covered on the hemisphere, 90.6 % for the room).
 INSTANTIATE_TEST_SUITE_P(
     Scenes, Accuracy,
     ::testing::Values(AccuracyCase{"lamp", Method::kNearestCamera, 0.58, 0.85},           // 0.529
@@ -275,7 +275,7 @@ TEST(Resample, ResultsDoNotDependOnTheThreadCount) {
 }
 
 // A camera missing from the ring: the lowest ring's first camera left out of
-// the calibration. The hull shrinks where it stood and the triangles across
+// the calibration. The hull recedes where it stood and the triangles across
 // the gap grow; nothing breaks.
 TEST(Resample, ACameraMissingFromTheRing) {
   constexpr double kMaxErrorGrowth = 1.10;  // measured: below 1.01 for the lamp
@@ -298,7 +298,10 @@ TEST(Resample, ACameraMissingFromTheRing) {
     gap.positions[lowest].used = false;
     const ResampledLightField missing = Resample(m, gap, patch, options);
     EXPECT_EQ(missing.summary.positions_used, full.summary.positions_used - 1);
-    EXPECT_LT(missing.summary.covered_cells, full.summary.covered_cells) << MethodName(method);
+    // The gap reaches about 9 degrees inwards from the lowest ring, less than
+    // half of any 8^4 direction cell there: the mask may stay as it was, but
+    // it can only lose cells.
+    EXPECT_LE(missing.summary.covered_cells, full.summary.covered_cells) << MethodName(method);
     for (size_t i = 0; i < missing.coverage.size(); ++i) ASSERT_LE(missing.coverage[i], full.coverage[i]);
     const double e_full = RelativeRms(full.radiance, truth, full.coverage);
     const double e_missing = RelativeRms(missing.radiance, truth, full.coverage);  // on the same cells
