@@ -30,6 +30,7 @@ struct ResampleArgs {
   std::string grid = "32,32,32,32";
   std::string patch;
   int subsamples = 2;
+  std::string triangulation = "angular";
   int draws = 0;
   uint64_t seed = 1;
   int threads = 0;
@@ -100,6 +101,7 @@ int RunResample(const ResampleArgs& a) {
   options.method = resample::ParseMethod(a.method);
   options.grid = ParseGrid(a.grid);
   options.subsamples_per_axis = a.subsamples;
+  options.angular_triangulation = a.triangulation == "angular";
   options.calibration_draws = a.draws;
   options.seed = a.seed;
   options.threads = a.threads;
@@ -162,6 +164,9 @@ void SetupResample(CLI::App& app, Run& run) {
   app.add_option("--grid", a->grid, "N or Nu,Nv,Nk,Nl (powers of two)")->capture_default_str();
   app.add_option("--subsamples", a->subsamples, "stratified sub-samples per cell and axis")
       ->capture_default_str()->check(CLI::Range(1, 8));
+  app.add_option("--triangulation", a->triangulation,
+                 "camera directions triangulated in angular (azimuthal equidistant) coordinates or in mu (the old way, for comparison)")
+      ->capture_default_str()->check(CLI::IsMember({"angular", "mu"}));
   app.add_option("--patch", a->patch, "reference patch name (default: the manifest's first)");
   app.add_option("--calibration-draws", a->draws, "re-resamplings under calibrations drawn from the covariance")
       ->capture_default_str()->check(CLI::Range(0, 1000));

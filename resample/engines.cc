@@ -123,6 +123,7 @@ class InterpolationEngine : public Engine {
                       const std::vector<CameraView>& cameras, const Patch& patch, const SampleLattice& lattice,
                       int channels, bool with_noise, int threads)
       : nearest_(options.method == Method::kNearestCamera),
+        angular_(options.angular_triangulation),
         camera_(calibration.camera),
         cameras_(cameras),
         patch_(patch),
@@ -179,7 +180,7 @@ class InterpolationEngine : public Engine {
       std::vector<int64_t> covered(static_cast<size_t>(nkl), 0);
       std::vector<Eigen::Vector2d> mu;
       std::vector<int> ids;
-      DirectionTriangulation tri;
+      DirectionTriangulation tri(angular_);
       std::vector<std::pair<int, double>> share;  // camera, summed weight within one (k, l) cell
       for (int p_in_cell = 0; p_in_cell < s * s; ++p_in_cell) {
         const int64_t p = uv * s * s + p_in_cell;
@@ -205,7 +206,7 @@ class InterpolationEngine : public Engine {
             ++covered[static_cast<size_t>(kl)];
             if (nearest_) {
               // The corners are in the triangulation's angular coordinates.
-              const Eigen::Vector2d qa = DirectionTriangulation::Angular(q);
+              const Eigen::Vector2d qa = tri.Coordinates(q);
               int best = 0;
               for (int i = 1; i < 3; ++i) {
                 if ((corner[i] - qa).squaredNorm() < (corner[best] - qa).squaredNorm()) best = i;
@@ -263,6 +264,7 @@ class InterpolationEngine : public Engine {
 
  private:
   bool nearest_;
+  bool angular_;  // triangulate in angular coordinates
   acquisition::CameraIntrinsics camera_;
   std::vector<CameraView> cameras_;
   Patch patch_;
@@ -292,7 +294,8 @@ class SplatEngine : public Engine {
         channels_(channels),
         with_noise_(with_noise),
         threads_(threads),
-        angular_first_(options.pull_push_angular_first) {
+        angular_first_(options.pull_push_angular_first),
+        angular_(options.angular_triangulation) {
     const acquisition::CameraIntrinsics& cam = calibration.camera;
     const int w = cam.width_px, h = cam.height_px;
     rays_.resize(static_cast<size_t>(w) * h);
@@ -418,7 +421,7 @@ class SplatEngine : public Engine {
     }
     PullPush(base);
     if (progress) progress("pull-push", 1, 1);
-    const std::vector<float> hull = HullCoverage(calibration_, cameras_, patch_, lattice_, threads_);
+    const std::vector<float> hull = HullCoverage(angular_, calibration_, cameras_, patch_, lattice_, threads_);
     ResampledLightField out;
     out.radiance = LightField(g, channels_);
     out.noise_variance = LightField(g, channels_);
@@ -549,22 +552,23 @@ class SplatEngine : public Engine {
   bool with_noise_;
   int threads_;
   bool angular_first_;
+  bool angular_;  // the hull's triangulation in angular coordinates
   std::vector<Eigen::Vector3d> rays_;  // per pixel, camera frame
   std::vector<double> weight_, sum_, var_;
 };
 
 }  // namespace
 
-Eigen::Vector2d DirectionTriangulation::Angular(const Eigen::Vector2d& mu) {
+Eigen::Vector2d DirectionTriangulation::Coordinates(const Eigen::Vector2d& mu) const {
   const double r = mu.norm();
-  if (!(r > 0)) return mu;
+  if (!angular_ || !(r > 0)) return mu;
   return mu * (std::asin(std::min(r, 1.0)) / (r * (std::numbers::pi / 2)));
 }
 
 void DirectionTriangulation::Build(const std::vector<Eigen::Vector2d>& mu, const std::vector<int>& ids) {
   NFP_CHECK_EQ(mu.size(), ids.size());
   mu_.resize(mu.size());
-  for (size_t i = 0; i < mu.size(); ++i) mu_[i] = Angular(mu[i]);
+  for (size_t i = 0; i < mu.size(); ++i) mu_[i] = Coordinates(mu[i]);
   ids_ = ids;
   tris_.clear();
   bucket_start_.assign(kBuckets * kBuckets + 1, 0);
@@ -638,7 +642,7 @@ void DirectionTriangulation::Build(const std::vector<Eigen::Vector2d>& mu, const
 bool DirectionTriangulation::Locate(const Eigen::Vector2d& q_mu, std::array<int, 3>& ids, std::array<double, 3>& weights,
                                     std::array<Eigen::Vector2d, 3>* corners) const {
   if (tris_.empty()) return false;
-  const Eigen::Vector2d q = Angular(q_mu);
+  const Eigen::Vector2d q = Coordinates(q_mu);
   const int bx = std::clamp(static_cast<int>((q.x() + 1.0) * 0.5 * kBuckets), 0, kBuckets - 1);
   const int by = std::clamp(static_cast<int>((q.y() + 1.0) * 0.5 * kBuckets), 0, kBuckets - 1);
   const size_t b = static_cast<size_t>(by * kBuckets + bx);
@@ -659,7 +663,7 @@ bool DirectionTriangulation::Locate(const Eigen::Vector2d& q_mu, std::array<int,
   return false;
 }
 
-std::vector<float> HullCoverage(const calibration::Calibration& calibration, const std::vector<CameraView>& cameras,
+std::vector<float> HullCoverage(bool angular_triangulation, const calibration::Calibration& calibration, const std::vector<CameraView>& cameras,
                                 const Patch& patch, const SampleLattice& lattice, int threads) {
   const GridShape& g = lattice.shape;
   const int s = lattice.per_axis;
@@ -671,7 +675,7 @@ std::vector<float> HullCoverage(const calibration::Calibration& calibration, con
     std::vector<int64_t> covered(static_cast<size_t>(nkl), 0);
     std::vector<Eigen::Vector2d> mu;
     std::vector<int> ids;
-    DirectionTriangulation tri;
+    DirectionTriangulation tri(angular_triangulation);
     for (int b = 0; b < s; ++b) {
       for (int a = 0; a < s; ++a) {
         const Eigen::Vector3d p = lattice.Point(patch, u, v, a, b);

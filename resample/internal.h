@@ -52,7 +52,9 @@ class DirectionTriangulation {
   // of a gantry crowd towards the rim (mu = sin theta), and a radiance that
   // falls off with theta is concave in mu there, so linear weights in mu
   // underestimate it between rings. Corners come back in these coordinates.
-  static Eigen::Vector2d Angular(const Eigen::Vector2d& mu);
+  // angular = false keeps mu itself (ResampleOptions::angular_triangulation).
+  explicit DirectionTriangulation(bool angular = true) : angular_(angular) {}
+  Eigen::Vector2d Coordinates(const Eigen::Vector2d& mu) const;
   // `mu` are the directions, `ids` what each stands for (camera indices).
   void Build(const std::vector<Eigen::Vector2d>& mu, const std::vector<int>& ids);
   // For q inside a triangle: its three ids and barycentric weights, true.
@@ -67,7 +69,8 @@ class DirectionTriangulation {
     Eigen::Vector2d origin;    // mu_[v[0]]
     Eigen::Matrix2d inverse;   // (b - a, c - a)^-1
   };
-  std::vector<Eigen::Vector2d> mu_;
+  bool angular_;
+  std::vector<Eigen::Vector2d> mu_;  // in Coordinates()
   std::vector<int> ids_;
   std::vector<Tri> tris_;
   static constexpr int kBuckets = 16;  // per axis over mu in [-1, 1]
@@ -92,7 +95,7 @@ std::unique_ptr<Engine> MakeEngine(const ResampleOptions& options, const calibra
 // The hull coverage of the sub-samples of every (k, l) cell at every (u, v)
 // cell, from geometry alone (cameras that see each spatial sub-sample point):
 // the fraction, in grid order (channel-less).
-std::vector<float> HullCoverage(const calibration::Calibration& calibration, const std::vector<CameraView>& cameras,
+std::vector<float> HullCoverage(bool angular_triangulation, const calibration::Calibration& calibration, const std::vector<CameraView>& cameras,
                                 const Patch& patch, const SampleLattice& lattice, int threads);
 
 }  // namespace nfp::resample::internal

@@ -86,6 +86,10 @@ struct ResampleOptions {
   // Splatting's pull-push: halve the direction axes first (true) or all four
   // together as the Lumigraph did (false).
   bool pull_push_angular_first = true;
+  // Triangulate camera directions in azimuthal equidistant coordinates (true)
+  // or in the Nusselt mu_x, mu_y (false: linear weights in mu underestimate a
+  // radiance that falls off with theta near the rim; kept for comparison).
+  bool angular_triangulation = true;
   void Validate() const;           // throws nfp::Error naming the field
 };
 
