@@ -181,7 +181,9 @@ TEST(Calibrate, CovarianceMatchesMonteCarloResolves) {
   };
   std::vector<Probe> probes;
   for (size_t i = 0; i < ref.positions.size(); ++i) {
-    if (!ref.positions[i].used) continue;
+    // Positions posed from their own views (a predicted pose's spread is the
+    // gantry scatter, not part of the projection sigma).
+    if (!ref.positions[i].used || ref.positions[i].predicted) continue;
     for (int gy = 0; gy < 6; ++gy) {
       for (int gx = 0; gx < 8; ++gx) {
         const Eigen::Vector2d px((gx + 0.5) / 8 * ref.camera.width_px - 0.5, (gy + 0.5) / 6 * ref.camera.height_px - 0.5);

@@ -103,7 +103,8 @@ nlohmann::json TruthBudget::ToJson() const {
 
 nlohmann::json PredictedBudget::ToJson() const {
   return {{"data_rms", data_rms},       {"noise", noise}, {"calibration", calibration},
-          {"measurement", measurement}, {"compression_equation5", compression_equation5},
+          {"measurement", measurement}, {"sampling", std::isfinite(sampling) ? nlohmann::json(sampling) : nlohmann::json(nullptr)},
+          {"compression_equation5", compression_equation5},
           {"total", total}};
 }
 

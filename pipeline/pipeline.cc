@@ -6,6 +6,8 @@
 #include <cstdio>
 #include <ctime>
 #include <sstream>
+#include <unordered_map>
+#include <utility>
 
 #include "nfp/acquisition/poses_yaml.h"
 #include "nfp/codec/photometry.h"
@@ -34,6 +36,9 @@ constexpr int kFallbackQuantizationBits = 12;
 // (mu = sin 45 deg), the patch's diagonal filling this fraction of the width.
 constexpr double kObliqueMu = 0.7071067811865476;
 constexpr double kViewFill = 0.8;
+// A cell's mean in the held-out check needs this many pixels: with fewer, its
+// noise (read noise over a few pixels) would dominate the cell-level residual.
+constexpr int64_t kMinHeldOutCellPixels = 4;
 
 double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
@@ -567,10 +572,12 @@ class Runner {
                             {"has_truth", has_truth_}}},
                {"config", config_.ToJson()},
                {"calibration", CalibrationJson(calibration_, calibrate_summary_, has_truth_ ? &truth_poses_ : nullptr)}};
+    // Held-out positions first: their cell-level residuals are the predicted
+    // budget's sampling part.
+    report_["held_out"] = HeldOut(work);
     report_["patches"] = json::array();
     for (PatchData& p : patches_) report_["patches"].push_back(PatchReport(p, with_truth, work));
     PositionFigure(work);
-    report_["held_out"] = HeldOut(work);
     report_["figures"] = json::array();
     for (const Figure& f : figures_) report_["figures"].push_back("figures/" + f.file_name());
     fs::remove_all(work);
@@ -594,7 +601,11 @@ class Runner {
     pred.calibration = RmsOfVariance(p.resampled.calibration_variance) / denom;
     pred.measurement = Quadrature({pred.noise, pred.calibration});
     pred.compression_equation5 = stats.predicted_rms / denom;
-    pred.total = Quadrature({pred.measurement, pred.compression_equation5});
+    const json& held_patches = std::as_const(report_)["held_out"]["patches"];  // const: no members made up
+    if (held_patches.contains(n) && held_patches[n]["sampling_relative_rms"].is_number()) {
+      pred.sampling = held_patches[n]["sampling_relative_rms"].get<double>();
+    }
+    pred.total = Quadrature({pred.measurement, std::isfinite(pred.sampling) ? pred.sampling : 0.0, pred.compression_equation5});
     json budget = {{"predicted", pred.ToJson()}, {"truth", nullptr}};
     const codec::Flux flux = codec::TotalFlux(p.compressed);
     json flux_json = {{"compressed_lm", flux.luminous_lm}, {"measured_lm", LuminousFluxDense(measured, p.patch)},
@@ -787,13 +798,20 @@ class Runner {
     }
     const int count = std::min<int>(config_.held_out_positions, static_cast<int>(used.size()) - 3);
     if (count <= 0) {
-      return {{"positions", positions}, {"mean_relative_rms", nullptr},
+      return {{"positions", positions}, {"mean_relative_rms", nullptr}, {"patches", json::object()},
               {"note", config_.held_out_positions ? "too few positions to hold one out" : "not asked for"}};
     }
     resample::ResampleOptions options = config_.MakeResampleOptions();
     options.calibration_draws = 0;  // the check is on the radiance, not its spread
     const resample::Photometry photometry(manifest_, calibration_.camera);
     double sum_rel = 0;
+    // Per patch, pooled over the held-out positions: pixel-weighted sums of
+    // the cell-level squared residual, of the cell means' noise variance and
+    // of the squared observed cell means, for the predicted budget's sampling
+    // part: the ratio of the pooled sums, so that a camera that sees mostly
+    // dark cells weighs by its light rather than blowing up its own ratio.
+    std::vector<double> pooled_d2(patches_.size(), 0.0), pooled_var(patches_.size(), 0.0), pooled_o2(patches_.size(), 0.0);
+    std::vector<int> sampling_count(patches_.size(), 0);
     for (int j = 0; j < count; ++j) {
       const int i = used[static_cast<size_t>((j + 0.5) * static_cast<double>(used.size()) / count)];
       calibration::Calibration without = calibration_;
@@ -822,6 +840,14 @@ class Runner {
       const Eigen::Vector3d centre = CameraCentre(pose);
       double d2 = 0, o2 = 0, var = 0;
       int64_t pixels = 0;
+      // Per patch and cell the pixels see: sums of observed, predicted and
+      // variance, so that the comparison can also be made at the grid's own
+      // resolution (the pixel-level one includes detail finer than a cell).
+      struct CellSums {
+        int64_t pixels = 0;
+        double observed = 0, predicted = 0, variance = 0;
+      };
+      std::vector<std::unordered_map<int64_t, CellSums>> cells(patches_.size());
       render::View seen = view;  // the observed image where compared, for the figure
       for (float& x : seen.radiance.data) x = 0;
       for (int y = 0; y < view.height(); ++y) {
@@ -831,6 +857,8 @@ class Runner {
           const Eigen::Vector3d ray = pose.rotation.transpose() * calibration_.camera.Unproject({double(x), double(y)});
           double best = INFINITY;
           bool covered = false;
+          size_t seen_patch = 0;
+          int64_t seen_cell = 0;
           for (size_t k = 0; k < patches_.size(); ++k) {
             const render::PatchHit hit = render::IntersectPatch(patches_[k].patch, centre, ray);
             if (!hit.front || hit.distance_m >= best) continue;
@@ -838,17 +866,25 @@ class Runner {
             const GridShape& g = fields[k].shape();
             std::array<int, 4> cell{};
             for (int a = 0; a < 4; ++a) cell[a] = std::min(g.size[a] - 1, static_cast<int>(hit.q[a] * g.size[a]));
-            covered = coverage[k][g.Index(cell[0], cell[1], cell[2], cell[3])] != 0;
+            seen_patch = k;
+            seen_cell = g.Index(cell[0], cell[1], cell[2], cell[3]);
+            covered = coverage[k][static_cast<size_t>(seen_cell)] != 0;
           }
           bool valid = covered;
           for (int c = 0; c < observed.channels && valid; ++c) valid = observed.Valid(c, x, y);
           if (!valid) continue;
+          CellSums& sums = cells[seen_patch][seen_cell];
+          ++sums.pixels;
           for (int c = 0; c < observed.channels; ++c) {
             const double o = observed.radiance[observed.Offset(c, x, y)];
             const double d = view.radiance.at(x, y, c) - o;
             d2 += d * d;
             o2 += o * o;
             var += observed.variance[observed.Offset(c, x, y)];
+            const double per_channel = 1.0 / observed.channels;  // the cell sums hold the mean over channels
+            sums.observed += o * per_channel;
+            sums.predicted += view.radiance.at(x, y, c) * per_channel;
+            sums.variance += observed.variance[observed.Offset(c, x, y)] * per_channel * per_channel;
             seen.radiance.data[(size_t(y) * view.width() + x) * view.channels() + c] = static_cast<float>(o);
           }
           ++pixels;
@@ -858,9 +894,36 @@ class Runner {
       const double obs_rms = std::sqrt(o2 / n);
       const double rel = obs_rms > 0 ? std::sqrt(d2 / n) / obs_rms : 0;
       const double noise = obs_rms > 0 ? std::sqrt(var / n) / obs_rms : 0;
+      // Cell level: each cell's mean observed radiance against its mean
+      // prediction, weighted by the pixels that saw it; cells seen by fewer
+      // than kMinHeldOutCellPixels pixels are too noisy to count.
+      json per_patch = json::object();
+      for (size_t k = 0; k < patches_.size(); ++k) {
+        double cd2 = 0, cvar = 0, co2 = 0;
+        int64_t used_cells = 0;
+        for (const auto& [cell, c] : cells[k]) {
+          if (c.pixels < kMinHeldOutCellPixels) continue;
+          const double w = static_cast<double>(c.pixels);
+          const double o = c.observed / w, d = c.predicted / w - o;
+          cd2 += w * d * d;
+          co2 += w * o * o;
+          cvar += c.variance / w;  // w times the variance of the cell's mean
+          ++used_cells;
+        }
+        if (used_cells == 0 || !(co2 > 0)) continue;
+        const double cell_rel = std::sqrt(cd2 / co2), cell_noise = std::sqrt(cvar / co2);
+        per_patch[patches_[k].patch.name] = {
+            {"cells", used_cells}, {"cell_relative_rms", cell_rel}, {"cell_noise_relative_rms", cell_noise},
+            {"cell_excess_relative_rms", std::sqrt(std::max(0.0, cell_rel * cell_rel - cell_noise * cell_noise))}};
+        pooled_d2[k] += cd2;
+        pooled_var[k] += cvar;
+        pooled_o2[k] += co2;
+        ++sampling_count[k];
+      }
       positions.push_back({{"position", manifest_.positions[i].index}, {"pixels", pixels}, {"observed_rms", obs_rms},
                            {"relative_rms", rel}, {"noise_relative_rms", noise},
-                           {"excess_relative_rms", std::sqrt(std::max(0.0, rel * rel - noise * noise))}});
+                           {"excess_relative_rms", std::sqrt(std::max(0.0, rel * rel - noise * noise))},
+                           {"patches", per_patch}});
       sum_rel += rel;
       log_("  held out position " + std::to_string(manifest_.positions[i].index) + ": its image predicted to " +
            Pct(rel) + " relative RMS over " + std::to_string(pixels) + " px (image noise " + Pct(noise) + ")");
@@ -878,7 +941,15 @@ class Runner {
                    .png = ReadFile(png, 64 << 20)});
       }
     }
-    return {{"positions", positions}, {"mean_relative_rms", sum_rel / count},
+    json sampling = json::object();
+    for (size_t k = 0; k < patches_.size(); ++k) {
+      const bool known = sampling_count[k] > 0 && pooled_o2[k] > 0;
+      const double excess2 = known ? std::max(0.0, (pooled_d2[k] - pooled_var[k]) / pooled_o2[k]) : 0.0;
+      sampling[patches_[k].patch.name] = {
+          {"sampling_relative_rms", known ? json(std::sqrt(excess2)) : json(nullptr)},
+          {"positions", sampling_count[k]}};
+    }
+    return {{"positions", positions}, {"mean_relative_rms", sum_rel / count}, {"patches", sampling},
             {"note", "each position resampled out and predicted from the compressed light field"}};
   }
 
@@ -963,6 +1034,7 @@ std::string FormatSummary(const ProcessResult& r) {
     } else {
       const json& t = b["predicted"];
       s << "    error (predicted, relative RMS): noise " << Pct(t["noise"]) << ", calibration " << Pct(t["calibration"])
+        << ", sampling " << (t["sampling"].is_number() ? Pct(t["sampling"]) : std::string("not measured"))
         << ", compression " << Pct(t["compression_equation5"]) << ";  total " << Pct(t["total"]) << "\n";
     }
     const json& f = p["flux"];

@@ -144,7 +144,8 @@ TEST_F(Runner, WritesEveryOutputAndTheBudgetAddsUp) {
   json broken = report;
   broken["patches"][0].erase("flux");
   broken["stages"][0]["key"] = "not hex";
-  EXPECT_EQ(testing_support::JsonSchemaErrors(schema, broken).size(), 2u);
+  broken["held_out"]["patches"]["opening"] = {{"positions", 1}};  // a map member without its sampling figure
+  EXPECT_EQ(testing_support::JsonSchemaErrors(schema, broken).size(), 3u);
   const json& t = report["patches"][0]["budget"]["truth"];
   ASSERT_TRUE(t.is_object());
   // The stand-in adds exactly kStandInNoise of the (noisy field's) RMS.

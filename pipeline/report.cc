@@ -255,6 +255,9 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
       const json& t = b["predicted"];
       h << "<tr><td>predicted: image noise</td><td>" << Percent(t, "noise") << "</td></tr>"
         << "<tr><td>predicted: calibration (covariance draws)</td><td>" << Percent(t, "calibration") << "</td></tr>"
+        << "<tr><td>predicted: angular sampling (held-out positions, cell level)</td><td>"
+        << (t.contains("sampling") && t["sampling"].is_number() ? Percent(t, "sampling") : std::string("not measured"))
+        << "</td></tr>"
         << "<tr><td>predicted: compression, equation 5</td><td>" << Percent(t, "compression_equation5") << "</td></tr>"
         << "<tr><th>predicted total</th><th>" << Percent(t, "total") << "</th></tr>\n";
     }

@@ -29,7 +29,7 @@ inline void CheckJsonSchema(const nlohmann::json& schema, const nlohmann::json& 
                             std::vector<std::string>* errors) {
   static const std::set<std::string> kKnown = {"$schema", "$id", "title", "description", "type", "enum", "required",
                                                "properties", "items", "minimum", "maximum", "minItems", "maxItems",
-                                               "pattern"};
+                                               "pattern", "additionalProperties"};
   for (const auto& [key, value] : schema.items()) {
     if (!kKnown.count(key)) errors->push_back(where + ": schema keyword '" + key + "' is outside the checked subset");
   }
@@ -70,6 +70,13 @@ inline void CheckJsonSchema(const nlohmann::json& schema, const nlohmann::json& 
     }
     for (const auto& [key, sub] : properties.items()) {
       if (v.contains(key)) CheckJsonSchema(sub, v[key], where + "/" + key, errors);
+    }
+    // additionalProperties as a schema (a map keyed by names, e.g. patches):
+    // every member not named in properties must match it.
+    if (schema.contains("additionalProperties") && schema["additionalProperties"].is_object()) {
+      for (const auto& [key, member] : v.items()) {
+        if (!properties.contains(key)) CheckJsonSchema(schema["additionalProperties"], member, where + "/" + key, errors);
+      }
     }
   }
   if (v.is_array()) {

@@ -35,6 +35,11 @@ using nlohmann::json;
 // Issue 6: the measured total error within 20 % of the prediction (the parts
 // in quadrature), and the flux from the .wlf within 1 % of the true flux.
 constexpr double kTotalVsPredicted = 0.20;
+// Without truth, the held-out positions estimate the angular sampling error.
+// Leaving a camera out doubles the spacing around it, so the estimate errs
+// high: measured 1.4-2.7 times the true resampling error on the lamp and
+// the spheres, 0.8-0.9 on the room (fewer, dimmer views of the window).
+constexpr double kHeldOutSamplingLow = 0.5, kHeldOutSamplingHigh = 3.5;
 constexpr double kFluxTolerance = 0.01;
 // The .wlf against the field it encodes: Haar details have zero mean, so only
 // the quantization of the root changes the flux: by 3e-6 to 1.3e-4 here,
@@ -118,7 +123,7 @@ pipeline::PipelineConfig Config() {
       "format_version: 1\nname: e2e\ngrid: {u: 8, v: 8, kappa: 16, lambda: 16}\n"
       "resample: {method: interpolate, subsamples: 2, calibration_draws: 2}\n"
       "encode: {budget: auto}\n"
-      "report: {rate_distortion: [0.02, 0.1, 0.3], held_out_positions: 1, view_size_px: 48}\n",
+      "report: {rate_distortion: [0.02, 0.1, 0.3], held_out_positions: 3, view_size_px: 48}\n",
       "e2e.yaml");
 }
 
@@ -189,6 +194,12 @@ TEST_P(Scenes, BudgetFluxAndReport) {
     const double quadrature = std::hypot(part, point["compression_relative_rms"].get<double>());
     EXPECT_NEAR(point["total_relative_rms"].get<double>(), quadrature, kTotalVsPredicted * quadrature) << point.dump();
   }
+  // The predicted (no-truth) budget's sampling part against the measured resampling error.
+  const json& predicted_budget = p["budget"]["predicted"];
+  ASSERT_TRUE(predicted_budget["sampling"].is_number()) << predicted_budget.dump();
+  const double sampling_ratio = predicted_budget["sampling"].get<double>() / t["resample_estimated_calibration"].get<double>();
+  EXPECT_GT(sampling_ratio, kHeldOutSamplingLow) << predicted_budget.dump();
+  EXPECT_LT(sampling_ratio, kHeldOutSamplingHigh) << predicted_budget.dump();
   // Calibration helps: the estimated calibration is nearer the truth than the nominal rig.
   EXPECT_LT(t["resample_estimated_calibration"].get<double>(), t["resample_nominal_calibration"].get<double>());
 

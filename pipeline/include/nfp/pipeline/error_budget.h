@@ -24,6 +24,7 @@
 #include <initializer_list>
 #include <nlohmann/json.hpp>
 #include <string>
+#include <limits>
 #include <vector>
 
 #include "nfp/core/grid.h"
@@ -80,8 +81,12 @@ struct PredictedBudget {
   double noise = 0;                     // RmsOfVariance(noise_variance) / data_rms
   double calibration = 0;               // RmsOfVariance(calibration_variance) / data_rms
   double measurement = 0;               // Quadrature(noise, calibration)
+  // Angular sampling: the held-out positions' cell-level residual beyond
+  // image noise (NaN when none was held out). Holding a camera out doubles the
+  // spacing around it, so this errs high.
+  double sampling = std::numeric_limits<double>::quiet_NaN();
   double compression_equation5 = 0;
-  double total = 0;                     // Quadrature(measurement, compression_equation5)
+  double total = 0;                     // Quadrature(measurement, sampling if known, compression_equation5)
   nlohmann::json ToJson() const;
 };
 

@@ -28,7 +28,11 @@
 
 namespace nfp::pipeline {
 
-inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 1";
+// Part of every stage's cache key: bump it when a stage's output changes for
+// the same inputs, so that a rerun redoes it instead of reusing a stale one.
+// 2: poses predicted for unseen positions, angular triangulation, held-out
+// sampling in the predicted budget.
+inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 2";
 
 // The libraries a run calls: LibraryStages() gives the real ones
 // (calibration::CalibrateCapture, resample::Resample); tests may put in
