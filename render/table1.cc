@@ -161,20 +161,25 @@ Table1Scene ComputeTable1Scene(const std::string& scene, const LightField& field
   return out;
 }
 
+std::string TruthCacheKey(const std::string& scene_text, const Patch& patch, const GridShape& shape,
+                          const acquisition::TruthOptions& options, int tracer_revision) {
+  std::ostringstream key;
+  key << kTruthCacheVersion << " tracer=" << tracer_revision << '\n'
+      << scene_text << '\n'
+      << PatchKey(patch) << '\n'
+      << shape.ToString() << " s=" << options.samples_per_axis << " seed=" << options.seed
+      << " bounces=" << options.tracer.max_bounces << " roulette=" << options.tracer.roulette_after
+      << " bvh=" << options.tracer.bvh_min_objects << " nee=" << options.tracer.next_event;
+  return key.str();
+}
+
 LightField CachedTrueLightField(const acquisition::Scene& scene, const std::string& scene_text, const Patch& patch,
                                 const GridShape& shape, const acquisition::TruthOptions& options,
                                 const fs::path& cache_dir, bool* from_cache, double* seconds,
                                 const acquisition::ProgressCallback& progress) {
   options.Validate();
   ValidateGridShape(shape, "grid");
-  std::ostringstream key;
-  key << kTruthCacheVersion << '\n'
-      << scene_text << '\n'
-      << PatchKey(patch) << '\n'
-      << shape.ToString() << " s=" << options.samples_per_axis << " seed=" << options.seed
-      << " bounces=" << options.tracer.max_bounces << " roulette=" << options.tracer.roulette_after
-      << " bvh=" << options.tracer.bvh_min_objects << " nee=" << options.tracer.next_event;
-  const std::string k = key.str();
+  const std::string k = TruthCacheKey(scene_text, patch, shape, options);
   const fs::path path = cache_dir / (scene.name + "_" + patch.name + "_" + shape.ToString() + "_s" +
                                      std::to_string(options.samples_per_axis) + "_" +
                                      Hex64(XXH64(k.data(), k.size(), 0)) + ".npy");

@@ -157,5 +157,23 @@ TEST(Table1, TruthCacheReusesAndRebuilds) {
   fs::remove_all(dir);
 }
 
+// A new tracer revision is a new key (and so a new entry), as is any change
+// of the inputs; the same inputs give the same key.
+TEST(Table1, TruthCacheKeyCoversTracerRevision) {
+  const fs::path scene_file = fs::path(NFP_SCENES_DIR) / "spheres.yaml";
+  const std::string text = ReadFile(scene_file, 1 << 20);
+  const acquisition::Scene scene = acquisition::LoadScene(scene_file);
+  const GridShape shape = MakeGridShape(4, 4, 4, 4);
+  const acquisition::TruthOptions truth;
+  const std::string key = TruthCacheKey(text, scene.patches[0], shape, truth);
+  EXPECT_EQ(key, TruthCacheKey(text, scene.patches[0], shape, truth, acquisition::kTracerRevision));
+  EXPECT_NE(key, TruthCacheKey(text, scene.patches[0], shape, truth, acquisition::kTracerRevision + 1));
+  EXPECT_NE(key, TruthCacheKey(text, scene.patches[0], shape, truth, acquisition::kTracerRevision - 1));
+  acquisition::TruthOptions other = truth;
+  other.tracer.next_event = !truth.tracer.next_event;
+  EXPECT_NE(key, TruthCacheKey(text, scene.patches[0], shape, other));
+  EXPECT_NE(key, TruthCacheKey(text + " ", scene.patches[0], shape, truth));
+}
+
 }  // namespace
 }  // namespace nfp::render

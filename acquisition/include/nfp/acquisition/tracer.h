@@ -19,6 +19,14 @@
 
 namespace nfp::acquisition {
 
+// The revision of the tracer's output. Bump it whenever a change to the tracer
+// changes the radiance it returns for the same scene, options and seed, so
+// that caches of traced results (render's Table 1 truth cache) are rebuilt
+// instead of silently reused. Revision 1: the first tracer (NEE by uniform
+// area sampling); revision 2: MIS between light sampling and the diffuse
+// bounce (session 2, no fireflies next to emitters).
+inline constexpr int kTracerRevision = 2;
+
 // splitmix64 stream: seeded from (seed, stream, index) so every sample has its
 // own reproducible sequence.
 class Rng {

@@ -24,6 +24,7 @@
 
 #include "nfp/acquisition/light_field.h"
 #include "nfp/acquisition/scene.h"
+#include "nfp/acquisition/tracer.h"
 #include "nfp/codec/codec.h"
 #include "nfp/core/grid.h"
 #include "nfp/core/patch.h"
@@ -92,9 +93,17 @@ struct Table1Scene {
 Table1Scene ComputeTable1Scene(const std::string& scene, const LightField& field, const Patch& patch,
                                std::span<const double> keep_shares, const Table1Options& options = {});
 
+// The text CachedTrueLightField hashes to name a cache entry: the cache
+// format's version, `tracer_revision` (acquisition::kTracerRevision: a tracer
+// whose output changed must not reuse old entries), the scene file's text, the
+// patch, the grid and the truth options.
+std::string TruthCacheKey(const std::string& scene_text, const Patch& patch, const GridShape& shape,
+                          const acquisition::TruthOptions& options,
+                          int tracer_revision = acquisition::kTracerRevision);
+
 // The true light field of `scene` over `patch` (acquisition::TrueLightField),
-// read from `cache_dir` when an entry with the same key exists (the scene
-// file's text, the patch, the grid and the truth options, hashed with XXH64),
+// read from `cache_dir` when an entry with the same key exists (TruthCacheKey
+// with this build's tracer revision, hashed with XXH64),
 // else computed and stored there (.npy, atomically). A cache entry that cannot
 // be read or does not match is recomputed. `from_cache` and `seconds` (the
 // tracing time, now or when the entry was made; 0 if unknown) are filled
