@@ -8,6 +8,7 @@ add_executable(nfp
   render_command.cc
   report.cc
   resample_command.cc
+  scene_lookup.cc
   simulate_command.cc
   table1_command.cc)
 target_include_directories(nfp PRIVATE ${PROJECT_SOURCE_DIR})

@@ -6,6 +6,7 @@
 
 #include "cli/commands.h"
 #include "cli/progress.h"
+#include "cli/scene_lookup.h"
 #include "nfp/acquisition/capture.h"
 #include "nfp/core/error.h"
 
@@ -28,16 +29,6 @@ struct SimulateArgs {
   int threads = 0;
 };
 
-// A scene is a path to a .yaml file or the name of one in configs/scenes/.
-fs::path SceneFile(const std::string& scene) {
-  if (scene.ends_with(".yaml") || scene.find('/') != std::string::npos) return scene;
-  for (const fs::path& dir : {fs::path("configs/scenes"), fs::path(NFP_SOURCE_DIR) / "configs/scenes"}) {
-    if (fs::exists(dir / (scene + ".yaml"))) return dir / (scene + ".yaml");
-  }
-  throw Error({.field = "--scene", .value = scene,
-               .rule = "no such scene: give a .yaml path or one of spheres, lamp, room (configs/scenes/)"});
-}
-
 // A relative rig path that is not found here is looked up in the source tree,
 // so the default works from any directory.
 fs::path RigFile(const std::string& rig) {
@@ -48,7 +39,7 @@ fs::path RigFile(const std::string& rig) {
 }
 
 int RunSimulate(const SimulateArgs& a) {
-  const fs::path scene_file = SceneFile(a.scene);
+  const fs::path scene_file = SceneFile(a.scene, "--scene");
   const fs::path rig_file = RigFile(a.rig);
   const acquisition::RigSpec rig = acquisition::LoadRigSpec(rig_file);
   const acquisition::Scene scene = acquisition::LoadScene(scene_file);

@@ -14,6 +14,7 @@
 
 #include "cli/commands.h"
 #include "cli/progress.h"
+#include "cli/scene_lookup.h"
 #include "nfp/acquisition/light_field.h"
 #include "nfp/acquisition/scene.h"
 #include "nfp/core/error.h"
@@ -35,16 +36,6 @@ struct Table1Args {
   int threads = 0;
   uint64_t seed = 1;
 };
-
-// A scene is a path to a .yaml file or the name of one in configs/scenes/.
-fs::path SceneFile(const std::string& scene) {
-  if (scene.ends_with(".yaml") || scene.find('/') != std::string::npos) return scene;
-  for (const fs::path& dir : {fs::path("configs/scenes"), fs::path(NFP_SOURCE_DIR) / "configs/scenes"}) {
-    if (fs::exists(dir / (scene + ".yaml"))) return dir / (scene + ".yaml");
-  }
-  throw Error({.field = "--scenes", .value = scene,
-               .rule = "no such scene: give a .yaml path or one of spheres, lamp, room (configs/scenes/)"});
-}
 
 fs::path DefaultCache() {
   if (const char* xdg = std::getenv("XDG_CACHE_HOME"); xdg && *xdg) return fs::path(xdg) / "nfp" / "table1";
@@ -93,7 +84,7 @@ int RunTable1(const Table1Args& a) {
 
   std::vector<render::Table1Scene> results;
   for (const std::string& name : names) {
-    const fs::path file = SceneFile(name);
+    const fs::path file = SceneFile(name, "--scenes");
     const std::string text = ReadFile(file, 4 << 20);
     const acquisition::Scene scene = acquisition::LoadScene(file);
     const Patch& patch = scene.patches.front();
