@@ -65,8 +65,10 @@ int RunDemo(const DemoArgs& a) {
     acquisition::SimulateOptions options;  // as nfp simulate's defaults: truth at 32^4
     options.threads = a.threads;
     StagedProgress progress("simulate ");
+    acquisition::SimulateProgress callback;  // none when quiet: no bars
+    if (!a.quiet) callback = std::ref(progress);
     const acquisition::SimulateSummary s = acquisition::SimulateCapture(
-        rig, acquisition::LoadScene(scene_file), rig_file, scene_file, capture, options, std::ref(progress));
+        rig, acquisition::LoadScene(scene_file), rig_file, scene_file, capture, options, callback);
     progress.Finish();
     std::printf("1. simulate   %s photographs the lamp scene: %d positions + %d intrinsics views, %d frames at %dx%d px, "
                 "truth %s (%.1f s)\n",
@@ -94,7 +96,7 @@ void SetupDemo(CLI::App& app, Run& run) {
   app.add_option("-c,--config", a->config, "pipeline configuration: fast, balanced, accurate or a .yaml path")
       ->capture_default_str();
   app.add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
-  app.add_flag("-q,--quiet", a->quiet, "no log lines on stderr");
+  app.add_flag("-q,--quiet", a->quiet, "nothing on stderr but errors: no log lines, no progress bars");
   app.callback([&run, a] { run = [a] { return RunDemo(*a); }; });
 }
 

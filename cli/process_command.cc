@@ -44,6 +44,11 @@ pipeline::ProcessResult RunPipelineWithProgress(const fs::path& capture, const p
   auto bar = std::make_shared<std::unique_ptr<ProgressBar>>();
   auto label = std::make_shared<std::string>();
   auto mutex = std::make_shared<std::mutex>();
+  // Quiet means nothing on stderr but an error: no bars, no log lines.
+  if (quiet) {
+    options.console = [](const std::string&) {};
+    return pipeline::Process(capture, config, output, options);
+  }
   options.progress = [bar, label, mutex](const std::string& now, int64_t done, int64_t total) {
     std::lock_guard<std::mutex> lock(*mutex);
     if (now != *label || !*bar) {
@@ -54,10 +59,10 @@ pipeline::ProcessResult RunPipelineWithProgress(const fs::path& capture, const p
     (*bar)->Update(done);
     if (done >= total) bar->reset();
   };
-  options.console = [bar, mutex, quiet](const std::string& line) {
+  options.console = [bar, mutex](const std::string& line) {
     std::lock_guard<std::mutex> lock(*mutex);
     bar->reset();  // finish a bar's line before the log line
-    if (!quiet) std::fprintf(stderr, "%s\n", line.c_str());
+    std::fprintf(stderr, "%s\n", line.c_str());
   };
   pipeline::ProcessResult result = pipeline::Process(capture, config, output, options);
   bar->reset();
@@ -74,7 +79,8 @@ void SetupProcess(CLI::App& app, Run& run) {
                  "codec budget, overriding the configuration: auto, lossless, relative_rms:F, rms:X, bytes:N, count:N");
   app.add_option("--threads", a->threads, "threads (0: all cores; default: the configuration's)")
       ->check(CLI::NonNegativeNumber);
-  app.add_flag("-q,--quiet", a->quiet, "no log lines on stderr (the summary still goes to stdout)");
+  app.add_flag("-q,--quiet", a->quiet,
+               "nothing on stderr but errors: no log lines, no progress bars (the summary still goes to stdout)");
   app.callback([&run, a] { run = [a] { return RunProcess(*a); }; });
 }
 

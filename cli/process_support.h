@@ -13,7 +13,8 @@ namespace nfp::cli {
 namespace fs = std::filesystem;
 
 // pipeline::Process with the real stages, a progress bar per long stage and
-// the log on stderr (unless `quiet`). Throws what Process throws.
+// the log on stderr; with `quiet`, neither (nothing on stderr). Throws what
+// Process throws.
 pipeline::ProcessResult RunPipelineWithProgress(const fs::path& capture, const pipeline::PipelineConfig& config,
                                                 const fs::path& output,
                                                 const std::optional<pipeline::BudgetChoice>& budget, bool quiet);
