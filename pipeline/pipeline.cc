@@ -480,9 +480,10 @@ class Runner {
       const std::string& n = p.patch.name;
       for (const auto& [which, cal, field] :
            {std::tuple{"true", &truth, &p.true_calibration}, std::tuple{"nominal", &nominal, &p.nominal_calibration}}) {
+        // which = which: clang 14 (the fuzz build) cannot capture a structured binding.
         *field = options_.stages
                      .resample(manifest_, *cal, p.patch, ResampleOptionsFor(*cal),
-                               [this, &n, which](const std::string& stage, int64_t done, int64_t total) {
+                               [this, &n, which = which](const std::string& stage, int64_t done, int64_t total) {
                                  Progress(std::string("reference ") + n + " (" + which + "): " + stage, done, total);
                                })
                      .radiance;
