@@ -17,6 +17,7 @@
 #include "nfp/io/image.h"
 #include "nfp/io/npy.h"
 #include "nfp/io/yaml.h"
+#include "capture_manifest_fuzz.h"
 
 namespace nfp::acquisition {
 namespace {
@@ -239,6 +240,32 @@ TEST_F(Capture, ChessboardCornersInTargetFramesAreWhereTheTruthProjectsThem) {
   const double rms = std::sqrt(sum2 / static_cast<double>(found.size()));
   RecordProperty("corner_rms_px", std::to_string(rms));
   EXPECT_LE(rms, kCornerRmsTolerance_px);
+}
+
+// The fuzzer's seeds must parse (a seed the reader refuses only tests the
+// refusal), and every input it once crashed on (fuzz/regressions_capture_manifest/,
+// committed with the fix) must now parse or be an nfp::Error, never another
+// exception or a broken promise (the harness's own checks, capture_manifest_fuzz.h).
+TEST(ManifestFuzz, SeedsParseAndRegressionsParseOrThrow) {
+  const fs::path dir = fs::temp_directory_path() / ("nfp_manifest_fuzz_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  fuzz::MakeFuzzCaptureDir(dir);
+  int seeds = 0, regressions = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(NFP_FUZZ_DIR) / "corpus_capture_manifest")) {
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_TRUE(fuzz::FuzzCaptureManifest(dir, ReadFile(entry.path(), io::kMaxYamlBytes)));
+    ++seeds;
+  }
+  for (const auto& entry : fs::directory_iterator(fs::path(NFP_FUZZ_DIR) / "regressions_capture_manifest")) {
+    if (entry.path().filename() == ".gitkeep") continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW(fuzz::FuzzCaptureManifest(dir, ReadFile(entry.path(), io::kMaxYamlBytes)));
+    ++regressions;
+  }
+  EXPECT_GE(seeds, 2);
+  RecordProperty("regressions", regressions);
+  fs::remove_all(dir);
 }
 
 }  // namespace

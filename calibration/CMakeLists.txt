@@ -33,6 +33,11 @@ nfp_add_test(calibration_test
   SOURCES calibration_test.cc
   LIBS nfp::calibration
   LABELS calibration)
+if(NFP_BUILD_TESTS)
+  # The calibration.yaml fuzzer's seeds and regressions, replayed through its harness.
+  target_compile_definitions(calibration_test PRIVATE NFP_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz")
+  target_include_directories(calibration_test PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
+endif()
 
 nfp_add_test(calibration_detect_test
   SOURCES detect_test.cc

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <set>
 #include <sstream>
 
 #include "nfp/core/error.h"
@@ -407,12 +408,24 @@ Calibration ReadCalibrationYaml(const std::filesystem::path& path) {
   if (root.Has("global_parameters")) {
     const io::YamlMap g = root.Map("global_parameters");
     c.global_names = g.Strings("names");
+    std::set<std::string> seen;
     for (const std::string& name : c.global_names) {
       if (!GlobalSlot(c, name)) g.Fail("names", "unknown parameter '" + name + "'");
+      if (!seen.insert(name).second) g.Fail("names", "parameter '" + name + "' is listed twice");
     }
     n = static_cast<Eigen::Index>(c.global_names.size());
+    // The values repeat camera_matrix, distortion_coefficients and gantry
+    // (written with the same digits): a file where they differ is
+    // inconsistent, and taking either would bypass the other's checks.
     const std::vector<double> values = io::ReadYamlMatrix(g, "values", 1, static_cast<int>(n));
-    c = WithParameters(c, Eigen::Map<const Eigen::VectorXd>(values.data(), n));
+    for (Eigen::Index i = 0; i < n; ++i) {
+      const std::string& name = c.global_names[static_cast<size_t>(i)];
+      const double stated = *GlobalSlot(c, name);
+      if (values[static_cast<size_t>(i)] != stated) {
+        g.Fail("values", "value " + std::to_string(i) + " (" + name + " = " + io::YamlNumber(values[static_cast<size_t>(i)]) +
+                             ") disagrees with the file's " + name + " = " + io::YamlNumber(stated));
+      }
+    }
     if (g.Has("covariance")) {
       const std::vector<double> cov = io::ReadYamlMatrix(g, "covariance", static_cast<int>(n), static_cast<int>(n));
       c.global_covariance = Eigen::Map<const Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>>(

@@ -9,6 +9,7 @@
 #include "nfp/acquisition/gantry.h"
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
+#include "calibration_yaml_fuzz.h"
 
 namespace nfp::calibration {
 namespace {
@@ -227,6 +228,40 @@ TEST(CalibrationYaml, RoundTripsExactly) {
   fs::remove(path);
 }
 
+// Found by fuzzing: global_parameters.values overrode camera_matrix after
+// its checks (fx = 0 was read, then written as a file the reader refuses),
+// and a parameter listed twice took the later value silently.
+TEST(CalibrationYaml, GlobalValuesMustAgreeAndNamesBeDistinct) {
+  const fs::path path = fs::temp_directory_path() / ("nfp_calibration_values_" + std::to_string(::getpid()) + ".yaml");
+  Eigen::MatrixXd full;
+  Calibration c = ArrowCalibration(2, &full);
+  c.camera.fx = 700.25;
+  const std::string text = FormatCalibrationYaml(c);
+  auto error = [&](const std::string& from, const std::string& to) {
+    std::string edited = text;
+    const size_t at = edited.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    if (at != std::string::npos) edited.replace(at, from.size(), to);
+    WriteFileAtomic(path, edited);
+    try {
+      ReadCalibrationYaml(path);
+    } catch (const Error& e) {
+      return e.info();
+    }
+    ADD_FAILURE() << "accepted " << to;
+    return ErrorInfo{};
+  };
+  ErrorInfo e = error("global_parameters:\n  names: [fx, fy, cx, cy, k1, k2]\n  values: {rows: 1, cols: 6, dt: d, data: [700.25,",
+            "global_parameters:\n  names: [fx, fy, cx, cy, k1, k2]\n  values: {rows: 1, cols: 6, dt: d, data: [0,");
+  EXPECT_EQ(e.field, "global_parameters.values");
+  EXPECT_GT(e.line, 0);
+  EXPECT_EQ(e.rule, "value 0 (fx = 0) disagrees with the file's fx = 700.25");
+  e = error("names: [fx, fy, cx, cy, k1, k2]", "names: [fx, fy, cx, cy, k1, fx]");
+  EXPECT_EQ(e.field, "global_parameters.names");
+  EXPECT_EQ(e.rule, "parameter 'fx' is listed twice");
+  fs::remove(path);
+}
+
 TEST(CalibrationYaml, KnownCalibrationsRoundTrip) {
   const fs::path path = fs::temp_directory_path() / ("nfp_known_" + std::to_string(::getpid()) + ".yaml");
   acquisition::CameraIntrinsics camera;
@@ -257,6 +292,32 @@ TEST(Names, RoundTripAndRejectUnknown) {
   EXPECT_THROW(ParseRigModel("free"), Error);
   EXPECT_EQ(GlobalParameterNames(LensModel::kK1K2P, RigModel::kFreePoses).size(), 8u);
   EXPECT_EQ(GlobalParameterNames(LensModel::kThinPrism, RigModel::kParametricGantry).size(), 4u + 12u + 9u);
+}
+
+// The fuzzer's seeds must parse (a seed the reader refuses only tests the
+// refusal), and every input it once crashed on (fuzz/regressions_calibration_yaml/,
+// committed with the fix) must now parse or be an nfp::Error, never another
+// exception or a broken promise (the harness's own checks, calibration_yaml_fuzz.h).
+TEST(CalibrationYamlFuzz, SeedsParseAndRegressionsParseOrThrow) {
+  const fs::path dir = fs::temp_directory_path() / ("nfp_calibration_fuzz_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  constexpr uint64_t kMaxFile = 4 << 20;  // io::kMaxYamlBytes
+  int seeds = 0, regressions = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(NFP_FUZZ_DIR) / "corpus_calibration_yaml")) {
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_TRUE(fuzz::FuzzCalibrationYaml(dir / "calibration.yaml", ReadFile(entry.path(), kMaxFile)));
+    ++seeds;
+  }
+  for (const auto& entry : fs::directory_iterator(fs::path(NFP_FUZZ_DIR) / "regressions_calibration_yaml")) {
+    if (entry.path().filename() == ".gitkeep") continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW(fuzz::FuzzCalibrationYaml(dir / "calibration.yaml", ReadFile(entry.path(), kMaxFile)));
+    ++regressions;
+  }
+  EXPECT_GE(seeds, 2);
+  RecordProperty("regressions", regressions);
+  fs::remove_all(dir);
 }
 
 }  // namespace

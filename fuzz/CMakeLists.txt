@@ -16,3 +16,16 @@ add_executable(npy_reader_fuzzer npy_reader_fuzzer.cc)
 target_compile_options(npy_reader_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_options(npy_reader_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(npy_reader_fuzzer PRIVATE nfp::io nfp_warnings)
+
+# The YAML readers added in session 3: arbitrary text as capture.yaml (in a
+# temporary capture directory with empty frame files), as calibration.yaml,
+# and as a pipeline configuration.
+foreach(name capture_manifest calibration_yaml pipeline_config)
+  add_executable(${name}_fuzzer ${name}_fuzzer.cc)
+  target_compile_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${name}_fuzzer PRIVATE nfp_warnings)
+endforeach()
+target_link_libraries(capture_manifest_fuzzer PRIVATE nfp::acquisition)
+target_link_libraries(calibration_yaml_fuzzer PRIVATE nfp::calibration)
+target_link_libraries(pipeline_config_fuzzer PRIVATE nfp::pipeline)

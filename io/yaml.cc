@@ -24,6 +24,41 @@ void CheckFlowDepth(const std::string& text, const std::string& name) {
   }
 }
 
+// True if `s` is well-formed UTF-8 (RFC 3629: no overlong forms, no
+// surrogates, nothing above U+10FFFF). YAML text is Unicode, and what the
+// readers return goes into JSON (the pipeline's hashes and reports), which
+// refuses anything else.
+bool IsUtf8(const std::string& s) {
+  size_t i = 0;
+  while (i < s.size()) {
+    const auto c = static_cast<unsigned char>(s[i]);
+    int extra = 0;
+    uint32_t code = 0, min = 0;
+    if (c < 0x80) {
+      ++i;
+      continue;
+    }
+    if ((c & 0xE0) == 0xC0) {
+      extra = 1, code = c & 0x1F, min = 0x80;
+    } else if ((c & 0xF0) == 0xE0) {
+      extra = 2, code = c & 0x0F, min = 0x800;
+    } else if ((c & 0xF8) == 0xF0) {
+      extra = 3, code = c & 0x07, min = 0x10000;
+    } else {
+      return false;
+    }
+    for (int k = 1; k <= extra; ++k) {
+      if (i + k >= s.size()) return false;
+      const auto d = static_cast<unsigned char>(s[i + k]);
+      if ((d & 0xC0) != 0x80) return false;
+      code = (code << 6) | (d & 0x3F);
+    }
+    if (code < min || code > 0x10FFFF || (code >= 0xD800 && code <= 0xDFFF)) return false;
+    i += static_cast<size_t>(extra) + 1;
+  }
+  return true;
+}
+
 }  // namespace
 
 YamlMap::YamlMap(YAML::Node node, std::shared_ptr<State> state, std::string path)
@@ -113,6 +148,7 @@ bool YamlMap::Bool(const std::string& key) const {
 std::string YamlMap::String(const std::string& key) const {
   const YAML::Node node = Get(key);
   if (!node.IsScalar()) FailAt(node, key, "", "must be a string");
+  if (!IsUtf8(node.Scalar())) FailAt(node, key, "", "must be valid UTF-8 text");
   return node.Scalar();
 }
 
@@ -151,6 +187,7 @@ std::vector<std::string> YamlMap::Strings(const std::string& key) const {
   for (size_t i = 0; i < node.size(); ++i) {
     const YAML::Node item = node[i];
     if (!item.IsScalar()) FailAt(item, key + "[" + std::to_string(i) + "]", "", "must be a string");
+    if (!IsUtf8(item.Scalar())) FailAt(item, key + "[" + std::to_string(i) + "]", "", "must be valid UTF-8 text");
     out.push_back(item.Scalar());
   }
   return out;
@@ -195,8 +232,13 @@ std::vector<YamlMap> YamlMap::MapList(const std::string& key) const {
 }
 
 void YamlMap::CheckAllKeysUsed() const {
+  std::set<std::string> seen;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
-    const std::string key = it->first.as<std::string>();
+    // yaml-cpp takes any node as a key ("? [a, b]") and keeps duplicates, of
+    // which lookups see only the first: both would be ignored silently.
+    if (!it->first.IsScalar()) FailAt(it->first, "", "", "a key must be a plain name, not a list or mapping");
+    const std::string key = it->first.Scalar();
+    if (!seen.insert(key).second) FailAt(it->first, key, "", "duplicate key");
     const std::string full = FieldPath(key);
     if (!state_->used.count(full)) FailAt(it->first, key, "", "unknown key");
     if (it->second.IsMap()) {

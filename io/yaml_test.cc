@@ -84,5 +84,41 @@ TEST(YamlMap, ChoiceListsTheChoices) {
   EXPECT_EQ(e.rule, "must be one of: sphere, box");
 }
 
+// Found by fuzzing the pipeline configuration reader: a name with a stray
+// byte reached nlohmann::json, which threw its own exception in the stage hash.
+TEST(YamlMap, StringsMustBeUtf8) {
+  const YamlMap m = YamlMap::LoadString("ok: \"caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x92\xa1\"\n"
+                                        "bad: \"a\x98" "b\"\nlist: [x, \"\xc3\"]\n"
+                                        "overlong: \"\xc0\xaf\"\nsurrogate: \"\xed\xa0\x80\"\n",
+                                        "u.yaml");
+  EXPECT_EQ(m.String("ok"), "caf\xc3\xa9 \xe2\x82\xac \xf0\x9f\x92\xa1");
+  ErrorInfo e = ErrorOf([&] { m.String("bad"); });
+  EXPECT_EQ(e.field, "bad");
+  EXPECT_EQ(e.line, 2);
+  EXPECT_EQ(e.rule, "must be valid UTF-8 text");
+  e = ErrorOf([&] { m.Strings("list"); });
+  EXPECT_EQ(e.field, "list[1]");
+  EXPECT_EQ(ErrorOf([&] { m.String("overlong"); }).rule, "must be valid UTF-8 text");
+  EXPECT_EQ(ErrorOf([&] { m.String("surrogate"); }).rule, "must be valid UTF-8 text");
+}
+
+// Found by fuzzing: yaml-cpp accepts lists and mappings as keys (converting
+// one to a string threw YAML::BadConversion) and keeps duplicate keys, of
+// which a lookup sees only the first.
+TEST(YamlMap, KeysMustBeUniqueNames) {
+  YamlMap m = YamlMap::LoadString("a: 1\n? [x, y]\n: 2\n", "k.yaml");
+  m.Number("a");
+  ErrorInfo e = ErrorOf([&] { m.CheckAllKeysUsed(); });
+  EXPECT_EQ(e.line, 2);
+  EXPECT_EQ(e.rule, "a key must be a plain name, not a list or mapping");
+  m = YamlMap::LoadString("a: 1\nb:\n  c: 2\n  c: 3\n", "k.yaml");
+  m.Number("a");
+  m.Map("b").Number("c");
+  e = ErrorOf([&] { m.CheckAllKeysUsed(); });
+  EXPECT_EQ(e.field, "b.c");
+  EXPECT_EQ(e.line, 4);
+  EXPECT_EQ(e.rule, "duplicate key");
+}
+
 }  // namespace
 }  // namespace nfp::io

@@ -22,6 +22,7 @@ nfp_add_test(pipeline_test
   LABELS pipeline)
 if(TARGET pipeline_test)
   target_compile_definitions(pipeline_test PRIVATE NFP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs"
-                             NFP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-  target_include_directories(pipeline_test PRIVATE ${PROJECT_SOURCE_DIR})
+                             NFP_SOURCE_DIR="${PROJECT_SOURCE_DIR}" NFP_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz")
+  # fuzz/: the configuration fuzzer's seeds and regressions, replayed through its harness.
+  target_include_directories(pipeline_test PRIVATE ${PROJECT_SOURCE_DIR} ${PROJECT_SOURCE_DIR}/fuzz)
 endif()

@@ -7,6 +7,8 @@
 #include <string>
 
 #include "nfp/core/error.h"
+#include "nfp/core/file_io.h"
+#include "pipeline_config_fuzz.h"
 
 namespace nfp::pipeline {
 namespace {
@@ -103,6 +105,28 @@ TEST(Config, BudgetSpecs) {
 TEST(Config, FindConfigFile) {
   EXPECT_EQ(FindConfigFile("fast", NFP_CONFIGS_DIR).filename(), "fast.yaml");
   EXPECT_THROW(FindConfigFile("nonesuch", NFP_CONFIGS_DIR), Error);
+}
+
+// The fuzzer's seeds must parse (a seed the reader refuses only tests the
+// refusal), and every input it once crashed on (fuzz/regressions_pipeline_config/,
+// committed with the fix) must now parse or be an nfp::Error, never another
+// exception or a broken promise (the harness's own checks, pipeline_config_fuzz.h).
+TEST(ConfigFuzz, SeedsParseAndRegressionsParseOrThrow) {
+  constexpr uint64_t kMaxFile = 4 << 20;  // io::kMaxYamlBytes
+  int seeds = 0, regressions = 0;
+  for (const auto& entry : fs::directory_iterator(fs::path(NFP_FUZZ_DIR) / "corpus_pipeline_config")) {
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_TRUE(fuzz::FuzzPipelineConfig(ReadFile(entry.path(), kMaxFile)));
+    ++seeds;
+  }
+  for (const auto& entry : fs::directory_iterator(fs::path(NFP_FUZZ_DIR) / "regressions_pipeline_config")) {
+    if (entry.path().filename() == ".gitkeep") continue;
+    SCOPED_TRACE(entry.path().string());
+    EXPECT_NO_THROW(fuzz::FuzzPipelineConfig(ReadFile(entry.path(), kMaxFile)));
+    ++regressions;
+  }
+  EXPECT_EQ(seeds, 3);  // fast, balanced, accurate
+  RecordProperty("regressions", regressions);
 }
 
 }  // namespace

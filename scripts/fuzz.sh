@@ -1,37 +1,65 @@
 #!/usr/bin/env bash
-# Builds the .wlf and .npy reader fuzzers (clang, libFuzzer, ASan + UBSan) in build-fuzz/
-# and runs it on a copy of fuzz/corpus/ plus fuzz/regressions/.
+# Builds the reader fuzzers (clang, libFuzzer, ASan + UBSan) in build-fuzz/ and
+# runs each on a copy of its seed corpus plus its committed regressions:
+#   wlf_reader_fuzzer        .wlf files        fuzz/corpus/            fuzz/regressions/
+#   npy_reader_fuzzer        .npy arrays       fuzz/corpus_npy/
+#   capture_manifest_fuzzer  capture.yaml      fuzz/corpus_capture_manifest/  fuzz/regressions_capture_manifest/
+#   calibration_yaml_fuzzer  calibration.yaml  fuzz/corpus_calibration_yaml/  fuzz/regressions_calibration_yaml/
+#   pipeline_config_fuzzer   configs/*.yaml    fuzz/corpus_pipeline_config/   fuzz/regressions_pipeline_config/
 # Usage: scripts/fuzz.sh [seconds=60]
-# A crash leaves its input in build-fuzz/artifacts/; commit it to
-# fuzz/regressions/ with the fix (codec_test's WlfRegressions replays them).
+# `seconds` is the total: .wlf 30 %, .npy 20 %, the three YAML readers the
+# rest in equal shares (each fuzzer at least 1 s).
+# A crash leaves its input in build-fuzz/artifacts/; commit it to the
+# fuzzer's regressions directory with the fix (the reader's own test replays
+# them: codec_test's WlfRegressions, acquisition_capture_test's
+# ManifestRegressions, calibration_test's CalibrationYamlRegressions,
+# pipeline_test's ConfigRegressions).
 set -euo pipefail
 
 seconds="${1:-60}"
 root="$(cd "$(dirname "$0")/.." && pwd)"
 build="$root/build-fuzz"
 
+launcher=()
+command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
-  -DNFP_FUZZ=ON -DNFP_BUILD_TESTS=OFF -DNFP_BUILD_BENCH=OFF >/dev/null
-ninja -C "$build" wlf_reader_fuzzer make_wlf_corpus npy_reader_fuzzer
+  -DNFP_FUZZ=ON -DNFP_BUILD_TESTS=OFF -DNFP_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
+ninja -C "$build" ${NFP_FUZZ_JOBS:+-j"$NFP_FUZZ_JOBS"} wlf_reader_fuzzer make_wlf_corpus npy_reader_fuzzer \
+  capture_manifest_fuzzer calibration_yaml_fuzzer pipeline_config_fuzzer
+
+share() {  # share PERCENT: that part of $seconds, at least 1
+  local s=$(( seconds * $1 / 100 ))
+  echo $(( s < 1 ? 1 : s ))
+}
+wlf_s="$(share 30)"
+npy_s="$(share 20)"
+yaml_s=$(( (seconds - wlf_s - npy_s) / 3 ))
+(( yaml_s < 1 )) && yaml_s=1
 
 work="$(mktemp -d)"
 trap 'rm -rf "$work"' EXIT
+mkdir -p "$work/wlf" "$work/npy" "$build/artifacts"
 if compgen -G "$root/fuzz/corpus/*.wlf" >/dev/null; then
-  cp "$root"/fuzz/corpus/*.wlf "$work"/
+  cp "$root"/fuzz/corpus/*.wlf "$work/wlf"/
 else
-  "$build/fuzz/make_wlf_corpus" "$work"
+  "$build/fuzz/make_wlf_corpus" "$work/wlf"
 fi
-mkdir -p "$build/artifacts"
 
-# -rss_limit_mb: the reader's caps bound allocations by a multiple of the
+# -rss_limit_mb: the readers' caps bound allocations by a multiple of the
 # input size; 2 GiB (the default) stays as the alarm for one that does not.
-"$build/fuzz/wlf_reader_fuzzer" -max_total_time="$seconds" -max_len=16384 -rss_limit_mb=2048 \
-  -timeout=10 -print_final_stats=1 -artifact_prefix="$build/artifacts/" \
-  "$work" "$root/fuzz/regressions"
+common=(-rss_limit_mb=2048 -timeout=10 -print_final_stats=1 -artifact_prefix="$build/artifacts/")
 
-# The .npy reader: half the time again, on its own seed corpus.
-npy_work="$(mktemp -d)"
-trap 'rm -rf "$work" "$npy_work"' EXIT
-cp "$root"/fuzz/corpus_npy/*.npy "$npy_work"/
-"$build/fuzz/npy_reader_fuzzer" -max_total_time="$(( (seconds + 1) / 2 ))" -max_len=4096 -rss_limit_mb=2048 \
-  -timeout=10 -print_final_stats=1 -artifact_prefix="$build/artifacts/" "$npy_work"
+"$build/fuzz/wlf_reader_fuzzer" -max_total_time="$wlf_s" -max_len=16384 "${common[@]}" \
+  "$work/wlf" "$root/fuzz/regressions"
+
+cp "$root"/fuzz/corpus_npy/*.npy "$work/npy"/
+"$build/fuzz/npy_reader_fuzzer" -max_total_time="$npy_s" -max_len=4096 "${common[@]}" "$work/npy"
+
+# The YAML readers: text up to 16 KiB (the seeds are 1 to 9 KiB), with a
+# dictionary of the keys and values the readers know (fuzz/yaml.dict).
+for name in capture_manifest calibration_yaml pipeline_config; do
+  mkdir -p "$work/$name"
+  cp "$root/fuzz/corpus_$name"/* "$work/$name"/
+  "$build/fuzz/${name}_fuzzer" -max_total_time="$yaml_s" -max_len=16384 -dict="$root/fuzz/yaml.dict" \
+    "${common[@]}" "$work/$name" "$root/fuzz/regressions_$name"
+done

@@ -1,0 +1,93 @@
+// One input of the capture manifest fuzzer (capture_manifest_fuzzer.cc),
+// shared with the test that replays fuzz/regressions_capture_manifest/
+// (acquisition/capture_test.cc) so that a regression runs exactly as it
+// crashed.
+//
+// ReadCaptureManifest reads DIR/capture.yaml and checks that the frames it
+// names exist inside DIR, so the input is written as capture.yaml into a
+// directory that also holds empty frame files under the names the simulator
+// writes (intrinsics/view_NNNN.png, positions/NNNN/target.png,
+// luminance_E.png and .exr): more than the seeds name, so that mutated
+// numbers still find files.
+#pragma once
+
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+#include <string>
+#include <string_view>
+
+#include "nfp/acquisition/capture_manifest.h"
+#include "nfp/core/error.h"
+
+namespace nfp::fuzz {
+
+inline constexpr int kCaptureViews = 8;
+inline constexpr int kCapturePositions = 4;
+inline constexpr int kCaptureFramesPerPosition = 4;
+
+// Creates the frame files under `dir` (which must exist). Throws
+// std::runtime_error if one cannot be written (a broken harness).
+inline void MakeFuzzCaptureDir(const std::filesystem::path& dir) {
+  auto touch = [](const std::filesystem::path& path) {
+    std::filesystem::create_directories(path.parent_path());
+    std::ofstream out(path, std::ios::binary | std::ios::trunc);
+    if (!out) throw std::runtime_error("cannot write " + path.string());
+  };
+  auto numbered = [](int i) {
+    const std::string s = std::to_string(i);
+    return std::string(4 - s.size(), '0') + s;
+  };
+  for (int i = 0; i < kCaptureViews; ++i) touch(dir / "intrinsics" / ("view_" + numbered(i) + ".png"));
+  for (int i = 0; i < kCapturePositions; ++i) {
+    const std::filesystem::path p = dir / "positions" / numbered(i);
+    touch(p / "target.png");
+    for (int e = 0; e < kCaptureFramesPerPosition; ++e) {
+      touch(p / ("luminance_" + std::to_string(e) + ".png"));
+      touch(p / ("luminance_" + std::to_string(e) + ".exr"));
+    }
+  }
+}
+
+// Writes `text` as `dir`/capture.yaml (dir made by MakeFuzzCaptureDir) and
+// reads it. Returns false if the reader threw nfp::Error (bad input, the
+// expected outcome), true if it parsed. Throws std::logic_error if what parsed
+// breaks the reader's promises: a frame outside `dir` or missing, a position
+// without a pose, a patch FindPatch does not find. Anything else the reader
+// throws propagates (a bug).
+inline bool FuzzCaptureManifest(const std::filesystem::path& dir, std::string_view text) {
+  {
+    std::ofstream out(dir / "capture.yaml", std::ios::binary | std::ios::trunc);
+    out.write(text.data(), static_cast<std::streamsize>(text.size()));
+    if (!out) throw std::runtime_error("cannot write " + (dir / "capture.yaml").string());
+  }
+  acquisition::CaptureManifest m;
+  try {
+    m = acquisition::ReadCaptureManifest(dir);
+  } catch (const Error&) {
+    return false;
+  }
+  const std::filesystem::path root = std::filesystem::absolute(dir);
+  auto check = [&](const acquisition::CaptureFrame& f) {
+    auto p = f.path.begin();
+    for (auto d = root.begin(); d != root.end(); ++d, ++p) {
+      if (p == f.path.end() || *p != *d) throw std::logic_error("frame outside the capture: " + f.path.string());
+    }
+    for (; p != f.path.end(); ++p) {
+      if (*p == "..") throw std::logic_error("frame leaves the capture: " + f.path.string());
+    }
+    if (!std::filesystem::is_regular_file(f.path)) throw std::logic_error("no such frame: " + f.path.string());
+  };
+  for (const auto& f : m.intrinsics) check(f);
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    check(m.positions[i].target);
+    for (const auto& f : m.positions[i].luminance) check(f);
+    (void)m.NominalCameraFromLuminaire(i);
+  }
+  for (const auto& p : m.patches) {
+    if (&m.FindPatch(p.name) != &p) throw std::logic_error("FindPatch misses patch " + p.name);
+  }
+  return true;
+}
+
+}  // namespace nfp::fuzz

@@ -1,0 +1,4 @@
+format_version: 1
+grid: {u: 8, v: 8, kappa: 16, lambda: 16}
+name: a
+name: b
