@@ -12,6 +12,7 @@
 #include "nfp/core/file_io.h"
 #include "nfp/core/synthetic.h"
 #include "nfp/io/npy.h"
+#include "nfp/test_support/rig_text.h"
 
 namespace nfp {
 namespace {
@@ -179,6 +180,47 @@ TEST_F(Cli, ResampleWritesTheLightFieldItsVarianceAndCoverage) {
   const Result missing = Nfp("resample " + Path("cap") + " --calibration " + Path("none.yaml") + " -o " + Path("x.npy"));
   EXPECT_EQ(missing.status, 1);
   EXPECT_NE(missing.output.find("none.yaml"), std::string::npos) << missing.output;
+}
+
+// -q means quiet: no log lines and no progress bars on stderr (which is not a
+// terminal here, so a bar would be a line every 10 %), the summary still on
+// stdout. Without -q the same run does write bars, so the test can fail.
+TEST_F(Cli, ProcessQuietWritesNothingOnStderr) {
+  std::string rig = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
+  rig = test_support::Replace(rig, "count: 80", "count: 3");
+  rig = test_support::Replace(rig, "views: 12", "views: 6");  // enough for a usable calibration
+  rig = test_support::ShrinkDefaultCamera(rig, 2);
+  rig = test_support::Replace(rig, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004]");
+  WriteFileAtomic(Path("rig.yaml"), rig);
+  ASSERT_EQ(Nfp("simulate --rig " + Path("rig.yaml") + " --scene lamp --truth-size 4 --truth-samples 1 "
+                "--luminance-subsamples 1 -o " + Path("cap")).status,
+            0);
+  // The smallest configuration that runs every stage.
+  WriteFileAtomic(Path("tiny.yaml"),
+                  std::string("format_version: 1\nname: tiny\ngrid: {u: 4, v: 4, kappa: 4, lambda: 4}\n"
+                              "calibrate: {lens: k1k2, rig: free_poses, holdout_folds: 2}\n"
+                              "resample: {method: nearest, subsamples: 1, calibration_draws: 0}\n"
+                              "report: {rate_distortion: [0.05, 0.2], held_out_positions: 0, view_size_px: 16}\n"));
+  auto process = [&](const std::string& out, const std::string& flags) {
+    const std::string command = std::string(NFP_BINARY) + " process " + Path("cap") + " -c " + Path("tiny.yaml") +
+                                " -o " + Path(out) + " --threads 1 " + flags + " 2>" + Path(out + ".stderr");
+    FILE* pipe = popen(command.c_str(), "r");
+    EXPECT_NE(pipe, nullptr);
+    std::string stdout_text;
+    char buffer[4096];
+    size_t n;
+    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) stdout_text.append(buffer, n);
+    EXPECT_EQ(pclose(pipe), 0) << ReadFile(Path(out + ".stderr"), 1 << 20);
+    return std::pair{stdout_text, ReadFile(Path(out + ".stderr"), 1 << 20)};
+  };
+  const auto [quiet_out, quiet_err] = process("quiet", "-q");
+  EXPECT_EQ(quiet_err, "");
+  EXPECT_NE(quiet_out.find("nfp process: " + Path("quiet")), std::string::npos) << quiet_out;
+  EXPECT_NE(quiet_out.find("report.html"), std::string::npos) << quiet_out;
+  const auto [loud_out, loud_err] = process("loud", "");
+  EXPECT_NE(loud_err.find("calibrate: detect [###"), std::string::npos) << loud_err;
+  EXPECT_NE(loud_err.find("stage calibrate: running"), std::string::npos) << loud_err;
+  EXPECT_NE(loud_out.find("report.html"), std::string::npos) << loud_out;
 }
 
 // The whole demo takes minutes (tests/pipeline_e2e_test.cc covers the
