@@ -3,39 +3,20 @@
 // temporary capture directory of this process (capture_manifest_fuzz.h).
 // Arbitrary text must parse or end in nfp::Error; anything else (a crash, a
 // sanitizer report, another exception, running out of memory) is a bug.
-#include <unistd.h>
-
 #include <cstddef>
 #include <cstdint>
-#include <cstdlib>
-#include <filesystem>
-#include <string>
 #include <string_view>
 
 #include "capture_manifest_fuzz.h"
-
-namespace {
-
-std::filesystem::path& Dir() {
-  static std::filesystem::path dir;
-  return dir;
-}
-
-}  // namespace
+#include "fuzz_temp_dir.h"
 
 extern "C" int LLVMFuzzerInitialize(int*, char***) {
-  std::string pattern = (std::filesystem::temp_directory_path() / "nfp_capture_fuzz_XXXXXX").string();
-  if (!mkdtemp(pattern.data())) __builtin_trap();
-  Dir() = pattern;
-  std::atexit([] {
-    std::error_code ignored;
-    std::filesystem::remove_all(Dir(), ignored);
-  });
-  nfp::fuzz::MakeFuzzCaptureDir(Dir());
+  nfp::fuzz::MakeFuzzCaptureDir(nfp::fuzz::FuzzTempDir("nfp_capture_fuzz_"));
   return 0;
 }
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
-  nfp::fuzz::FuzzCaptureManifest(Dir(), std::string_view(reinterpret_cast<const char*>(data), size));
+  nfp::fuzz::FuzzCaptureManifest(nfp::fuzz::FuzzTempDir("nfp_capture_fuzz_"),
+                                 std::string_view(reinterpret_cast<const char*>(data), size));
   return 0;
 }

@@ -49,10 +49,12 @@ fi
 # input size; 2 GiB (the default) stays as the alarm for one that does not.
 common=(-rss_limit_mb=2048 -timeout=10 -print_final_stats=1 -artifact_prefix="$build/artifacts/")
 
+echo "== fuzz wlf_reader ($wlf_s s)"
 "$build/fuzz/wlf_reader_fuzzer" -max_total_time="$wlf_s" -max_len=16384 "${common[@]}" \
   "$work/wlf" "$root/fuzz/regressions"
 
 cp "$root"/fuzz/corpus_npy/*.npy "$work/npy"/
+echo "== fuzz npy_reader ($npy_s s)"
 "$build/fuzz/npy_reader_fuzzer" -max_total_time="$npy_s" -max_len=4096 "${common[@]}" "$work/npy"
 
 # The YAML readers: text up to 16 KiB (the seeds are 1 to 9 KiB), with a
@@ -60,6 +62,7 @@ cp "$root"/fuzz/corpus_npy/*.npy "$work/npy"/
 for name in capture_manifest calibration_yaml pipeline_config; do
   mkdir -p "$work/$name"
   cp "$root/fuzz/corpus_$name"/* "$work/$name"/
+  echo "== fuzz $name ($yaml_s s)"
   "$build/fuzz/${name}_fuzzer" -max_total_time="$yaml_s" -max_len=16384 -dict="$root/fuzz/yaml.dict" \
     "${common[@]}" "$work/$name" "$root/fuzz/regressions_$name"
 done

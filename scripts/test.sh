@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # Quick start, command 2: install what is needed, build, run every test:
 # the full suite, then the codec and core suites again under ASan + UBSan,
-# then a short libFuzzer run over the .wlf reader.
+# then a short libFuzzer run over the file readers (scripts/fuzz.sh).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/setup.sh
@@ -17,10 +17,10 @@ cmake --build build-asan --parallel "$(nproc)" --target codec_test core_test
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" -L 'codec|core'
 
-echo "== libFuzzer smoke run over the .wlf and .npy readers (log: build-fuzz.log)"
+echo "== libFuzzer smoke run over the .wlf, .npy and YAML readers (log: build-fuzz.log)"
 if ! bash scripts/fuzz.sh "${NFP_FUZZ_SECONDS:-30}" > build-fuzz.log 2>&1; then
   tail -n 60 build-fuzz.log
   echo "fuzzing failed: see build-fuzz.log and build-fuzz/artifacts/"
   exit 1
 fi
-grep -E "^(Done|stat::number_of_executed_units|stat::peak_rss_mb)" build-fuzz.log
+grep -E "^(== fuzz|Done|stat::number_of_executed_units|stat::peak_rss_mb)" build-fuzz.log
