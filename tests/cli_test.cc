@@ -21,11 +21,13 @@ namespace fs = std::filesystem;
 
 struct Result {
   int status;
-  std::string output;  // stdout and stderr together
+  std::string output;  // stdout and stderr together, or stdout alone when stderr goes to a file
 };
 
-Result Nfp(const std::string& args) {
-  const std::string command = std::string(NFP_BINARY) + " " + args + " 2>&1";
+// Runs nfp with `args`; its stderr goes to `stderr_file` when one is given.
+Result Nfp(const std::string& args, const std::string& stderr_file = "") {
+  const std::string command =
+      std::string(NFP_BINARY) + " " + args + (stderr_file.empty() ? " 2>&1" : " 2>" + stderr_file);
   FILE* pipe = popen(command.c_str(), "r");
   EXPECT_NE(pipe, nullptr);
   std::string output;
@@ -202,16 +204,12 @@ TEST_F(Cli, ProcessQuietWritesNothingOnStderr) {
                               "resample: {method: nearest, subsamples: 1, calibration_draws: 0}\n"
                               "report: {rate_distortion: [0.05, 0.2], held_out_positions: 0, view_size_px: 16}\n"));
   auto process = [&](const std::string& out, const std::string& flags) {
-    const std::string command = std::string(NFP_BINARY) + " process " + Path("cap") + " -c " + Path("tiny.yaml") +
-                                " -o " + Path(out) + " --threads 1 " + flags + " 2>" + Path(out + ".stderr");
-    FILE* pipe = popen(command.c_str(), "r");
-    EXPECT_NE(pipe, nullptr);
-    std::string stdout_text;
-    char buffer[4096];
-    size_t n;
-    while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) stdout_text.append(buffer, n);
-    EXPECT_EQ(pclose(pipe), 0) << ReadFile(Path(out + ".stderr"), 1 << 20);
-    return std::pair{stdout_text, ReadFile(Path(out + ".stderr"), 1 << 20)};
+    const Result r = Nfp("process " + Path("cap") + " -c " + Path("tiny.yaml") + " -o " + Path(out) +
+                             " --threads 1 " + flags,
+                         Path(out + ".stderr"));
+    const std::string err = ReadFile(Path(out + ".stderr"), 1 << 20);
+    EXPECT_EQ(r.status, 0) << err;
+    return std::pair{r.output, err};
   };
   const auto [quiet_out, quiet_err] = process("quiet", "-q");
   EXPECT_EQ(quiet_err, "");
