@@ -129,6 +129,13 @@ Eigen::Vector3d CameraIntrinsics::Unproject(const Eigen::Vector2d& pixel) const 
   return Eigen::Vector3d(x.x(), x.y(), 1).normalized();
 }
 
+void CameraIntrinsics::CheckInvertibleOverImage() const {
+  const double w = width_px - 0.5, h = height_px - 0.5;
+  const Eigen::Vector2d border[] = {{-0.5, -0.5}, {w, -0.5}, {-0.5, h}, {w, h},
+                                    {cx, -0.5},   {cx, h},   {-0.5, cy}, {w, cy}};
+  for (const Eigen::Vector2d& pixel : border) (void)Unproject(pixel);
+}
+
 Eigen::Vector3d Pose::rvec() const {
   // Eigen goes through a quaternion, which stays accurate near 0 and near pi
   // (where the axis from the antisymmetric part of R is lost).

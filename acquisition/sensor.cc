@@ -183,17 +183,11 @@ CameraIntrinsics ParseCameraIntrinsics(const io::YamlMap& m) {
     }
     std::copy(d.begin(), d.end(), c.distortion.begin());
   }
-  // A lens model must be invertible over the whole image (opencv #15992:
-  // rational models with roots of the denominator inside the image).
-  const double w = c.width_px - 0.5, h = c.height_px - 0.5;
-  const Eigen::Vector2d border[] = {{-0.5, -0.5}, {w, -0.5}, {-0.5, h}, {w, h},
-                                    {c.cx, -0.5}, {c.cx, h}, {-0.5, c.cy}, {w, c.cy}};
-  for (const Eigen::Vector2d& pixel : border) {
-    try {
-      c.Unproject(pixel);
-    } catch (const Error& e) {
-      m.Fail(m.Has("distortion") ? "distortion" : "fx", "cannot be inverted over the image: " + e.info().value);
-    }
+  // A lens model must be invertible over the whole image.
+  try {
+    c.CheckInvertibleOverImage();
+  } catch (const Error& e) {
+    m.Fail(m.Has("distortion") ? "distortion" : "fx", "cannot be inverted over the image: " + e.info().value);
   }
   return c;
 }

@@ -385,6 +385,12 @@ Calibration ReadCalibrationYaml(const std::filesystem::path& path) {
   const std::vector<double> d =
       io::ReadYamlMatrix(root, "distortion_coefficients", 1, acquisition::kDistortionCoefficients);
   std::copy(d.begin(), d.end(), c.camera.distortion.begin());
+  // As for the manifest's camera: a lens the reader accepts unprojects every pixel.
+  try {
+    c.camera.CheckInvertibleOverImage();
+  } catch (const Error& e) {
+    root.Fail("distortion_coefficients", "cannot be inverted over the image: " + e.info().value);
+  }
   {
     const io::YamlMap g = root.Map("nominal_gantry");
     c.nominal_gantry.arm_length_m = g.Number("arm_length_m", 1e-3, 1e3);

@@ -262,6 +262,28 @@ TEST(CalibrationYaml, GlobalValuesMustAgreeAndNamesBeDistinct) {
   fs::remove(path);
 }
 
+// A lens that folds over inside the image (k1 = -3 at this field of view)
+// is refused when read, naming the field, as the manifest's camera is: else
+// resampling fails later at the first pixel it cannot unproject.
+TEST(CalibrationYaml, LensMustBeInvertibleOverTheImage) {
+  const fs::path path = fs::temp_directory_path() / ("nfp_calibration_fold_" + std::to_string(::getpid()) + ".yaml");
+  Eigen::MatrixXd full;
+  Calibration c = ArrowCalibration(2, &full);
+  EXPECT_NO_THROW(c.camera.CheckInvertibleOverImage());
+  c.camera.distortion[0] = -3;
+  EXPECT_THROW(c.camera.CheckInvertibleOverImage(), Error);
+  WriteCalibrationYaml(path, c);
+  try {
+    ReadCalibrationYaml(path);
+    ADD_FAILURE() << "accepted a lens that folds over";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.info().field, "distortion_coefficients") << e.what();
+    EXPECT_GT(e.info().line, 0) << e.what();
+    EXPECT_NE(e.info().rule.find("cannot be inverted over the image: pixel"), std::string::npos) << e.what();
+  }
+  fs::remove(path);
+}
+
 TEST(CalibrationYaml, KnownCalibrationsRoundTrip) {
   const fs::path path = fs::temp_directory_path() / ("nfp_known_" + std::to_string(::getpid()) + ".yaml");
   acquisition::CameraIntrinsics camera;

@@ -35,6 +35,12 @@ struct CameraIntrinsics {
   // Unit ray in the camera frame through pixel (x, y), z > 0. Throws nfp::Error
   // naming the pixel where Undistort fails.
   Eigen::Vector3d Unproject(const Eigen::Vector2d& pixel) const;
+  // Throws Unproject's nfp::Error (field "distortion", value the pixel) unless
+  // the lens model inverts at the image's corners and edge midpoints and at
+  // the principal point's projections onto the edges (opencv #15992: rational
+  // models with a root of the denominator inside the image). What readers of
+  // intrinsics check, so that a camera they accept unprojects every pixel.
+  void CheckInvertibleOverImage() const;
   // Row-major 3x3 camera matrix K.
   std::array<double, 9> camera_matrix() const { return {fx, 0, cx, 0, fy, cy, 0, 0, 1}; }
 };
