@@ -6,7 +6,7 @@
 #   capture_manifest_fuzzer  capture.yaml      fuzz/corpus_capture_manifest/  fuzz/regressions_capture_manifest/
 #   calibration_yaml_fuzzer  calibration.yaml  fuzz/corpus_calibration_yaml/  fuzz/regressions_calibration_yaml/
 #   pipeline_config_fuzzer   configs/*.yaml    fuzz/corpus_pipeline_config/   fuzz/regressions_pipeline_config/
-# Usage: scripts/fuzz.sh [seconds=60]
+# Usage: scripts/fuzz.sh [seconds=60]   (NFP_FUZZ_JOBS=N: build with N jobs)
 # `seconds` is the total: .wlf 30 %, .npy 20 %, the three YAML readers the
 # rest in equal shares (each fuzzer at least 1 s).
 # A crash leaves its input in build-fuzz/artifacts/; commit it to the
