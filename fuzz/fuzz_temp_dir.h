@@ -1,6 +1,7 @@
 // A temporary directory for harnesses whose reader takes a path: made on
-// first use (mkdtemp under the system temp directory, one per fuzzing
-// process) and removed when the process exits normally.
+// first use (mkdtemp under $TMPDIR or /tmp, one per fuzzing process) and
+// removed at exit(). libFuzzer ends a -max_total_time run with _Exit, which
+// skips that, so scripts/fuzz.sh points TMPDIR into its own work directory.
 #pragma once
 
 #include <stdlib.h>

@@ -59,10 +59,13 @@ echo "== fuzz npy_reader ($npy_s s)"
 
 # The YAML readers: text up to 16 KiB (the seeds are 1 to 9 KiB), with a
 # dictionary of the keys and values the readers know (fuzz/yaml.dict).
+# The harnesses that read paths make their files under TMPDIR: here, so that
+# the trap removes them (libFuzzer's timed exit skips the harness's cleanup).
+mkdir -p "$work/tmp"
 for name in capture_manifest calibration_yaml pipeline_config; do
   mkdir -p "$work/$name"
   cp "$root/fuzz/corpus_$name"/* "$work/$name"/
   echo "== fuzz $name ($yaml_s s)"
-  "$build/fuzz/${name}_fuzzer" -max_total_time="$yaml_s" -max_len=16384 -dict="$root/fuzz/yaml.dict" \
+  TMPDIR="$work/tmp" "$build/fuzz/${name}_fuzzer" -max_total_time="$yaml_s" -max_len=16384 -dict="$root/fuzz/yaml.dict" \
     "${common[@]}" "$work/$name" "$root/fuzz/regressions_$name"
 done
