@@ -24,6 +24,7 @@
 #include "nfp/core/file_io.h"
 #include "nfp/io/npy.h"
 #include "nfp/pipeline/error_budget.h"
+#include "nfp/pipeline/report.h"
 #include "tests/json_schema_check.h"
 
 namespace nfp::pipeline {
@@ -212,6 +213,25 @@ TEST_F(Runner, AFailingStageLeavesTheOutputAsItWas) {
   for (const auto& e : fs::directory_iterator(*root_)) {
     EXPECT_EQ(e.path().filename().string().find(".nfp-tmp"), std::string::npos) << e.path();
   }
+}
+
+// Plots with values gnuplot cannot place: NaN points and points not positive
+// on a log axis are left out; a plot with nothing left is an empty frame
+// that says so, not a failed report.
+TEST(LinePlot, UnplottableValuesAreLeftOutAndAnEmptyPlotSaysSo) {
+  const fs::path dir = fs::temp_directory_path() / ("nfp_lineplot_" + std::to_string(::getpid()));
+  const double nan = std::nan("");
+  LinePlot mixed{.title = "mixed", .xlabel = "x", .ylabel = "y", .log_y = true,
+                 .series = {{"finite", {1, 2, 3}, {0.1, nan, 0.3}}, {"nothing", {1, 2}, {nan, -1}}}};
+  const std::string svg = LinePlotSvg(mixed, dir, "mixed");
+  EXPECT_NE(svg.find("<svg"), std::string::npos);
+  EXPECT_NE(svg.find("finite"), std::string::npos);
+  EXPECT_EQ(svg.find("nothing"), std::string::npos);  // the empty series has no key entry
+  LinePlot none{.title = "none", .xlabel = "x", .ylabel = "y", .series = {{"all NaN", {1, 2}, {nan, nan}}}};
+  const std::string empty = LinePlotSvg(none, dir, "none");
+  EXPECT_NE(empty.find("<svg"), std::string::npos);
+  EXPECT_NE(empty.find("no finite values to plot"), std::string::npos);
+  fs::remove_all(dir);
 }
 
 }  // namespace

@@ -171,9 +171,22 @@ std::string LinePlotSvg(const LinePlot& plot, const fs::path& workdir, const std
   fs::create_directories(workdir);
   const fs::path data = workdir / (name + ".dat");
   std::ostringstream text;
-  for (const Series& series : plot.series) {
+  // Points gnuplot cannot place (NaN, or not positive on a log axis) are left
+  // out; a series left empty is not plotted, and a plot with no point at all
+  // becomes an empty frame that says so (gnuplot refuses to plot nothing).
+  std::vector<size_t> plotted;
+  for (size_t k = 0; k < plot.series.size(); ++k) {
+    const Series& series = plot.series[k];
     NFP_CHECK_EQ(series.x.size(), series.y.size());
-    for (size_t i = 0; i < series.x.size(); ++i) text << Number(series.x[i], 9) << " " << Number(series.y[i], 9) << "\n";
+    int points = 0;
+    for (size_t i = 0; i < series.x.size(); ++i) {
+      const double x = series.x[i], y = series.y[i];
+      if (!std::isfinite(x) || !std::isfinite(y) || (plot.log_x && !(x > 0)) || (plot.log_y && !(y > 0))) continue;
+      text << Number(x, 9) << " " << Number(y, 9) << "\n";
+      ++points;
+    }
+    if (points == 0) continue;
+    plotted.push_back(k);
     text << "\n\n";  // gnuplot's index separator
   }
   WriteFileAtomic(data, text.str());
@@ -183,13 +196,17 @@ std::string LinePlotSvg(const LinePlot& plot, const fs::path& workdir, const std
   if (plot.log_x) s << "set logscale x\n";
   if (plot.log_y) s << "set logscale y\n";
   if (plot.boxes) s << "set style fill solid 0.6\nset boxwidth 0.8\nset yrange [0:*]\n";
-  s << "plot ";
-  for (size_t i = 0; i < plot.series.size(); ++i) {
-    s << (i ? ", " : "") << Quote(data.string()) << " index " << i << " using 1:2 "
-      << (plot.boxes ? "with boxes" : "with linespoints pt 7 ps 0.6 lw 1.5") << " title "
-      << Quote(Plain(plot.series[i].title));
+  if (plotted.empty()) {
+    s << "unset logscale\nset label 1 \"no finite values to plot\" at graph 0.5, 0.5 center\nplot [0:1] [0:1] NaN notitle\n";
+  } else {
+    s << "plot ";
+    for (size_t i = 0; i < plotted.size(); ++i) {
+      s << (i ? ", " : "") << Quote(data.string()) << " index " << i << " using 1:2 "
+        << (plot.boxes ? "with boxes" : "with linespoints pt 7 ps 0.6 lw 1.5") << " title "
+        << Quote(Plain(plot.series[plotted[i]].title));
+    }
+    s << "\n";
   }
-  s << "\n";
   std::string svg = RunGnuplot(s.str(), workdir, 560, 360);
   fs::remove(data);
   return svg;
