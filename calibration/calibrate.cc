@@ -656,6 +656,8 @@ void CalibrateOptions::Validate() const {
   if (ladder_patience < 1) fail("ladder_patience", ladder_patience, "must be >= 1");
   if (!(rig_margin >= 0) || !std::isfinite(rig_margin)) fail("rig_margin", rig_margin, "must be finite and >= 0");
   if (min_corners_per_view < 4) fail("min_corners_per_view", min_corners_per_view, "must be >= 4 (a pose needs 4 points)");
+  if (!(max_predicted_scatter_deg >= 0) || !std::isfinite(max_predicted_scatter_deg))
+    fail("max_predicted_scatter_deg", max_predicted_scatter_deg, "must be finite and >= 0");
   if (!(max_view_tilt_deg > 0 && max_view_tilt_deg <= 90))
     fail("max_view_tilt_deg", max_view_tilt_deg, "must be in (0, 90]");
   if (!(max_focal_sigma_rel > 0)) fail("max_focal_sigma_rel", max_focal_sigma_rel, "must be > 0");
@@ -1169,16 +1171,28 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
 
   if (capture && gantry_predictor) {
     const PredictedPoseScatter scatter = PredictedPoseCovariance(c, *capture, *gantry_predictor);
+    const bool trusted = scatter.samples > 0 && scatter.rotation_rms_deg <= options.max_predicted_scatter_deg;
     int predicted = 0;
     for (size_t s = 0; s < c.positions.size(); ++s) {
-      if (!c.positions[s].predicted) continue;
+      PositionCalibration& pc = c.positions[s];
+      if (!pc.predicted) continue;
       ++predicted;
+      if (!trusted) {
+        pc.used = pc.predicted = false;
+        pc.reason = pc.reason.substr(pc.reason.find("(target view not used: ") + 23);
+        pc.reason.pop_back();  // the closing parenthesis
+        continue;
+      }
       if (have_cov) c.pose_covariance[s] = scatter.covariance;
     }
-    choice += "; " + std::to_string(predicted) + " position" + (predicted == 1 ? "" : "s") +
-              " without a usable target view posed by the gantry fitted to the " + std::to_string(scatter.samples) +
-              " others (free poses scatter about it by " + Fixed(scatter.rotation_rms_deg, 3) + " deg and " +
-              Fixed(scatter.translation_rms_mm, 2) + " mm RMS, taken as their uncertainty)";
+    const std::string what = std::to_string(predicted) + " position" + (predicted == 1 ? "" : "s") +
+                             " without a usable target view";
+    const std::string scatter_text = "free poses scatter about it by " + Fixed(scatter.rotation_rms_deg, 3) + " deg and " +
+                                     Fixed(scatter.translation_rms_mm, 2) + " mm RMS";
+    const std::string gantry = "the gantry fitted to the " + std::to_string(scatter.samples) + " others";
+    choice += trusted ? "; " + what + " posed by " + gantry + " (" + scatter_text + ", taken as their uncertainty)"
+                      : "; " + what + " left out: " + gantry + " cannot pose them (" + scatter_text + ", more than " +
+                            Fixed(options.max_predicted_scatter_deg, 2) + " deg)";
     c.choice = choice;
   }
 

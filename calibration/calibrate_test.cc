@@ -334,6 +334,20 @@ TEST(Calibrate, UnseenPositionsGetGantryPosesWithinTheirCovariance) {
   int left_out = 0;
   for (const PositionCalibration& p : w.positions) left_out += !p.used && !p.predicted;
   EXPECT_EQ(left_out, predicted);
+
+  // A gantry the free poses scatter about by more than the limit poses nothing.
+  CalibrateOptions strict = Fixed(LensModel::kK1K2P, RigModel::kFreePoses);
+  strict.max_predicted_scatter_deg = 0.001;
+  const Calibration t = Calibrate(s.views, &s.capture, s.rig.board, strict);
+  left_out = 0;
+  for (const PositionCalibration& p : t.positions) {
+    if (p.used) continue;
+    ++left_out;
+    EXPECT_EQ(p.reason.find("predicted"), std::string::npos) << p.reason;
+    EXPECT_FALSE(p.reason.empty());
+  }
+  EXPECT_EQ(left_out, predicted);
+  EXPECT_NE(t.choice.find("cannot pose them"), std::string::npos) << t.choice;
 }
 
 TEST(Calibrate, ASingleViewHoldsThePrincipalPointAndSaysSo) {
@@ -421,6 +435,14 @@ TEST(Calibrate, OptionsAreValidatedByName) {
   o = {};
   o.robust_loss_scale_px = 0;
   EXPECT_THROW(o.Validate(), Error);
+  o = {};
+  o.max_predicted_scatter_deg = -1;
+  try {
+    o.Validate();
+    FAIL() << "no error";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.info().field, "max_predicted_scatter_deg");
+  }
   EXPECT_THROW(Calibrate({}, nullptr, DefaultRig().board, CalibrateOptions{}), Error);
 }
 

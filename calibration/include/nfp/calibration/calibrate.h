@@ -96,6 +96,11 @@ struct CalibrateOptions {
   // with the scatter of the free poses about that gantry as its covariance,
   // so that its images are still used. false: leave the position out.
   bool predict_unseen_poses = true;
+  // ... unless the free poses scatter about that gantry by more than this
+  // (RMS rotation): then the gantry does not describe the rig, a predicted
+  // pose would smear its images over the light field, and those positions
+  // are left out with the reason. The default rig's scatter is about 0.02 deg.
+  double max_predicted_scatter_deg = 0.2;
   int min_corners_per_view = 8;      // fewer: the view is dropped (a pose has 6 unknowns)
   double max_view_tilt_deg = 80;     // board normal against the camera axis; steeper: dropped as grazing
   // Limits beyond which the calibration is unusable (degenerate views).
