@@ -1122,6 +1122,7 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
   }
 
   // Positions, in the manifest's order.
+  std::vector<std::string> unseen_reason(capture ? capture->positions.size() : 0);  // why a predicted one has no view
   if (capture) {
     const size_t np = capture->positions.size();
     c.positions.resize(np);
@@ -1160,6 +1161,7 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
       } else if (gantry_predictor) {
         pc.used = true;
         pc.predicted = true;
+        unseen_reason[s] = why;
         pc.reason = "pose predicted by the gantry fitted to the other positions (target view not used: " + why + ")";
         pc.camera_from_luminaire = GantryPose(capture->gantry, pc.nominal_angles, *gantry_predictor);
       } else {
@@ -1179,8 +1181,7 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
       ++predicted;
       if (!trusted) {
         pc.used = pc.predicted = false;
-        pc.reason = pc.reason.substr(pc.reason.find("(target view not used: ") + 23);
-        pc.reason.pop_back();  // the closing parenthesis
+        pc.reason = unseen_reason[s];
         continue;
       }
       if (have_cov) c.pose_covariance[s] = scatter.covariance;
