@@ -251,49 +251,8 @@ void CoefficientTree::EvalSample(const std::array<int, 4>& index, float* out) co
 
 void CoefficientTree::Eval(const std::array<double, 4>& q, Interpolation interpolation,
                            float* out) const {
-  const GridShape& grid = shape();
-  for (int a = 0; a < kNumAxes; ++a) {
-    if (std::isnan(q[a])) {
-      std::fill(out, out + channels_, std::numeric_limits<float>::quiet_NaN());
-      return;
-    }
-    if (q[a] < 0.0 || q[a] > 1.0) {
-      std::fill(out, out + channels_, 0.0f);
-      return;
-    }
-  }
-  if (interpolation == Interpolation::kNearest) {
-    std::array<int, 4> index{};
-    for (int a = 0; a < kNumAxes; ++a)
-      index[a] = std::min(grid.size[a] - 1, static_cast<int>(q[a] * grid.size[a]));
-    EvalSample(index, out);
-    return;
-  }
-  // Quadrilinear between cell centres (i + 1/2) / N, clamped at the border.
-  std::array<int, 4> lo{}, hi{};
-  std::array<double, 4> t{};
-  for (int a = 0; a < kNumAxes; ++a) {
-    const double x = q[a] * grid.size[a] - 0.5;
-    const int i0 = static_cast<int>(std::floor(x));
-    t[a] = x - i0;
-    lo[a] = std::clamp(i0, 0, grid.size[a] - 1);
-    hi[a] = std::clamp(i0 + 1, 0, grid.size[a] - 1);
-  }
-  double acc[kMaxChannels] = {0.0, 0.0, 0.0, 0.0};
-  float corner_value[kMaxChannels];
-  for (unsigned corner = 0; corner < 16; ++corner) {
-    double w = 1.0;
-    std::array<int, 4> index{};
-    for (int a = 0; a < kNumAxes; ++a) {
-      const bool up = (corner >> a) & 1u;
-      w *= up ? t[a] : 1.0 - t[a];
-      index[a] = up ? hi[a] : lo[a];
-    }
-    if (w == 0.0) continue;
-    EvalSample(index, corner_value);
-    for (int c = 0; c < channels_; ++c) acc[c] += w * corner_value[c];
-  }
-  for (int c = 0; c < channels_; ++c) out[c] = static_cast<float>(acc[c]);
+  EvalPoint(shape(), channels_, q, interpolation,
+            [this](const std::array<int, 4>& index, float* values) { EvalSample(index, values); }, out);
 }
 
 void CoefficientTree::EvalBatch(std::span<const float> points, Interpolation interpolation,

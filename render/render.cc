@@ -128,45 +128,11 @@ PatchHit IntersectPatch(const Patch& patch, const Eigen::Vector3d& origin, const
 void EvalDense(const LightField& field, const std::array<double, 4>& q, codec::Interpolation interpolation,
                float* out) {
   const int channels = field.channels();
-  const GridShape& grid = field.shape();
-  for (int a = 0; a < kNumAxes; ++a) {
-    if (std::isnan(q[a])) {
-      std::fill(out, out + channels, std::numeric_limits<float>::quiet_NaN());
-      return;
-    }
-    if (q[a] < 0.0 || q[a] > 1.0) {
-      std::fill(out, out + channels, 0.0f);
-      return;
-    }
-  }
-  if (interpolation == codec::Interpolation::kNearest) {
-    std::array<int, 4> i{};
-    for (int a = 0; a < kNumAxes; ++a) i[a] = std::min(grid.size[a] - 1, static_cast<int>(q[a] * grid.size[a]));
-    for (int c = 0; c < channels; ++c) out[c] = field.at(i[0], i[1], i[2], i[3], c);
-    return;
-  }
-  std::array<int, 4> lo{}, hi{};
-  std::array<double, 4> t{};
-  for (int a = 0; a < kNumAxes; ++a) {
-    const double x = q[a] * grid.size[a] - 0.5;
-    const int i0 = static_cast<int>(std::floor(x));
-    t[a] = x - i0;
-    lo[a] = std::clamp(i0, 0, grid.size[a] - 1);
-    hi[a] = std::clamp(i0 + 1, 0, grid.size[a] - 1);
-  }
-  double acc[kMaxChannels] = {0.0, 0.0, 0.0, 0.0};
-  for (unsigned corner = 0; corner < 16; ++corner) {
-    double w = 1.0;
-    std::array<int, 4> i{};
-    for (int a = 0; a < kNumAxes; ++a) {
-      const bool up = (corner >> a) & 1u;
-      w *= up ? t[a] : 1.0 - t[a];
-      i[a] = up ? hi[a] : lo[a];
-    }
-    if (w == 0.0) continue;
-    for (int c = 0; c < channels; ++c) acc[c] += w * field.at(i[0], i[1], i[2], i[3], c);
-  }
-  for (int c = 0; c < channels; ++c) out[c] = static_cast<float>(acc[c]);
+  codec::EvalPoint(field.shape(), channels, q, interpolation,
+                   [&](const std::array<int, 4>& i, float* values) {
+                     for (int c = 0; c < channels; ++c) values[c] = field.at(i[0], i[1], i[2], i[3], c);
+                   },
+                   out);
 }
 
 View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& camera,

@@ -16,13 +16,9 @@
 #include <vector>
 
 #include "nfp/codec/haar.h"
+#include "nfp/codec/point_eval.h"
 
 namespace nfp::codec {
-
-enum class Interpolation {
-  kNearest,       // piecewise constant: the cell the point falls in
-  kQuadrilinear,  // between cell centres, clamped at the grid border
-};
 
 class CoefficientTree {
  public:

@@ -82,8 +82,8 @@ PatchHit IntersectPatch(const Patch& patch, const Eigen::Vector3d& origin,
                         const Eigen::Vector3d& direction);
 
 // Point evaluation of a dense field at q in [0, 1]^4 by the codec's rules
-// (codec/tree.h): kNearest takes the cell q falls in (1.0 in the last one),
-// kQuadrilinear blends the 16 cells around q between cell centres
+// (codec::EvalPoint, shared with the tree): kNearest takes the cell q falls
+// in (1.0 in the last one), kQuadrilinear blends the 16 cells around q between cell centres
 // (i + 1/2) / N, clamped at the border. Outside [0, 1]^4 it gives 0, for a
 // NaN coordinate NaN. out has field.channels() values.
 void EvalDense(const LightField& field, const std::array<double, 4>& q,
