@@ -99,8 +99,12 @@ struct CalibrateOptions {
   // ... unless the free poses scatter about that gantry by more than this
   // (RMS rotation): then the gantry does not describe the rig, a predicted
   // pose would smear its images over the light field, and those positions
-  // are left out with the reason. The default rig's scatter is about 0.02 deg.
-  double max_predicted_scatter_deg = 0.2;
+  // are left out with the reason. 1 deg is 17 mm at 1 m, about one spatial
+  // cell of the finest preset on the lamp's 0.6 m opening. The scatter holds
+  // the free poses' own error too: 0.02 deg on the default rig, 0.28 deg on
+  // the 320 x 240 end-to-end rigs, where the predictions still bring the
+  // spheres' flux from -15 % to -0.9 %.
+  double max_predicted_scatter_deg = 1.0;
   int min_corners_per_view = 8;      // fewer: the view is dropped (a pose has 6 unknowns)
   double max_view_tilt_deg = 80;     // board normal against the camera axis; steeper: dropped as grazing
   // Limits beyond which the calibration is unusable (degenerate views).
