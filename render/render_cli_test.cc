@@ -1,6 +1,5 @@
 // End-to-end tests of `nfp render` and `nfp table1`: the binary on real files.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
 #include <OpenImageIO/imageio.h>
@@ -15,6 +14,7 @@
 #include "nfp/core/file_io.h"
 #include "nfp/core/synthetic.h"
 #include "nfp/io/npy.h"
+#include "nfp/test_support/run_command.h"
 
 namespace nfp {
 namespace {
@@ -24,22 +24,10 @@ namespace fs = std::filesystem;
 // Lossless float32 coefficients of a double transform: a few ulps, relative.
 constexpr double kLosslessRelative = 1e-5;
 
-struct Result {
-  int status;
-  std::string output;  // stdout and stderr together
-};
+using Result = test_support::CommandResult;
 
-Result Nfp(const std::string& args) {
-  const std::string command = std::string(NFP_BINARY) + " " + args + " 2>&1";
-  FILE* pipe = popen(command.c_str(), "r");
-  EXPECT_NE(pipe, nullptr);
-  std::string output;
-  char buffer[4096];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
-}
+// Runs nfp with `args`: status, and stdout and stderr together.
+Result Nfp(const std::string& args) { return test_support::RunCommand(NFP_BINARY, args); }
 
 class RenderCli : public testing::Test {
  protected:

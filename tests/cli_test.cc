@@ -1,6 +1,5 @@
 // End-to-end tests of the nfp command-line tool: real files, real processes.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <filesystem>
@@ -12,6 +11,7 @@
 #include "nfp/core/file_io.h"
 #include "nfp/core/synthetic.h"
 #include "nfp/io/npy.h"
+#include "nfp/test_support/run_command.h"
 #include "nfp/test_support/rig_text.h"
 
 namespace nfp {
@@ -19,23 +19,11 @@ namespace {
 
 namespace fs = std::filesystem;
 
-struct Result {
-  int status;
-  std::string output;  // stdout and stderr together, or stdout alone when stderr goes to a file
-};
+using Result = test_support::CommandResult;
 
 // Runs nfp with `args`; its stderr goes to `stderr_file` when one is given.
 Result Nfp(const std::string& args, const std::string& stderr_file = "") {
-  const std::string command =
-      std::string(NFP_BINARY) + " " + args + (stderr_file.empty() ? " 2>&1" : " 2>" + stderr_file);
-  FILE* pipe = popen(command.c_str(), "r");
-  EXPECT_NE(pipe, nullptr);
-  std::string output;
-  char buffer[4096];
-  size_t n;
-  while ((n = fread(buffer, 1, sizeof buffer, pipe)) > 0) output.append(buffer, n);
-  const int status = pclose(pipe);
-  return {WIFEXITED(status) ? WEXITSTATUS(status) : -1, output};
+  return test_support::RunCommand(NFP_BINARY, args, stderr_file);
 }
 
 class Cli : public testing::Test {
