@@ -998,17 +998,12 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
   // Under free poses: the gantry fitted to the same views, to predict the
   // poses of positions whose own view was dropped.
   std::optional<std::array<double, kGantrySize>> gantry_predictor;
-  const bool some_position_unseen = [&] {
-    if (!capture) return false;
-    for (size_t s = 0; s < capture->positions.size(); ++s) {
-      const int input = seen_position[s];
-      if (input < 0) return true;
-      bool in_data = false;
-      for (const ViewData& d : data) in_data = in_data || d.input == input;
-      if (!in_data) return true;
-    }
-    return false;
-  }();
+  // Which used view (index into data) each input view became; -1: dropped.
+  std::vector<int> view_of_input(views.size(), -1);
+  for (size_t j = 0; j < data.size(); ++j) view_of_input[static_cast<size_t>(data[j].input)] = static_cast<int>(j);
+  const bool some_position_unseen = std::any_of(seen_position.begin(), seen_position.end(), [&](int input) {
+    return input < 0 || view_of_input[static_cast<size_t>(input)] < 0;
+  });
   auto fit_gantry = [&] {
     Rung g;
     g.model = {chosen.model.lens, RigModel::kParametricGantry, fix_pp};
@@ -1086,8 +1081,6 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
   summary.termination = chosen.stats.termination;
 
   // Per-view outcomes.
-  std::vector<int> view_of_input(views.size(), -1);
-  for (size_t j = 0; j < data.size(); ++j) view_of_input[static_cast<size_t>(data[j].input)] = static_cast<int>(j);
   for (size_t i = 0; i < views.size(); ++i) {
     ViewOutcome& o = summary.views[i];
     const int j = view_of_input[i];
