@@ -26,7 +26,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from presets import SCENES as PRESET_SCENES  # noqa: E402
+from presets import SCENES as PRESET_SCENES, small_rig  # noqa: E402
 from resample_bench import luminance, read_npy  # noqa: E402  (one .npy reader for the scripts)
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -36,22 +36,12 @@ END = "<!-- END GENERATED -->"
 # the whole sphere, a board twice the size): the presets script's edits.
 ROOM_EDITS = PRESET_SCENES["room"][1]
 SCENES = [("lamp", "opening", 1), ("spheres", "below", 1), ("room", "window", 2)]  # (scene, patch, positions factor)
-CAMERA_EDITS = [("width_px: 640", "width_px: 160"), ("height_px: 480", "height_px: 120"),
-                ("fx: 700", "fx: 175"), ("fy: 700", "fy: 175"), ("cx: 319.5", "cx: 79.5"), ("cy: 239.5", "cy: 59.5")]
-
-
-def replace(text, old, new):
-    if old not in text:
-        sys.exit(f"flux_density.py: sim_rigs/default.yaml no longer contains {old!r}")
-    return text.replace(old, new, 1)
 
 
 def make_rig(scene, positions, path):
-    text = (ROOT / "sim_rigs/default.yaml").read_text()
-    text = replace(text, "count: 80", f"count: {positions}")
-    for old, new in CAMERA_EDITS + (ROOM_EDITS if scene == "room" else []):
-        text = replace(text, old, new)
-    path.write_text(text)
+    """The default rig with a 160 x 120 camera (same field of view), its 12 intrinsics views kept."""
+    path.write_text(small_rig(positions, ROOM_EDITS if scene == "room" else [], divisor=4, views=12,
+                              script="flux_density.py"))
 
 
 def flux_and_error(truth_path, field_path, coverage_path):
