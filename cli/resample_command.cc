@@ -31,6 +31,8 @@ struct ResampleArgs {
   std::string patch;
   int subsamples = 2;
   std::string triangulation = "angular";
+  double depth_max_m = 0.0;
+  int depth_layers = 32;
   int draws = 0;
   uint64_t seed = 1;
   int threads = 0;
@@ -102,6 +104,8 @@ int RunResample(const ResampleArgs& a) {
   options.grid = ParseGrid(a.grid);
   options.subsamples_per_axis = a.subsamples;
   options.angular_triangulation = a.triangulation == "angular";
+  options.depth_max_m = a.depth_max_m;
+  options.depth_max_layers = a.depth_layers;
   options.calibration_draws = a.draws;
   options.seed = a.seed;
   options.threads = a.threads;
@@ -129,6 +133,11 @@ int RunResample(const ResampleArgs& a) {
               static_cast<long long>(s.uncovered_cells), static_cast<long long>(s.outside_disk_cells));
   std::printf("  saturated     %lld pixel-channels with no usable exposure\n", static_cast<long long>(s.saturated_px));
   if (s.calibration_draws > 0) std::printf("  calibration   %d draws from the covariance\n", s.calibration_draws);
+  if (s.depth_layers > 0) {
+    std::printf("  depth         %d layers to %.3f m (first step %.4f m); median chosen %.3f m, %.1f %% at the patch plane, %.1f %% at the deepest\n",
+                s.depth_layers, s.depth_max_m, s.depth_step_m, s.depth_median_m, 100 * s.depth_at_patch_plane,
+                100 * s.depth_at_deepest);
+  }
   std::printf("  time          %.3f s (reading images %.3f s), %d threads\n", s.seconds, s.read_seconds, s.threads);
   std::printf("  wrote         %s and its _variance, _noise_variance, _calibration_variance, _coverage .npy\n",
               out.string().c_str());
@@ -143,7 +152,12 @@ int RunResample(const ResampleArgs& a) {
                               {"outside_disk_cells", s.outside_disk_cells},
                               {"positions_used", s.positions_used},
                               {"saturated_px", s.saturated_px},
-                              {"threads", s.threads}};
+                              {"threads", s.threads},
+                              {"depth_layers", s.depth_layers},
+                              {"depth_max_m", s.depth_max_m},
+                              {"depth_median_m", s.depth_median_m},
+                              {"depth_at_patch_plane", s.depth_at_patch_plane},
+                              {"depth_at_deepest", s.depth_at_deepest}};
     WriteFileAtomic(a.json, j.dump(2) + "\n");
   }
   return 0;
@@ -160,7 +174,13 @@ void SetupResample(CLI::App& app, Run& run) {
       ->required();
   app.add_option("-o,--output", a->output, "light field .npy; <stem>_variance.npy (noise + calibration), "
                                            "_noise_variance, _calibration_variance and _coverage (0/1) beside it");
-  app.add_option("--method", a->method, "nearest, interpolate or splat")->capture_default_str();
+  app.add_option("--method", a->method,
+                 "nearest, interpolate (at the patch plane), splat, or depth (interpolation at the depth the images agree on)")
+      ->capture_default_str();
+  app.add_option("--depth-max", a->depth_max_m, "depth: the sweep's deepest layer behind the patch, metres (0: half the patch's longer side)")
+      ->capture_default_str()->check(CLI::Range(0.0, 999.0));
+  app.add_option("--depth-layers", a->depth_layers, "depth: at most this many layers")
+      ->capture_default_str()->check(CLI::Range(2, 256));
   app.add_option("--grid", a->grid, "N or Nu,Nv,Nk,Nl (powers of two)")->capture_default_str();
   app.add_option("--subsamples", a->subsamples, "stratified sub-samples per cell and axis")
       ->capture_default_str()->check(CLI::Range(1, 8));

@@ -12,7 +12,8 @@ namespace {
 
 namespace fs = std::filesystem;
 
-constexpr std::array<const char*, 3> kMethodNames = {"nearest", "interpolate", "splat"};
+// In resample::Method's order.
+constexpr std::array<const char*, 4> kMethodNames = {"nearest", "interpolate", "splat", "depth"};
 constexpr std::array<const char*, 6> kBudgetNames = {"auto", "lossless", "relative_rms", "rms", "bytes", "count"};
 constexpr std::array<const char*, 4> kQuantizationNames = {"none", "auto", "bits", "step"};
 

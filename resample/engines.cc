@@ -6,6 +6,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 
 #include "nfp/core/error.h"
 #include "resample/internal.h"
@@ -25,70 +26,6 @@ constexpr int kSubdivHalfWidth = 20000;
 constexpr double kBarycentricTolerance = 1e-9;
 // Triangles thinner than this (twice the area in mu^2) carry no weight.
 constexpr double kMinTriangleDet = 1e-14;
-
-// Where a camera sees patch point p: the pixel (bilinear lookup range) and the
-// light direction's cosines (mu_x, mu_y); false if it does not see it.
-struct Visibility {
-  const acquisition::CameraIntrinsics* camera;
-  const Patch* patch;
-  double max_field2 = 0;  // squared undistorted field radius at the image corners, with margin
-
-  Visibility(const acquisition::CameraIntrinsics& c, const Patch& p) : camera(&c), patch(&p) {
-    // A distorted projection can fold points from far outside the lens's
-    // field back into the image: reject anything beyond the corners' field.
-    constexpr double kFieldMargin = 1.1;
-    const double w = c.width_px - 1.0, h = c.height_px - 1.0;
-    for (const Eigen::Vector2d& px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(0, h),
-                                       Eigen::Vector2d(w, h)}) {
-      const Eigen::Vector3d r = c.Unproject(px);
-      max_field2 = std::max(max_field2, (r.head<2>() / r.z()).squaredNorm());
-    }
-    max_field2 *= kFieldMargin * kFieldMargin;
-  }
-
-  bool Sees(const CameraView& view, const Eigen::Vector3d& p, Eigen::Vector2d* pixel, Eigen::Vector2d* mu) const {
-    const Eigen::Vector3d d = view.centre - p;
-    if (!(d.dot(patch->normal) > 0.0)) return false;
-    const Eigen::Vector3d q = view.camera_from_luminaire * p;
-    if (!(q.z() > 0.0)) return false;
-    if ((q.head<2>() / q.z()).squaredNorm() > max_field2) return false;
-    const Eigen::Vector2d px = camera->Project(q);
-    if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= camera->width_px - 1.0 && px.y() <= camera->height_px - 1.0)) {
-      return false;
-    }
-    if (pixel) *pixel = px;
-    if (mu) {
-      const Eigen::Vector3d n = d.normalized();
-      *mu = Eigen::Vector2d(n.dot(patch->tangent), n.dot(patch->bitangent()));
-    }
-    return true;
-  }
-};
-
-// Bilinear lookup of every channel at `px` (inside the lookup range); false
-// if any of the four pixels has no usable value.
-bool Bilinear(const RadianceImage& image, const Eigen::Vector2d& px, float* value, float* variance) {
-  const int w = image.width, h = image.height;
-  const int x0 = std::clamp(static_cast<int>(std::floor(px.x())), 0, std::max(w - 2, 0));
-  const int y0 = std::clamp(static_cast<int>(std::floor(px.y())), 0, std::max(h - 2, 0));
-  const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
-  const double fx = std::clamp(px.x() - x0, 0.0, 1.0), fy = std::clamp(px.y() - y0, 0.0, 1.0);
-  const double wts[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
-  const int xs[4] = {x0, x1, x0, x1}, ys[4] = {y0, y0, y1, y1};
-  for (int c = 0; c < image.channels; ++c) {
-    double v = 0, var = 0;
-    for (int i = 0; i < 4; ++i) {
-      const size_t o = image.Offset(c, xs[i], ys[i]);
-      const float r = image.radiance[o];
-      if (std::isnan(r)) return false;
-      v += wts[i] * r;
-      var += wts[i] * wts[i] * image.variance[o];
-    }
-    value[c] = static_cast<float>(v);
-    if (variance) variance[c] = static_cast<float>(var);
-  }
-  return true;
-}
 
 int64_t SpatialPoints(const SampleLattice& lattice) {
   return int64_t{lattice.shape.nu()} * lattice.shape.nv() * lattice.per_axis * lattice.per_axis;
@@ -121,8 +58,9 @@ class InterpolationEngine : public Engine {
  public:
   InterpolationEngine(const ResampleOptions& options, const calibration::Calibration& calibration,
                       const std::vector<CameraView>& cameras, const Patch& patch, const SampleLattice& lattice,
-                      int channels, bool with_noise, int threads)
+                      int channels, bool with_noise, int threads, std::shared_ptr<DepthStore> images)
       : nearest_(options.method == Method::kNearestCamera),
+        depth_(std::move(images)),
         angular_(options.angular_triangulation),
         camera_(calibration.camera),
         cameras_(cameras),
@@ -137,6 +75,10 @@ class InterpolationEngine : public Engine {
     value_.assign(n, kNaN);
     if (with_noise_) variance_.assign(n, kNaN);
     mu_.assign(static_cast<size_t>(points_) * cameras_.size(), Eigen::Vector2f(kNaN, kNaN));
+    if (options.method == Method::kDepthInterpolation) {
+      NFP_CHECK(depth_ != nullptr);
+      sweep_.emplace(camera_, cameras_, patch_, options.depth_max_m, options.depth_max_layers);
+    }
   }
 
   void AddPosition(int camera, const RadianceImage& image) override {
@@ -174,6 +116,10 @@ class InterpolationEngine : public Engine {
     std::mutex progress_mutex;
     const int64_t units = int64_t{g.nu()} * g.nv();
     const size_t ncam = cameras_.size();
+    std::vector<int64_t> layer_counts(sweep_ ? static_cast<size_t>(sweep_->layers()) : 0, 0);
+    // The first engine to finish sweeps and keeps its depths; the others reuse them.
+    const bool reuse_depth = sweep_ && !depth_->depth_m.empty();
+    if (sweep_ && !reuse_depth) depth_->depth_m.assign(static_cast<size_t>(points_) * nkl, 0.0f);
     ParallelFor(units, threads_, [&](int64_t uv) {
       const int u = static_cast<int>(uv % g.nu()), v = static_cast<int>(uv / g.nu());
       std::vector<double> sum(static_cast<size_t>(nkl) * channels_, 0.0), var(sum.size(), 0.0);
@@ -182,6 +128,7 @@ class InterpolationEngine : public Engine {
       std::vector<int> ids;
       DirectionTriangulation tri(angular_);
       std::vector<std::pair<int, double>> share;  // camera, summed weight within one (k, l) cell
+      std::vector<int64_t> depth_counts(sweep_ ? static_cast<size_t>(sweep_->layers()) : 0, 0);
       for (int p_in_cell = 0; p_in_cell < s * s; ++p_in_cell) {
         const int64_t p = uv * s * s + p_in_cell;
         mu.clear();
@@ -194,16 +141,43 @@ class InterpolationEngine : public Engine {
         }
         tri.Build(mu, ids);
         if (tri.triangles() == 0) continue;
+        const Eigen::Vector3d point = lattice_.Point(patch_, u, v, p_in_cell % s, p_in_cell / s);
         for (int kl = 0; kl < nkl; ++kl) {
           const auto& dirs = lattice_.directions[static_cast<size_t>(kl)];
           if (dirs.empty()) continue;
           share.clear();
+          const double depth = sweep_ ? CellDepth(tri, point, dirs, p * nkl + kl, reuse_depth, &depth_counts) : 0.0;
           for (const Eigen::Vector2d& q : dirs) {
             std::array<int, 3> cam;
             std::array<double, 3> w;
             std::array<Eigen::Vector2d, 3> corner;
             if (!tri.Locate(q, cam, w, &corner)) continue;
             ++covered[static_cast<size_t>(kl)];
+            if (depth > 0) {
+              // Each camera where it sees the chosen depth along (P, q); a
+              // camera that does not see it there keeps its patch-plane value.
+              // A camera that does not see that point (outside the patch or
+              // its image) is left out and the others' weights renormalised;
+              // with none left, the patch-plane values stand.
+              const Eigen::Vector3d x = sweep_->PointAtDepth(point, Direction(q), depth);
+              float val[3][kMaxChannels];
+              double kept = 0;
+              std::array<bool, 3> seen{};
+              for (int i = 0; i < 3; ++i) {
+                const size_t j = static_cast<size_t>(cam[i]);
+                seen[i] = w[i] > 0 && sweep_->Sample(cameras_[j], depth_->images[j], x, val[i], nullptr);
+                if (seen[i]) kept += w[i];
+              }
+              if (kept > 0) {
+                for (int i = 0; i < 3; ++i) {
+                  if (!seen[i]) continue;
+                  const double wi = w[i] / kept;
+                  for (int c = 0; c < channels_; ++c) sum[static_cast<size_t>(kl) * channels_ + c] += wi * val[i][c];
+                  if (with_noise_) AddShare(share, cam[i], wi);
+                }
+                continue;
+              }
+            }
             if (nearest_) {
               // The corners are in the triangulation's angular coordinates.
               const Eigen::Vector2d qa = tri.Coordinates(q);
@@ -218,11 +192,7 @@ class InterpolationEngine : public Engine {
               if (w[i] == 0) continue;
               const size_t o = (static_cast<size_t>(cam[i]) * points_ + p) * channels_;
               for (int c = 0; c < channels_; ++c) sum[static_cast<size_t>(kl) * channels_ + c] += w[i] * value_[o + c];
-              if (with_noise_) {
-                auto it = std::find_if(share.begin(), share.end(), [&](const auto& e) { return e.first == cam[i]; });
-                if (it == share.end()) share.emplace_back(cam[i], w[i]);
-                else it->second += w[i];
-              }
+              if (with_noise_) AddShare(share, cam[i], w[i]);
             }
           }
           if (with_noise_) {
@@ -253,17 +223,70 @@ class InterpolationEngine : public Engine {
         }
       }
       const int64_t finished = done.fetch_add(1) + 1;
-      if (progress) {
-        std::lock_guard<std::mutex> lock(progress_mutex);
-        progress("cells", finished, units);
-      }
+      std::lock_guard<std::mutex> lock(progress_mutex);
+      for (size_t i = 0; i < depth_counts.size(); ++i) layer_counts[i] += depth_counts[i];
+      if (progress) progress("cells", finished, units);
     });
     CountCells(lattice_, out);
+    if (sweep_ && !reuse_depth) SummarizeDepths(layer_counts, &out.summary);
     return out;
   }
 
  private:
+  // The unit direction leaving the patch with cosines mu (luminaire frame).
+  Eigen::Vector3d Direction(const Eigen::Vector2d& mu) const {
+    const double mz = std::sqrt(std::max(0.0, 1.0 - mu.squaredNorm()));
+    return mu.x() * patch_.tangent + mu.y() * patch_.bitangent() + mz * patch_.normal;
+  }
+
+  static void AddShare(std::vector<std::pair<int, double>>& share, int camera, double w) {
+    auto it = std::find_if(share.begin(), share.end(), [&](const auto& e) { return e.first == camera; });
+    if (it == share.end()) share.emplace_back(camera, w);
+    else it->second += w;
+  }
+
+  // One depth per (spatial point, direction cell): the sweep at the cell's
+  // mean direction (its sub-samples lie within a cell of it, where the
+  // depth barely moves), or the depth an earlier engine chose there. The
+  // patch plane (0) when that direction is outside the hull.
+  double CellDepth(const DirectionTriangulation& tri, const Eigen::Vector3d& point,
+                   const std::vector<Eigen::Vector2d>& dirs, int64_t slot, bool reuse, std::vector<int64_t>* counts) const {
+    float& kept = depth_->depth_m[static_cast<size_t>(slot)];
+    if (reuse) return kept;
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const Eigen::Vector2d& q : dirs) mean += q;
+    mean /= static_cast<double>(dirs.size());
+    std::array<int, 3> cam;
+    std::array<double, 3> w;
+    if (!tri.Locate(mean, cam, w)) return 0.0;
+    const int layer = sweep_->ChooseLayer(point, Direction(mean), cam, w, cameras_, depth_->images);
+    ++(*counts)[static_cast<size_t>(layer)];
+    kept = static_cast<float>(sweep_->depth(layer));
+    return kept;
+  }
+
+  void SummarizeDepths(const std::vector<int64_t>& counts, ResampleSummary* summary) const {
+    int64_t total = 0;
+    for (int64_t c : counts) total += c;
+    summary->depth_layers = sweep_->layers();
+    summary->depth_max_m = sweep_->depth(sweep_->layers() - 1);
+    summary->depth_step_m = sweep_->depth(1);
+    if (total == 0) return;
+    summary->depth_at_patch_plane = double(counts.front()) / double(total);
+    summary->depth_at_deepest = double(counts.back()) / double(total);
+    int64_t seen = 0;
+    for (size_t i = 0; i < counts.size(); ++i) {
+      seen += counts[i];
+      if (2 * seen >= total) {
+        summary->depth_median_m = sweep_->depth(static_cast<int>(i));
+        break;
+      }
+    }
+  }
+
   bool nearest_;
+  std::shared_ptr<DepthStore> depth_;  // images and chosen depths (depth-aware only)
+  std::optional<DepthSweep> sweep_;
   bool angular_;  // triangulate in angular coordinates
   acquisition::CameraIntrinsics camera_;
   std::vector<CameraView> cameras_;
@@ -559,6 +582,30 @@ class SplatEngine : public Engine {
 
 }  // namespace
 
+bool Bilinear(const RadianceImage& image, const Eigen::Vector2d& px, float* value, float* variance) {
+  const int w = image.width, h = image.height;
+  const int x0 = std::clamp(static_cast<int>(std::floor(px.x())), 0, std::max(w - 2, 0));
+  const int y0 = std::clamp(static_cast<int>(std::floor(px.y())), 0, std::max(h - 2, 0));
+  const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
+  const double fx = std::clamp(px.x() - x0, 0.0, 1.0), fy = std::clamp(px.y() - y0, 0.0, 1.0);
+  const double wts[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
+  const int xs[4] = {x0, x1, x0, x1}, ys[4] = {y0, y0, y1, y1};
+  for (int c = 0; c < image.channels; ++c) {
+    double v = 0, var = 0;
+    for (int i = 0; i < 4; ++i) {
+      const size_t o = image.Offset(c, xs[i], ys[i]);
+      const float r = image.radiance[o];
+      if (std::isnan(r)) return false;
+      v += wts[i] * r;
+      var += wts[i] * wts[i] * image.variance[o];
+    }
+    value[c] = static_cast<float>(v);
+    if (variance) variance[c] = static_cast<float>(var);
+  }
+  return true;
+}
+
+
 Eigen::Vector2d DirectionTriangulation::Coordinates(const Eigen::Vector2d& mu) const {
   const double r = mu.norm();
   if (!angular_ || !(r > 0)) return mu;
@@ -710,12 +757,13 @@ std::vector<float> HullCoverage(bool angular_triangulation, const calibration::C
 
 std::unique_ptr<Engine> MakeEngine(const ResampleOptions& options, const calibration::Calibration& calibration,
                                    const std::vector<CameraView>& cameras, const Patch& patch,
-                                   const SampleLattice& lattice, int channels, bool with_noise, int threads) {
+                                   const SampleLattice& lattice, int channels, bool with_noise, int threads,
+                                   std::shared_ptr<DepthStore> images) {
   if (options.method == Method::kSplat) {
     return std::make_unique<SplatEngine>(options, calibration, cameras, patch, lattice, channels, with_noise, threads);
   }
   return std::make_unique<InterpolationEngine>(options, calibration, cameras, patch, lattice, channels, with_noise,
-                                               threads);
+                                               threads, std::move(images));
 }
 
 }  // namespace nfp::resample::internal

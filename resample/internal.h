@@ -77,6 +77,115 @@ class DirectionTriangulation {
   std::vector<int> bucket_start_, bucket_tris_;
 };
 
+// Where a camera sees patch point p: the pixel (bilinear lookup range) and the
+// light direction's cosines (mu_x, mu_y); false if it does not see it.
+struct Visibility {
+  const acquisition::CameraIntrinsics* camera;
+  const Patch* patch;
+  double max_field2 = 0;  // squared undistorted field radius at the image corners, with margin
+
+  Visibility(const acquisition::CameraIntrinsics& c, const Patch& p) : camera(&c), patch(&p) {
+    // A distorted projection can fold points from far outside the lens's
+    // field back into the image: reject anything beyond the corners' field.
+    constexpr double kFieldMargin = 1.1;
+    const double w = c.width_px - 1.0, h = c.height_px - 1.0;
+    for (const Eigen::Vector2d& px : {Eigen::Vector2d(0, 0), Eigen::Vector2d(w, 0), Eigen::Vector2d(0, h),
+                                       Eigen::Vector2d(w, h)}) {
+      const Eigen::Vector3d r = c.Unproject(px);
+      max_field2 = std::max(max_field2, (r.head<2>() / r.z()).squaredNorm());
+    }
+    max_field2 *= kFieldMargin * kFieldMargin;
+  }
+
+  bool Sees(const CameraView& view, const Eigen::Vector3d& p, Eigen::Vector2d* pixel, Eigen::Vector2d* mu) const {
+    const Eigen::Vector3d d = view.centre - p;
+    if (!(d.dot(patch->normal) > 0.0)) return false;
+    const Eigen::Vector3d q = view.camera_from_luminaire * p;
+    if (!(q.z() > 0.0)) return false;
+    if ((q.head<2>() / q.z()).squaredNorm() > max_field2) return false;
+    const Eigen::Vector2d px = camera->Project(q);
+    if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= camera->width_px - 1.0 && px.y() <= camera->height_px - 1.0)) {
+      return false;
+    }
+    if (pixel) *pixel = px;
+    if (mu) {
+      const Eigen::Vector3d n = d.normalized();
+      *mu = Eigen::Vector2d(n.dot(patch->tangent), n.dot(patch->bitangent()));
+    }
+    return true;
+  }
+};
+
+// Bilinear lookup of every channel at `px` (inside the lookup range); false
+// if any of the four pixels has no usable value. `variance` may be null.
+bool Bilinear(const RadianceImage& image, const Eigen::Vector2d& px, float* value, float* variance);
+
+// Depth-aware lookup (Method::kDepthInterpolation): a plane sweep over
+// layers parallel to the patch, behind it. For a wanted ray (P, d) and a
+// layer at depth z the ray meets X = P - z / (d . N) d; each camera of the
+// direction triangle is looked up where it sees X (its own ray towards X),
+// not where it sees P: the Lumigraph's depth correction (Gortler et al. 1996)
+// with depth from photo-consistency (plane-sweep stereo). The layer chosen is
+// the one whose cameras agree best over a small window of parallel rays
+// around (P, d) (kDepthWindowTaps), relative to the radiance there; ties go
+// to the shallower layer (a nearer surface occludes a farther one).
+class DepthSweep {
+ public:
+  // Layers from 0 to `max_depth_m` (0: half the patch's longer side),
+  // uniform in z / (z + D) with D the median camera distance from the patch
+  // centre, spaced for one pixel of parallax between neighbouring cameras,
+  // at most `max_layers`.
+  DepthSweep(const acquisition::CameraIntrinsics& camera, const std::vector<CameraView>& cameras, const Patch& patch,
+             double max_depth_m, int max_layers);
+
+  int layers() const { return static_cast<int>(depth_.size()); }
+  double depth(int layer) const { return depth_[static_cast<size_t>(layer)]; }
+  double window_step_m() const { return window_step_m_; }
+
+  // Channel values (and variances, if not null) of `image` where camera
+  // `view` sees luminaire point x through the patch; false outside the
+  // patch or its image, or unusable.
+  bool Sample(const CameraView& view, const RadianceImage& image, const Eigen::Vector3d& x, float* value,
+              float* variance) const;
+
+  // The layer whose cameras (ids into `views` / `images`, weights w) agree
+  // best for the ray leaving p in direction d (unit, luminaire frame).
+  int ChooseLayer(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const std::array<int, 3>& ids,
+                  const std::array<double, 3>& w, const std::vector<CameraView>& views,
+                  const std::vector<RadianceImage>& images) const;
+
+  // The point at layer `layer` (or depth_m behind the patch plane) on the
+  // ray leaving p in direction d.
+  Eigen::Vector3d PointAt(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer) const;
+  Eigen::Vector3d PointAtDepth(const Eigen::Vector3d& p, const Eigen::Vector3d& d, double depth_m) const;
+
+ private:
+  // The three cameras of a ray and their pixel steps for the window's taps.
+  struct Window {
+    std::array<int, 3> ids;
+    std::array<bool, 3> ok{};
+    std::array<Eigen::Vector2d, 3> step_t, step_b;
+  };
+  // Whether the ray from x to the camera leaves through the patch: the light
+  // field is known only there, and a camera whose view of a point behind the
+  // patch crosses the plane outside it sees something else (the housing of
+  // a luminaire, or light the patch does not carry).
+  bool ThroughPatch(const CameraView& view, const Eigen::Vector3d& x) const;
+  // Where camera `view` sees luminaire point x through the patch (before the image bounds).
+  bool Pixel(const CameraView& view, const Eigen::Vector3d& x, Eigen::Vector2d* px) const;
+  // The cameras' disagreement at one layer, relative to the radiance there;
+  // infinite where part of the window is unseen.
+  double LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const Window& window,
+                   const std::vector<CameraView>& views, const std::vector<RadianceImage>& images) const;
+  // The shallowest layer no deeper one beats by the margin (NaN: not evaluated).
+  static int Pick(const std::vector<double>& cost);
+
+  Visibility visibility_;
+  const Patch* patch_;
+  std::vector<double> depth_;
+  double window_step_m_ = 0;
+};
+
 // One resampling under one calibration, fed the positions in order.
 class Engine {
  public:
@@ -88,9 +197,25 @@ class Engine {
   virtual ResampledLightField Finish(const ResampleProgress& progress) = 0;
 };
 
+// What depth-aware interpolation keeps across a resampling: every used
+// position's image, in camera order (its lookups go anywhere in an image,
+// not only where a camera sees the lattice's points), and the depth chosen
+// per (spatial sub-sample point, direction cell) by the first engine to
+// finish. The calibration draws' engines reuse that depth instead of
+// sweeping again: the depth is the scene's, and a draw moves each camera's
+// lookups by a fraction of a pixel, far less than a layer's parallax.
+struct DepthStore {
+  std::vector<RadianceImage> images;
+  std::vector<float> depth_m;  // point * (Nk * Nl) + kl; empty until chosen
+};
+using ImageStore = DepthStore;
+
+// `images` is needed (and filled by the caller before Finish) for
+// Method::kDepthInterpolation only.
 std::unique_ptr<Engine> MakeEngine(const ResampleOptions& options, const calibration::Calibration& calibration,
                                    const std::vector<CameraView>& cameras, const Patch& patch,
-                                   const SampleLattice& lattice, int channels, bool with_noise, int threads);
+                                   const SampleLattice& lattice, int channels, bool with_noise, int threads,
+                                   std::shared_ptr<DepthStore> images = nullptr);
 
 // The hull coverage of the sub-samples of every (k, l) cell at every (u, v)
 // cell, from geometry alone (cameras that see each spatial sub-sample point):

@@ -23,6 +23,8 @@ double Seconds(Clock::time_point since) { return std::chrono::duration<double>(C
 constexpr int kMaxSubsamplesPerAxis = 8;
 constexpr int kMaxDraws = 1000;
 constexpr int kMaxThreads = 1024;
+constexpr double kMaxDepthM = 1000.0;
+constexpr int kMaxDepthLayers = 256;
 
 }  // namespace
 
@@ -31,16 +33,17 @@ std::string MethodName(Method m) {
     case Method::kNearestCamera: return "nearest";
     case Method::kDirectionInterpolation: return "interpolate";
     case Method::kSplat: return "splat";
+    case Method::kDepthInterpolation: return "depth";
   }
   NFP_CHECK(false);
   return {};
 }
 
 Method ParseMethod(const std::string& name) {
-  for (Method m : {Method::kNearestCamera, Method::kDirectionInterpolation, Method::kSplat}) {
+  for (Method m : {Method::kNearestCamera, Method::kDirectionInterpolation, Method::kSplat, Method::kDepthInterpolation}) {
     if (name == MethodName(m)) return m;
   }
-  throw Error({.field = "method", .value = name, .rule = "must be one of nearest, interpolate, splat"});
+  throw Error({.field = "method", .value = name, .rule = "must be one of nearest, interpolate, splat, depth"});
 }
 
 void ResampleOptions::Validate() const {
@@ -56,6 +59,14 @@ void ResampleOptions::Validate() const {
   if (threads < 0 || threads > kMaxThreads) {
     throw Error({.field = "threads", .value = std::to_string(threads),
                  .rule = "must be in [0, " + std::to_string(kMaxThreads) + "]"});
+  }
+  if (!(depth_max_m >= 0 && depth_max_m < kMaxDepthM)) {
+    throw Error({.field = "depth_max_m", .value = std::to_string(depth_max_m),
+                 .rule = "must be in [0, " + std::to_string(kMaxDepthM) + ") metres (0: automatic)"});
+  }
+  if (depth_max_layers < 2 || depth_max_layers > kMaxDepthLayers) {
+    throw Error({.field = "depth_max_layers", .value = std::to_string(depth_max_layers),
+                 .rule = "must be in [2, " + std::to_string(kMaxDepthLayers) + "]"});
   }
 }
 
@@ -244,6 +255,11 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
   }
   const internal::SampleLattice lattice(options.grid, options.subsamples_per_axis);
 
+  std::shared_ptr<internal::DepthStore> images;
+  if (options.method == Method::kDepthInterpolation) {
+    images = std::make_shared<internal::DepthStore>();
+    images->images.resize(cameras.size());
+  }
   std::vector<std::unique_ptr<internal::Engine>> engines;
   for (size_t i = 0; i < calibrations.size(); ++i) {
     const bool with_noise = (i == 0);
@@ -252,7 +268,7 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
       throw Error({.field = "calibration draw", .rule = "uses other positions than the calibration"});
     }
     engines.push_back(internal::MakeEngine(options, *calibrations[i], views, patch, lattice, channels, with_noise,
-                                           threads));
+                                           threads, images));
   }
 
   // Photometry under the calibration's lens (the draws' lenses differ from it
@@ -262,9 +278,10 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
   {
     PositionStream stream(capture, photometry, cameras);
     for (size_t i = 0; i < cameras.size(); ++i) {
-      const RadianceImage image = stream.Next(i);
+      RadianceImage image = stream.Next(i);
       saturated += image.saturated_px;
       for (auto& e : engines) e->AddPosition(static_cast<int>(i), image);
+      if (images) images->images[i] = std::move(image);
       if (progress) progress("positions", static_cast<int64_t>(i + 1), static_cast<int64_t>(cameras.size()));
     }
     ResampledLightField out = engines[0]->Finish(progress);

@@ -72,8 +72,9 @@ enum class Method {
   kNearestCamera,           // the camera whose direction is closest; a fast baseline
   kDirectionInterpolation,  // barycentric between cameras in Nusselt space, bilinear in each image
   kSplat,                   // every pixel ray splatted into the grid, then pull-push hole filling
+  kDepthInterpolation,      // as interpolate, but each camera looked up where the ray meets the depth the images agree on
 };
-std::string MethodName(Method m);  // "nearest", "interpolate", "splat"
+std::string MethodName(Method m);  // "nearest", "interpolate", "splat", "depth"
 Method ParseMethod(const std::string& name);  // throws nfp::Error naming the choices
 
 struct ResampleOptions {
@@ -90,6 +91,12 @@ struct ResampleOptions {
   // or in the Nusselt mu_x, mu_y (false: linear weights in mu underestimate a
   // radiance that falls off with theta near the rim; kept for comparison).
   bool angular_triangulation = true;
+  // Depth-aware interpolation (Method::kDepthInterpolation): the sweep's
+  // deepest layer behind the patch plane, metres (0: half the patch's longer
+  // side), and the most layers (their spacing is one pixel of parallax
+  // between neighbouring cameras, coarser if this cap needs it).
+  double depth_max_m = 0.0;
+  int depth_max_layers = 32;
   void Validate() const;           // throws nfp::Error naming the field
 };
 
@@ -109,6 +116,15 @@ struct ResampleSummary {
   int64_t saturated_px = 0;        // pixel-channels with no usable exposure, over all positions
   int calibration_draws = 0;
   int threads = 0;
+  // Depth-aware interpolation only (zero otherwise): the sweep's layers and
+  // the depths the images chose, over the (spatial point, direction cell)
+  // pairs searched.
+  int depth_layers = 0;
+  double depth_step_m = 0;          // spacing of the layers at the patch plane
+  double depth_max_m = 0;           // the deepest layer
+  double depth_median_m = 0;        // median chosen depth
+  double depth_at_patch_plane = 0;  // fraction choosing layer 0 (the patch plane)
+  double depth_at_deepest = 0;      // fraction choosing the deepest layer: the range may be too short
 };
 
 struct ResampledLightField {

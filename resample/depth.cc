@@ -1,0 +1,211 @@
+// The plane sweep behind depth-aware interpolation (internal.h DepthSweep).
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <limits>
+
+#include "nfp/core/error.h"
+#include "resample/internal.h"
+
+namespace nfp::resample::internal {
+namespace {
+
+// The window of parallel rays the cameras' agreement is measured over: the
+// ray itself and four neighbours kDepthWindowPixels pixels' footprint away
+// on the patch, along its tangent and bitangent. One ray alone cannot tell a
+// uniform tube from a uniform gap; a window that straddles an edge can.
+constexpr int kDepthWindowTaps = 5;
+constexpr double kDepthWindowPixels = 2.0;
+// A layer must beat the shallower best by this fraction to be chosen: within
+// it the cameras agree as well, and the nearer surface is the one in front.
+constexpr double kDeeperLayerMargin = 0.02;
+// Floor of the agreement's denominator, relative to the brightest tap: keeps
+// a window of dark pixels (noise only) from looking inconsistent by division.
+constexpr double kRelativeFloor = 1e-3;
+// Every this many layers first, then the ones around the best.
+constexpr int kCoarseStride = 3;
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return 0;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(v.size() / 2), v.end());
+  return v[v.size() / 2];
+}
+
+}  // namespace
+
+DepthSweep::DepthSweep(const acquisition::CameraIntrinsics& camera, const std::vector<CameraView>& cameras,
+                       const Patch& patch, double max_depth_m, int max_layers)
+    : visibility_(camera, patch), patch_(&patch) {
+  NFP_CHECK(max_layers >= 2);
+  const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
+  std::vector<double> distance, spacing;
+  std::vector<Eigen::Vector3d> dirs;
+  for (const CameraView& c : cameras) {
+    distance.push_back((c.centre - centre).norm());
+    dirs.push_back((c.centre - centre).normalized());
+  }
+  for (size_t i = 0; i < dirs.size(); ++i) {
+    double nearest = M_PI;
+    for (size_t j = 0; j < dirs.size(); ++j) {
+      if (j != i) nearest = std::min(nearest, std::acos(std::clamp(dirs[i].dot(dirs[j]), -1.0, 1.0)));
+    }
+    if (dirs.size() > 1) spacing.push_back(nearest);
+  }
+  const double D = std::max(Median(distance), 1e-6);
+  // Nearest-neighbour angle, as seen from the patch centre; with a single
+  // camera there is no parallax to resolve and the layers are spaced evenly.
+  const double dtheta = spacing.empty() ? 0.0 : Median(spacing);
+  const double zmax = max_depth_m > 0 ? max_depth_m : 0.5 * std::max(patch.width_m, patch.height_m);
+  const double wmax = zmax / (zmax + D);
+  // One pixel of parallax between neighbouring cameras: fx * dtheta * w.
+  const double dw = dtheta > 0 ? 1.0 / (camera.fx * dtheta) : wmax;
+  const int n = std::clamp(static_cast<int>(std::ceil(wmax / dw)) + 1, 2, max_layers);
+  for (int i = 0; i < n; ++i) {
+    const double w = wmax * i / (n - 1);
+    depth_.push_back(w * D / (1.0 - w));
+  }
+  const char* env = std::getenv("NFP_DEPTH_WINDOW_PX");  // EXPERIMENT
+  window_step_m_ = (env ? std::atof(env) : kDepthWindowPixels) * D / camera.fx;
+}
+
+bool DepthSweep::Sample(const CameraView& view, const RadianceImage& image, const Eigen::Vector3d& x, float* value,
+                        float* variance) const {
+  if (!ThroughPatch(view, x)) return false;
+  const Eigen::Vector3d q = view.camera_from_luminaire * x;
+  if (!(q.z() > 0.0)) return false;
+  if ((q.head<2>() / q.z()).squaredNorm() > visibility_.max_field2) return false;
+  const Eigen::Vector2d px = visibility_.camera->Project(q);
+  if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= image.width - 1.0 && px.y() <= image.height - 1.0)) return false;
+  return Bilinear(image, px, value, variance);
+}
+
+// The mean over channels of a bilinear lookup; false outside the image or
+// where a pixel has no usable value (NaN, which the sum carries through).
+// The sweep's inner loop: a tight form of Bilinear without the variance.
+static bool ChannelMean(const RadianceImage& image, const Eigen::Vector2d& px, float* mean) {
+  if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= image.width - 1.0 && px.y() <= image.height - 1.0)) return false;
+  const int x0 = std::min(static_cast<int>(px.x()), image.width - 2), y0 = std::min(static_cast<int>(px.y()), image.height - 2);
+  const float fx = static_cast<float>(px.x() - x0), fy = static_cast<float>(px.y() - y0);
+  float sum = 0;
+  for (int c = 0; c < image.channels; ++c) {
+    const float* row = &image.radiance[image.Offset(c, x0, y0)];
+    const float top = row[0] + fx * (row[1] - row[0]);
+    const float bottom = row[image.width] + fx * (row[image.width + 1] - row[image.width]);
+    sum += top + fy * (bottom - top);
+  }
+  if (std::isnan(sum)) return false;
+  *mean = sum / static_cast<float>(image.channels);
+  return true;
+}
+
+Eigen::Vector3d DepthSweep::PointAt(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer) const {
+  return PointAtDepth(p, d, depth_[static_cast<size_t>(layer)]);
+}
+
+Eigen::Vector3d DepthSweep::PointAtDepth(const Eigen::Vector3d& p, const Eigen::Vector3d& d, double depth_m) const {
+  return p - (depth_m / std::max(d.dot(patch_->normal), 1e-6)) * d;
+}
+
+bool DepthSweep::ThroughPatch(const CameraView& view, const Eigen::Vector3d& x) const {
+  const Eigen::Vector3d to_camera = view.centre - x;
+  const double along = to_camera.dot(patch_->normal);
+  if (!(along > 0.0)) return false;
+  const Eigen::Vector3d r = x + (-(x - patch_->origin).dot(patch_->normal) / along) * to_camera - patch_->origin;
+  const double u = r.dot(patch_->tangent), v = r.dot(patch_->bitangent());
+  return u >= 0.0 && u <= patch_->width_m && v >= 0.0 && v <= patch_->height_m;
+}
+
+bool DepthSweep::Pixel(const CameraView& view, const Eigen::Vector3d& x, Eigen::Vector2d* px) const {
+  if (!ThroughPatch(view, x)) return false;
+  const Eigen::Vector3d q = view.camera_from_luminaire * x;
+  if (!(q.z() > 0.0)) return false;
+  if ((q.head<2>() / q.z()).squaredNorm() > visibility_.max_field2) return false;
+  *px = visibility_.camera->Project(q);
+  return true;
+}
+
+double DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const Window& window,
+                             const std::vector<CameraView>& views, const std::vector<RadianceImage>& images) const {
+  const Eigen::Vector3d x = PointAt(p, d, layer);
+  // The window's taps in each camera: its centre projected, the neighbours
+  // by the projection's derivative along the patch (window.step), which
+  // barely changes over the sweep's depths.
+  float s[kDepthWindowTaps][3];
+  int valid[kDepthWindowTaps] = {};
+  for (int i = 0; i < 3; ++i) {
+    const size_t cam = static_cast<size_t>(window.ids[static_cast<size_t>(i)]);
+    Eigen::Vector2d centre;
+    if (!window.ok[i] || !Pixel(views[cam], x, &centre)) continue;
+    const Eigen::Vector2d taps[kDepthWindowTaps] = {centre, centre + window.step_t[i], centre - window.step_t[i],
+                                                    centre + window.step_b[i], centre - window.step_b[i]};
+    for (int t = 0; t < kDepthWindowTaps; ++t) {
+      float y;
+      if (ChannelMean(images[cam], taps[t], &y)) s[t][valid[t]++] = y;
+    }
+  }
+  double num = 0, den = 0, peak = 0;
+  for (int t = 0; t < kDepthWindowTaps; ++t) {
+    // Part of the window unseen by all but one camera: no verdict at this layer.
+    if (valid[t] < 2) return std::numeric_limits<double>::infinity();
+    double mean = 0;
+    for (int i = 0; i < valid[t]; ++i) mean += s[t][i];
+    mean /= valid[t];
+    for (int i = 0; i < valid[t]; ++i) num += (s[t][i] - mean) * (s[t][i] - mean) / valid[t];
+    den += mean * mean;
+    peak = std::max(peak, std::abs(mean));
+  }
+  const double floor = kRelativeFloor * peak;
+  const double denominator = den + kDepthWindowTaps * floor * floor;
+  return denominator > 0 ? num / denominator : 0.0;  // all dark: they agree
+}
+
+int DepthSweep::Pick(const std::vector<double>& cost) {
+  int best = 0;
+  double best_cost = std::numeric_limits<double>::infinity();
+  for (size_t layer = 0; layer < cost.size(); ++layer) {
+    const double c = cost[layer];
+    if (std::isnan(c)) continue;
+    if (c < best_cost * (1.0 - kDeeperLayerMargin) || (std::isinf(best_cost) && c < best_cost)) {
+      best_cost = c;
+      best = static_cast<int>(layer);
+    }
+  }
+  return best;
+}
+
+int DepthSweep::ChooseLayer(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const std::array<int, 3>& ids,
+                            const std::array<double, 3>& /*w*/, const std::vector<CameraView>& views,
+                            const std::vector<RadianceImage>& images) const {
+  // The cameras count equally here: the weights say how much each camera's
+  // value counts, but the depth must be one all three agree on, or the
+  // nearest camera alone would decide it and say nothing.
+  const Eigen::Vector3d t = patch_->tangent * window_step_m_, b = patch_->bitangent() * window_step_m_;
+  Window window;
+  window.ids = ids;
+  const Eigen::Vector3d x0 = PointAt(p, d, 0);
+  for (int i = 0; i < 3; ++i) {
+    const CameraView& view = views[static_cast<size_t>(ids[static_cast<size_t>(i)])];
+    Eigen::Vector2d c, ct, cb;
+    window.ok[i] = Pixel(view, x0, &c) && Pixel(view, x0 + t, &ct) && Pixel(view, x0 + b, &cb);
+    window.step_t[i] = ct - c;
+    window.step_b[i] = cb - c;
+  }
+  // Coarse to fine: every kCoarseStride-th layer, then the layers around the
+  // best of those; the cost is smooth in depth over a stride (a pixel or two
+  // of parallax per layer) everywhere but at the window's own edges.
+  std::vector<double> cost(static_cast<size_t>(layers()), std::numeric_limits<double>::quiet_NaN());
+  auto evaluate = [&](int layer) {
+    if (!std::isnan(cost[static_cast<size_t>(layer)])) return;
+    cost[static_cast<size_t>(layer)] = LayerCost(p, d, layer, window, views, images);
+  };
+  for (int layer = 0; layer < layers(); layer += kCoarseStride) evaluate(layer);
+  evaluate(layers() - 1);
+  const int coarse = Pick(cost);
+  for (int layer = std::max(0, coarse - kCoarseStride + 1); layer <= std::min(layers() - 1, coarse + kCoarseStride - 1); ++layer) {
+    evaluate(layer);
+  }
+  const int best = Pick(cost);
+  return best;
+}
+
+}  // namespace nfp::resample::internal
