@@ -32,6 +32,7 @@ struct ResampleArgs {
   int subsamples = 2;
   std::string triangulation = "angular";
   double depth_max_m = 0.0;
+  int spatial_subsamples = 0;
   int depth_layers = 32;
   int draws = 0;
   uint64_t seed = 1;
@@ -105,6 +106,7 @@ int RunResample(const ResampleArgs& a) {
   options.subsamples_per_axis = a.subsamples;
   options.angular_triangulation = a.triangulation == "angular";
   options.depth_max_m = a.depth_max_m;
+  options.spatial_subsamples_per_axis = a.spatial_subsamples;
   options.depth_max_layers = a.depth_layers;
   options.calibration_draws = a.draws;
   options.seed = a.seed;
@@ -134,9 +136,9 @@ int RunResample(const ResampleArgs& a) {
   std::printf("  saturated     %lld pixel-channels with no usable exposure\n", static_cast<long long>(s.saturated_px));
   if (s.calibration_draws > 0) std::printf("  calibration   %d draws from the covariance\n", s.calibration_draws);
   if (s.depth_layers > 0) {
-    std::printf("  depth         %d layers to %.3f m (first step %.4f m); median chosen %.3f m, %.1f %% at the patch plane, %.1f %% at the deepest\n",
-                s.depth_layers, s.depth_max_m, s.depth_step_m, s.depth_median_m, 100 * s.depth_at_patch_plane,
-                100 * s.depth_at_deepest);
+    std::printf("  depth         %d layers to %.3f m (%s, first step %.4f m); median chosen %.3f m, %.1f %% at the patch plane, %.1f %% at the deepest\n",
+                s.depth_layers, s.depth_max_m, s.depth_range_from_data ? "range from the images" : "range given",
+                s.depth_step_m, s.depth_median_m, 100 * s.depth_at_patch_plane, 100 * s.depth_at_deepest);
   }
   std::printf("  time          %.3f s (reading images %.3f s), %d threads\n", s.seconds, s.read_seconds, s.threads);
   std::printf("  wrote         %s and its _variance, _noise_variance, _calibration_variance, _coverage .npy\n",
@@ -155,6 +157,7 @@ int RunResample(const ResampleArgs& a) {
                               {"threads", s.threads},
                               {"depth_layers", s.depth_layers},
                               {"depth_max_m", s.depth_max_m},
+                              {"depth_range_from_data", s.depth_range_from_data},
                               {"depth_median_m", s.depth_median_m},
                               {"depth_at_patch_plane", s.depth_at_patch_plane},
                               {"depth_at_deepest", s.depth_at_deepest}};
@@ -184,6 +187,8 @@ void SetupResample(CLI::App& app, Run& run) {
   app.add_option("--grid", a->grid, "N or Nu,Nv,Nk,Nl (powers of two)")->capture_default_str();
   app.add_option("--subsamples", a->subsamples, "stratified sub-samples per cell and axis")
       ->capture_default_str()->check(CLI::Range(1, 8));
+  app.add_option("--spatial-subsamples", a->spatial_subsamples, "spatial sub-samples per cell and axis (0: as --subsamples)")
+      ->capture_default_str()->check(CLI::Range(0, 8));
   app.add_option("--triangulation", a->triangulation,
                  "camera directions triangulated in angular (azimuthal equidistant) coordinates or in mu (the old way, for comparison)")
       ->capture_default_str()->check(CLI::IsMember({"angular", "mu"}));

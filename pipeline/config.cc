@@ -98,6 +98,9 @@ PipelineConfig FromYaml(const io::YamlMap& m) {
     const io::YamlMap s = m.Map("resample");
     c.method = static_cast<resample::Method>(IndexOf(kMethodNames, ChoiceOr(s, "method", "interpolate", Names(kMethodNames))));
     c.subsamples_per_axis = s.Integer("subsamples", c.subsamples_per_axis, 1, 16);
+    c.spatial_subsamples_per_axis = s.Integer("spatial_subsamples", c.spatial_subsamples_per_axis, 0, 8);
+    c.depth_max_m = s.Number("depth_max_m", c.depth_max_m, 0, 999);
+    c.depth_max_layers = s.Integer("depth_layers", c.depth_max_layers, 2, 256);
     c.calibration_draws = s.Integer("calibration_draws", c.calibration_draws, 0, 1000);
     c.seed = static_cast<uint64_t>(s.Integer("seed", 1, 0, std::numeric_limits<int>::max()));
   }
@@ -190,6 +193,9 @@ nlohmann::json PipelineConfig::SectionJson(const std::string& stage) const {
             {"patches", patches},
             {"method", kMethodNames[static_cast<size_t>(method)]},
             {"subsamples", subsamples_per_axis},
+            {"spatial_subsamples", spatial_subsamples_per_axis},
+            {"depth_max_m", depth_max_m},
+            {"depth_layers", depth_max_layers},
             {"calibration_draws", calibration_draws},
             {"seed", seed}};
   }
@@ -256,6 +262,9 @@ resample::ResampleOptions PipelineConfig::MakeResampleOptions() const {
   o.method = method;
   o.grid = grid;
   o.subsamples_per_axis = subsamples_per_axis;
+  o.spatial_subsamples_per_axis = spatial_subsamples_per_axis;
+  o.depth_max_m = depth_max_m;
+  o.depth_max_layers = depth_max_layers;
   o.calibration_draws = calibration_draws;
   o.seed = seed;
   o.threads = threads;

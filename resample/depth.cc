@@ -15,9 +15,12 @@ namespace {
 // on the patch, along its tangent and bitangent. One ray alone cannot tell a
 // uniform tube from a uniform gap; a window that straddles an edge can.
 constexpr int kDepthWindowTaps = 5;
-constexpr double kDepthWindowPixels = 2.0;
+// Measured on the default lamp (true calibration, 16x16x32x32): 12.9 %
+// relative RMS at 4 pixels, 13.1 % at 2, 13.2 % at 1.
+constexpr double kDepthWindowPixels = 4.0;
 // A layer must beat the shallower best by this fraction to be chosen: within
 // it the cameras agree as well, and the nearer surface is the one in front.
+// (0 and 0.1 measured within 0.1 % relative RMS of it on the lamp.)
 constexpr double kDeeperLayerMargin = 0.02;
 // Floor of the agreement's denominator, relative to the brightest tap: keeps
 // a window of dark pixels (noise only) from looking inconsistent by division.
@@ -34,9 +37,11 @@ double Median(std::vector<double> v) {
 }  // namespace
 
 DepthSweep::DepthSweep(const acquisition::CameraIntrinsics& camera, const std::vector<CameraView>& cameras,
-                       const Patch& patch, double max_depth_m, int max_layers)
-    : visibility_(camera, patch), patch_(&patch) {
+                       const Patch& patch, double max_depth_m, int max_layers, int sweep_cameras, int min_seen)
+    : visibility_(camera, patch), patch_(&patch), sweep_cameras_(sweep_cameras), min_seen_(min_seen) {
   NFP_CHECK(max_layers >= 2);
+  NFP_CHECK(sweep_cameras >= 3 && sweep_cameras <= kMaxSweepCameras);
+  NFP_CHECK(min_seen >= 2 && min_seen <= sweep_cameras);
   const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
   std::vector<double> distance, spacing;
   std::vector<Eigen::Vector3d> dirs;
@@ -64,8 +69,7 @@ DepthSweep::DepthSweep(const acquisition::CameraIntrinsics& camera, const std::v
     const double w = wmax * i / (n - 1);
     depth_.push_back(w * D / (1.0 - w));
   }
-  const char* env = std::getenv("NFP_DEPTH_WINDOW_PX");  // EXPERIMENT
-  window_step_m_ = (env ? std::atof(env) : kDepthWindowPixels) * D / camera.fx;
+  window_step_m_ = kDepthWindowPixels * D / camera.fx;
 }
 
 bool DepthSweep::Sample(const CameraView& view, const RadianceImage& image, const Eigen::Vector3d& x, float* value,
@@ -130,10 +134,10 @@ double DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d,
   // The window's taps in each camera: its centre projected, the neighbours
   // by the projection's derivative along the patch (window.step), which
   // barely changes over the sweep's depths.
-  float s[kDepthWindowTaps][3];
+  float s[kDepthWindowTaps][kMaxSweepCameras];
   int valid[kDepthWindowTaps] = {};
-  for (int i = 0; i < 3; ++i) {
-    const size_t cam = static_cast<size_t>(window.ids[static_cast<size_t>(i)]);
+  for (int i = 0; i < window.cameras.count; ++i) {
+    const size_t cam = static_cast<size_t>(window.cameras.ids[static_cast<size_t>(i)]);
     Eigen::Vector2d centre;
     if (!window.ok[i] || !Pixel(views[cam], x, &centre)) continue;
     const Eigen::Vector2d taps[kDepthWindowTaps] = {centre, centre + window.step_t[i], centre - window.step_t[i],
@@ -146,7 +150,7 @@ double DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d,
   double num = 0, den = 0, peak = 0;
   for (int t = 0; t < kDepthWindowTaps; ++t) {
     // Part of the window unseen by all but one camera: no verdict at this layer.
-    if (valid[t] < 2) return std::numeric_limits<double>::infinity();
+    if (valid[t] < std::min(min_seen_, window.cameras.count)) return std::numeric_limits<double>::infinity();
     double mean = 0;
     for (int i = 0; i < valid[t]; ++i) mean += s[t][i];
     mean /= valid[t];
@@ -160,7 +164,7 @@ double DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d,
 }
 
 int DepthSweep::Pick(const std::vector<double>& cost) {
-  int best = 0;
+  int best = -1;
   double best_cost = std::numeric_limits<double>::infinity();
   for (size_t layer = 0; layer < cost.size(); ++layer) {
     const double c = cost[layer];
@@ -173,23 +177,39 @@ int DepthSweep::Pick(const std::vector<double>& cost) {
   return best;
 }
 
-int DepthSweep::ChooseLayer(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const std::array<int, 3>& ids,
-                            const std::array<double, 3>& /*w*/, const std::vector<CameraView>& views,
-                            const std::vector<RadianceImage>& images) const {
-  // The cameras count equally here: the weights say how much each camera's
-  // value counts, but the depth must be one all three agree on, or the
-  // nearest camera alone would decide it and say nothing.
+DepthSweep::Window DepthSweep::MakeWindow(const Eigen::Vector3d& p, const Eigen::Vector3d& d,
+                                          const SweepCameras& ids, const std::vector<CameraView>& views) const {
   const Eigen::Vector3d t = patch_->tangent * window_step_m_, b = patch_->bitangent() * window_step_m_;
   Window window;
-  window.ids = ids;
+  window.cameras = ids;
   const Eigen::Vector3d x0 = PointAt(p, d, 0);
-  for (int i = 0; i < 3; ++i) {
-    const CameraView& view = views[static_cast<size_t>(ids[static_cast<size_t>(i)])];
+  for (int i = 0; i < ids.count; ++i) {
+    const CameraView& view = views[static_cast<size_t>(ids.ids[static_cast<size_t>(i)])];
     Eigen::Vector2d c, ct, cb;
+    // The pixel steps from the patch plane, where every camera of the
+    // triangle sees the ray's own point.
     window.ok[i] = Pixel(view, x0, &c) && Pixel(view, x0 + t, &ct) && Pixel(view, x0 + b, &cb);
     window.step_t[i] = ct - c;
     window.step_b[i] = cb - c;
   }
+  return window;
+}
+
+int DepthSweep::ChooseAmong(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,
+                            const std::vector<int>& candidates, const std::vector<CameraView>& views,
+                            const std::vector<RadianceImage>& images) const {
+  const Window window = MakeWindow(p, d, ids, views);
+  std::vector<double> cost(static_cast<size_t>(layers()), std::numeric_limits<double>::quiet_NaN());
+  for (int layer : candidates) cost[static_cast<size_t>(layer)] = LayerCost(p, d, layer, window, views, images);
+  return Pick(cost);
+}
+
+int DepthSweep::ChooseLayer(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,
+                            const std::vector<CameraView>& views, const std::vector<RadianceImage>& images) const {
+  // The cameras count equally here: the weights say how much each camera's
+  // value counts, but the depth must be one all three agree on, or the
+  // nearest camera alone would decide it and say nothing.
+  const Window window = MakeWindow(p, d, ids, views);
   // Coarse to fine: every kCoarseStride-th layer, then the layers around the
   // best of those; the cost is smooth in depth over a stride (a pixel or two
   // of parallax per layer) everywhere but at the window's own edges.
@@ -204,8 +224,7 @@ int DepthSweep::ChooseLayer(const Eigen::Vector3d& p, const Eigen::Vector3d& d, 
   for (int layer = std::max(0, coarse - kCoarseStride + 1); layer <= std::min(layers() - 1, coarse + kCoarseStride - 1); ++layer) {
     evaluate(layer);
   }
-  const int best = Pick(cost);
-  return best;
+  return Pick(cost);
 }
 
 }  // namespace nfp::resample::internal

@@ -77,7 +77,9 @@ class InterpolationEngine : public Engine {
     mu_.assign(static_cast<size_t>(points_) * cameras_.size(), Eigen::Vector2f(kNaN, kNaN));
     if (options.method == Method::kDepthInterpolation) {
       NFP_CHECK(depth_ != nullptr);
-      sweep_.emplace(camera_, cameras_, patch_, options.depth_max_m, options.depth_max_layers);
+      depth_wanted_ = true;
+      depth_max_m_ = options.depth_max_m;
+      depth_max_layers_ = options.depth_max_layers;
     }
   }
 
@@ -115,11 +117,19 @@ class InterpolationEngine : public Engine {
     std::atomic<int64_t> done{0};
     std::mutex progress_mutex;
     const int64_t units = int64_t{g.nu()} * g.nv();
-    const size_t ncam = cameras_.size();
-    std::vector<int64_t> layer_counts(sweep_ ? static_cast<size_t>(sweep_->layers()) : 0, 0);
     // The first engine to finish sweeps and keeps its depths; the others reuse them.
-    const bool reuse_depth = sweep_ && !depth_->depth_m.empty();
-    if (sweep_ && !reuse_depth) depth_->depth_m.assign(static_cast<size_t>(points_) * nkl, 0.0f);
+    const bool reuse_depth = depth_wanted_ && !depth_->depth_m.empty();
+    double pilot_depth_m = 0;
+    if (depth_wanted_) {
+      double range = reuse_depth ? depth_->max_depth_m : depth_max_m_;
+      if (range <= 0) range = pilot_depth_m = PilotDepthRange();
+      sweep_.emplace(camera_, cameras_, patch_, range, depth_max_layers_, kSweepCameras, 2);
+      if (!reuse_depth) {
+        depth_->depth_m.assign(static_cast<size_t>(points_) * nkl, 0.0f);
+        depth_->max_depth_m = range;
+      }
+    }
+    std::vector<int64_t> layer_counts(sweep_ ? static_cast<size_t>(sweep_->layers()) : 0, 0);
     ParallelFor(units, threads_, [&](int64_t uv) {
       const int u = static_cast<int>(uv % g.nu()), v = static_cast<int>(uv / g.nu());
       std::vector<double> sum(static_cast<size_t>(nkl) * channels_, 0.0), var(sum.size(), 0.0);
@@ -129,24 +139,49 @@ class InterpolationEngine : public Engine {
       DirectionTriangulation tri(angular_);
       std::vector<std::pair<int, double>> share;  // camera, summed weight within one (k, l) cell
       std::vector<int64_t> depth_counts(sweep_ ? static_cast<size_t>(sweep_->layers()) : 0, 0);
-      for (int p_in_cell = 0; p_in_cell < s * s; ++p_in_cell) {
-        const int64_t p = uv * s * s + p_in_cell;
-        mu.clear();
-        ids.clear();
-        for (size_t j = 0; j < ncam; ++j) {
-          const Eigen::Vector2f& m = mu_[j * points_ + p];
-          if (std::isnan(m.x()) || std::isnan(value_[(j * points_ + p) * channels_])) continue;
-          mu.push_back(m.cast<double>());
-          ids.push_back(static_cast<int>(j));
+      // Depth-aware: with 4^2 or more spatial points per cell, a full sweep
+      // at 2 x 2 of them (the heads, first), and every other point chooses
+      // among the layers its cell's heads chose (PatchMatch-like
+      // propagation): the points' spacing is far below a tube's width, so
+      // the depth at a point is one of its neighbours' but for a sliver.
+      const int block = sweep_ && s >= 4 ? s / 2 : 1;
+      std::vector<int> order;
+      for (int pass = 0; pass < 2; ++pass) {
+        for (int i = 0; i < s * s; ++i) {
+          const bool head = (i % s) % block == 0 && (i / s) % block == 0;
+          if (head == (pass == 0)) order.push_back(i);
         }
-        tri.Build(mu, ids);
-        if (tri.triangles() == 0) continue;
+      }
+      const int heads = (s / block) * (s / block);
+      std::vector<int16_t> head_layer(block > 1 ? static_cast<size_t>(heads) * nkl : 0, -1);
+      std::vector<int> candidates;
+      std::vector<std::pair<Eigen::Vector2d, int>> coords;  // the cameras seeing a point, in triangulation coordinates
+      for (int rank = 0; rank < s * s; ++rank) {
+        const int p_in_cell = order[static_cast<size_t>(rank)];
+        const int64_t p = uv * s * s + p_in_cell;
+        if (!Triangulate(p, tri, mu, ids, sweep_ ? &coords : nullptr)) continue;
         const Eigen::Vector3d point = lattice_.Point(patch_, u, v, p_in_cell % s, p_in_cell / s);
         for (int kl = 0; kl < nkl; ++kl) {
           const auto& dirs = lattice_.directions[static_cast<size_t>(kl)];
           if (dirs.empty()) continue;
           share.clear();
-          const double depth = sweep_ ? CellDepth(tri, point, dirs, p * nkl + kl, reuse_depth, &depth_counts) : 0.0;
+          double depth = 0.0;
+          if (sweep_) {
+            const std::vector<int>* among = nullptr;
+            if (block > 1 && rank >= heads) {
+              candidates.clear();
+              for (int h = 0; h < heads; ++h) {
+                const int layer = head_layer[static_cast<size_t>(h) * nkl + kl];
+                if (layer >= 0 && std::find(candidates.begin(), candidates.end(), layer) == candidates.end()) {
+                  candidates.push_back(layer);
+                }
+              }
+              if (!candidates.empty()) among = &candidates;
+            }
+            int layer = -1;
+            depth = CellDepth(tri, point, dirs, p * nkl + kl, reuse_depth, among, coords, &layer, &depth_counts);
+            if (block > 1 && rank < heads) head_layer[static_cast<size_t>(rank) * nkl + kl] = static_cast<int16_t>(layer);
+          }
           for (const Eigen::Vector2d& q : dirs) {
             std::array<int, 3> cam;
             std::array<double, 3> w;
@@ -228,7 +263,10 @@ class InterpolationEngine : public Engine {
       if (progress) progress("cells", finished, units);
     });
     CountCells(lattice_, out);
-    if (sweep_ && !reuse_depth) SummarizeDepths(layer_counts, &out.summary);
+    if (sweep_ && !reuse_depth) {
+      SummarizeDepths(layer_counts, &out.summary);
+      out.summary.depth_range_from_data = pilot_depth_m > 0;
+    }
     return out;
   }
 
@@ -250,7 +288,9 @@ class InterpolationEngine : public Engine {
   // depth barely moves), or the depth an earlier engine chose there. The
   // patch plane (0) when that direction is outside the hull.
   double CellDepth(const DirectionTriangulation& tri, const Eigen::Vector3d& point,
-                   const std::vector<Eigen::Vector2d>& dirs, int64_t slot, bool reuse, std::vector<int64_t>* counts) const {
+                   const std::vector<Eigen::Vector2d>& dirs, int64_t slot, bool reuse, const std::vector<int>* among,
+                   const std::vector<std::pair<Eigen::Vector2d, int>>& coords, int* layer_out,
+                   std::vector<int64_t>* counts) const {
     float& kept = depth_->depth_m[static_cast<size_t>(slot)];
     if (reuse) return kept;
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
@@ -259,15 +299,113 @@ class InterpolationEngine : public Engine {
     std::array<int, 3> cam;
     std::array<double, 3> w;
     if (!tri.Locate(mean, cam, w)) return 0.0;
-    const int layer = sweep_->ChooseLayer(point, Direction(mean), cam, w, cameras_, depth_->images);
+    const SweepCameras sweep_cameras = NearestCameras(tri.Coordinates(mean), cam, coords, sweep_->cameras());
+    int layer = among == nullptr ? sweep_->ChooseLayer(point, Direction(mean), sweep_cameras, cameras_, depth_->images)
+                : among->size() == 1 ? among->front()
+                                     : sweep_->ChooseAmong(point, Direction(mean), sweep_cameras, *among, cameras_, depth_->images);
+    if (layer < 0) layer = 0;  // no layer the window is seen at: the patch plane
     ++(*counts)[static_cast<size_t>(layer)];
+    *layer_out = layer;
     kept = static_cast<float>(sweep_->depth(layer));
     return kept;
+  }
+
+  // The direction triangle's cameras, then the others nearest to q (in the
+  // triangulation's coordinates), `count` in all if there are as many.
+  static SweepCameras NearestCameras(const Eigen::Vector2d& q, const std::array<int, 3>& triangle,
+                                     const std::vector<std::pair<Eigen::Vector2d, int>>& coords, int count) {
+    SweepCameras cameras;
+    for (int id : triangle) cameras.ids[static_cast<size_t>(cameras.count++)] = id;
+    while (cameras.count < count) {
+      int best = -1;
+      double best_d2 = std::numeric_limits<double>::infinity();
+      const auto held = cameras.ids.begin() + cameras.count;
+      for (const auto& [c, id] : coords) {
+        const double d2 = (c - q).squaredNorm();
+        if (d2 < best_d2 && std::find(cameras.ids.begin(), held, id) == held) {
+          best_d2 = d2;
+          best = id;
+        }
+      }
+      if (best < 0) break;
+      cameras.ids[static_cast<size_t>(cameras.count++)] = best;
+    }
+    return cameras;
+  }
+
+  // The direction triangulation of the cameras that see lattice point p;
+  // false if they span no triangle. `coords` (if not null) gets their
+  // directions in the triangulation's coordinates.
+  bool Triangulate(int64_t p, DirectionTriangulation& tri, std::vector<Eigen::Vector2d>& mu, std::vector<int>& ids,
+                   std::vector<std::pair<Eigen::Vector2d, int>>* coords) const {
+    mu.clear();
+    ids.clear();
+    for (size_t j = 0; j < cameras_.size(); ++j) {
+      const Eigen::Vector2f& m = mu_[j * points_ + p];
+      if (std::isnan(m.x()) || std::isnan(value_[(j * points_ + p) * channels_])) continue;
+      mu.push_back(m.cast<double>());
+      ids.push_back(static_cast<int>(j));
+    }
+    tri.Build(mu, ids);
+    if (tri.triangles() == 0) return false;
+    if (coords) {
+      coords->clear();
+      for (size_t i = 0; i < mu.size(); ++i) coords->emplace_back(tri.Coordinates(mu[i]), ids[i]);
+    }
+    return true;
+  }
+
+  // The sweep's range from the images: a pilot sweep over a generous range
+  // (half the patch's longer side) on a sparse subset of rays, counting a
+  // layer only where all kPilotCameras cameras see the whole window through
+  // the patch (deep layers seen by fewer cameras are where false matches
+  // live), and the kPilotQuantile of the depths it chose, plus one layer.
+  // Layers beyond the scene's depth only add ways to be wrong.
+  double PilotDepthRange() const {
+    const DepthSweep pilot(camera_, cameras_, patch_, 0.0, depth_max_layers_, kPilotCameras, kPilotCameras);
+    const GridShape& g = lattice_.shape;
+    const int s = lattice_.per_axis;
+    const int nkl = g.nk() * g.nl();
+    std::vector<std::vector<int>> chosen(static_cast<size_t>(g.nv()));
+    // Every kPilotStride-th spatial cell along each axis, one point in it,
+    // every kPilotStride-th direction cell.
+    ParallelFor(g.nv(), threads_, [&](int64_t v) {
+      if (v % kPilotStride != 0) return;
+      DirectionTriangulation tri(angular_);
+      std::vector<Eigen::Vector2d> mu;
+      std::vector<int> ids;
+      std::vector<std::pair<Eigen::Vector2d, int>> coords;
+      for (int u = 0; u < g.nu(); u += kPilotStride) {
+        const int64_t p = (v * g.nu() + u) * s * s;
+        if (!Triangulate(p, tri, mu, ids, &coords)) continue;
+        const Eigen::Vector3d point = lattice_.Point(patch_, u, static_cast<int>(v), 0, 0);
+        for (int kl = (u / kPilotStride + static_cast<int>(v) / kPilotStride) % kPilotStride; kl < nkl; kl += kPilotStride) {
+          const auto& dirs = lattice_.directions[static_cast<size_t>(kl)];
+          if (dirs.empty()) continue;
+          Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+          for (const Eigen::Vector2d& q : dirs) mean += q;
+          mean /= static_cast<double>(dirs.size());
+          std::array<int, 3> cam;
+          std::array<double, 3> w;
+          if (!tri.Locate(mean, cam, w)) continue;
+          const int layer = pilot.ChooseLayer(point, Direction(mean), NearestCameras(tri.Coordinates(mean), cam, coords, kPilotCameras),
+                                              cameras_, depth_->images);
+          if (layer >= 0) chosen[static_cast<size_t>(v)].push_back(layer);
+        }
+      }
+    });
+    std::vector<int> all;
+    for (const auto& c : chosen) all.insert(all.end(), c.begin(), c.end());
+    if (all.empty()) return pilot.depth(1);
+    const size_t at = std::min(all.size() - 1, static_cast<size_t>(kPilotQuantile * static_cast<double>(all.size())));
+    std::nth_element(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(at), all.end());
+    return pilot.depth(std::min(all[at] + 1, pilot.layers() - 1));
   }
 
   void SummarizeDepths(const std::vector<int64_t>& counts, ResampleSummary* summary) const {
     int64_t total = 0;
     for (int64_t c : counts) total += c;
+
     summary->depth_layers = sweep_->layers();
     summary->depth_max_m = sweep_->depth(sweep_->layers() - 1);
     summary->depth_step_m = sweep_->depth(1);
@@ -286,7 +424,17 @@ class InterpolationEngine : public Engine {
 
   bool nearest_;
   std::shared_ptr<DepthStore> depth_;  // images and chosen depths (depth-aware only)
-  std::optional<DepthSweep> sweep_;
+  // Depth-aware interpolation: the cameras whose agreement decides a depth
+  // (the triangle's three; more did not help on the lamp: 12.6 % against
+  // 12.9 % relative RMS with six, at twice the time), and the pilot's.
+  static constexpr int kSweepCameras = 3;
+  static constexpr int kPilotCameras = 6;
+  static constexpr int kPilotStride = 2;
+  static constexpr double kPilotQuantile = 0.97;
+  bool depth_wanted_ = false;
+  double depth_max_m_ = 0;
+  int depth_max_layers_ = 32;
+  std::optional<DepthSweep> sweep_;  // made in Finish, once the range is known
   bool angular_;  // triangulate in angular coordinates
   acquisition::CameraIntrinsics camera_;
   std::vector<CameraView> cameras_;

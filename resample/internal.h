@@ -31,10 +31,10 @@ struct CameraView {
 std::vector<CameraView> UsedCameras(const acquisition::CaptureManifest& capture, const calibration::Calibration& c);
 
 // The sub-sample lattice: per (u, v) cell per_axis^2 spatial points at the
-// strata midpoints; per (k, l) cell the direction sub-samples (mu_x, mu_y)
-// inside the disk and the inside fraction.
+// strata midpoints; per (k, l) cell the direction sub-samples (mu_x, mu_y),
+// angular^2 strata midpoints inside the disk, and the inside fraction.
 struct SampleLattice {
-  SampleLattice(const GridShape& grid, int s);
+  SampleLattice(const GridShape& grid, int spatial, int angular);
   Eigen::Vector3d Point(const Patch& patch, int u, int v, int a, int b) const;
 
   GridShape shape;
@@ -129,16 +129,31 @@ bool Bilinear(const RadianceImage& image, const Eigen::Vector2d& px, float* valu
 // the one whose cameras agree best over a small window of parallel rays
 // around (P, d) (kDepthWindowTaps), relative to the radiance there; ties go
 // to the shallower layer (a nearer surface occludes a farther one).
+// The cameras whose agreement decides a ray's depth: its direction
+// triangle's three first, then the next nearest in direction. More than the
+// three whose values are blended: cameras at several baselines do not all
+// alias at the same wrong depth on a periodic structure (louver blades),
+// as multiple-baseline stereo has it (Okutomi and Kanade, 1993).
+inline constexpr int kMaxSweepCameras = 8;
+struct SweepCameras {
+  std::array<int, kMaxSweepCameras> ids{};
+  int count = 0;
+};
+
 class DepthSweep {
  public:
   // Layers from 0 to `max_depth_m` (0: half the patch's longer side),
   // uniform in z / (z + D) with D the median camera distance from the patch
   // centre, spaced for one pixel of parallax between neighbouring cameras,
   // at most `max_layers`.
+  // `sweep_cameras` decide a depth (see SweepCameras); a layer counts only
+  // where at least `min_seen` of them see each tap of the window through the
+  // patch.
   DepthSweep(const acquisition::CameraIntrinsics& camera, const std::vector<CameraView>& cameras, const Patch& patch,
-             double max_depth_m, int max_layers);
+             double max_depth_m, int max_layers, int sweep_cameras, int min_seen);
 
   int layers() const { return static_cast<int>(depth_.size()); }
+  int cameras() const { return sweep_cameras_; }
   double depth(int layer) const { return depth_[static_cast<size_t>(layer)]; }
   double window_step_m() const { return window_step_m_; }
 
@@ -148,10 +163,14 @@ class DepthSweep {
   bool Sample(const CameraView& view, const RadianceImage& image, const Eigen::Vector3d& x, float* value,
               float* variance) const;
 
-  // The layer whose cameras (ids into `views` / `images`, weights w) agree
-  // best for the ray leaving p in direction d (unit, luminaire frame).
-  int ChooseLayer(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const std::array<int, 3>& ids,
-                  const std::array<double, 3>& w, const std::vector<CameraView>& views,
+  // The layer whose cameras (ids into `views` / `images`) agree best for the
+  // ray leaving p in direction d (unit, luminaire frame); -1 if the window
+  // is seen at no layer.
+  int ChooseLayer(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,
+                  const std::vector<CameraView>& views, const std::vector<RadianceImage>& images) const;
+  // The same among `candidates` alone (layers a neighbouring ray chose).
+  int ChooseAmong(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,
+                  const std::vector<int>& candidates, const std::vector<CameraView>& views,
                   const std::vector<RadianceImage>& images) const;
 
   // The point at layer `layer` (or depth_m behind the patch plane) on the
@@ -160,17 +179,19 @@ class DepthSweep {
   Eigen::Vector3d PointAtDepth(const Eigen::Vector3d& p, const Eigen::Vector3d& d, double depth_m) const;
 
  private:
-  // The three cameras of a ray and their pixel steps for the window's taps.
+  // The cameras of a ray and their pixel steps for the window's taps.
   struct Window {
-    std::array<int, 3> ids;
-    std::array<bool, 3> ok{};
-    std::array<Eigen::Vector2d, 3> step_t, step_b;
+    SweepCameras cameras;
+    std::array<bool, kMaxSweepCameras> ok{};
+    std::array<Eigen::Vector2d, kMaxSweepCameras> step_t, step_b;
   };
   // Whether the ray from x to the camera leaves through the patch: the light
   // field is known only there, and a camera whose view of a point behind the
   // patch crosses the plane outside it sees something else (the housing of
   // a luminaire, or light the patch does not carry).
   bool ThroughPatch(const CameraView& view, const Eigen::Vector3d& x) const;
+  Window MakeWindow(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,
+                    const std::vector<CameraView>& views) const;
   // Where camera `view` sees luminaire point x through the patch (before the image bounds).
   bool Pixel(const CameraView& view, const Eigen::Vector3d& x, Eigen::Vector2d* px) const;
   // The cameras' disagreement at one layer, relative to the radiance there;
@@ -182,6 +203,8 @@ class DepthSweep {
 
   Visibility visibility_;
   const Patch* patch_;
+  int sweep_cameras_ = 3;
+  int min_seen_ = 2;
   std::vector<double> depth_;
   double window_step_m_ = 0;
 };
@@ -207,6 +230,7 @@ class Engine {
 struct DepthStore {
   std::vector<RadianceImage> images;
   std::vector<float> depth_m;  // point * (Nk * Nl) + kl; empty until chosen
+  double max_depth_m = 0;      // the sweep's range, once chosen
 };
 using ImageStore = DepthStore;
 

@@ -52,6 +52,10 @@ void ResampleOptions::Validate() const {
     throw Error({.field = "subsamples_per_axis", .value = std::to_string(subsamples_per_axis),
                  .rule = "must be in [1, " + std::to_string(kMaxSubsamplesPerAxis) + "]"});
   }
+  if (spatial_subsamples_per_axis < 0 || spatial_subsamples_per_axis > kMaxSubsamplesPerAxis) {
+    throw Error({.field = "spatial_subsamples_per_axis", .value = std::to_string(spatial_subsamples_per_axis),
+                 .rule = "must be in [0, " + std::to_string(kMaxSubsamplesPerAxis) + "] (0: as subsamples_per_axis)"});
+  }
   if (calibration_draws < 0 || calibration_draws > kMaxDraws) {
     throw Error({.field = "calibration_draws", .value = std::to_string(calibration_draws),
                  .rule = "must be in [0, " + std::to_string(kMaxDraws) + "]"});
@@ -119,7 +123,7 @@ std::vector<CameraView> UsedCameras(const acquisition::CaptureManifest& capture,
   return out;
 }
 
-SampleLattice::SampleLattice(const GridShape& grid, int s) : shape(grid), per_axis(s) {
+SampleLattice::SampleLattice(const GridShape& grid, int spatial, int s) : shape(grid), per_axis(spatial) {
   const int nk = grid.nk(), nl = grid.nl();
   directions.resize(static_cast<size_t>(nk) * nl);
   disk_fraction.resize(directions.size());
@@ -253,7 +257,10 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
       throw Error({.field = "calibration.camera", .rule = "has no image size"});
     }
   }
-  const internal::SampleLattice lattice(options.grid, options.subsamples_per_axis);
+  const internal::SampleLattice lattice(options.grid,
+                                       options.spatial_subsamples_per_axis > 0 ? options.spatial_subsamples_per_axis
+                                                                               : options.subsamples_per_axis,
+                                       options.subsamples_per_axis);
 
   std::shared_ptr<internal::DepthStore> images;
   if (options.method == Method::kDepthInterpolation) {

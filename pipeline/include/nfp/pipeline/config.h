@@ -63,6 +63,9 @@ struct PipelineConfig {
   // resample
   resample::Method method = resample::Method::kDirectionInterpolation;
   int subsamples_per_axis = 2;
+  int spatial_subsamples_per_axis = 0;  // 0: as subsamples_per_axis
+  double depth_max_m = 0;               // method depth: the sweep's range (0: automatic)
+  int depth_max_layers = 32;
   int calibration_draws = 4;
   uint64_t seed = 1;
 

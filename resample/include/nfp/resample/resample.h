@@ -81,6 +81,10 @@ struct ResampleOptions {
   Method method = Method::kDirectionInterpolation;
   GridShape grid{{32, 32, 32, 32}};
   int subsamples_per_axis = 2;     // stratified sub-samples per cell and axis (a speed/accuracy knob)
+  // Spatial (u, v) sub-samples per cell and axis, if not as many (0): the
+  // cameras resolve the patch far finer than the grid, so a cell's spatial
+  // average can take more points than its directions need.
+  int spatial_subsamples_per_axis = 0;
   int calibration_draws = 0;       // > 0: also the calibration's share of the uncertainty, by this many re-resamplings
   uint64_t seed = 1;
   int threads = 0;                 // 0: all cores
@@ -92,9 +96,10 @@ struct ResampleOptions {
   // radiance that falls off with theta near the rim; kept for comparison).
   bool angular_triangulation = true;
   // Depth-aware interpolation (Method::kDepthInterpolation): the sweep's
-  // deepest layer behind the patch plane, metres (0: half the patch's longer
-  // side), and the most layers (their spacing is one pixel of parallax
-  // between neighbouring cameras, coarser if this cap needs it).
+  // deepest layer behind the patch plane, metres (0: from the images, by a
+  // pilot sweep over half the patch's longer side), and the most layers
+  // (their spacing is one pixel of parallax between neighbouring cameras,
+  // coarser if this cap needs it).
   double depth_max_m = 0.0;
   int depth_max_layers = 32;
   void Validate() const;           // throws nfp::Error naming the field
@@ -125,6 +130,7 @@ struct ResampleSummary {
   double depth_median_m = 0;        // median chosen depth
   double depth_at_patch_plane = 0;  // fraction choosing layer 0 (the patch plane)
   double depth_at_deepest = 0;      // fraction choosing the deepest layer: the range may be too short
+  bool depth_range_from_data = false;  // depth_max_m chosen by the pilot sweep (options.depth_max_m = 0)
 };
 
 struct ResampledLightField {
