@@ -13,6 +13,7 @@ add_library(nfp_acquisition
   rig.cc
   scene.cc
   sensor.cc
+  sobol.cc
   tracer.cc)
 add_library(nfp::acquisition ALIAS nfp_acquisition)
 target_include_directories(nfp_acquisition PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
@@ -26,7 +27,7 @@ nfp_add_test(acquisition_camera_test
   LABELS acquisition)
 
 nfp_add_test(acquisition_scene_test
-  SOURCES scene_test.cc tracer_test.cc
+  SOURCES scene_test.cc sobol_test.cc tracer_test.cc
   LIBS nfp::acquisition
   LABELS acquisition)
 

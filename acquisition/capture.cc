@@ -2,6 +2,7 @@
 
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -173,9 +174,11 @@ void SimulateOptions::Validate() const {
   if (!(background_luminance_cd_m2 >= 0.0) || !std::isfinite(background_luminance_cd_m2)) {
     bad("background_luminance_cd_m2", background_luminance_cd_m2, "must be finite and >= 0");
   }
-  if (truth_samples_per_axis < 1 || truth_samples_per_axis > 16) {
-    bad("truth_samples_per_axis", truth_samples_per_axis, "must be in [1, 16]");
-  }
+  TruthOptions truth;
+  truth.first_samples = truth_first_samples;
+  truth.max_samples = truth_max_samples;
+  truth.target_relative_noise = truth_target_noise;
+  truth.Validate();
   ValidateGridShape(truth_grid, "truth_grid");
 }
 
@@ -335,22 +338,40 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
   fs::copy_file(rig_file, partial / "truth" / "rig.yaml");
   fs::copy_file(scene_file, partial / "truth" / "scene.yaml");
   if (options.write_truth_light_field) {
+    YAML::Emitter truth_yaml;
+    truth_yaml << YAML::BeginMap << YAML::Key << "patches" << YAML::Value << YAML::BeginSeq;
     for (size_t p = 0; p < scene.patches.size(); ++p) {
       TruthOptions truth;
-      truth.samples_per_axis = options.truth_samples_per_axis;
+      truth.first_samples = options.truth_first_samples;
+      truth.max_samples = options.truth_max_samples;
+      truth.target_relative_noise = options.truth_target_noise;
       truth.seed = Seed(rig.seed, kStreamTruth, p);
       truth.threads = options.threads;
-      TruthSummary truth_summary;
-      const LightField field = TrueLightField(
+      TruthSummary s;
+      const TruthField field = TrueLightFieldWithNoise(
           scene, scene.patches[p], options.truth_grid, truth,
           [&](double fraction) {
             if (progress) progress("truth", static_cast<int64_t>(1000 * fraction), 1000);
           },
-          &truth_summary);
-      io::WriteLightFieldNpy(partial / "truth" / ("lightfield_" + scene.patches[p].name + ".npy"), field);
-      rays += truth_summary.rays;
-      trace_seconds += truth_summary.seconds;
+          &s);
+      const std::string& name = scene.patches[p].name;
+      io::WriteLightFieldNpy(partial / "truth" / ("lightfield_" + name + ".npy"), field.radiance);
+      io::WriteLightFieldNpy(partial / "truth" / ("lightfield_" + name + "_noise_variance.npy"), field.noise_variance);
+      truth_yaml << YAML::BeginMap << YAML::Key << "name" << YAML::Value << name << YAML::Key << "grid"
+                 << YAML::Value << options.truth_grid.ToString() << YAML::Key << "first_samples" << YAML::Value
+                 << truth.first_samples << YAML::Key << "max_samples" << YAML::Value << truth.max_samples
+                 << YAML::Key << "target_relative_noise" << YAML::Value << truth.target_relative_noise
+                 << YAML::Key << "samples" << YAML::Value << s.samples << YAML::Key << "cells_refined"
+                 << YAML::Value << s.cells_refined << YAML::Key << "cells_at_max" << YAML::Value << s.cells_at_max
+                 << YAML::Key << "seconds" << YAML::Value << s.seconds << YAML::Key << "noise_relative_rms"
+                 << YAML::Value << s.noise_relative_rms << YAML::EndMap;
+      summary.truth_noise_relative_rms = std::max(summary.truth_noise_relative_rms, s.noise_relative_rms);
+      summary.truth_seconds += s.seconds;
+      rays += s.rays;
+      trace_seconds += s.seconds;
     }
+    truth_yaml << YAML::EndSeq << YAML::EndMap;
+    WriteFileAtomic(partial / "truth" / "truth.yaml", std::string(truth_yaml.c_str()) + "\n");
   }
 
   fs::remove(output, ec);  // an empty directory, if it was there

@@ -53,7 +53,8 @@ class Capture : public testing::Test {
     fs::remove_all(dir_);
     fs::create_directories(dir_);
     options_.truth_grid = GridShape{{4, 4, 8, 8}};
-    options_.truth_samples_per_axis = 1;
+    options_.truth_first_samples = 2;  // the capture layout is under test, not the truth
+    options_.truth_target_noise = 0;
   }
   void TearDown() override { fs::remove_all(dir_); }
 

@@ -86,8 +86,7 @@ TEST_P(DiskFlux, EqualsClosedForm) {
   patch.origin = {-0.11, -0.11, 0.0};
   patch.width_m = patch.height_m = 0.22;
   TruthOptions options;
-  options.samples_per_axis = 2;
-  options.threads = 2;
+  options.threads = 2;  // default sampling: 16 samples per cell, adaptive to 1 % noise
   const LightField f = TrueLightField(scene, patch, MakeGridShape(16, 16, 8, 8), options);
   const double flux = 4.0 * patch.area_m2() * MeanY(f);
   const double expected = luminance * kPi * radius_m * radius_m * 2.0 * kPi / (n + 2.0);
@@ -123,7 +122,6 @@ TEST_P(SphereIlluminance, FollowsInverseSquareCosine) {
   patch.normal = -Eigen::Vector3d::UnitZ();  // receiver normal +z
   patch.width_m = patch.height_m = 1e-6;
   TruthOptions options;
-  options.samples_per_axis = 2;
   options.threads = 2;
   const LightField f = TrueLightField(scene, patch, MakeGridShape(1, 1, 256, 256), options);
   const double illuminance = 4.0 * MeanY(f);
@@ -494,7 +492,8 @@ TEST(Tracer, ScenesPayOnlyForWhatTheyNeed) {
 TEST(TrueLightField, DeterministicForSeed) {
   const Scene lamp = LoadScene(std::string(NFP_SCENES_DIR) + "/lamp.yaml");
   TruthOptions options;
-  options.samples_per_axis = 1;
+  options.first_samples = 4;
+  options.target_relative_noise = 0.05;  // so that the refinement pass runs too
   options.seed = 42;
   const GridShape shape = MakeGridShape(4, 4, 4, 4);
   options.threads = 1;
@@ -531,18 +530,25 @@ double TubeFlux(const Scene& scene) {
 void RunLampTruth(int n, double budget_s) {
   const Scene lamp = LoadScene(std::string(NFP_SCENES_DIR) + "/lamp.yaml");
   TruthOptions options;
-  options.samples_per_axis = 2;
   options.threads = 2;
   TruthSummary summary;
   int calls = 0;
+  double last = 0.0;
   const LightField f = TrueLightField(lamp, lamp.FindPatch("opening"), MakeGridShape(n, n, n, n), options,
-                                      [&](double) { ++calls; }, &summary);
+                                      [&](double fraction) {
+                                        EXPECT_GE(fraction, last);
+                                        last = fraction;
+                                        ++calls;
+                                      },
+                                      &summary);
   const Patch& p = lamp.FindPatch("opening");
   const double flux = 4.0 * p.area_m2() * MeanY(f);
-  std::cout << "lamp truth " << n << "^4, 2 sub-samples/axis, " << summary.threads << " threads: "
+  std::cout << "lamp truth " << n << "^4, " << double(summary.samples) / double(f.samples()) << " samples/cell, "
+            << summary.threads << " threads: "
             << summary.seconds << " s, " << summary.rays << " rays, " << summary.rays_per_second / 1e6
             << " Mrays/s; flux " << flux << " lm of " << TubeFlux(lamp) << " lm emitted\n";
-  EXPECT_EQ(calls, n * n);
+  EXPECT_GE(calls, n * n);  // once per (kappa, lambda) column and pass
+  EXPECT_EQ(last, 1.0);
   if (kTimedBuild) {
     EXPECT_LT(summary.seconds, budget_s);
   }
@@ -559,7 +565,8 @@ TEST(TrueLightField, DISABLED_LampAt32) { RunLampTruth(32, 16 * kLampTruthBudget
 TEST(TrueLightField, RoomWindowSeesLitRoom) {
   const Scene room = LoadScene(std::string(NFP_SCENES_DIR) + "/room.yaml");
   TruthOptions options;
-  options.samples_per_axis = 1;
+  options.first_samples = 2;
+  options.target_relative_noise = 0;
   options.threads = 2;
   TruthSummary summary;
   const LightField f = TrueLightField(room, room.FindPatch("window"), MakeGridShape(4, 4, 8, 8), options, {}, &summary);
@@ -567,7 +574,15 @@ TEST(TrueLightField, RoomWindowSeesLitRoom) {
   EXPECT_TRUE(summary.used_nee);
   EXPECT_GT(MeanY(f), 1.0);  // a lit room: tens of cd/m^2 on its walls
   TruthOptions bad;
-  bad.samples_per_axis = 0;
+  bad.first_samples = 0;
+  EXPECT_THROW(TrueLightField(room, room.patches[0], MakeGridShape(4, 4, 8, 8), bad), Error);
+  bad.first_samples = 12;  // not a power of two: no Sobol net
+  EXPECT_THROW(TrueLightField(room, room.patches[0], MakeGridShape(4, 4, 8, 8), bad), Error);
+  bad = TruthOptions{};
+  bad.max_samples = bad.first_samples / 2;
+  EXPECT_THROW(TrueLightField(room, room.patches[0], MakeGridShape(4, 4, 8, 8), bad), Error);
+  bad = TruthOptions{};
+  bad.target_relative_noise = -0.1;
   EXPECT_THROW(TrueLightField(room, room.patches[0], MakeGridShape(4, 4, 8, 8), bad), Error);
 }
 

@@ -13,3 +13,8 @@ add_executable(calibration_bench calibration_bench.cc)
 target_link_libraries(calibration_bench PRIVATE nfp_calibration_synthetic opencv_core opencv_calib3d
                       benchmark::benchmark_main nfp_warnings)
 target_compile_definitions(calibration_bench PRIVATE NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs")
+
+# The true light field's noise, estimated and against a reference (scripts/truth_noise.py).
+add_executable(truth_noise truth_noise.cc)
+target_link_libraries(truth_noise PRIVATE nfp::acquisition nfp::pipeline nfp_warnings)
+target_compile_definitions(truth_noise PRIVATE NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes")

@@ -50,7 +50,8 @@ TEST(CalibrateCapture, SimulatedCaptureThroughDetectionMatchesTheTruth) {
   const fs::path scene_file = fs::path(NFP_SCENES_DIR) / "lamp.yaml";
   acquisition::SimulateOptions sim;
   sim.truth_grid = GridShape{{2, 2, 2, 2}};
-  sim.truth_samples_per_axis = 1;
+  sim.truth_first_samples = 2;
+  sim.truth_target_noise = 0;
   sim.luminance_subsamples_per_axis = 1;
   sim.threads = 2;
   const fs::path capture_dir = dir / "capture";

@@ -20,7 +20,9 @@ struct SimulateArgs {
   std::string scene = "lamp";
   std::string output;
   int truth_size = 32;
-  int truth_samples = 2;
+  double truth_noise = 0.01;
+  int truth_first_samples = 16;
+  int truth_max_samples = 1024;
   int luminance_subsamples = 2;
   int target_subsamples = 4;
   bool rgb = false;
@@ -45,7 +47,9 @@ int RunSimulate(const SimulateArgs& a) {
   const acquisition::Scene scene = acquisition::LoadScene(scene_file);
   acquisition::SimulateOptions options;
   options.truth_grid = MakeGridShape(a.truth_size, a.truth_size, a.truth_size, a.truth_size);
-  options.truth_samples_per_axis = a.truth_samples;
+  options.truth_target_noise = a.truth_noise;
+  options.truth_first_samples = a.truth_first_samples;
+  options.truth_max_samples = a.truth_max_samples;
   options.luminance_subsamples_per_axis = a.luminance_subsamples;
   options.target_subsamples_per_axis = a.target_subsamples;
   options.rgb_frames = a.rgb;
@@ -62,6 +66,11 @@ int RunSimulate(const SimulateArgs& a) {
               s.intrinsics_views, s.frames, rig.camera.width_px, rig.camera.height_px);
   std::printf("  rays          %.4g traced in %.1f s: %.3g rays/s\n", double(s.rays), s.trace_seconds,
               s.rays_per_second);
+  if (options.write_truth_light_field) {
+    std::printf("  truth         %s in %.1f s, estimated noise %.2f %% relative RMS (target %.2f %%; truth/truth.yaml)\n",
+                options.truth_grid.ToString().c_str(), s.truth_seconds, 100 * s.truth_noise_relative_rms,
+                100 * a.truth_noise);
+  }
   std::printf("  total         %.1f s\n", s.seconds);
   return 0;
 }
@@ -75,8 +84,14 @@ void SetupSimulate(CLI::App& app, Run& run) {
   app.add_option("-o,--output", a->output, "capture directory to create")->required();
   app.add_option("--truth-size", a->truth_size, "true light field samples per axis")
       ->capture_default_str()->check(CLI::Range(1, 64));
-  app.add_option("--truth-samples", a->truth_samples, "stratified sub-samples per cell and axis for the truth")
-      ->capture_default_str()->check(CLI::Range(1, 16));
+  app.add_option("--truth-noise", a->truth_noise,
+                 "target relative RMS noise of the truth on its grid: more samples where cells need them (0: first batch only)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
+  app.add_option("--truth-first-samples", a->truth_first_samples,
+                 "samples per cell for every cell of the truth (a power of two, at least 2)")
+      ->capture_default_str();
+  app.add_option("--truth-max-samples", a->truth_max_samples, "at most this many samples per cell (a power of two)")
+      ->capture_default_str();
   app.add_option("--luminance-subsamples", a->luminance_subsamples, "sub-pixels per axis, lamp-on frames")
       ->capture_default_str()->check(CLI::Range(1, 16));
   app.add_option("--target-subsamples", a->target_subsamples, "sub-pixels per axis, board frames")

@@ -31,7 +31,7 @@ struct Table1Args {
   std::string out;
   std::string cache;
   int grid = 32;
-  int samples = 2;
+  double truth_noise = 0.01;  // TruthOptions::target_relative_noise
   int repeats = 15;
   int threads = 0;
   uint64_t seed = 1;
@@ -74,7 +74,7 @@ int RunTable1(const Table1Args& a) {
   const fs::path cache = a.cache.empty() ? DefaultCache() : fs::path(a.cache);
   const GridShape shape = MakeGridShape(a.grid, a.grid, a.grid, a.grid);
   acquisition::TruthOptions truth;
-  truth.samples_per_axis = a.samples;
+  truth.target_relative_noise = a.truth_noise;
   truth.seed = a.seed;
   truth.threads = a.threads;
   truth.Validate();
@@ -88,8 +88,8 @@ int RunTable1(const Table1Args& a) {
     const std::string text = ReadFile(file, 4 << 20);
     const acquisition::Scene scene = acquisition::LoadScene(file);
     const Patch& patch = scene.patches.front();
-    std::printf("table1  %s: patch %s, %s, %d^4 sub-samples per cell (cache %s)\n", scene.name.c_str(),
-                patch.name.c_str(), shape.ToString().c_str(), a.samples, cache.string().c_str());
+    std::printf("table1  %s: patch %s, %s, truth to %.3g %% noise (cache %s)\n", scene.name.c_str(),
+                patch.name.c_str(), shape.ToString().c_str(), 100 * a.truth_noise, cache.string().c_str());
     std::fflush(stdout);
     std::unique_ptr<ProgressBar> bar = std::make_unique<ProgressBar>("truth " + scene.name, 1000);
     std::mutex mutex;
@@ -105,7 +105,7 @@ int RunTable1(const Table1Args& a) {
     const std::vector<double> shares =
         paper ? render::PaperKeepShares(*paper) : std::vector<double>{1.0, 0.3, 0.1, 0.01};
     render::Table1Scene row = render::ComputeTable1Scene(scene.name, field, patch, shares, options);
-    row.truth_samples_per_axis = a.samples;
+    row.truth_target_noise = a.truth_noise;
     row.truth_seconds = seconds;
     row.truth_from_cache = from_cache;
     results.push_back(row);
@@ -113,7 +113,9 @@ int RunTable1(const Table1Args& a) {
     std::fflush(stdout);
   }
   if (!a.out.empty()) {
-    std::string command = "nfp table1 --scenes " + a.scenes + " --samples " + std::to_string(a.samples);
+    char noise[32];
+    std::snprintf(noise, sizeof noise, "%g", a.truth_noise);
+    std::string command = "nfp table1 --scenes " + a.scenes + " --truth-noise " + noise;
     if (a.grid != 32) command += " --grid " + std::to_string(a.grid);
     if (a.seed != 1) command += " --seed " + std::to_string(a.seed);
     command += " --out " + a.out;
@@ -132,8 +134,9 @@ void SetupTable1(CLI::App& app, Run& run) {
   app.add_option("--out", a->out, "write the markdown table here (e.g. docs/table1.md)");
   app.add_option("--cache", a->cache, "cache directory for the true light fields (default: ~/.cache/nfp/table1)");
   app.add_option("--grid", a->grid, "samples per axis (the paper: 32)")->capture_default_str()->check(CLI::Range(2, 64));
-  app.add_option("--samples", a->samples, "stratified sub-samples per cell and axis for the true light field")
-      ->capture_default_str()->check(CLI::Range(1, 16));
+  app.add_option("--truth-noise", a->truth_noise,
+                 "target relative RMS noise of the true light field (adaptive sampling; 0: 16 samples per cell)")
+      ->capture_default_str()->check(CLI::Range(0.0, 1.0));
   app.add_option("--repeats", a->repeats, "timed slice repeats (the median is reported)")
       ->capture_default_str()->check(CLI::Range(1, 1000));
   app.add_option("--seed", a->seed, "seed of the true light field's sub-samples")->capture_default_str();

@@ -1,5 +1,6 @@
 #include "nfp/pipeline/error_budget.h"
 
+#include <algorithm>
 #include <cmath>
 
 #include "nfp/core/error.h"
@@ -61,6 +62,32 @@ LightField TruthOnGrid(const LightField& truth, const GridShape& grid, int chann
     }
   }
   return out;
+}
+
+LightField TruthNoiseOnGrid(const LightField& variance, const GridShape& grid, int channels, const std::string& what) {
+  // TruthOnGrid checks the shapes and sums with weight 1/F; it is linear, so
+  // the variance is the mean of the per-cell variances over F, that is
+  // TruthOnGrid of variance / F. Luminance first, per truth cell.
+  const GridShape& t = variance.shape();
+  int64_t f = 1;
+  for (int a = 0; a < kNumAxes; ++a) f *= std::max(1, t.size[a] / grid.size[a]);  // coarser: TruthOnGrid throws
+  LightField per_cell(t, channels);
+  const int64_t n = variance.samples();
+  for (int c = 0; c < channels; ++c) {
+    for (int64_t i = 0; i < n; ++i) {
+      double x;
+      if (variance.channels() == channels) {
+        x = variance.channel(c)[i];
+      } else {
+        NFP_CHECK(variance.channels() == 3 && channels == 1);
+        double sd = 0;
+        for (int k = 0; k < 3; ++k) sd += kLuminanceWeights[k] * std::sqrt(std::max(0.0f, variance.channel(k)[i]));
+        x = sd * sd;
+      }
+      per_cell.channel(c)[i] = static_cast<float>(x / double(f));
+    }
+  }
+  return TruthOnGrid(per_cell, grid, channels, what);
 }
 
 ErrorMaps MarginalRmsMaps(const LightField& a, const LightField& b) {

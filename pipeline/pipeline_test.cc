@@ -66,7 +66,8 @@ class Runner : public testing::Test {
     const fs::path scene_file = fs::path(NFP_SOURCE_DIR) / "configs/scenes/lamp.yaml";
     acquisition::SimulateOptions options;
     options.truth_grid = GridShape{{8, 8, 8, 8}};
-    options.truth_samples_per_axis = 1;
+    options.truth_first_samples = 2;
+    options.truth_target_noise = 0;
     options.luminance_subsamples_per_axis = 1;
     options.target_subsamples_per_axis = 1;
     acquisition::SimulateCapture(acquisition::LoadRigSpec(rig_file), acquisition::LoadScene(scene_file), rig_file,

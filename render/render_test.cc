@@ -299,7 +299,8 @@ TEST(Render, TrueLightFieldViewMatchesTheRayTracedScene) {
   const acquisition::Scene scene = acquisition::LoadScene(fs::path(NFP_SCENES_DIR) / "spheres.yaml");
   const Patch& patch = scene.patches[0];
   acquisition::TruthOptions truth;
-  truth.samples_per_axis = 1;
+  truth.first_samples = 2;  // one sample per half and cell: the views compare pixel means, not cells
+  truth.target_relative_noise = 0;
   const LightField field = acquisition::TrueLightField(scene, patch, MakeGridShape(32, 32, 32, 32), truth);
   const acquisition::Tracer tracer(scene);
   // Compares luminance, the quantity a picture shows.

@@ -25,7 +25,8 @@ namespace fs = std::filesystem;
 constexpr double kBlank = std::numeric_limits<double>::quiet_NaN();
 constexpr int64_t kPaperGridSamples = int64_t{32} * 32 * 32 * 32;
 // Bump when the way cached fields are made changes (the key covers the inputs).
-constexpr const char* kTruthCacheVersion = "nfp-table1-truth-v1";
+// v2: Owen-scrambled Sobol sampling, adaptive to a target noise (issue 11).
+constexpr const char* kTruthCacheVersion = "nfp-table1-truth-v2";
 
 std::string Format(const char* format, double value) {
   if (std::isnan(value)) return "";
@@ -167,7 +168,8 @@ std::string TruthCacheKey(const std::string& scene_text, const Patch& patch, con
   key << kTruthCacheVersion << " tracer=" << tracer_revision << '\n'
       << scene_text << '\n'
       << PatchKey(patch) << '\n'
-      << shape.ToString() << " s=" << options.samples_per_axis << " seed=" << options.seed
+      << shape.ToString() << " first=" << options.first_samples << " max=" << options.max_samples
+      << " target=" << Format("%.17g", options.target_relative_noise) << " seed=" << options.seed
       << " bounces=" << options.tracer.max_bounces << " roulette=" << options.tracer.roulette_after
       << " bvh=" << options.tracer.bvh_min_objects << " nee=" << options.tracer.next_event;
   return key.str();
@@ -180,8 +182,7 @@ LightField CachedTrueLightField(const acquisition::Scene& scene, const std::stri
   options.Validate();
   ValidateGridShape(shape, "grid");
   const std::string k = TruthCacheKey(scene_text, patch, shape, options);
-  const fs::path path = cache_dir / (scene.name + "_" + patch.name + "_" + shape.ToString() + "_s" +
-                                     std::to_string(options.samples_per_axis) + "_" +
+  const fs::path path = cache_dir / (scene.name + "_" + patch.name + "_" + shape.ToString() + "_" +
                                      Hex64(XXH64(k.data(), k.size(), 0)) + ".npy");
   if (from_cache) *from_cache = false;
   if (seconds) *seconds = 0.0;
@@ -270,8 +271,8 @@ std::string FormatTable1Markdown(std::span<const Table1Scene> scenes, const std:
     out << "## " << s.scene << "\n\n";
     out << "Ours: grid " << s.shape.ToString() << ", " << s.channels << " channels, " << s.coefficients
         << " coefficients, " << s.nonzero << " non-zero after the transform (" << Format("%.3g", double(s.nonzero) / double(s.coefficients))
-        << "), data RMS " << Format("%.2f", s.data_rms) << "; true light field with " << s.truth_samples_per_axis
-        << "^4 sub-samples per cell";
+        << "), data RMS " << Format("%.2f", s.data_rms) << "; true light field sampled to " << Format("%.3g", 100 * s.truth_target_noise)
+        << " % relative RMS noise (target)";
     if (s.truth_seconds > 0) out << " (traced in " << Format("%.1f", s.truth_seconds) << " s)";
     if (s.truth_from_cache) out << " (read from the cache)";
     out << ".";

@@ -126,7 +126,8 @@ TEST(Table1, TruthCacheReusesAndRebuilds) {
   const acquisition::Scene scene = acquisition::LoadScene(scene_file);
   const GridShape shape = MakeGridShape(4, 4, 4, 4);
   acquisition::TruthOptions truth;
-  truth.samples_per_axis = 1;
+  truth.first_samples = 2;
+  truth.target_relative_noise = 0;  // cheapest: the cache is under test, not the truth
   truth.threads = 1;
   bool cached = true;
   double seconds = -1;
@@ -172,6 +173,13 @@ TEST(Table1, TruthCacheKeyCoversTracerRevision) {
   acquisition::TruthOptions other = truth;
   other.tracer.next_event = !truth.tracer.next_event;
   EXPECT_NE(key, TruthCacheKey(text, scene.patches[0], shape, other));
+  // The sampling is part of the key: a finer truth is a new entry.
+  acquisition::TruthOptions finer = truth;
+  finer.target_relative_noise = truth.target_relative_noise / 2;
+  EXPECT_NE(key, TruthCacheKey(text, scene.patches[0], shape, finer));
+  finer = truth;
+  finer.max_samples = 2 * truth.max_samples;
+  EXPECT_NE(key, TruthCacheKey(text, scene.patches[0], shape, finer));
   EXPECT_NE(key, TruthCacheKey(text + " ", scene.patches[0], shape, truth));
 }
 

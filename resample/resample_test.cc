@@ -368,7 +368,7 @@ TEST(DynamicRange, ABracketMeasuresOneMillionToOne) {
                          .scene = TestScene("dynamic_range").string(),
                          .edits = {{"luminance_s: [0.0005, 0.004, 0.032]",
                                     "luminance_s: [3e-6, 9.6e-5, 3.072e-3, 0.098304, 3.145728]"}},
-                         .truth_samples = 4};
+                         .truth_first_samples = 256};
   const fs::path dir = SimulatedCapture(spec, kPositions);
   const acquisition::CaptureManifest m = acquisition::ReadCaptureManifest(dir);
   const calibration::Calibration cal = TrueCalibration(dir);

@@ -34,7 +34,7 @@ struct CaptureSpec {
   std::string scene;            // a file in configs/scenes, or a full path
   std::vector<RigEdit> edits;   // on top of the shrunk default rig
   GridShape truth_grid{{8, 8, 8, 8}};
-  int truth_samples = 3;
+  int truth_first_samples = 64;  // then adaptive to the default 1 % target
   bool rgb = false;
   bool exr = false;
 };
@@ -88,7 +88,7 @@ inline fs::path SimulatedCapture(const CaptureSpec& spec, int positions) {
       spec.scene.find('/') != std::string::npos ? fs::path(spec.scene) : fs::path(NFP_SCENES_DIR) / (spec.scene + ".yaml");
   acquisition::SimulateOptions options;
   options.truth_grid = spec.truth_grid;
-  options.truth_samples_per_axis = spec.truth_samples;
+  options.truth_first_samples = spec.truth_first_samples;
   options.target_subsamples_per_axis = 1;  // resampling never reads the board frames
   options.rgb_frames = spec.rgb;
   options.float_frames = spec.exr;

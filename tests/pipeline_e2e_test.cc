@@ -107,7 +107,7 @@ fs::path Capture(const std::string& scene) {
   const fs::path scene_file = fs::path(NFP_SOURCE_DIR) / "configs/scenes" / (scene + ".yaml");
   acquisition::SimulateOptions options;
   options.truth_grid = GridShape{{16, 16, 16, 16}};
-  options.truth_samples_per_axis = 2;
+  // The default truth sampling (adaptive, 1 % target): the floor checked below.
   options.luminance_subsamples_per_axis = 1;
   options.target_subsamples_per_axis = 2;
   options.float_frames = c.exr;

@@ -11,6 +11,10 @@
 //                              (.exr with float_frames)
 //   truth/camera_poses.yaml    true and nominal intrinsics and poses (poses_yaml.h)
 //   truth/lightfield_PATCH.npy the true light field of each patch (RGB)
+//   truth/lightfield_PATCH_noise_variance.npy  its estimated noise: per cell and
+//                              channel, the variance of the value (light_field.h)
+//   truth/truth.yaml           how each truth was sampled: samples, time and its
+//                              estimated relative RMS noise
 //   truth/rig.yaml, truth/scene.yaml   copies of the inputs
 //
 // Frames are 16-bit PNG holding DN left-justified (ToPngSample): monochrome
@@ -43,7 +47,12 @@ struct SimulateOptions {
   // or clipping to the ADC range; ExposeToFloat) instead of 16-bit PNG.
   bool float_frames = false;
   GridShape truth_grid{{32, 32, 32, 32}};
-  int truth_samples_per_axis = 2;
+  // The truth's sampling (TruthOptions in light_field.h): the first batch per
+  // cell, the cap per cell, and the target relative RMS noise at truth_grid
+  // (0: the first batch only).
+  int truth_first_samples = 16;
+  int truth_max_samples = 1024;
+  double truth_target_noise = 0.01;
   bool write_truth_light_field = true;
   int threads = 0;  // 0: all cores
   // Throws nfp::Error naming the field out of range.
@@ -58,6 +67,8 @@ struct SimulateSummary {
   double seconds = 0;      // wall time of the whole simulation
   double trace_seconds = 0;  // of which tracing the scene
   double rays_per_second = 0;
+  double truth_seconds = 0;             // of which the true light fields
+  double truth_noise_relative_rms = 0;  // the largest estimated noise of a patch's truth (light_field.h)
 };
 
 // stage: "intrinsics", "positions" or "truth"; done of total units.

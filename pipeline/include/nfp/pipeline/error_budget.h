@@ -51,6 +51,17 @@ double RmsOfVariance(const LightField& variance);
 // if the truth is coarser than `grid` along some axis or has other channels.
 LightField TruthOnGrid(const LightField& truth, const GridShape& grid, int channels, const std::string& what);
 
+// The truth's noise on the pipeline's grid: `variance` is the per-cell,
+// per-channel variance of the truth file's values
+// (truth/lightfield_P_noise_variance.npy, acquisition/light_field.h). A
+// pipeline cell is the mean of F truth cells whose noise is independent
+// (each traced with its own scrambles), so its variance is the sum of theirs
+// over F^2. For luminance, Var(Y) is taken as (sum_c w_c sigma_c)^2, exact
+// when the channels' errors are proportional (grey or one-coloured emitters,
+// the shipped scenes' tubes) and an upper bound otherwise (Cauchy-Schwarz).
+// Same checks as TruthOnGrid.
+LightField TruthNoiseOnGrid(const LightField& variance, const GridShape& grid, int channels, const std::string& what);
+
 // Marginal RMS error maps of (a - b): over (u, v) an Nu x Nv image (RMS over
 // kappa, lambda and channels), over (kappa, lambda) an Nk x Nl one; row-major,
 // x = first axis.

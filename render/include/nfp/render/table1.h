@@ -80,7 +80,7 @@ struct Table1Scene {
   double data_rms = 0;
   std::vector<Table1Row> rows;
   // How the field was made (for the table's notes; filled by the caller).
-  int truth_samples_per_axis = 0;
+  double truth_target_noise = 0;  // TruthOptions::target_relative_noise
   double truth_seconds = 0;       // tracing time (when the cache entry was made, if cached); 0 if unknown
   bool truth_from_cache = false;
 };
