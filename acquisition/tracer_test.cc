@@ -507,7 +507,7 @@ TEST(TrueLightField, DeterministicForSeed) {
   EXPECT_NE(std::memcmp(a.data().data(), c.data().data(), a.data().size() * sizeof(float)), 0);
 }
 
-// The lamp at 16^4 with 2 sub-samples per axis (1M samples) on 2 threads.
+// The lamp at 16^4 with 16 samples per cell (1M samples) on 2 threads.
 // Budget: the issue asks for well under 10 s on 2 shared cores. Only an
 // optimised build without sanitizers is held to it (ASan + UBSan run about 20
 // times slower); other builds trace 8^4 and report their time.
@@ -531,6 +531,7 @@ void RunLampTruth(int n, double budget_s) {
   const Scene lamp = LoadScene(std::string(NFP_SCENES_DIR) + "/lamp.yaml");
   TruthOptions options;
   options.threads = 2;
+  options.target_relative_noise = 0;  // the first batch, 16 samples per cell: the budget's meaning
   TruthSummary summary;
   int calls = 0;
   double last = 0.0;
@@ -584,6 +585,80 @@ TEST(TrueLightField, RoomWindowSeesLitRoom) {
   bad = TruthOptions{};
   bad.target_relative_noise = -0.1;
   EXPECT_THROW(TrueLightField(room, room.patches[0], MakeGridShape(4, 4, 8, 8), bad), Error);
+}
+
+}  // namespace
+}  // namespace nfp::acquisition
+
+namespace nfp::acquisition {
+namespace {
+
+// The noise estimate (A - B)^2 / 4 against what it estimates: the RMS
+// difference to a truth with 64 times the samples, less that reference's own
+// (estimated) noise in quadrature, on the lamp's opening (tube and blade
+// edges, and the diffuse reflector's path tracing). 1024 cells give the RMS
+// about 3 % relative spread (each cell's estimate has one degree of freedom,
+// pooled over the ~800 inside the disk); the factor 1.25 leaves room for it
+// and for the reference's own noise.
+constexpr double kNoiseEstimateFactor = 1.25;
+
+TEST(TrueLightField, NoiseEstimateMatchesAMoreSampledReference) {
+  const Scene lamp = LoadScene(std::string(NFP_SCENES_DIR) + "/lamp.yaml");
+  const Patch& patch = lamp.FindPatch("opening");
+  const GridShape shape = MakeGridShape(4, 4, 8, 8);
+  TruthOptions reference_options;
+  reference_options.first_samples = 1024;
+  reference_options.max_samples = 1024;
+  reference_options.target_relative_noise = 0;
+  reference_options.seed = 99;
+  reference_options.threads = 2;
+  TruthSummary rs;
+  const TruthField reference = TrueLightFieldWithNoise(lamp, patch, shape, reference_options, {}, &rs);
+  for (double target : {0.0, 0.03}) {
+    TruthOptions options;
+    options.first_samples = 16;
+    options.max_samples = 256;
+    options.target_relative_noise = target;
+    options.seed = 5;
+    options.threads = 2;
+    TruthSummary s;
+    const TruthField f = TrueLightFieldWithNoise(lamp, patch, shape, options, {}, &s);
+    const double measured2 = std::pow(RmsDifference(f.radiance, reference.radiance) / rs.field_rms, 2) -
+                             std::pow(rs.noise_relative_rms, 2);
+    ASSERT_GT(measured2, 0.0);
+    const double measured = std::sqrt(measured2);
+    std::cout << "target " << target << ": estimated noise " << s.noise_relative_rms << ", measured " << measured
+              << " (reference's own " << rs.noise_relative_rms << "), " << double(s.samples) / double(f.radiance.samples())
+              << " samples per cell, " << s.cells_refined << " cells refined\n";
+    EXPECT_LT(s.noise_relative_rms, kNoiseEstimateFactor * measured);
+    EXPECT_GT(s.noise_relative_rms, measured / kNoiseEstimateFactor);
+    if (target > 0) {
+      // Refinement pays: measured 0.217 with the first 16 samples, 0.052
+      // with ~200 per cell. It does not reach the target here: the 256 cap
+      // binds, as the reflector's path tracing makes nearly every cell noisy.
+      EXPECT_GT(s.cells_refined, 0);
+      EXPECT_LT(s.noise_relative_rms, 0.4 * 0.217);
+    }
+  }
+}
+
+// Cells whose first samples all agree get no more, and a field of such cells
+// has no noise: a patch facing away from the only emitter sees black.
+TEST(TrueLightField, UniformCellsAreNotRefined) {
+  Scene scene;
+  scene.materials.push_back(Emitter(Eigen::Vector3d::Constant(100.0)));
+  scene.objects.push_back(Sphere({0, 0, 1}, 0.1, 0));  // on the side light does not leave from
+  Patch patch;
+  patch.origin = {-0.05, -0.05, 0};
+  patch.normal = Eigen::Vector3d::UnitZ();  // light leaves towards +z: rays are traced to -z, away from the sphere
+  patch.width_m = patch.height_m = 0.1;
+  TruthOptions options;
+  options.threads = 2;
+  TruthSummary s;
+  const TruthField f = TrueLightFieldWithNoise(scene, patch, MakeGridShape(4, 4, 8, 8), options, {}, &s);
+  EXPECT_EQ(s.cells_refined, 0);
+  EXPECT_EQ(f.radiance.Rms(), 0.0);
+  EXPECT_EQ(f.noise_variance.Rms(), 0.0);
 }
 
 }  // namespace

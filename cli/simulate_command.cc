@@ -20,9 +20,9 @@ struct SimulateArgs {
   std::string scene = "lamp";
   std::string output;
   int truth_size = 32;
-  double truth_noise = 0.01;
+  double truth_noise = 0.02;
   int truth_first_samples = 16;
-  int truth_max_samples = 1024;
+  int truth_max_samples = 128;
   int luminance_subsamples = 2;
   int target_subsamples = 4;
   bool rgb = false;

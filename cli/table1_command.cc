@@ -31,7 +31,7 @@ struct Table1Args {
   std::string out;
   std::string cache;
   int grid = 32;
-  double truth_noise = 0.01;  // TruthOptions::target_relative_noise
+  double truth_noise = 0.02;  // TruthOptions::target_relative_noise
   int repeats = 15;
   int threads = 0;
   uint64_t seed = 1;

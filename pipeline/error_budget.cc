@@ -125,7 +125,8 @@ nlohmann::json TruthBudget::ToJson() const {
           {"compression_equation5", compression_equation5},
           {"compression_measured", compression_measured},
           {"total_measured", total_measured},
-          {"total_predicted", total_predicted}};
+          {"total_predicted", total_predicted},
+          {"truth_noise_relative_rms", truth_noise >= 0 ? nlohmann::json(truth_noise) : nlohmann::json(nullptr)}};
 }
 
 nlohmann::json PredictedBudget::ToJson() const {

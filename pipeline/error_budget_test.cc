@@ -56,6 +56,29 @@ TEST(ErrorBudget, TruthOnGridAveragesCellsAndTakesLuminance) {
   EXPECT_THROW(TruthOnGrid(rgb, coarse, 2, "truth.npy"), Error);
 }
 
+// A pipeline cell is the mean of F truth cells with independent noise: its
+// variance is the sum of theirs over F^2. Luminance takes (sum w_c sigma_c)^2.
+TEST(ErrorBudget, TruthNoiseOnGridSumsVariancesOverFSquared) {
+  const LightField var = RandomField(GridShape{{4, 4, 8, 8}}, 3, 11);
+  const GridShape coarse{{2, 4, 4, 2}};  // F = 2 * 1 * 2 * 4 = 16
+  const LightField y = TruthNoiseOnGrid(var, coarse, 1, "noise.npy");
+  ASSERT_EQ(y.shape(), coarse);
+  double sum = 0;
+  for (int u = 2; u < 4; ++u)
+    for (int k = 2; k < 4; ++k)
+      for (int l = 4; l < 8; ++l) {
+        double sd = 0;
+        for (int c = 0; c < 3; ++c) sd += kLuminanceWeights[c] * std::sqrt(var.at(u, 1, k, l, c));
+        sum += sd * sd;
+      }
+  EXPECT_NEAR(y.at(1, 1, 1, 1), sum / (16.0 * 16.0), kFloatSumTolerance * sum / 256);
+  // Same grid and channels: unchanged; one level coarser on u alone: pairs summed over 4.
+  EXPECT_EQ(RmsDifference(TruthNoiseOnGrid(var, var.shape(), 3, "noise.npy"), var), 0.0);
+  const LightField half_u = TruthNoiseOnGrid(var, GridShape{{2, 4, 8, 8}}, 3, "noise.npy");
+  EXPECT_FLOAT_EQ(half_u.at(1, 2, 3, 4, 2), (var.at(2, 2, 3, 4, 2) + var.at(3, 2, 3, 4, 2)) / 4.0f);
+  EXPECT_THROW(TruthNoiseOnGrid(var, GridShape{{8, 4, 8, 8}}, 1, "noise.npy"), Error);
+}
+
 TEST(ErrorBudget, MarginalMapsPartitionTheSquaredError) {
   const GridShape shape{{4, 2, 8, 4}};
   const LightField a = RandomField(shape, 2, 1), b = RandomField(shape, 2, 2);

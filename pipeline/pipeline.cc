@@ -512,6 +512,9 @@ class Runner {
     if (has_truth_ && config_.error_budget) {
       for (const PatchData& p : patches_) {
         key.AddFile("truth/lightfield_" + p.patch.name + ".npy", TruthFile(p));
+        if (fs::exists(TruthNoiseFile(p))) {
+          key.AddFile("truth/lightfield_" + p.patch.name + "_noise_variance.npy", TruthNoiseFile(p));
+        }
       }
     }
     json summary;
@@ -548,6 +551,9 @@ class Runner {
 
   fs::path TruthFile(const PatchData& p) const {
     return manifest_.directory / "truth" / ("lightfield_" + p.patch.name + ".npy");
+  }
+  fs::path TruthNoiseFile(const PatchData& p) const {
+    return manifest_.directory / "truth" / ("lightfield_" + p.patch.name + "_noise_variance.npy");
   }
 
   void AddFigure(Figure f) {
@@ -630,6 +636,11 @@ class Runner {
       t.compression_measured = RelativeRms(decoded, measured, t.truth_rms);
       t.total_measured = RelativeRms(decoded, truth, t.truth_rms);
       t.total_predicted = Quadrature({t.resample_estimated_calibration, t.compression_equation5});
+      if (fs::exists(TruthNoiseFile(p)) && t.truth_rms > 0) {
+        const LightField noise = TruthNoiseOnGrid(io::ReadLightFieldNpy(TruthNoiseFile(p)), measured.shape(),
+                                                  measured.channels(), TruthNoiseFile(p).string());
+        t.truth_noise = RmsOfVariance(noise) / t.truth_rms;
+      }
       budget["truth"] = t.ToJson();
       // Where the resampling error lives: in the cells no camera covers (left
       // zero) or in the covered ones; and the flux the covered cells carry.
@@ -1027,7 +1038,9 @@ std::string FormatSummary(const ProcessResult& r) {
     const json& b = p["budget"];
     if (b["truth"].is_object()) {
       const json& t = b["truth"];
-      s << "    error (relative RMS vs truth): resampling " << Pct(t["resample_true_calibration"]) << " true cal, "
+      s << "    error (relative RMS vs truth, whose own noise is "
+        << (t["truth_noise_relative_rms"].is_number() ? Pct(t["truth_noise_relative_rms"]) : std::string("unknown"))
+        << "): resampling " << Pct(t["resample_true_calibration"]) << " true cal, "
         << Pct(t["resample_estimated_calibration"]) << " estimated, " << Pct(t["resample_nominal_calibration"])
         << " nominal\n    compression " << Pct(t["compression_equation5"]) << " (equation 5), "
         << Pct(t["compression_measured"]) << " measured;  total " << Pct(t["total_measured"]) << " measured, "

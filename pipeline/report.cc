@@ -266,7 +266,12 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
         << "<tr><td>compression, equation 5</td><td>" << Percent(t, "compression_equation5") << "</td></tr>"
         << "<tr><td>compression, measured</td><td>" << Percent(t, "compression_measured") << "</td></tr>"
         << "<tr><th>total, measured against truth</th><th>" << Percent(t, "total_measured") << "</th></tr>"
-        << "<tr><th>total, predicted (parts in quadrature)</th><th>" << Percent(t, "total_predicted") << "</th></tr>\n";
+        << "<tr><th>total, predicted (parts in quadrature)</th><th>" << Percent(t, "total_predicted") << "</th></tr>"
+        << "<tr><td>the truth's own noise: the floor under every error against truth</td><td>"
+        << (t.contains("truth_noise_relative_rms") && t["truth_noise_relative_rms"].is_number()
+                ? Percent(t, "truth_noise_relative_rms")
+                : std::string("unknown"))
+        << "</td></tr>\n";
     }
     if (b.contains("predicted") && b["predicted"].is_object()) {
       const json& t = b["predicted"];

@@ -90,7 +90,7 @@ def main():
             t0 = time.time()
             if not (cap / "capture.yaml").exists():
                 subprocess.run([str(nfp), "simulate", "--rig", str(rig), "--scene", scene, "-o", str(cap), "--truth-size", "16",
-                                "--truth-samples", "2", "--luminance-subsamples", "1", "--target-subsamples", "1"],
+                                "--truth-noise", "0", "--luminance-subsamples", "1", "--target-subsamples", "1"],
                                check=True, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
             row = {"scene": scene, "positions": positions}
             for tri in ("angular", "mu"):

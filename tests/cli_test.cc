@@ -144,7 +144,7 @@ TEST_F(Cli, ResampleWritesTheLightFieldItsVarianceAndCoverage) {
     rig.replace(at, from.size(), to);
   }
   WriteFileAtomic(Path("rig.yaml"), rig);
-  ASSERT_EQ(Nfp("simulate --rig " + Path("rig.yaml") + " --scene lamp --truth-size 4 --truth-samples 1 -o " +
+  ASSERT_EQ(Nfp("simulate --rig " + Path("rig.yaml") + " --scene lamp --truth-size 4 --truth-first-samples 2 --truth-noise 0 -o " +
                 Path("cap")).status,
             0);
   for (const std::string calibration : {"truth", "nominal"}) {
@@ -182,7 +182,7 @@ TEST_F(Cli, ProcessQuietWritesNothingOnStderr) {
   rig = test_support::ShrinkDefaultCamera(rig, 2);
   rig = test_support::Replace(rig, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004]");
   WriteFileAtomic(Path("rig.yaml"), rig);
-  ASSERT_EQ(Nfp("simulate --rig " + Path("rig.yaml") + " --scene lamp --truth-size 4 --truth-samples 1 "
+  ASSERT_EQ(Nfp("simulate --rig " + Path("rig.yaml") + " --scene lamp --truth-size 4 --truth-first-samples 2 --truth-noise 0 "
                 "--luminance-subsamples 1 -o " + Path("cap")).status,
             0);
   // The smallest configuration that runs every stage.

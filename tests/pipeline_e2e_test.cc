@@ -107,7 +107,8 @@ fs::path Capture(const std::string& scene) {
   const fs::path scene_file = fs::path(NFP_SOURCE_DIR) / "configs/scenes" / (scene + ".yaml");
   acquisition::SimulateOptions options;
   options.truth_grid = GridShape{{16, 16, 16, 16}};
-  // The default truth sampling (adaptive, 1 % target): the floor checked below.
+  // The default truth sampling (adaptive, at most 128 samples per cell): its
+  // noise floor is checked against every error below.
   options.luminance_subsamples_per_axis = 1;
   options.target_subsamples_per_axis = 2;
   options.float_frames = c.exr;
@@ -184,6 +185,16 @@ TEST_P(Scenes, BudgetFluxAndReport) {
   const json& t = p["budget"]["truth"];
   ASSERT_TRUE(t.is_object());
   const double predicted = t["total_predicted"], measured = t["total_measured"];
+  // The truth's own noise (issue 11) lies under every error measured against
+  // it; a comparison means something only while it is below a fifth of that
+  // error.
+  ASSERT_TRUE(t["truth_noise_relative_rms"].is_number()) << t.dump(2);
+  const double floor = t["truth_noise_relative_rms"];
+  EXPECT_GT(floor, 0.0);  // the truth is sampled, never exact
+  for (const char* e : {"resample_true_calibration", "resample_estimated_calibration", "resample_nominal_calibration",
+                        "total_measured"}) {
+    EXPECT_LT(floor, t[e].get<double>() / 5) << e << ": " << t.dump(2);
+  }
   EXPECT_NEAR(measured, predicted, kTotalVsPredicted * predicted) << t.dump(2);
   const std::map<std::string, double> resampling = {
       {"true calibration", t["resample_true_calibration"]},

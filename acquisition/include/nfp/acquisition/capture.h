@@ -51,8 +51,8 @@ struct SimulateOptions {
   // cell, the cap per cell, and the target relative RMS noise at truth_grid
   // (0: the first batch only).
   int truth_first_samples = 16;
-  int truth_max_samples = 1024;
-  double truth_target_noise = 0.01;
+  int truth_max_samples = 128;
+  double truth_target_noise = 0.02;
   bool write_truth_light_field = true;
   int threads = 0;  // 0: all cores
   // Throws nfp::Error naming the field out of range.

@@ -40,8 +40,11 @@ namespace nfp::acquisition {
 
 struct TruthOptions {
   int first_samples = 16;             // per cell, A and B together: a power of two in [2, 65536]
-  int max_samples = 1024;             // per cell: a power of two in [first_samples, 65536]
-  double target_relative_noise = 0.01;  // RMS noise / RMS of the field on this grid; 0: first samples only
+  // The cap binds on the lamp (its diffuse reflector is path traced, so
+  // nearly every cell is noisy): 128 keeps `nfp demo`'s truth near a minute
+  // on 2 cores (docs/truth.md measures it).
+  int max_samples = 128;              // per cell: a power of two in [first_samples, 65536]
+  double target_relative_noise = 0.02;  // RMS noise / RMS of the field on this grid; 0: first samples only
   uint64_t seed = 1;
   int threads = 0;  // 0: std::thread::hardware_concurrency()
   TracerOptions tracer;

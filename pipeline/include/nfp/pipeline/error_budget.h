@@ -83,6 +83,12 @@ struct TruthBudget {
   double compression_measured = 0;      // RMS(decoded - encoded) / truth_rms
   double total_measured = 0;            // RMS(decoded - truth) / truth_rms
   double total_predicted = 0;           // Quadrature(estimated, compression_equation5)
+  // The truth's own noise on this grid over truth_rms (TruthNoiseOnGrid): the
+  // floor under every error above that is measured against truth (they are
+  // raw, not floor-corrected: an error e against a noisy truth reads about
+  // sqrt(e^2 + floor^2)). Negative: unknown (a capture without
+  // truth/lightfield_P_noise_variance.npy), written as null.
+  double truth_noise = -1;
   nlohmann::json ToJson() const;
 };
 
