@@ -3,6 +3,7 @@
 // per test binary and kept under the temporary directory until it exits.
 #pragma once
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -89,6 +90,7 @@ inline fs::path SimulatedCapture(const CaptureSpec& spec, int positions) {
   acquisition::SimulateOptions options;
   options.truth_grid = spec.truth_grid;
   options.truth_first_samples = spec.truth_first_samples;
+  options.truth_max_samples = std::max(options.truth_max_samples, spec.truth_first_samples);
   options.target_subsamples_per_axis = 1;  // resampling never reads the board frames
   options.rgb_frames = spec.rgb;
   options.float_frames = spec.exr;
