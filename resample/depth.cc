@@ -25,6 +25,10 @@ constexpr double kDeeperLayerMargin = 0.02;
 // Floor of the agreement's denominator, relative to the brightest tap: keeps
 // a window of dark pixels (noise only) from looking inconsistent by division.
 constexpr double kRelativeFloor = 1e-3;
+// The cameras' disagreement counts only beyond this many times what image
+// noise alone would give it (a chi-square of 10 degrees of freedom for three
+// cameras and five taps: 3 times its mean is 4.5 standard deviations above).
+constexpr double kNoiseAllowance = 3.0;
 // Every this many layers first, then the ones around the best.
 constexpr int kCoarseStride = 3;
 
@@ -83,22 +87,28 @@ bool DepthSweep::Sample(const CameraView& view, const RadianceImage& image, cons
   return Bilinear(image, px, value, variance);
 }
 
-// The mean over channels of a bilinear lookup; false outside the image or
-// where a pixel has no usable value (NaN, which the sum carries through).
-// The sweep's inner loop: a tight form of Bilinear without the variance.
-static bool ChannelMean(const RadianceImage& image, const Eigen::Vector2d& px, float* mean) {
+// The mean over channels of a bilinear lookup and its noise variance; false
+// outside the image or where a pixel has no usable value (NaN, which the
+// sum carries through). The sweep's inner loop: a tight form of Bilinear,
+// with the variance of the top-left pixel standing for its neighbours'.
+static bool ChannelMean(const RadianceImage& image, const Eigen::Vector2d& px, float* mean, float* variance) {
   if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= image.width - 1.0 && px.y() <= image.height - 1.0)) return false;
   const int x0 = std::min(static_cast<int>(px.x()), image.width - 2), y0 = std::min(static_cast<int>(px.y()), image.height - 2);
   const float fx = static_cast<float>(px.x() - x0), fy = static_cast<float>(px.y() - y0);
-  float sum = 0;
+  float sum = 0, var = 0;
   for (int c = 0; c < image.channels; ++c) {
-    const float* row = &image.radiance[image.Offset(c, x0, y0)];
+    const size_t o = image.Offset(c, x0, y0);
+    const float* row = &image.radiance[o];
     const float top = row[0] + fx * (row[1] - row[0]);
     const float bottom = row[image.width] + fx * (row[image.width + 1] - row[image.width]);
     sum += top + fy * (bottom - top);
+    var += image.variance[o];
   }
   if (std::isnan(sum)) return false;
-  *mean = sum / static_cast<float>(image.channels);
+  const float n = static_cast<float>(image.channels);
+  const float weights2 = ((1 - fx) * (1 - fx) + fx * fx) * ((1 - fy) * (1 - fy) + fy * fy);
+  *mean = sum / n;
+  *variance = var * weights2 / (n * n);
   return true;
 }
 
@@ -134,7 +144,7 @@ double DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d,
   // The window's taps in each camera: its centre projected, the neighbours
   // by the projection's derivative along the patch (window.step), which
   // barely changes over the sweep's depths.
-  float s[kDepthWindowTaps][kMaxSweepCameras];
+  float s[kDepthWindowTaps][kMaxSweepCameras], var[kDepthWindowTaps][kMaxSweepCameras];
   int valid[kDepthWindowTaps] = {};
   for (int i = 0; i < window.cameras.count; ++i) {
     const size_t cam = static_cast<size_t>(window.cameras.ids[static_cast<size_t>(i)]);
@@ -143,24 +153,36 @@ double DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d,
     const Eigen::Vector2d taps[kDepthWindowTaps] = {centre, centre + window.step_t[i], centre - window.step_t[i],
                                                     centre + window.step_b[i], centre - window.step_b[i]};
     for (int t = 0; t < kDepthWindowTaps; ++t) {
-      float y;
-      if (ChannelMean(images[cam], taps[t], &y)) s[t][valid[t]++] = y;
+      float y, y_var;
+      if (ChannelMean(images[cam], taps[t], &y, &y_var)) {
+        var[t][valid[t]] = y_var;
+        s[t][valid[t]++] = y;
+      }
     }
   }
-  double num = 0, den = 0, peak = 0;
+  double num = 0, noise = 0, den = 0, peak = 0;
   for (int t = 0; t < kDepthWindowTaps; ++t) {
     // Part of the window unseen by all but one camera: no verdict at this layer.
-    if (valid[t] < std::min(min_seen_, window.cameras.count)) return std::numeric_limits<double>::infinity();
-    double mean = 0;
-    for (int i = 0; i < valid[t]; ++i) mean += s[t][i];
-    mean /= valid[t];
-    for (int i = 0; i < valid[t]; ++i) num += (s[t][i] - mean) * (s[t][i] - mean) / valid[t];
+    const int n = valid[t];
+    if (n < std::min(min_seen_, window.cameras.count)) return std::numeric_limits<double>::infinity();
+    double mean = 0, mean_var = 0;
+    for (int i = 0; i < n; ++i) {
+      mean += s[t][i];
+      mean_var += var[t][i];
+    }
+    mean /= n;
+    mean_var /= n;
+    for (int i = 0; i < n; ++i) num += (s[t][i] - mean) * (s[t][i] - mean) / n;
+    noise += mean_var * (n - 1) / n;  // what image noise alone puts into num, on average
     den += mean * mean;
     peak = std::max(peak, std::abs(mean));
   }
   const double floor = kRelativeFloor * peak;
   const double denominator = den + kDepthWindowTaps * floor * floor;
-  return denominator > 0 ? num / denominator : 0.0;  // all dark: they agree
+  // Disagreement within the noise is agreement: layers the noise cannot tell
+  // apart tie at zero, and the tie goes to the shallower one.
+  const double excess = std::max(0.0, num - kNoiseAllowance * noise);
+  return denominator > 0 ? excess / denominator : 0.0;  // all dark: they agree
 }
 
 int DepthSweep::Pick(const std::vector<double>& cost) {

@@ -103,7 +103,10 @@ TEST_P(Accuracy, RelativeRmsAgainstTruthWithinBound) {
 // and the spheres' silhouettes; the truth is itself a 3^4-sample Monte-Carlo
 // average, and the room's frames carry path-tracing noise (4 paths per pixel
 // through diffuse interreflections), both inside the measured figure. The
-// uniform scene (below) shows the machinery's own floor. Coverage: the
+// uniform scene (below) shows the machinery's own floor. Depth-aware
+// interpolation removes most of the parallax error of looking the cameras up
+// at the patch plane (lamp 0.48 -> 0.13, spheres 0.31 -> 0.15, room 0.66 ->
+// 0.38 in the same captures). Coverage: the
 // gantry's lowest ring leaves the outer directions uncovered (measured 86.7 %
 // of the disk's cells covered on the hemisphere, 90.6 % for the room).
 INSTANTIATE_TEST_SUITE_P(
@@ -116,7 +119,10 @@ INSTANTIATE_TEST_SUITE_P(
                       AccuracyCase{"spheres", Method::kSplat, 0.36, 0.85},                // 0.328
                       AccuracyCase{"room", Method::kNearestCamera, 0.77, 0.80},           // 0.702
                       AccuracyCase{"room", Method::kDirectionInterpolation, 0.72, 0.80},  // 0.657
-                      AccuracyCase{"room", Method::kSplat, 0.84, 0.80}),                  // 0.766
+                      AccuracyCase{"room", Method::kSplat, 0.84, 0.80},                   // 0.766
+                      AccuracyCase{"lamp", Method::kDepthInterpolation, 0.14, 0.85},      // 0.126
+                      AccuracyCase{"spheres", Method::kDepthInterpolation, 0.165, 0.85},  // 0.149
+                      AccuracyCase{"room", Method::kDepthInterpolation, 0.42, 0.80}),     // 0.383
     [](const ::testing::TestParamInfo<AccuracyCase>& p) {
       return p.param.scene + "_" + MethodName(p.param.method);
     });
@@ -203,11 +209,54 @@ TEST_P(Uniform, ReproducesAConstantFieldToImageNoise) {
 
 INSTANTIATE_TEST_SUITE_P(Methods, Uniform,
                          ::testing::Combine(::testing::Values(Method::kNearestCamera, Method::kDirectionInterpolation,
-                                                              Method::kSplat),
+                                                              Method::kSplat, Method::kDepthInterpolation),
                                             ::testing::Bool()),
                          [](const ::testing::TestParamInfo<std::tuple<Method, bool>>& p) {
                            return MethodName(std::get<0>(p.param)) + (std::get<1>(p.param) ? "_exr_rgb" : "_png_y");
                          });
+
+// ---- Depth-aware interpolation ----
+
+// A flat, uniform emitter gives the sweep nothing to tell depths apart: every
+// layer agrees as well, and the tie goes to the patch plane; the pilot then
+// keeps the range to its first layer. Model only what the scene requires.
+TEST(DepthSweep, AUniformEmitterStaysAtThePatchPlane) {
+  const fs::path dir = SimulatedCapture(UniformSpec(false), kPositions);
+  const ResampledLightField r = ResampleCapture(dir, "opening", Method::kDepthInterpolation);
+  EXPECT_TRUE(r.summary.depth_range_from_data);
+  EXPECT_EQ(r.summary.depth_median_m, 0.0);
+  EXPECT_GE(r.summary.depth_at_patch_plane, 0.9);
+  EXPECT_LE(r.summary.depth_layers, 3);
+}
+
+// Strips 5 cm behind the opening (testdata/stripes.yaml): the depth the
+// images agree on is the strips', and looking the cameras up there beats
+// interpolating at the patch plane, whose error is the strips' parallax.
+TEST(DepthSweep, FindsAPlaneBehindThePatchAndBeatsThePatchPlane) {
+  constexpr double kStripsDepthM = 0.05;
+  // Measured 0.062 against 0.077 (0.81): what is left is the cells' spatial
+  // averages at strip edges and the rim, which depth does not change.
+  constexpr double kMaxRatio = 0.9;
+  const CaptureSpec spec = {.name = "stripes", .scene = TestScene("stripes").string(), .edits = {kOneExposure}};
+  const fs::path dir = SimulatedCapture(spec, kPositions);
+  // 4^2 spatial points per cell: the strips' edges inside the 8^4 grid's
+  // cells (7.5 cm) need them, or the cells' spatial averages (shared by both
+  // methods: 0.10 relative RMS at 2^2) hide the parallax.
+  ResampleOptions options;
+  options.spatial_subsamples_per_axis = 4;
+  const ResampledLightField depth = ResampleCapture(dir, "opening", Method::kDepthInterpolation, options);
+  const ResampledLightField plane = ResampleCapture(dir, "opening", Method::kDirectionInterpolation, options);
+  const LightField truth = TruthFor(dir, "opening", 1);
+  const double depth_rms = RelativeRms(depth.radiance, truth, depth.coverage);
+  const double plane_rms = RelativeRms(plane.radiance, truth, plane.coverage);
+  std::cout << "stripes: depth " << depth_rms << ", patch plane " << plane_rms << ", median depth "
+            << depth.summary.depth_median_m << " m of " << depth.summary.depth_layers << " layers to "
+            << depth.summary.depth_max_m << " m\n";
+  // Within one layer's spacing (a pixel of parallax) of the strips.
+  EXPECT_NEAR(depth.summary.depth_median_m, kStripsDepthM, depth.summary.depth_step_m);
+  EXPECT_GE(depth.summary.depth_max_m, kStripsDepthM);
+  EXPECT_LT(depth_rms, kMaxRatio * plane_rms);
+}
 
 // Grazing directions: no cell wholly beyond the outermost camera is covered.
 // For each (u, v) cell centre the largest |mu| of a camera that sees it
