@@ -12,8 +12,10 @@ calibrate:
   min_corners: 12
   refine_corners: true
 resample:
-  method: interpolate   # nearest, interpolate, splat
+  method: depth         # nearest, interpolate, splat, depth (docs/resample.md)
   subsamples: 2         # stratified sub-samples per cell and axis
+  spatial_subsamples: 0 # spatial ones, if more (0: as subsamples)
+  depth_max_m: 0        # depth: the sweep's range behind the patch (0: from the images)
   calibration_draws: 4  # re-resamplings with calibrations drawn from the covariance
   seed: 1
 encode:

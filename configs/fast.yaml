@@ -12,7 +12,7 @@ calibrate:
   min_corners: 12
   refine_corners: true
 resample:
-  method: nearest       # nearest, interpolate, splat
+  method: nearest       # nearest, interpolate, splat, depth (docs/resample.md)
   subsamples: 1         # stratified sub-samples per cell and axis
   calibration_draws: 0  # re-resamplings with calibrations drawn from the covariance
   seed: 1

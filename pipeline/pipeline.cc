@@ -382,7 +382,17 @@ class Runner {
       const resample::ResampleSummary& s = p.resampled.summary;
       p.resample_summary = {{"seconds", s.seconds}, {"read_seconds", s.read_seconds}, {"cells", s.cells},
                             {"covered_cells", s.covered_cells}, {"uncovered_cells", s.uncovered_cells},
-                            {"positions_used", s.positions_used}, {"calibration_draws", options.calibration_draws}};
+                            {"positions_used", s.positions_used}, {"calibration_draws", options.calibration_draws},
+                            {"method", resample::MethodName(options.method)}};
+      if (s.depth_layers > 0) {
+        p.resample_summary["depth"] = {{"layers", s.depth_layers},
+                                       {"max_m", s.depth_max_m},
+                                       {"step_m", s.depth_step_m},
+                                       {"range_from_data", s.depth_range_from_data},
+                                       {"median_m", s.depth_median_m},
+                                       {"at_patch_plane", s.depth_at_patch_plane},
+                                       {"at_deepest", s.depth_at_deepest}};
+      }
       summary[n] = p.resample_summary;
       io::WriteLightFieldNpy(ws_.dir() / ("lightfield_" + n + ".npy"), p.resampled.radiance);
       io::WriteLightFieldNpy(ws_.dir() / ("noise_variance_" + n + ".npy"), p.resampled.noise_variance);
@@ -395,6 +405,12 @@ class Runner {
       log_("  " + n + ": " + p.resampled.radiance.shape().ToString() + ", " + std::to_string(s.covered_cells) +
            " cells covered, " + std::to_string(s.uncovered_cells) + " unseen, " + std::to_string(s.positions_used) +
            " positions, " + Fixed(s.seconds, 2) + " s");
+      if (s.depth_layers > 0) {
+        log_("  " + n + ": depth sweep " + std::to_string(s.depth_layers) + " layers to " + Fixed(s.depth_max_m, 3) +
+             " m (" + (s.depth_range_from_data ? "range from the images" : "range configured") + "), median depth " +
+             Fixed(s.depth_median_m, 3) + " m, " + Pct(s.depth_at_patch_plane) + " at the patch plane, " +
+             Pct(s.depth_at_deepest) + " at the deepest layer");
+      }
     }
     End("resample", key, outputs, start, summary);
   }
@@ -1035,6 +1051,14 @@ std::string FormatSummary(const ProcessResult& r) {
     s << "  patch " << p.value("name", "") << "  " << p.value("grid", "") << ", " << p["encode"].value("file", "")
       << " " << stats.value("file_bytes", 0) << " bytes (" << stats.value("kept_coefficients", 0) << " of "
       << stats.value("coefficients", 0) << " coefficients)\n";
+    const json& rs = p.value("resample", json::object());
+    if (rs.contains("depth") && rs["depth"].is_object()) {
+      const json& d = rs["depth"];
+      s << "    resampling  depth-aware: " << d.value("layers", 0) << " layers to " << Fixed(d.value("max_m", 0.0), 3)
+        << " m (" << (d.value("range_from_data", false) ? "range from the images" : "range configured")
+        << "), median depth " << Fixed(d.value("median_m", 0.0), 3) << " m, " << Pct(d.value("at_patch_plane", 0.0))
+        << " at the patch plane\n";
+    }
     const json& b = p["budget"];
     if (b["truth"].is_object()) {
       const json& t = b["truth"];
