@@ -41,6 +41,23 @@ TEST(Config, PresetsParseAndDiffer) {
   ASSERT_TRUE(fast.lens.has_value());
   EXPECT_EQ(*fast.lens, calibration::LensModel::kK1K2P);
   EXPECT_NE(fast.SectionJson("resample"), balanced.SectionJson("resample"));
+  EXPECT_EQ(balanced.method, resample::Method::kDepthInterpolation);
+  EXPECT_EQ(balanced.MakeResampleOptions().depth_max_m, 0.0);  // the range from the images
+}
+
+TEST(Config, DepthKeysReachTheResampleOptions) {
+  const PipelineConfig c = ParsePipelineConfig(
+      kMinimal + "resample: {method: depth, spatial_subsamples: 4, depth_max_m: 0.12, depth_layers: 20}\n", "d.yaml");
+  const resample::ResampleOptions o = c.MakeResampleOptions();
+  EXPECT_EQ(o.method, resample::Method::kDepthInterpolation);
+  EXPECT_EQ(o.spatial_subsamples_per_axis, 4);
+  EXPECT_DOUBLE_EQ(o.depth_max_m, 0.12);
+  EXPECT_EQ(o.depth_max_layers, 20);
+  EXPECT_NO_THROW(o.Validate());
+  EXPECT_EQ(c.SectionJson("resample")["depth_max_m"], 0.12);
+  EXPECT_EQ(ParseError(kMinimal + "resample: {depth_max_m: -1}\n").field, "resample.depth_max_m");
+  EXPECT_EQ(ParseError(kMinimal + "resample: {depth_layers: 1}\n").field, "resample.depth_layers");
+  EXPECT_EQ(ParseError(kMinimal + "resample: {spatial_subsamples: 9}\n").field, "resample.spatial_subsamples");
 }
 
 TEST(Config, DefaultsFromAMinimalFile) {

@@ -606,8 +606,18 @@ TEST(Options, BadOptionsAndCalibrationsAreErrorsNamingTheField) {
   o = {};
   o.threads = -2;
   EXPECT_EQ(field_of([&] { o.Validate(); }), "threads");
+  o = {};
+  o.depth_max_m = -0.1;
+  EXPECT_EQ(field_of([&] { o.Validate(); }), "depth_max_m");
+  o = {};
+  o.depth_max_layers = 1;
+  EXPECT_EQ(field_of([&] { o.Validate(); }), "depth_max_layers");
+  o = {};
+  o.spatial_subsamples_per_axis = 9;
+  EXPECT_EQ(field_of([&] { o.Validate(); }), "spatial_subsamples_per_axis");
   EXPECT_EQ(field_of([] { ParseMethod("bilinear"); }), "method");
   EXPECT_EQ(ParseMethod("splat"), Method::kSplat);
+  EXPECT_EQ(ParseMethod("depth"), Method::kDepthInterpolation);
 
   const fs::path dir = SimulatedCapture(UniformSpec(false), kPositions);
   const acquisition::CaptureManifest m = acquisition::ReadCaptureManifest(dir);
