@@ -16,6 +16,7 @@ resample:
   subsamples: 2         # stratified sub-samples per cell and axis
   spatial_subsamples: 0 # spatial ones, if more (0: as subsamples; 32 u, v cells need no more)
   depth_max_m: 0        # depth: the sweep's range behind the patch (0: from the images)
+  depth_aperture: true  # depth: the patch is the luminaire's opening (false: an open source above it)
   calibration_draws: 8  # re-resamplings with calibrations drawn from the covariance
   seed: 1
 encode:

@@ -101,6 +101,7 @@ PipelineConfig FromYaml(const io::YamlMap& m) {
     c.spatial_subsamples_per_axis = s.Integer("spatial_subsamples", c.spatial_subsamples_per_axis, 0, 8);
     c.depth_max_m = s.Number("depth_max_m", c.depth_max_m, 0, 999);
     c.depth_max_layers = s.Integer("depth_layers", c.depth_max_layers, 2, 256);
+    c.depth_aperture = s.Bool("depth_aperture", c.depth_aperture);
     c.calibration_draws = s.Integer("calibration_draws", c.calibration_draws, 0, 1000);
     c.seed = static_cast<uint64_t>(s.Integer("seed", 1, 0, std::numeric_limits<int>::max()));
   }
@@ -196,6 +197,7 @@ nlohmann::json PipelineConfig::SectionJson(const std::string& stage) const {
             {"spatial_subsamples", spatial_subsamples_per_axis},
             {"depth_max_m", depth_max_m},
             {"depth_layers", depth_max_layers},
+            {"depth_aperture", depth_aperture},
             {"calibration_draws", calibration_draws},
             {"seed", seed}};
   }
@@ -265,6 +267,7 @@ resample::ResampleOptions PipelineConfig::MakeResampleOptions() const {
   o.spatial_subsamples_per_axis = spatial_subsamples_per_axis;
   o.depth_max_m = depth_max_m;
   o.depth_max_layers = depth_max_layers;
+  o.depth_aperture = depth_aperture;
   o.calibration_draws = calibration_draws;
   o.seed = seed;
   o.threads = threads;

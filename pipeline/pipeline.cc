@@ -389,6 +389,7 @@ class Runner {
                                        {"max_m", s.depth_max_m},
                                        {"step_m", s.depth_step_m},
                                        {"range_from_data", s.depth_range_from_data},
+                                       {"aperture", s.depth_aperture},
                                        {"median_m", s.depth_median_m},
                                        {"at_patch_plane", s.depth_at_patch_plane},
                                        {"at_deepest", s.depth_at_deepest}};

@@ -41,8 +41,9 @@ double Median(std::vector<double> v) {
 }  // namespace
 
 DepthSweep::DepthSweep(const acquisition::CameraIntrinsics& camera, const std::vector<CameraView>& cameras,
-                       const Patch& patch, double max_depth_m, int max_layers, int sweep_cameras, int min_seen)
-    : visibility_(camera, patch), patch_(&patch), sweep_cameras_(sweep_cameras), min_seen_(min_seen) {
+                       const Patch& patch, double max_depth_m, int max_layers, int sweep_cameras, int min_seen,
+                       bool aperture)
+    : visibility_(camera, patch), patch_(&patch), sweep_cameras_(sweep_cameras), min_seen_(min_seen), aperture_(aperture) {
   NFP_CHECK(max_layers >= 2);
   NFP_CHECK(sweep_cameras >= 3 && sweep_cameras <= kMaxSweepCameras);
   NFP_CHECK(min_seen >= 2 && min_seen <= sweep_cameras);
@@ -121,6 +122,7 @@ Eigen::Vector3d DepthSweep::PointAtDepth(const Eigen::Vector3d& p, const Eigen::
 }
 
 bool DepthSweep::ThroughPatch(const CameraView& view, const Eigen::Vector3d& x) const {
+  if (!aperture_) return true;
   const Eigen::Vector3d to_camera = view.centre - x;
   const double along = to_camera.dot(patch_->normal);
   if (!(along > 0.0)) return false;
@@ -215,6 +217,11 @@ DepthSweep::Window DepthSweep::MakeWindow(const Eigen::Vector3d& p, const Eigen:
     window.step_b[i] = cb - c;
   }
   return window;
+}
+
+double DepthSweep::Cost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const SweepCameras& ids,
+                        const std::vector<CameraView>& views, const std::vector<RadianceImage>& images) const {
+  return LayerCost(p, d, layer, MakeWindow(p, d, ids, views), views, images);
 }
 
 int DepthSweep::ChooseAmong(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,

@@ -80,6 +80,7 @@ class InterpolationEngine : public Engine {
       depth_wanted_ = true;
       depth_max_m_ = options.depth_max_m;
       depth_max_layers_ = options.depth_max_layers;
+      depth_aperture_ = options.depth_aperture;
     }
   }
 
@@ -123,7 +124,8 @@ class InterpolationEngine : public Engine {
     if (depth_wanted_) {
       double range = reuse_depth ? depth_->max_depth_m : depth_max_m_;
       if (range <= 0) range = pilot_depth_m = PilotDepthRange();
-      sweep_.emplace(camera_, cameras_, patch_, range, depth_max_layers_, kSweepCameras, 2);
+      const bool aperture = depth_aperture_;
+      sweep_.emplace(camera_, cameras_, patch_, range, depth_max_layers_, kSweepCameras, 2, aperture);
       if (!reuse_depth) {
         depth_->depth_m.assign(static_cast<size_t>(points_) * nkl, 0.0f);
         depth_->max_depth_m = range;
@@ -266,6 +268,7 @@ class InterpolationEngine : public Engine {
     if (sweep_ && !reuse_depth) {
       SummarizeDepths(layer_counts, &out.summary);
       out.summary.depth_range_from_data = pilot_depth_m > 0;
+      out.summary.depth_aperture = sweep_->aperture();
     }
     return out;
   }
@@ -355,20 +358,17 @@ class InterpolationEngine : public Engine {
     return true;
   }
 
-  // The sweep's range from the images: a pilot sweep over a generous range
-  // (half the patch's longer side) on a sparse subset of rays, counting a
-  // layer only where all kPilotCameras cameras see the whole window through
-  // the patch (deep layers seen by fewer cameras are where false matches
-  // live), and the kPilotQuantile of the depths it chose, plus one layer.
-  // Layers beyond the scene's depth only add ways to be wrong.
-  double PilotDepthRange() const {
-    const DepthSweep pilot(camera_, cameras_, patch_, 0.0, depth_max_layers_, kPilotCameras, kPilotCameras);
+  // Calls visit(point, direction, cameras) for a sparse subset of rays:
+  // every kPilotStride-th spatial cell along each axis (one point in it)
+  // and every kPilotStride-th direction cell, with the kPilotCameras
+  // cameras nearest in direction; returns what the visits return, in a
+  // fixed order whatever the thread count (-1 / NaN results are dropped).
+  template <typename Visit>
+  std::vector<double> PilotRays(Visit&& visit) const {
     const GridShape& g = lattice_.shape;
     const int s = lattice_.per_axis;
     const int nkl = g.nk() * g.nl();
-    std::vector<std::vector<int>> chosen(static_cast<size_t>(g.nv()));
-    // Every kPilotStride-th spatial cell along each axis, one point in it,
-    // every kPilotStride-th direction cell.
+    std::vector<std::vector<double>> results(static_cast<size_t>(g.nv()));
     ParallelFor(g.nv(), threads_, [&](int64_t v) {
       if (v % kPilotStride != 0) return;
       DirectionTriangulation tri(angular_);
@@ -388,18 +388,31 @@ class InterpolationEngine : public Engine {
           std::array<int, 3> cam;
           std::array<double, 3> w;
           if (!tri.Locate(mean, cam, w)) continue;
-          const int layer = pilot.ChooseLayer(point, Direction(mean), NearestCameras(tri.Coordinates(mean), cam, coords, kPilotCameras),
-                                              cameras_, depth_->images);
-          if (layer >= 0) chosen[static_cast<size_t>(v)].push_back(layer);
+          const double r = visit(point, Direction(mean), NearestCameras(tri.Coordinates(mean), cam, coords, kPilotCameras));
+          if (r >= 0) results[static_cast<size_t>(v)].push_back(r);
         }
       }
     });
-    std::vector<int> all;
-    for (const auto& c : chosen) all.insert(all.end(), c.begin(), c.end());
-    if (all.empty()) return pilot.depth(1);
-    const size_t at = std::min(all.size() - 1, static_cast<size_t>(kPilotQuantile * static_cast<double>(all.size())));
-    std::nth_element(all.begin(), all.begin() + static_cast<std::ptrdiff_t>(at), all.end());
-    return pilot.depth(std::min(all[at] + 1, pilot.layers() - 1));
+    std::vector<double> all;
+    for (const auto& r : results) all.insert(all.end(), r.begin(), r.end());
+    return all;
+  }
+
+  // The sweep's range from the images: a pilot sweep over a generous range
+  // (half the patch's longer side), counting a layer only where all
+  // kPilotCameras cameras see the whole window through the patch (deep
+  // layers seen by fewer cameras are where false matches live), and the
+  // kPilotQuantile of the depths it chose, plus one layer. Layers beyond
+  // the scene's depth only add ways to be wrong.
+  double PilotDepthRange() const {
+    const DepthSweep pilot(camera_, cameras_, patch_, 0.0, depth_max_layers_, kPilotCameras, kPilotCameras, true);
+    std::vector<double> layers = PilotRays([&](const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& c) {
+      return static_cast<double>(pilot.ChooseLayer(p, d, c, cameras_, depth_->images));
+    });
+    if (layers.empty()) return pilot.depth(1);
+    const size_t at = std::min(layers.size() - 1, static_cast<size_t>(kPilotQuantile * static_cast<double>(layers.size())));
+    std::nth_element(layers.begin(), layers.begin() + static_cast<std::ptrdiff_t>(at), layers.end());
+    return pilot.depth(std::min(static_cast<int>(layers[at]) + 1, pilot.layers() - 1));
   }
 
   void SummarizeDepths(const std::vector<int64_t>& counts, ResampleSummary* summary) const {
@@ -434,6 +447,7 @@ class InterpolationEngine : public Engine {
   bool depth_wanted_ = false;
   double depth_max_m_ = 0;
   int depth_max_layers_ = 32;
+  bool depth_aperture_ = true;
   std::optional<DepthSweep> sweep_;  // made in Finish, once the range is known
   bool angular_;  // triangulate in angular coordinates
   acquisition::CameraIntrinsics camera_;

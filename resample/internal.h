@@ -149,8 +149,11 @@ class DepthSweep {
   // `sweep_cameras` decide a depth (see SweepCameras); a layer counts only
   // where at least `min_seen` of them see each tap of the window through the
   // patch.
+  // `aperture`: the patch is the only way light leaves (a housing's
+  // opening), so a camera whose view of a point behind it crosses the plane
+  // outside it does not see that point (ThroughPatch).
   DepthSweep(const acquisition::CameraIntrinsics& camera, const std::vector<CameraView>& cameras, const Patch& patch,
-             double max_depth_m, int max_layers, int sweep_cameras, int min_seen);
+             double max_depth_m, int max_layers, int sweep_cameras, int min_seen, bool aperture);
 
   int layers() const { return static_cast<int>(depth_.size()); }
   int cameras() const { return sweep_cameras_; }
@@ -168,6 +171,10 @@ class DepthSweep {
   // is seen at no layer.
   int ChooseLayer(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,
                   const std::vector<CameraView>& views, const std::vector<RadianceImage>& images) const;
+  // The cameras' disagreement at one layer (LayerCost), for the pilots.
+  double Cost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const SweepCameras& ids,
+              const std::vector<CameraView>& views, const std::vector<RadianceImage>& images) const;
+  bool aperture() const { return aperture_; }
   // The same among `candidates` alone (layers a neighbouring ray chose).
   int ChooseAmong(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,
                   const std::vector<int>& candidates, const std::vector<CameraView>& views,
@@ -205,6 +212,7 @@ class DepthSweep {
   const Patch* patch_;
   int sweep_cameras_ = 3;
   int min_seen_ = 2;
+  bool aperture_ = true;
   std::vector<double> depth_;
   double window_step_m_ = 0;
 };

@@ -80,7 +80,8 @@ TEST_P(Accuracy, RelativeRmsAgainstTruthWithinBound) {
   const double covered = static_cast<double>(r.summary.covered_cells) / inside;
   RecordProperty("relative_rms", std::to_string(rel));
   RecordProperty("covered_fraction", std::to_string(covered));
-  std::cout << c.scene << " " << MethodName(c.method) << ": relative RMS " << rel << ", covered " << covered << "\n";
+  std::cout << c.scene << " " << MethodName(c.method) << ": relative RMS " << rel << ", covered " << covered
+            << (c.method == Method::kDepthInterpolation ? (r.summary.depth_aperture ? ", aperture" : ", open") : "") << "\n";
   EXPECT_LE(rel, c.max_relative_rms);
   EXPECT_GE(covered, c.min_covered_fraction);
   // Uncovered cells and cells outside the disk are zero, never invented.

@@ -66,6 +66,7 @@ struct PipelineConfig {
   int spatial_subsamples_per_axis = 0;  // 0: as subsamples_per_axis
   double depth_max_m = 0;               // method depth: the sweep's range (0: automatic)
   int depth_max_layers = 32;
+  bool depth_aperture = true;           // method depth: the patch is a housing's opening
   int calibration_draws = 4;
   uint64_t seed = 1;
 

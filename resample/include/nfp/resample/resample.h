@@ -102,6 +102,13 @@ struct ResampleOptions {
   // coarser if this cap needs it).
   double depth_max_m = 0.0;
   int depth_max_layers = 32;
+  // The patch is an aperture (a housing's opening, through which alone light
+  // leaves): a camera whose view of a point behind it crosses the plane
+  // outside the patch does not see that point and is left out. false for an
+  // open source above a reference plane (a cluster of lamps), where such
+  // views do see it. Measured on the default rig: lamp 13.0 % with it, 16.2 %
+  // without; spheres 14.5 % with it, 11.2 % without.
+  bool depth_aperture = true;
   void Validate() const;           // throws nfp::Error naming the field
 };
 
@@ -131,6 +138,7 @@ struct ResampleSummary {
   double depth_at_patch_plane = 0;  // fraction choosing layer 0 (the patch plane)
   double depth_at_deepest = 0;      // fraction choosing the deepest layer: the range may be too short
   bool depth_range_from_data = false;  // depth_max_m chosen by the pilot sweep (options.depth_max_m = 0)
+  bool depth_aperture = false;      // ResampleOptions::depth_aperture, as used
 };
 
 struct ResampledLightField {
