@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <ctime>
+#include <optional>
 #include <sstream>
 #include <unordered_map>
 #include <utility>
@@ -105,10 +106,11 @@ json StatsJson(const codec::EncodeStats& s) {
           {"file_bytes", s.file_bytes}};
 }
 
-// The codec's options for a budget choice; `measurement_rms` (units of L) is
-// what kAuto sizes the compression against.
+// The codec's options for a budget choice; kAuto sizes the compression against
+// the predicted measurement error, `measurement_rms` (noise and calibration)
+// and `sampling_rms` (the held-out positions') in quadrature, units of L.
 codec::EncodeOptions EncodeOptionsFor(const PipelineConfig& config, const BudgetChoice& budget, const Patch& patch,
-                                      double measurement_rms, json* chosen) {
+                                      double measurement_rms, double sampling_rms, json* chosen) {
   codec::EncodeOptions o;
   o.patch = patch;
   o.colour = config.colour;
@@ -116,11 +118,13 @@ codec::EncodeOptions EncodeOptionsFor(const PipelineConfig& config, const Budget
   using K = BudgetChoice::Kind;
   switch (budget.kind) {
     case K::kAuto: {
-      const double rms = AutoCompressionRms(measurement_rms, budget.auto_total_increase);
+      const double total = Quadrature({measurement_rms, sampling_rms});
+      const double rms = AutoCompressionRms(total, budget.auto_total_increase);
       o.budget = rms > 0 ? codec::Budget::Rms(rms) : codec::Budget::Lossless();
-      *chosen = {{"kind", "auto"}, {"measurement_rms", measurement_rms},
+      *chosen = {{"kind", "auto"}, {"measurement_rms", measurement_rms}, {"sampling_rms", sampling_rms},
                  {"auto_total_increase", budget.auto_total_increase}, {"rms", rms},
-                 {"note", rms > 0 ? "compression RMS = measurement RMS * sqrt((1 + increase)^2 - 1)"
+                 {"note", rms > 0 ? "compression RMS = sqrt(measurement RMS^2 + sampling RMS^2) * "
+                                    "sqrt((1 + increase)^2 - 1)"
                                   : "no measurement uncertainty known: lossless"}};
       break;
     }
@@ -413,6 +417,10 @@ class Runner {
       section["budget_value"] = config_.budget.value;
     }
     key.AddJson("config", section);
+    // auto sizes compression against the whole predicted error, whose
+    // sampling part comes from the held-out positions.
+    const bool auto_budget = config_.budget.kind == BudgetChoice::Kind::kAuto;
+    if (auto_budget) key.Add("held_out_positions", std::to_string(config_.held_out_positions));
     encode_key_ = key.hex();
     json summary;
     if (Begin("encode", key, &summary)) {
@@ -427,7 +435,9 @@ class Runner {
     for (PatchData& p : patches_) {
       const Clock::time_point t = Clock::now();
       json chosen;
-      const codec::EncodeOptions o = EncodeOptionsFor(config_, config_.budget, p.patch, MeasurementRms(p), &chosen);
+      const double sampling = auto_budget ? SamplingRms(p) : 0.0;
+      const codec::EncodeOptions o =
+          EncodeOptionsFor(config_, config_.budget, p.patch, MeasurementRms(p), sampling, &chosen);
       p.compressed = codec::CompressedLightField::Encode(p.resampled.radiance, o);
       const std::string file = p.patch.name + ".wlf";
       p.compressed.mutable_stats().file_bytes = codec::WriteWlf(ws_.dir() / file, p.compressed, o.zstd_level);
@@ -581,7 +591,8 @@ class Runner {
                {"calibration", CalibrationJson(calibration_, calibrate_summary_, has_truth_ ? &truth_poses_ : nullptr)}};
     // Held-out positions first: their cell-level residuals are the predicted
     // budget's sampling part.
-    report_["held_out"] = HeldOut(work);
+    report_["held_out"] = HeldOutJson();
+    if (held_out_figure_) AddFigure(*held_out_figure_);
     report_["patches"] = json::array();
     for (PatchData& p : patches_) report_["patches"].push_back(PatchReport(p, with_truth, work));
     PositionFigure(work);
@@ -676,7 +687,7 @@ class Runner {
         for (double r : config_.rate_distortion) {
           json chosen;
           const codec::EncodeOptions o =
-              EncodeOptionsFor(config_, {BudgetChoice::Kind::kRelativeRms, r, 0}, p.patch, 0, &chosen);
+              EncodeOptionsFor(config_, {BudgetChoice::Kind::kRelativeRms, r, 0}, p.patch, 0, 0, &chosen);
           const codec::CompressedLightField c = codec::CompressedLightField::Encode(*field, o);
           const uint64_t bytes = codec::SerializeWlf(c, o.zstd_level).size();
           const double total = RelativeRms(c.Decode(), truth, t.truth_rms);
@@ -695,7 +706,7 @@ class Runner {
       for (double r : config_.rate_distortion) {
         json chosen;
         const codec::EncodeOptions o =
-            EncodeOptionsFor(config_, {BudgetChoice::Kind::kRelativeRms, r, 0}, p.patch, 0, &chosen);
+            EncodeOptionsFor(config_, {BudgetChoice::Kind::kRelativeRms, r, 0}, p.patch, 0, 0, &chosen);
         const codec::CompressedLightField c = codec::CompressedLightField::Encode(measured, o);
         const uint64_t bytes = codec::SerializeWlf(c, o.zstd_level).size();
         const double total = Quadrature({pred.measurement, c.stats().predicted_rms / denom});
@@ -795,6 +806,144 @@ class Runner {
                            work, n + "_rd")});
   }
 
+  // Per cell a held-out view sees: pixel count and sums of observed,
+  // predicted and variance (means over channels).
+  struct CellSums {
+    int64_t pixels = 0;
+    double observed = 0, predicted = 0, variance = 0;
+  };
+  struct ViewComparison {
+    render::View view, seen;  // predicted; observed where compared (0 elsewhere)
+    double d2 = 0, o2 = 0, var = 0;
+    int64_t pixels = 0;
+    std::vector<std::unordered_map<int64_t, CellSums>> cells;  // per patch
+  };
+  // Renders position i's view from `fields` (one per patch) and compares it
+  // with its radiance image wherever a patch is seen in a covered cell.
+  // With `kept`, the fields are the patches' own (all positions, before
+  // compression), with the held-out fields' coverage so that the same cells count.
+  ViewComparison CompareView(const std::vector<const codec::CompressedLightField*>& fields,
+                             const std::vector<const std::vector<uint8_t>*>& coverage, int i,
+                             const resample::RadianceImage& observed, bool kept = false) const {
+    std::vector<render::PatchField> pf;
+    for (size_t k = 0; k < patches_.size(); ++k) {
+      pf.push_back(kept ? render::PatchField{&patches_[k].patch, nullptr, &patches_[k].resampled.radiance}
+                        : render::PatchField{&patches_[k].patch, fields[k], nullptr});
+    }
+    render::RenderOptions ro;
+    ro.threads = config_.threads;
+    const acquisition::Pose& pose = calibration_.positions[i].camera_from_luminaire;
+    ViewComparison r;
+    r.view = render::RenderView(pf, calibration_.camera, pose, ro);
+    const render::View& view = r.view;
+    const Eigen::Vector3d centre = CameraCentre(pose);
+    r.cells.resize(patches_.size());
+    r.seen = view;
+    for (float& x : r.seen.radiance.data) x = 0;
+    for (int y = 0; y < view.height(); ++y) {
+      for (int x = 0; x < view.width(); ++x) {
+        if (view.coverage[size_t(y) * view.width() + x] < 1.0f) continue;
+        // The nearest patch front this pixel sees, and whether its cell is covered.
+        const Eigen::Vector3d ray = pose.rotation.transpose() * calibration_.camera.Unproject({double(x), double(y)});
+        double best = INFINITY;
+        bool covered = false;
+        size_t seen_patch = 0;
+        int64_t seen_cell = 0;
+        for (size_t k = 0; k < patches_.size(); ++k) {
+          const render::PatchHit hit = render::IntersectPatch(patches_[k].patch, centre, ray);
+          if (!hit.front || hit.distance_m >= best) continue;
+          best = hit.distance_m;
+          const GridShape& g = patches_[k].resampled.radiance.shape();
+          std::array<int, 4> cell{};
+          for (int a = 0; a < 4; ++a) cell[a] = std::min(g.size[a] - 1, static_cast<int>(hit.q[a] * g.size[a]));
+          seen_patch = k;
+          seen_cell = g.Index(cell[0], cell[1], cell[2], cell[3]);
+          covered = (*coverage[k])[static_cast<size_t>(seen_cell)] != 0;
+        }
+        bool valid = covered;
+        for (int c = 0; c < observed.channels && valid; ++c) valid = observed.Valid(c, x, y);
+        if (!valid) continue;
+        CellSums& sums = r.cells[seen_patch][seen_cell];
+        ++sums.pixels;
+        for (int c = 0; c < observed.channels; ++c) {
+          const double o = observed.radiance[observed.Offset(c, x, y)];
+          const double d = view.radiance.at(x, y, c) - o;
+          r.d2 += d * d;
+          r.o2 += o * o;
+          r.var += observed.variance[observed.Offset(c, x, y)];
+          const double per_channel = 1.0 / observed.channels;  // the cell sums hold the mean over channels
+          sums.observed += o * per_channel;
+          sums.predicted += view.radiance.at(x, y, c) * per_channel;
+          sums.variance += observed.variance[observed.Offset(c, x, y)] * per_channel * per_channel;
+          r.seen.radiance.data[(size_t(y) * view.width() + x) * view.channels() + c] = static_cast<float>(o);
+        }
+        ++r.pixels;
+      }
+    }
+    return r;
+  }
+
+  // The direction from the patch's centre to a position's camera.
+  Eigen::Vector3d CameraDirection(const Patch& patch, int position) const {
+    return (CameraCentre(calibration_.positions[position].camera_from_luminaire) - patch.PointAt(0.5, 0.5)).normalized();
+  }
+
+  // The angle (rad) from the patch's centre between `centre` and the nearest
+  // used camera other than position `except`.
+  double NearestCameraAngle(const Patch& patch, const Eigen::Vector3d& centre, const std::vector<int>& used,
+                            int except) const {
+    const Eigen::Vector3d d = (centre - patch.PointAt(0.5, 0.5)).normalized();
+    double best = M_PI;
+    for (int u : used) {
+      if (u != except) best = std::min(best, std::acos(std::clamp(d.dot(CameraDirection(patch, u)), -1.0, 1.0)));
+    }
+    return best;
+  }
+
+  // The RMS over the direction cells some camera covers of the angle from the
+  // cell's centre direction to the nearest used camera.
+  double TypicalCameraAngle(const PatchData& p, const std::vector<int>& used) const {
+    const GridShape& g = p.resampled.radiance.shape();
+    double sum2 = 0;
+    int64_t n = 0;
+    for (int l = 0; l < g.nl(); ++l) {
+      for (int k = 0; k < g.nk(); ++k) {
+        bool covered = false;
+        for (int v = 0; v < g.nv() && !covered; ++v) {
+          for (int u = 0; u < g.nu() && !covered; ++u) covered = p.resampled.coverage[size_t(g.Index(u, v, k, l))] != 0;
+        }
+        if (!covered) continue;
+        const Eigen::Vector3d d = DirectionAt(p.patch, (k + 0.5) / g.nk(), (l + 0.5) / g.nl());
+        double best = M_PI;
+        for (int u : used) best = std::min(best, std::acos(std::clamp(d.dot(CameraDirection(p.patch, u)), -1.0, 1.0)));
+        sum2 += best * best;
+        ++n;
+      }
+    }
+    return n ? std::sqrt(sum2 / double(n)) : 0.0;
+  }
+
+  // Cell level sums of one patch in a view: pixel-weighted squared residual
+  // of the cell means, their noise variance and the squared observed means,
+  // over cells seen by at least kMinHeldOutCellPixels pixels.
+  struct PatchCells {
+    double d2 = 0, var = 0, o2 = 0;
+    int64_t cells = 0;
+  };
+  static PatchCells SumCells(const std::unordered_map<int64_t, CellSums>& cells) {
+    PatchCells s;
+    for (const auto& [cell, c] : cells) {
+      if (c.pixels < kMinHeldOutCellPixels) continue;
+      const double w = static_cast<double>(c.pixels);
+      const double o = c.observed / w, d = c.predicted / w - o;
+      s.d2 += w * d * d;
+      s.o2 += w * o * o;
+      s.var += c.variance / w;  // w times the variance of the cell's mean
+      ++s.cells;
+    }
+    return s;
+  }
+
   // Leave-one-position-out (issue 6, item 3, without truth): for a few used
   // positions spread over the gantry, resample and encode without that
   // position, render its view from the compressed field with its calibrated
@@ -824,6 +973,8 @@ class Runner {
     // dark cells weighs by its light rather than blowing up its own ratio.
     std::vector<double> pooled_d2(patches_.size(), 0.0), pooled_var(patches_.size(), 0.0), pooled_o2(patches_.size(), 0.0);
     std::vector<int> sampling_count(patches_.size(), 0);
+    std::vector<double> kept_excess(patches_.size(), 0.0);  // pooled d2 - var with the position kept
+    std::vector<double> held_out_angle2(patches_.size(), 0.0);  // squared angle to the nearest other camera
     for (int j = 0; j < count; ++j) {
       const int i = used[static_cast<size_t>((j + 0.5) * static_cast<double>(used.size()) / count)];
       calibration::Calibration without = calibration_;
@@ -839,69 +990,27 @@ class Runner {
         json chosen;
         const double m = Quadrature({RmsOfVariance(r.noise_variance), RmsOfVariance(r.calibration_variance)});
         fields.push_back(codec::CompressedLightField::Encode(
-            r.radiance, EncodeOptionsFor(config_, config_.budget, p.patch, m, &chosen)));
+            r.radiance, EncodeOptionsFor(config_, config_.budget, p.patch, m, 0, &chosen)));
         coverage.push_back(r.coverage);
       }
-      std::vector<render::PatchField> pf;
-      for (size_t k = 0; k < patches_.size(); ++k) pf.push_back({&patches_[k].patch, &fields[k], nullptr});
-      render::RenderOptions ro;
-      ro.threads = config_.threads;
-      const acquisition::Pose& pose = calibration_.positions[i].camera_from_luminaire;
-      const render::View view = render::RenderView(pf, calibration_.camera, pose, ro);
-      const resample::RadianceImage observed = photometry.ReadPosition(manifest_.positions[i]);
-      const Eigen::Vector3d centre = CameraCentre(pose);
-      double d2 = 0, o2 = 0, var = 0;
-      int64_t pixels = 0;
-      // Per patch and cell the pixels see: sums of observed, predicted and
-      // variance, so that the comparison can also be made at the grid's own
-      // resolution (the pixel-level one includes detail finer than a cell).
-      struct CellSums {
-        int64_t pixels = 0;
-        double observed = 0, predicted = 0, variance = 0;
-      };
-      std::vector<std::unordered_map<int64_t, CellSums>> cells(patches_.size());
-      render::View seen = view;  // the observed image where compared, for the figure
-      for (float& x : seen.radiance.data) x = 0;
-      for (int y = 0; y < view.height(); ++y) {
-        for (int x = 0; x < view.width(); ++x) {
-          if (view.coverage[size_t(y) * view.width() + x] < 1.0f) continue;
-          // The nearest patch front this pixel sees, and whether its cell is covered.
-          const Eigen::Vector3d ray = pose.rotation.transpose() * calibration_.camera.Unproject({double(x), double(y)});
-          double best = INFINITY;
-          bool covered = false;
-          size_t seen_patch = 0;
-          int64_t seen_cell = 0;
-          for (size_t k = 0; k < patches_.size(); ++k) {
-            const render::PatchHit hit = render::IntersectPatch(patches_[k].patch, centre, ray);
-            if (!hit.front || hit.distance_m >= best) continue;
-            best = hit.distance_m;
-            const GridShape& g = fields[k].shape();
-            std::array<int, 4> cell{};
-            for (int a = 0; a < 4; ++a) cell[a] = std::min(g.size[a] - 1, static_cast<int>(hit.q[a] * g.size[a]));
-            seen_patch = k;
-            seen_cell = g.Index(cell[0], cell[1], cell[2], cell[3]);
-            covered = coverage[k][static_cast<size_t>(seen_cell)] != 0;
-          }
-          bool valid = covered;
-          for (int c = 0; c < observed.channels && valid; ++c) valid = observed.Valid(c, x, y);
-          if (!valid) continue;
-          CellSums& sums = cells[seen_patch][seen_cell];
-          ++sums.pixels;
-          for (int c = 0; c < observed.channels; ++c) {
-            const double o = observed.radiance[observed.Offset(c, x, y)];
-            const double d = view.radiance.at(x, y, c) - o;
-            d2 += d * d;
-            o2 += o * o;
-            var += observed.variance[observed.Offset(c, x, y)];
-            const double per_channel = 1.0 / observed.channels;  // the cell sums hold the mean over channels
-            sums.observed += o * per_channel;
-            sums.predicted += view.radiance.at(x, y, c) * per_channel;
-            sums.variance += observed.variance[observed.Offset(c, x, y)] * per_channel * per_channel;
-            seen.radiance.data[(size_t(y) * view.width() + x) * view.channels() + c] = static_cast<float>(o);
-          }
-          ++pixels;
-        }
+      std::vector<const codec::CompressedLightField*> field_ptrs;
+      std::vector<const std::vector<uint8_t>*> coverage_ptrs;
+      for (size_t k = 0; k < patches_.size(); ++k) {
+        field_ptrs.push_back(&fields[k]);
+        coverage_ptrs.push_back(&coverage[k]);
       }
+      const resample::RadianceImage observed = photometry.ReadPosition(manifest_.positions[i]);
+      const ViewComparison cmp_view = CompareView(field_ptrs, coverage_ptrs, i, observed);
+      const render::View& view = cmp_view.view;
+      const render::View& seen = cmp_view.seen;
+      const double d2 = cmp_view.d2, o2 = cmp_view.o2, var = cmp_view.var;
+      const int64_t pixels = cmp_view.pixels;
+      const auto& cells = cmp_view.cells;
+      // The same view predicted with the position kept: the residual left where
+      // a camera looks is the detail within a cell that one pixel's direction
+      // sees and a cell's box average (the truth's too) does not hold.
+      const acquisition::Pose& pose_i = calibration_.positions[i].camera_from_luminaire;
+      const ViewComparison kept = CompareView(field_ptrs, coverage_ptrs, i, observed, /*dense=*/true);
       const double n = std::max<double>(1, double(pixels) * observed.channels);
       const double obs_rms = std::sqrt(o2 / n);
       const double rel = obs_rms > 0 ? std::sqrt(d2 / n) / obs_rms : 0;
@@ -911,25 +1020,23 @@ class Runner {
       // than kMinHeldOutCellPixels pixels are too noisy to count.
       json per_patch = json::object();
       for (size_t k = 0; k < patches_.size(); ++k) {
-        double cd2 = 0, cvar = 0, co2 = 0;
-        int64_t used_cells = 0;
-        for (const auto& [cell, c] : cells[k]) {
-          if (c.pixels < kMinHeldOutCellPixels) continue;
-          const double w = static_cast<double>(c.pixels);
-          const double o = c.observed / w, d = c.predicted / w - o;
-          cd2 += w * d * d;
-          co2 += w * o * o;
-          cvar += c.variance / w;  // w times the variance of the cell's mean
-          ++used_cells;
-        }
+        const PatchCells s = SumCells(cells[k]);
+        const double cd2 = s.d2, cvar = s.var, co2 = s.o2;
+        const int64_t used_cells = s.cells;
         if (used_cells == 0 || !(co2 > 0)) continue;
         const double cell_rel = std::sqrt(cd2 / co2), cell_noise = std::sqrt(cvar / co2);
         per_patch[patches_[k].patch.name] = {
             {"cells", used_cells}, {"cell_relative_rms", cell_rel}, {"cell_noise_relative_rms", cell_noise},
             {"cell_excess_relative_rms", std::sqrt(std::max(0.0, cell_rel * cell_rel - cell_noise * cell_noise))}};
+        const PatchCells sk = SumCells(kept.cells[k]);
+        per_patch[patches_[k].patch.name]["kept_cell_excess_relative_rms"] =
+            std::sqrt(std::max(0.0, (sk.d2 - sk.var) / co2));
         pooled_d2[k] += cd2;
         pooled_var[k] += cvar;
         pooled_o2[k] += co2;
+        kept_excess[k] += sk.d2 - sk.var;
+        const double angle = NearestCameraAngle(patches_[k].patch, CameraCentre(pose_i), used, i);
+        held_out_angle2[k] += angle * angle;
         ++sampling_count[k];
       }
       positions.push_back({{"position", manifest_.positions[i].index}, {"pixels", pixels}, {"observed_rms", obs_rms},
@@ -944,25 +1051,54 @@ class Runner {
         const fs::path png = work / "held_out.png";
         fs::create_directories(work);
         render::WritePng8(png, cmp.picture);
-        AddFigure({.id = "held_out_view",
+        held_out_figure_ = Figure{.id = "held_out_view",
                    .title = "Held-out position " + std::to_string(manifest_.positions[i].index) +
                             ": observed | predicted | difference",
                    .caption = "The radiance image of a position left out of resampling, beside its view rendered "
                               "from the light field compressed without it, and |dY| in false colour; compared "
                               "where a patch is seen in a covered cell (black elsewhere in the first panel).",
-                   .png = ReadFile(png, 64 << 20)});
+                   .png = ReadFile(png, 64 << 20)};
       }
     }
     json sampling = json::object();
     for (size_t k = 0; k < patches_.size(); ++k) {
       const bool known = sampling_count[k] > 0 && pooled_o2[k] > 0;
-      const double excess2 = known ? std::max(0.0, (pooled_d2[k] - pooled_var[k]) / pooled_o2[k]) : 0.0;
+      const double held2 = known ? std::max(0.0, (pooled_d2[k] - pooled_var[k]) / pooled_o2[k]) : 0.0;
+      const double kept2 = known ? std::max(0.0, kept_excess[k] / pooled_o2[k]) : 0.0;
+      // Spacing: the held-out directions lie a whole camera spacing from the
+      // nearest camera left, a cell of the grid on average much nearer; with
+      // the error growing in proportion to that distance (first order),
+      // the grid's error is the held-out one scaled by the ratio of the RMS
+      // distances.
+      const double typical = TypicalCameraAngle(patches_[k], used);
+      const double held_angle = known ? std::sqrt(held_out_angle2[k] / sampling_count[k]) : 0.0;
+      const double spacing_ratio = held_angle > 0 ? std::min(1.0, typical / held_angle) : 1.0;
+      const double excess2 = spacing_ratio * spacing_ratio * std::max(0.0, held2 - kept2);
       sampling[patches_[k].patch.name] = {
           {"sampling_relative_rms", known ? json(std::sqrt(excess2)) : json(nullptr)},
-          {"positions", sampling_count[k]}};
+          {"positions", sampling_count[k]},
+          {"held_out_relative_rms", known ? json(std::sqrt(held2)) : json(nullptr)},
+          {"kept_relative_rms", known ? json(std::sqrt(kept2)) : json(nullptr)},
+          {"spacing_ratio", spacing_ratio}};
     }
     return {{"positions", positions}, {"mean_relative_rms", sum_rel / count}, {"patches", sampling},
             {"note", "each position resampled out and predicted from the compressed light field"}};
+  }
+
+  // The held-out check, computed once per run: by the encode stage where
+  // `--budget auto` needs its sampling part, else by the report.
+  const json& HeldOutJson() {
+    if (!held_out_) held_out_ = HeldOut(ws_.dir() / ".figures-work");
+    return *held_out_;
+  }
+
+  // The predicted sampling error of patch p in units of L (0 when the
+  // held-out check did not measure it).
+  double SamplingRms(const PatchData& p) {
+    const json& h = HeldOutJson()["patches"];
+    const std::string& n = p.patch.name;
+    if (!h.contains(n) || !h[n]["sampling_relative_rms"].is_number()) return 0;
+    return h[n]["sampling_relative_rms"].get<double>() * p.resampled.radiance.Rms();
   }
 
   void PositionFigure(const fs::path& work) {
@@ -994,6 +1130,8 @@ class Runner {
                             .boxes = true, .series = {centre}}, work, "centres")});
   }
 
+  std::optional<json> held_out_;        // HeldOutJson's, once per run
+  std::optional<Figure> held_out_figure_;
   PipelineConfig config_;
   ProcessOptions options_;
   Log log_;

@@ -98,9 +98,11 @@ struct PredictedBudget {
   double noise = 0;                     // RmsOfVariance(noise_variance) / data_rms
   double calibration = 0;               // RmsOfVariance(calibration_variance) / data_rms
   double measurement = 0;               // Quadrature(noise, calibration)
-  // Angular sampling: the held-out positions' cell-level residual beyond
-  // image noise (NaN when none was held out). Holding a camera out doubles the
-  // spacing around it, so this errs high.
+  // Angular sampling, from the held-out positions (NaN when none was held
+  // out): their cell-level residual beyond image noise, less the residual left
+  // with the position kept (detail within a cell that one pixel's direction
+  // sees), scaled by the ratio of the grid's RMS angle to the nearest camera
+  // to the held-out directions' (leaving a camera out doubles the spacing).
   double sampling = std::numeric_limits<double>::quiet_NaN();
   double compression_equation5 = 0;
   double total = 0;                     // Quadrature(measurement, sampling if known, compression_equation5)
