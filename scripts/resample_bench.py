@@ -59,6 +59,23 @@ def luminance(shape, values, keep_rgb=False):
     return list(values)
 
 
+def downsample(shape, values, grid):
+    """A (Nl, Nk, Nv, Nu) flat list box-averaged to grid (u, v, kappa, lambda)."""
+    nl, nk, nv, nu = shape[:4]
+    U, V, K, L = grid
+    fl, fk, fv, fu = nl // L, nk // K, nv // V, nu // U
+    out = [0.0] * (L * K * V * U)
+    for l in range(nl):
+        for k in range(nk):
+            for v in range(nv):
+                base = ((l * nk + k) * nv + v) * nu
+                row = ((l // fl * K + k // fk) * V + v // fv) * U
+                for u in range(nu):
+                    out[row + u // fu] += values[base + u]
+    scale = 1.0 / (fl * fk * fv * fu)
+    return [x * scale for x in out], scale
+
+
 def run(cmd):
     """Runs cmd; returns the CPU seconds (user + system) it and its threads used."""
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
