@@ -95,15 +95,18 @@ TruthField TrueLightFieldWithNoise(const Scene& scene, const Patch& patch, const
     Eigen::Vector3d sum = Eigen::Vector3d::Zero();
     for (int j = from; j < to; ++j) {
       // Sobol's dimensions 1 and 2 (the best 2D projection) go to the
-      // directions, where the tubes' and blades' edges are sharpest.
-      const std::array<double, 4> p = ScrambledSobol(static_cast<uint32_t>(j), scramble);
+      // directions, where the tubes' and blades' edges are sharpest; 3 and 4
+      // to the point; 5-8 to the first diffuse vertex's light sample and
+      // bounce, the shading noise of a diffuse housing.
+      const std::array<double, kSobolDimensions> p = ScrambledSobol(static_cast<uint32_t>(j), scramble);
+      const VertexUniforms first{{p[4], p[5]}, {p[6], p[7]}};
       const double kappa = (k + p[0]) / shape.nk(), lambda = (l + p[1]) / shape.nl();
       const double mx = MuFromKappa(kappa), my = MuFromKappa(lambda);
       Eigen::Vector3d x = Eigen::Vector3d::Zero();
       if (mx * mx + my * my < 1.0) {  // outside the direction disk: L = 0
         const double uu = (u + p[2]) / shape.nu(), vv = (v + p[3]) / shape.nv();
         Rng rng(options.seed, stream, static_cast<uint64_t>(j));
-        x = tracer.Radiance({patch.PointAt(uu, vv), -DirectionAt(patch, kappa, lambda)}, rng, stats);
+        x = tracer.Radiance({patch.PointAt(uu, vv), -DirectionAt(patch, kappa, lambda)}, rng, stats, &first);
         ++*inside;
       }
       sum += x;

@@ -10,7 +10,7 @@ struct Directions {
   std::array<uint32_t, 32> v{};
 };
 
-constexpr Directions MakeDirections(int s, uint32_t a, std::array<uint32_t, 3> m) {
+constexpr Directions MakeDirections(int s, uint32_t a, std::array<uint32_t, 5> m) {
   Directions d;
   for (int k = 0; k < 32; ++k) {
     if (k < s) {
@@ -32,10 +32,17 @@ constexpr Directions VanDerCorput() {
   return d;
 }
 
-// new-joe-kuo-6.21201, lines d = 2, 3, 4: (s, a, m_i) = (1, 0, 1), (2, 1, 1 3), (3, 1, 1 3 1).
+// new-joe-kuo-6.21201, lines d = 2 to 8: (s, a, m_i) = (1, 0, 1), (2, 1, 1 3),
+// (3, 1, 1 3 1), (3, 2, 1 1 1), (4, 1, 1 1 3 3), (4, 4, 1 3 5 13), (5, 2, 1 1 5 5 17).
 constexpr std::array<Directions, kSobolDimensions> kDirections{
-    VanDerCorput(), MakeDirections(1, 0, {1, 0, 0}), MakeDirections(2, 1, {1, 3, 0}),
-    MakeDirections(3, 1, {1, 3, 1})};
+    VanDerCorput(),
+    MakeDirections(1, 0, {1}),
+    MakeDirections(2, 1, {1, 3}),
+    MakeDirections(3, 1, {1, 3, 1}),
+    MakeDirections(3, 2, {1, 1, 1}),
+    MakeDirections(4, 1, {1, 1, 3, 3}),
+    MakeDirections(4, 4, {1, 3, 5, 13}),
+    MakeDirections(5, 2, {1, 1, 5, 5, 17})};
 
 uint32_t ReverseBits(uint32_t x) {
   x = ((x >> 1) & 0x55555555u) | ((x & 0x55555555u) << 1);
@@ -81,7 +88,7 @@ std::array<double, kSobolDimensions> ScrambledSobol(uint32_t index, uint64_t see
   const std::array<uint32_t, kSobolDimensions> x = SobolPoint32(index);
   std::array<double, kSobolDimensions> out{};
   for (int d = 0; d < kSobolDimensions; ++d) {
-    const auto dim_seed = static_cast<uint32_t>(SplitMix64(seed * 4 + static_cast<uint64_t>(d)) >> 32);
+    const auto dim_seed = static_cast<uint32_t>(SplitMix64(seed * kSobolDimensions + static_cast<uint64_t>(d)) >> 32);
     out[d] = static_cast<double>(OwenScramble(x[d], dim_seed)) * 0x1p-32;
   }
   return out;

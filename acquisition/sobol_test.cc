@@ -15,7 +15,7 @@ TEST(Sobol, MatchesJoeKuoFirstPoints) {
                                  {0.25, 0.75, 0.75, 0.75}, {0.375, 0.375, 0.625, 0.875}, {0.875, 0.875, 0.125, 0.375},
                                  {0.625, 0.125, 0.875, 0.625}, {0.125, 0.625, 0.375, 0.125}};
   for (uint32_t i = 0; i < 8; ++i) {
-    const std::array<uint32_t, 4> x = SobolPoint32(i);
+    const std::array<uint32_t, kSobolDimensions> x = SobolPoint32(i);
     for (int d = 0; d < 4; ++d) EXPECT_EQ(x[d] * 0x1p-32, expected[i][d]) << "point " << i << " dim " << d;
   }
 }
@@ -29,9 +29,9 @@ TEST(Sobol, ScrambledPrefixesStayStratified) {
   for (uint64_t seed : {uint64_t{0}, uint64_t{1}, uint64_t{12345}}) {
     for (int m = 1; m <= 10; ++m) {
       const uint32_t n = 1u << m;
-      std::vector<std::array<double, 4>> points;
+      std::vector<std::array<double, kSobolDimensions>> points;
       for (uint32_t i = 0; i < n; ++i) points.push_back(ScrambledSobol(i, seed));
-      for (int d = 0; d < 4; ++d) {
+      for (int d = 0; d < kSobolDimensions; ++d) {
         std::set<uint32_t> cells;
         for (const auto& p : points) cells.insert(static_cast<uint32_t>(p[d] * n));
         EXPECT_EQ(cells.size(), n) << "seed " << seed << " m " << m << " dim " << d;
@@ -52,7 +52,7 @@ TEST(Sobol, ScrambledPrefixesStayStratified) {
 TEST(Sobol, SeedsGiveDifferentScrambles) {
   for (uint32_t i = 0; i < 16; ++i) {
     const auto a = ScrambledSobol(i, 1), b = ScrambledSobol(i, 2);
-    for (int d = 0; d < 4; ++d) EXPECT_NE(a[d], b[d]) << "point " << i << " dim " << d;
+    for (int d = 0; d < kSobolDimensions; ++d) EXPECT_NE(a[d], b[d]) << "point " << i << " dim " << d;
   }
 }
 
@@ -61,13 +61,13 @@ TEST(Sobol, SeedsGiveDifferentScrambles) {
 // is over four of them.
 TEST(Sobol, ScrambledPointIsUniform) {
   for (uint32_t i : {0u, 5u, 1000u}) {
-    std::array<double, 4> mean{};
+    std::array<double, kSobolDimensions> mean{};
     const int n = 4096;
     for (int s = 0; s < n; ++s) {
       const auto p = ScrambledSobol(i, static_cast<uint64_t>(s));
-      for (int d = 0; d < 4; ++d) mean[d] += p[d] / n;
+      for (int d = 0; d < kSobolDimensions; ++d) mean[d] += p[d] / n;
     }
-    for (int d = 0; d < 4; ++d) EXPECT_NEAR(mean[d], 0.5, 0.02) << "point " << i << " dim " << d;
+    for (int d = 0; d < kSobolDimensions; ++d) EXPECT_NEAR(mean[d], 0.5, 0.02) << "point " << i << " dim " << d;
   }
 }
 

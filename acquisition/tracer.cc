@@ -118,6 +118,35 @@ bool RayHitsBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eige
   return true;
 }
 
+// What of a cylinder can face a point `from`: on the side, the arc of
+// half-width acos(r / d) about the point's azimuth phi0 (d: its distance from
+// the axis; a side point q faces it iff n(q).(from - q) > 0, i.e.
+// d cos(phi - phi0) > r), and a cap iff the point is beyond its plane. Areas
+// in m^2; all of it when nothing faces the point (inside the cylinder).
+struct CylinderView {
+  double half_arc = 0.0, phi0 = 0.0;
+  bool cap_low = false, cap_high = false;
+  double side_area = 0.0, cap_area = 0.0, area = 0.0;
+};
+
+CylinderView ViewCylinder(const Object& o, const Eigen::Vector3d& from) {
+  const Eigen::Vector3d q = o.world_from_local.transpose() * (from - o.center_m);
+  const double r = o.radius_m, d = std::hypot(q.x(), q.y()), length = 2.0 * o.half_length_m;
+  CylinderView v;
+  v.phi0 = std::atan2(q.y(), q.x());
+  v.half_arc = d > r ? std::acos(r / d) : 0.0;
+  v.cap_area = o.capped ? kPi * r * r : 0.0;
+  v.cap_low = o.capped && q.z() < -o.half_length_m;
+  v.cap_high = o.capped && q.z() > o.half_length_m;
+  if (!(v.half_arc > 0.0) && !v.cap_low && !v.cap_high) {
+    v.half_arc = kPi;
+    v.cap_low = v.cap_high = o.capped;
+  }
+  v.side_area = 2.0 * v.half_arc * r * length;
+  v.area = v.side_area + v.cap_area * (int(v.cap_low) + int(v.cap_high));
+  return v;
+}
+
 }  // namespace
 
 Rng::Rng(uint64_t seed, uint64_t stream, uint64_t index)
@@ -169,11 +198,9 @@ Tracer::Tracer(const Scene& scene, const TracerOptions& options) : scene_(scene)
   double total = 0.0;
   for (double w : weights) light_cdf_.push_back(total += w);
   for (double& c : light_cdf_) c /= total;
-  light_pdf_area_.assign(scene_.objects.size(), 0.0);
+  light_pick_.assign(scene_.objects.size(), 0.0);
   for (size_t li = 0; li < lights_.size(); ++li) {
-    const double p_pick = light_cdf_[li] - (li > 0 ? light_cdf_[li - 1] : 0.0);
-    const Object& o = scene_.objects[static_cast<size_t>(lights_[li])];
-    light_pdf_area_[static_cast<size_t>(lights_[li])] = p_pick / o.area_m2();
+    light_pick_[static_cast<size_t>(lights_[li])] = light_cdf_[li] - (li > 0 ? light_cdf_[li - 1] : 0.0);
   }
   if (static_cast<int>(scene_.objects.size()) > options_.bvh_min_objects) BuildBvh();
 }
@@ -367,20 +394,21 @@ Eigen::Vector3d Tracer::Emitted(const Hit& hit, const Eigen::Vector3d& direction
   return m.rgb * m.ProfileFactor(-hit.normal.dot(direction));
 }
 
-Tracer::LightSample Tracer::SampleLight(Rng& rng) const {
-  const double pick = rng.Uniform();
-  size_t li = static_cast<size_t>(std::upper_bound(light_cdf_.begin(), light_cdf_.end(), pick) - light_cdf_.begin());
+Tracer::LightSample Tracer::SampleLight(const Eigen::Vector3d& from, double u0, double u1, Rng& rng) const {
+  size_t li = static_cast<size_t>(std::upper_bound(light_cdf_.begin(), light_cdf_.end(), u0) - light_cdf_.begin());
   li = std::min(li, lights_.size() - 1);
-  const double p_pick = light_cdf_[li] - (li > 0 ? light_cdf_[li - 1] : 0.0);
+  const double lo = li > 0 ? light_cdf_[li - 1] : 0.0, p_pick = light_cdf_[li] - lo;
+  // u0 rescaled within the chosen light's share: uniform again, and its
+  // stratification carries over to the point on the light.
+  u0 = std::clamp((u0 - lo) / p_pick, 0.0, std::nextafter(1.0, 0.0));
   const Object& o = scene_.objects[static_cast<size_t>(lights_[li])];
-  const double u1 = rng.Uniform(), u2 = rng.Uniform();
   LightSample s;
   s.object = lights_[li];
   s.pdf_area = p_pick / o.area_m2();
   Eigen::Vector3d p_local = Eigen::Vector3d::Zero(), n_local = Eigen::Vector3d::UnitZ();
   switch (o.shape) {
     case ShapeKind::kSphere: {
-      const double z = 1.0 - 2.0 * u1, r = std::sqrt(std::max(0.0, 1.0 - z * z)), phi = 2.0 * kPi * u2;
+      const double z = 1.0 - 2.0 * u0, r = std::sqrt(std::max(0.0, 1.0 - z * z)), phi = 2.0 * kPi * u1;
       s.normal = {r * std::cos(phi), r * std::sin(phi), z};
       s.point = o.center_m + o.radius_m * s.normal;
       return s;
@@ -395,35 +423,38 @@ Tracer::LightSample Tracer::SampleLight(Rng& rng) const {
       const double sign = rng.Uniform() < 0.5 ? -1.0 : 1.0;
       p_local = Eigen::Vector3d::Zero();
       p_local[axis] = sign * h[axis];
-      p_local[a1] = (2.0 * u1 - 1.0) * h[a1];
-      p_local[a2] = (2.0 * u2 - 1.0) * h[a2];
+      p_local[a1] = (2.0 * u0 - 1.0) * h[a1];
+      p_local[a2] = (2.0 * u1 - 1.0) * h[a2];
       n_local = Eigen::Vector3d::Zero();
       n_local[axis] = sign;
       break;
     }
     case ShapeKind::kCylinder: {
-      const double side = 2.0 * kPi * o.radius_m * 2.0 * o.half_length_m;
-      const double cap = o.capped ? kPi * o.radius_m * o.radius_m : 0.0;
-      const double x = rng.Uniform() * (side + 2.0 * cap);
-      const double phi = 2.0 * kPi * u2;
-      if (x < side) {
-        p_local = {o.radius_m * std::cos(phi), o.radius_m * std::sin(phi), (2.0 * u1 - 1.0) * o.half_length_m};
+      // Uniform over the part that can face `from` (ViewCylinder's arc and
+      // caps): the rest contributes nothing, so leaving it out is unbiased.
+      const CylinderView view = ViewCylinder(o, from);
+      s.pdf_area = p_pick / view.area;
+      const double x = rng.Uniform() * view.area;
+      if (x < view.side_area) {
+        const double phi = view.phi0 + (2.0 * u1 - 1.0) * view.half_arc;
+        p_local = {o.radius_m * std::cos(phi), o.radius_m * std::sin(phi), (2.0 * u0 - 1.0) * o.half_length_m};
         n_local = {std::cos(phi), std::sin(phi), 0.0};
       } else {
-        const double sign = x < side + cap ? -1.0 : 1.0, r = o.radius_m * std::sqrt(u1);
+        const bool low = view.cap_low && (!view.cap_high || x < view.side_area + view.cap_area);
+        const double sign = low ? -1.0 : 1.0, r = o.radius_m * std::sqrt(u0), phi = 2.0 * kPi * u1;
         p_local = {r * std::cos(phi), r * std::sin(phi), sign * o.half_length_m};
         n_local = {0.0, 0.0, sign};
       }
       break;
     }
     case ShapeKind::kDisk: {
-      const double r = o.radius_m * std::sqrt(u1), phi = 2.0 * kPi * u2;
+      const double r = o.radius_m * std::sqrt(u0), phi = 2.0 * kPi * u1;
       p_local = {r * std::cos(phi), r * std::sin(phi), 0.0};
       n_local = Eigen::Vector3d::UnitZ();
       break;
     }
     case ShapeKind::kRectangle:
-      p_local = {(2.0 * u1 - 1.0) * o.half_size_m.x(), (2.0 * u2 - 1.0) * o.half_size_m.y(), 0.0};
+      p_local = {(2.0 * u0 - 1.0) * o.half_size_m.x(), (2.0 * u1 - 1.0) * o.half_size_m.y(), 0.0};
       n_local = Eigen::Vector3d::UnitZ();
       break;
   }
@@ -432,15 +463,21 @@ Tracer::LightSample Tracer::SampleLight(Rng& rng) const {
   return s;
 }
 
-double Tracer::LightPdfSolidAngle(int object, double dist2, double cos_y) const {
-  if (!(cos_y > 0.0)) return 0.0;
-  return light_pdf_area_[static_cast<size_t>(object)] * dist2 / cos_y;
+double Tracer::LightPdfArea(int object, const Eigen::Vector3d& from) const {
+  const Object& o = scene_.objects[static_cast<size_t>(object)];
+  const double p_pick = light_pick_[static_cast<size_t>(object)];
+  return p_pick / (o.shape == ShapeKind::kCylinder ? ViewCylinder(o, from).area : o.area_m2());
+}
+
+double Tracer::LightPdfSolidAngle(int object, const Eigen::Vector3d& from, double dist2, double cos_y) const {
+  if (!(cos_y > 0.0) || light_pick_[static_cast<size_t>(object)] == 0.0) return 0.0;
+  return LightPdfArea(object, from) * dist2 / cos_y;
 }
 
 Eigen::Vector3d Tracer::DirectLight(const Eigen::Vector3d& p, const Eigen::Vector3d& n, const Eigen::Vector3d& wo,
-                                    const Material& m, Rng& rng, TraceStats* stats) const {
-  const LightSample s = SampleLight(rng);
+                                    const Material& m, double u0, double u1, Rng& rng, TraceStats* stats) const {
   const Eigen::Vector3d origin = p + kSurfaceOffset_m * n;
+  const LightSample s = SampleLight(origin, u0, u1, rng);
   Eigen::Vector3d wi = s.point - origin;
   const double dist2 = wi.squaredNorm();
   const double dist = std::sqrt(dist2);
@@ -471,7 +508,8 @@ Eigen::Vector3d Tracer::DirectLight(const Eigen::Vector3d& p, const Eigen::Vecto
   return light.rgb.cwiseProduct(f) * (profile * cos_x * cos_y / (dist2 * s.pdf_area));
 }
 
-Eigen::Vector3d Tracer::Radiance(const Ray& first, Rng& rng, TraceStats* stats) const {
+Eigen::Vector3d Tracer::Radiance(const Ray& first, Rng& rng, TraceStats* stats,
+                                 const VertexUniforms* first_vertex) const {
   Eigen::Vector3d radiance = Eigen::Vector3d::Zero();
   Eigen::Vector3d throughput = Eigen::Vector3d::Ones();
   Ray ray = first;
@@ -487,7 +525,8 @@ Eigen::Vector3d Tracer::Radiance(const Ray& first, Rng& rng, TraceStats* stats) 
       if (count_emission) {
         double w = 1.0;
         if (bsdf_pdf > 0.0) {
-          const double p_light = LightPdfSolidAngle(hit.object, hit.t * hit.t, -hit.normal.dot(ray.direction));
+          const double p_light =
+              LightPdfSolidAngle(hit.object, ray.origin, hit.t * hit.t, -hit.normal.dot(ray.direction));
           w = bsdf_pdf / (bsdf_pdf + p_light);
         }
         radiance += throughput.cwiseProduct(Emitted(hit, ray.direction)) * w;
@@ -505,10 +544,17 @@ Eigen::Vector3d Tracer::Radiance(const Ray& first, Rng& rng, TraceStats* stats) 
       count_emission = true;
       bsdf_pdf = 0.0;
     } else {
-      if (use_nee_) radiance += throughput.cwiseProduct(DirectLight(p, n, wo, m, rng, stats));
+      VertexUniforms v;
+      if (first_vertex) {
+        v = *first_vertex;
+        first_vertex = nullptr;
+      } else {
+        v = {{rng.Uniform(), rng.Uniform()}, {rng.Uniform(), rng.Uniform()}};
+      }
+      if (use_nee_) radiance += throughput.cwiseProduct(DirectLight(p, n, wo, m, v.light[0], v.light[1], rng, stats));
       count_emission = !use_nee_;
       bsdf_pdf = 0.0;
-      const double u1 = rng.Uniform(), u2 = rng.Uniform();
+      const double u1 = v.bounce[0], u2 = v.bounce[1];
       if (m.kind == MaterialKind::kDiffuse) {
         next = Around(n, std::sqrt(1.0 - u1), 2.0 * kPi * u2);  // cosine-weighted
         throughput = throughput.cwiseProduct(m.rgb);

@@ -433,6 +433,17 @@ TEST_P(LightSamplingAgrees, ForEachShape) {
     case 2: light.shape = ShapeKind::kCylinder; break;
     case 3: light.shape = ShapeKind::kCylinder; light.capped = false; break;
     case 4: light.shape = ShapeKind::kDisk; light.world_from_local = RotationFromEulerDeg({160, 10, 0}); break;
+    case 6:  // axis through the shading point: only the low cap faces it, none of the side
+      light.shape = ShapeKind::kCylinder;
+      light.center_m = {0.0, 0.0, 1.0};
+      light.world_from_local = Eigen::Matrix3d::Identity();
+      break;
+    case 7:  // the side only, seen across its axis (the lamp's tubes over the housing)
+      light.shape = ShapeKind::kCylinder;
+      light.capped = false;
+      light.center_m = {0.0, 0.25, 0.2};
+      light.world_from_local = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
+      break;
     default: light.shape = ShapeKind::kRectangle; light.world_from_local = RotationFromEulerDeg({170, 0, 30}); break;
   }
   scene.objects.push_back(light);
@@ -467,11 +478,12 @@ TEST_P(LightSamplingAgrees, ForEachShape) {
 }
 
 std::string LightShapeName(const ::testing::TestParamInfo<int>& param_info) {
-  static const char* const kNames[] = {"Sphere", "Box", "Cylinder", "Tube", "Disk", "Rectangle"};
+  static const char* const kNames[] = {"Sphere", "Box", "Cylinder", "Tube", "Disk", "Rectangle", "CylinderEndOn",
+                                       "TubeClose"};
   return kNames[param_info.param];
 }
 
-INSTANTIATE_TEST_SUITE_P(Tracer, LightSamplingAgrees, ::testing::Range(0, 6), LightShapeName);
+INSTANTIATE_TEST_SUITE_P(Tracer, LightSamplingAgrees, ::testing::Range(0, 8), LightShapeName);
 
 // ---------------------------------------------------------------------------
 // Model only what a scene needs.

@@ -1,9 +1,10 @@
-// A 4-dimensional Sobol sequence with Owen scrambling, for the true light
-// field's sub-samples (light_field.h).
+// An 8-dimensional Sobol sequence with Owen scrambling, for the true light
+// field's sub-samples (light_field.h): dimensions 1-4 pick the ray in the
+// cell, 5-8 its first scattering vertex's light sample and bounce.
 //
 // Direction numbers: Joe & Kuo, "Constructing Sobol sequences with better
 // two-dimensional projections", SIAM J. Sci. Comput. 30 (2008), file
-// new-joe-kuo-6.21201, dimensions 1 to 4 (dimension 1 is van der Corput).
+// new-joe-kuo-6.21201, dimensions 1 to 8 (dimension 1 is van der Corput).
 // Points are in Gray-code order, as in Joe & Kuo's own generator, so the
 // unscrambled sequence starts 0, 1/2, (3/4, 1/4, 1/4, 1/4), ...
 //
@@ -18,7 +19,7 @@
 //
 // Debian's libgsl (gsl_qrng_sobol) and Boost.Random (boost::random::sobol)
 // give unscrambled Sobol points only; the scramble is the part that matters
-// here, and four dimensions of direction numbers are a few lines.
+// here, and eight dimensions of direction numbers are a few lines.
 #pragma once
 
 #include <array>
@@ -26,7 +27,7 @@
 
 namespace nfp::acquisition {
 
-inline constexpr int kSobolDimensions = 4;
+inline constexpr int kSobolDimensions = 8;
 
 // The unscrambled point `index` (Gray-code order) as 32-bit fixed point:
 // value / 2^32 in [0, 1).
@@ -36,7 +37,7 @@ std::array<uint32_t, kSobolDimensions> SobolPoint32(uint32_t index);
 uint32_t OwenScramble(uint32_t x, uint32_t seed);
 
 // Point `index` of the sequence scrambled with `seed` (one independent
-// scramble per dimension, derived from it), in [0, 1)^4.
+// scramble per dimension, derived from it), in [0, 1)^8.
 std::array<double, kSobolDimensions> ScrambledSobol(uint32_t index, uint64_t seed);
 
 }  // namespace nfp::acquisition

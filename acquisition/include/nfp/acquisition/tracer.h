@@ -24,8 +24,12 @@ namespace nfp::acquisition {
 // that caches of traced results (render's Table 1 truth cache) are rebuilt
 // instead of silently reused. Revision 1: the first tracer (NEE by uniform
 // area sampling); revision 2: MIS between light sampling and the diffuse
-// bounce (session 2, no fireflies next to emitters).
-inline constexpr int kTracerRevision = 2;
+// bounce (session 2, no fireflies next to emitters); revision 3: cylinders
+// sampled over the part of their surface that faces the shading point, the
+// light pick folded into the light sample's first uniform, and the first
+// scattering vertex's uniforms optionally given by the caller (the truth's
+// Sobol dimensions 5-8).
+inline constexpr int kTracerRevision = 3;
 
 // splitmix64 stream: seeded from (seed, stream, index) so every sample has its
 // own reproducible sequence.
@@ -42,6 +46,14 @@ class Rng {
 struct Ray {
   Eigen::Vector3d origin;
   Eigen::Vector3d direction;  // unit
+};
+
+// The uniforms of a path's first diffuse or glossy vertex, when the caller
+// stratifies them (the truth: Sobol dimensions 5-8): `light` picks the light
+// and the point on it, `bounce` the scattered direction. Each in [0, 1).
+struct VertexUniforms {
+  double light[2];
+  double bounce[2];
 };
 
 struct Hit {
@@ -78,8 +90,9 @@ class Tracer {
 
   // Radiance (per RGB channel; Y in cd/m^2) arriving at ray.origin from
   // direction -ray.direction, i.e. found along the ray. Zero when the ray
-  // leaves the scene.
-  Eigen::Vector3d Radiance(const Ray& ray, Rng& rng, TraceStats* stats) const;
+  // leaves the scene. `first`, if given, drives the first diffuse or glossy
+  // vertex's light sample and bounce; everything else draws from `rng`.
+  Eigen::Vector3d Radiance(const Ray& ray, Rng& rng, TraceStats* stats, const VertexUniforms* first = nullptr) const;
 
   bool uses_bvh() const { return !nodes_.empty(); }
   bool uses_nee() const { return use_nee_; }
@@ -103,13 +116,19 @@ class Tracer {
   void BuildBvh();
   int BuildNode(int begin, int end, const std::vector<Eigen::AlignedBox3d>& boxes,
                 const std::vector<Eigen::Vector3d>& centroids);
-  LightSample SampleLight(Rng& rng) const;
-  // Solid-angle density with which SampleLight reaches a light point seen at
-  // distance^2 `dist2` and cosine `cos_y` (its normal against the ray back).
-  double LightPdfSolidAngle(int object, double dist2, double cos_y) const;
+  // A point on a light for shading point `from`, from uniforms u0 (the light
+  // and the first coordinate) and u1; other choices draw from rng.
+  LightSample SampleLight(const Eigen::Vector3d& from, double u0, double u1, Rng& rng) const;
+  // The area density (light choice included) of SampleLight's points on
+  // light `object` seen from `from`: uniform over the part that can face it.
+  double LightPdfArea(int object, const Eigen::Vector3d& from) const;
+  // Solid-angle density with which SampleLight reaches a light point seen
+  // from `from` at distance^2 `dist2` and cosine `cos_y` (its normal against
+  // the ray back).
+  double LightPdfSolidAngle(int object, const Eigen::Vector3d& from, double dist2, double cos_y) const;
   Eigen::Vector3d Emitted(const Hit& hit, const Eigen::Vector3d& direction) const;
   Eigen::Vector3d DirectLight(const Eigen::Vector3d& p, const Eigen::Vector3d& n, const Eigen::Vector3d& wo,
-                              const Material& m, Rng& rng, TraceStats* stats) const;
+                              const Material& m, double u0, double u1, Rng& rng, TraceStats* stats) const;
 
   const Scene& scene_;
   TracerOptions options_;
@@ -119,7 +138,7 @@ class Tracer {
   std::vector<int> order_;            // object indices in BVH leaf order
   std::vector<int> lights_;           // emitting objects
   std::vector<double> light_cdf_;     // by area times luminance
-  std::vector<double> light_pdf_area_; // per object: the chance of picking it over its area (0: not a light)
+  std::vector<double> light_pick_;    // per object: the chance of picking it (0: not a light)
 };
 
 }  // namespace nfp::acquisition
