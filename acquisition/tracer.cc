@@ -123,16 +123,40 @@ bool RayHitsBox(const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, const Eige
 // the axis; a side point q faces it iff n(q).(from - q) > 0, i.e.
 // d cos(phi - phi0) > r), and a cap iff the point is beyond its plane. Areas
 // in m^2; all of it when nothing faces the point (inside the cylinder).
+//
+// Along the axis the side is sampled with density proportional to
+// (h^2 + (z - z0)^2)^(-3/2), z0 the point's own axial coordinate and h its
+// distance to the tangent lines, sqrt(d^2 - r^2): a diffuse point's
+// irradiance from a long tube falls as the fourth power of that distance (the
+// lamp's back plate, 17 mm above a 0.56 m tube), which uniform sampling
+// along the tube turns into fireflies. G(t) = t / sqrt(h^2 + t^2) is the
+// law's integral, so z = z0 + h g / sqrt(1 - g^2) with g uniform in
+// [G(-L - z0), G(L - z0)].
 struct CylinderView {
   double half_arc = 0.0, phi0 = 0.0;
   bool cap_low = false, cap_high = false;
   double side_area = 0.0, cap_area = 0.0, area = 0.0;
+  bool axial = false;  // false: uniform along the axis
+  double z0 = 0.0, h = 0.0, g_lo = -1.0, g_hi = 1.0, half_length = 0.0;
+
+  double AxialZ(double u) const {
+    if (!axial) return (2.0 * u - 1.0) * half_length;
+    const double g = g_lo + u * (g_hi - g_lo);
+    return std::clamp(z0 + h * g / std::sqrt(std::max(1e-300, 1.0 - g * g)), -half_length, half_length);
+  }
+  // The axial density at z relative to uniform (2 L times the density).
+  double AxialFactor(double z) const {
+    if (!axial) return 1.0;
+    const double t2 = (z - z0) * (z - z0), q = h * h + t2;
+    return 2.0 * half_length * h * h / (q * std::sqrt(q) * (g_hi - g_lo));
+  }
 };
 
 CylinderView ViewCylinder(const Object& o, const Eigen::Vector3d& from) {
   const Eigen::Vector3d q = o.world_from_local.transpose() * (from - o.center_m);
   const double r = o.radius_m, d = std::hypot(q.x(), q.y()), length = 2.0 * o.half_length_m;
   CylinderView v;
+  v.half_length = o.half_length_m;
   v.phi0 = std::atan2(q.y(), q.x());
   v.half_arc = d > r ? std::acos(r / d) : 0.0;
   v.cap_area = o.capped ? kPi * r * r : 0.0;
@@ -141,6 +165,13 @@ CylinderView ViewCylinder(const Object& o, const Eigen::Vector3d& from) {
   if (!(v.half_arc > 0.0) && !v.cap_low && !v.cap_high) {
     v.half_arc = kPi;
     v.cap_low = v.cap_high = o.capped;
+  } else if (v.half_arc > 0.0) {
+    v.h = std::sqrt(std::max(0.0, d * d - r * r));
+    v.z0 = q.z();
+    const auto big_g = [&](double t) { return t / std::sqrt(v.h * v.h + t * t); };
+    v.g_lo = big_g(-o.half_length_m - v.z0);
+    v.g_hi = big_g(o.half_length_m - v.z0);
+    v.axial = v.h > 0.0 && v.g_hi - v.g_lo > 1e-12;
   }
   v.side_area = 2.0 * v.half_arc * r * length;
   v.area = v.side_area + v.cap_area * (int(v.cap_low) + int(v.cap_high));
@@ -436,8 +467,9 @@ Tracer::LightSample Tracer::SampleLight(const Eigen::Vector3d& from, double u0, 
       s.pdf_area = p_pick / view.area;
       const double x = rng.Uniform() * view.area;
       if (x < view.side_area) {
-        const double phi = view.phi0 + (2.0 * u1 - 1.0) * view.half_arc;
-        p_local = {o.radius_m * std::cos(phi), o.radius_m * std::sin(phi), (2.0 * u0 - 1.0) * o.half_length_m};
+        const double phi = view.phi0 + (2.0 * u1 - 1.0) * view.half_arc, z = view.AxialZ(u0);
+        s.pdf_area *= view.AxialFactor(z);
+        p_local = {o.radius_m * std::cos(phi), o.radius_m * std::sin(phi), z};
         n_local = {std::cos(phi), std::sin(phi), 0.0};
       } else {
         const bool low = view.cap_low && (!view.cap_high || x < view.side_area + view.cap_area);
@@ -463,15 +495,21 @@ Tracer::LightSample Tracer::SampleLight(const Eigen::Vector3d& from, double u0, 
   return s;
 }
 
-double Tracer::LightPdfArea(int object, const Eigen::Vector3d& from) const {
+double Tracer::LightPdfArea(int object, const Eigen::Vector3d& from, const Eigen::Vector3d& point,
+                            const Eigen::Vector3d& normal) const {
   const Object& o = scene_.objects[static_cast<size_t>(object)];
   const double p_pick = light_pick_[static_cast<size_t>(object)];
-  return p_pick / (o.shape == ShapeKind::kCylinder ? ViewCylinder(o, from).area : o.area_m2());
+  if (o.shape != ShapeKind::kCylinder) return p_pick / o.area_m2();
+  const CylinderView view = ViewCylinder(o, from);
+  const Eigen::Vector3d axis = o.world_from_local.col(2);
+  const bool on_cap = std::abs(normal.dot(axis)) > 0.5;
+  return p_pick / view.area * (on_cap ? 1.0 : view.AxialFactor(axis.dot(point - o.center_m)));
 }
 
-double Tracer::LightPdfSolidAngle(int object, const Eigen::Vector3d& from, double dist2, double cos_y) const {
+double Tracer::LightPdfSolidAngle(int object, const Eigen::Vector3d& from, const Eigen::Vector3d& point,
+                                  const Eigen::Vector3d& normal, double dist2, double cos_y) const {
   if (!(cos_y > 0.0) || light_pick_[static_cast<size_t>(object)] == 0.0) return 0.0;
-  return LightPdfArea(object, from) * dist2 / cos_y;
+  return LightPdfArea(object, from, point, normal) * dist2 / cos_y;
 }
 
 Eigen::Vector3d Tracer::DirectLight(const Eigen::Vector3d& p, const Eigen::Vector3d& n, const Eigen::Vector3d& wo,
@@ -526,7 +564,8 @@ Eigen::Vector3d Tracer::Radiance(const Ray& first, Rng& rng, TraceStats* stats,
         double w = 1.0;
         if (bsdf_pdf > 0.0) {
           const double p_light =
-              LightPdfSolidAngle(hit.object, ray.origin, hit.t * hit.t, -hit.normal.dot(ray.direction));
+              LightPdfSolidAngle(hit.object, ray.origin, ray.origin + hit.t * ray.direction, hit.normal,
+                                 hit.t * hit.t, -hit.normal.dot(ray.direction));
           w = bsdf_pdf / (bsdf_pdf + p_light);
         }
         radiance += throughput.cwiseProduct(Emitted(hit, ray.direction)) * w;

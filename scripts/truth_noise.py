@@ -10,6 +10,12 @@ difference. Results are kept in WORK (one .trace.txt / .compare.txt per
 configuration, the tool's own output lines) and reused when present, since
 the reference takes about ten minutes on 2 cores.
 
+Tracer revision 2 rows (commit 451548a: Sobol dimensions 1-4 only, cylinders
+sampled over their whole area) are read from WORK/r2/, that commit's own
+outputs of this script, since the tool now traces revision 3. The reference
+is also revision 2's (both revisions are unbiased estimates of the same
+field; the reference's own noise is subtracted as before).
+
 The "before" row is the truth of `nfp simulate` at commit 8cb02c2 (jittered
 strata, 2^4 samples per cell), copied into WORK as before_jittered_s2.npy with
 its tracing time in before_jittered_s2.trace.txt (the simulate log's truth
@@ -24,8 +30,9 @@ import platform
 import subprocess
 import sys
 
-REFERENCE = (16, 1024, 0.01, 7)
-CONFIGS = [(16, 128, 0.05, 11), (16, 256, 0.03, 11)]
+REFERENCE = (16, 1024, 0.01, 7)  # revision 2, in WORK/r2
+CONFIGS_R2 = [(16, 128, 0.05, 11), (16, 256, 0.03, 11)]
+CONFIGS = [(16, 128, 0.05, 11), (16, 128, 0.02, 11), (16, 256, 0.03, 11)]
 
 
 def parse(line):
@@ -49,20 +56,26 @@ def main():
     a = ap.parse_args()
     tool = os.path.join(a.build, "bench", "truth_noise")
     os.makedirs(a.work, exist_ok=True)
-    name = lambda c: os.path.join(a.work, "lamp_%d_%d_%g" % c[:3])
+    r2 = os.path.join(a.work, "r2")
+    name = lambda c, d=a.work: os.path.join(d, "lamp_%d_%d_%g" % c[:3])
     trace = lambda c: run_once(name(c) + ".trace.txt", [tool, "trace", "lamp", "32", name(c)] + [str(x) for x in c] + ["2"])
-    ref = trace(REFERENCE)
-    ref_npy = name(REFERENCE) + ".npy"
+    ref = parse(open(name(REFERENCE, r2) + ".trace.txt").read())
+    ref_npy = name(REFERENCE, r2) + ".npy"
     rows = []
-    before = os.path.join(a.work, "before_jittered_s2")
+    before = os.path.join(r2, "before_jittered_s2")
     if os.path.exists(before + ".npy"):
         t = parse(open(before + ".trace.txt").read())
         c = run_once(before + ".compare.txt", [tool, "compare", before + ".npy", ref_npy])
         rows.append(("before: jittered strata, 16 per cell (8cb02c2)", t["seconds"], 16, None, None, c))
+    for cfg in CONFIGS_R2:
+        t = parse(open(name(cfg, r2) + ".trace.txt").read())
+        c = parse(open(name(cfg, r2) + ".compare.txt").read())
+        rows.append(("revision 2 (451548a): Sobol 1-4, first %d, max %d, target %g" % cfg[:3], t["seconds"],
+                     t["samples_per_cell"], t["noise_truth_grid"], t["noise_pipeline_grid"], c))
     for cfg in CONFIGS:
         t = trace(cfg)
         c = run_once(name(cfg) + ".compare.txt", [tool, "compare", name(cfg) + ".npy", ref_npy, name(cfg) + "_noise_variance.npy"])
-        rows.append(("Sobol, first %d, max %d, target %g" % cfg[:3], t["seconds"], t["samples_per_cell"],
+        rows.append(("revision 3: Sobol 1-8, first %d, max %d, target %g" % cfg[:3], t["seconds"], t["samples_per_cell"],
                      t["noise_truth_grid"], t["noise_pipeline_grid"], c))
     corrected = lambda d, r: math.sqrt(max(0.0, d * d - r * r))
     pct = lambda x: "-" if x is None else "%.2f %%" % (100 * x)
@@ -74,7 +87,7 @@ def main():
         "Measured by `scripts/truth_noise.py` on %s with %d CPUs (shared with other work, so times are upper bounds): "
         "the lamp's opening at 32^4, 2 threads. Estimated: the truth's own noise estimate "
         "((A - B)^2 / 4 per cell, light_field.h). Measured: RMS difference to the reference (Sobol, first %d, max %d, "
-        "target %g, seed %d: %.0f samples per cell, %.0f s, estimated noise %s at 32^4 and %s at 16x16x32x32), less the "
+        "target %g, seed %d, tracer revision 2: %.0f samples per cell, %.0f s, estimated noise %s at 32^4 and %s at 16x16x32x32), less the "
         "reference's own estimated noise in quadrature. All relative to the field's RMS."
         % (platform.machine(), os.cpu_count(), REFERENCE[0], REFERENCE[1], REFERENCE[2], REFERENCE[3],
            ref["samples_per_cell"], ref["seconds"], pct(ref["noise_truth_grid"]), pct(ref["noise_pipeline_grid"])),

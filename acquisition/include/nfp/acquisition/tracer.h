@@ -25,7 +25,8 @@ namespace nfp::acquisition {
 // instead of silently reused. Revision 1: the first tracer (NEE by uniform
 // area sampling); revision 2: MIS between light sampling and the diffuse
 // bounce (session 2, no fireflies next to emitters); revision 3: cylinders
-// sampled over the part of their surface that faces the shading point, the
+// sampled over the part of their surface that faces the shading point, along
+// the axis by the inverse cube of the distance (tracer.cc, CylinderView), the
 // light pick folded into the light sample's first uniform, and the first
 // scattering vertex's uniforms optionally given by the caller (the truth's
 // Sobol dimensions 5-8).
@@ -119,13 +120,15 @@ class Tracer {
   // A point on a light for shading point `from`, from uniforms u0 (the light
   // and the first coordinate) and u1; other choices draw from rng.
   LightSample SampleLight(const Eigen::Vector3d& from, double u0, double u1, Rng& rng) const;
-  // The area density (light choice included) of SampleLight's points on
-  // light `object` seen from `from`: uniform over the part that can face it.
-  double LightPdfArea(int object, const Eigen::Vector3d& from) const;
-  // Solid-angle density with which SampleLight reaches a light point seen
-  // from `from` at distance^2 `dist2` and cosine `cos_y` (its normal against
-  // the ray back).
-  double LightPdfSolidAngle(int object, const Eigen::Vector3d& from, double dist2, double cos_y) const;
+  // The area density (light choice included) with which SampleLight for
+  // shading point `from` reaches `point` (surface normal `normal`) on light
+  // `object`.
+  double LightPdfArea(int object, const Eigen::Vector3d& from, const Eigen::Vector3d& point,
+                      const Eigen::Vector3d& normal) const;
+  // The same per solid angle, `point` at distance^2 `dist2` and cosine
+  // `cos_y` (its normal against the ray back).
+  double LightPdfSolidAngle(int object, const Eigen::Vector3d& from, const Eigen::Vector3d& point,
+                            const Eigen::Vector3d& normal, double dist2, double cos_y) const;
   Eigen::Vector3d Emitted(const Hit& hit, const Eigen::Vector3d& direction) const;
   Eigen::Vector3d DirectLight(const Eigen::Vector3d& p, const Eigen::Vector3d& n, const Eigen::Vector3d& wo,
                               const Material& m, double u0, double u1, Rng& rng, TraceStats* stats) const;
