@@ -444,6 +444,13 @@ TEST_P(LightSamplingAgrees, ForEachShape) {
       light.center_m = {0.0, 0.25, 0.2};
       light.world_from_local = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitY()).toRotationMatrix();
       break;
+    case 8:  // a long thin tube close above the point, as the lamp's over its back plate (the axial law)
+      light.shape = ShapeKind::kCylinder;
+      light.radius_m = 0.013;
+      light.half_length_m = 0.28;
+      light.center_m = {0.03, 0.0, 0.025};
+      light.world_from_local = Eigen::AngleAxisd(std::numbers::pi / 2, Eigen::Vector3d::UnitX()).toRotationMatrix();
+      break;
     default: light.shape = ShapeKind::kRectangle; light.world_from_local = RotationFromEulerDeg({170, 0, 30}); break;
   }
   scene.objects.push_back(light);
@@ -479,11 +486,11 @@ TEST_P(LightSamplingAgrees, ForEachShape) {
 
 std::string LightShapeName(const ::testing::TestParamInfo<int>& param_info) {
   static const char* const kNames[] = {"Sphere", "Box", "Cylinder", "Tube", "Disk", "Rectangle", "CylinderEndOn",
-                                       "TubeClose"};
+                                       "TubeClose", "LongTubeClose"};
   return kNames[param_info.param];
 }
 
-INSTANTIATE_TEST_SUITE_P(Tracer, LightSamplingAgrees, ::testing::Range(0, 8), LightShapeName);
+INSTANTIATE_TEST_SUITE_P(Tracer, LightSamplingAgrees, ::testing::Range(0, 9), LightShapeName);
 
 // ---------------------------------------------------------------------------
 // Model only what a scene needs.
