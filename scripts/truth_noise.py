@@ -32,7 +32,10 @@ import sys
 
 REFERENCE = (16, 1024, 0.01, 7)  # revision 2, in WORK/r2
 CONFIGS_R2 = [(16, 128, 0.05, 11), (16, 256, 0.03, 11)]
-CONFIGS = [(16, 128, 0.05, 11), (16, 128, 0.02, 11), (16, 256, 0.03, 11)]
+CONFIGS = [(16, 128, 0.02, 11), (16, 256, 0.02, 11)]
+FRAME_SCENES = ["lamp", "spheres", "room"]
+FRAME_POSITIONS = [0, 40, 79]
+FRAME_RIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "sim_rigs", "default.yaml")
 
 
 def parse(line):
@@ -99,10 +102,35 @@ def main():
         lines.append("| %s | %.0f | %.0f | %s | %s | %s | %s |" % (
             label, sec, spc, pct(e32), pct(corrected(c["diff_truth_grid"], ref["noise_truth_grid"])), pct(e16),
             pct(corrected(c["diff_pipeline_grid"], ref["noise_pipeline_grid"]))))
+    lines += [
+        "",
+        "Frames: `truth_noise frame` renders a lamp-on frame of sim_rigs/default.yaml twice with two seeds (the "
+        "sub-pixel rays fixed, as in `nfp simulate`) and compares each pixel's path-tracing variance, (Y1 - Y2)^2 / 2, "
+        "with the sensor's (shot, read and quantisation noise) at the longest exposure of the bracket that does not "
+        "fill the well, over the pixels that see the luminaire (Y above 1 % of the frame's maximum). Ratio: tracer's "
+        "variance over sensor's.",
+        "",
+        "| scene | position | pixels | median ratio | mean ratio | pixels where the tracer's exceeds the sensor's |",
+        "|---|---:|---:|---:|---:|---:|",
+    ]
+    for scene in FRAME_SCENES:
+        for pos in FRAME_POSITIONS:
+            f = run_once(os.path.join(a.work, "frame_%s_%d.txt" % (scene, pos)),
+                         [tool, "frame", scene, FRAME_RIG, str(pos)])
+            if f["pixels"] == 0:
+                lines.append("| %s | %d | 0 | - | - | - (the luminaire is not in the frame) |" % (scene, pos))
+            else:
+                lines.append("| %s | %d | %d | %.3g | %.3g | %.1f %% |" % (
+                    scene, pos, f["pixels"], f["median_ratio"], f["mean_ratio"], 100 * f["share_above"]))
     lines += ["", "<!-- END GENERATED -->", ""]
-    with open(a.out + ".table", "w") as f:
-        f.write("\n".join(lines))
-    print("\n".join(lines))
+    # The generated block replaces its old self in --out; the prose around it stays.
+    block = "\n".join(lines[2:-1])
+    begin, end = "<!-- BEGIN GENERATED", "<!-- END GENERATED -->"
+    text = open(a.out).read() if os.path.exists(a.out) else "\n".join(lines[:2]) + "\n" + end + "\n"
+    i, j = text.index(begin), text.index(end) + len(end)
+    with open(a.out, "w") as f:
+        f.write(text[:i] + block + text[j:])
+    print(block)
 
 
 if __name__ == "__main__":
