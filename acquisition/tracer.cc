@@ -461,8 +461,8 @@ Tracer::LightSample Tracer::SampleLight(const Eigen::Vector3d& from, double u0, 
       break;
     }
     case ShapeKind::kCylinder: {
-      // Uniform over the part that can face `from` (ViewCylinder's arc and
-      // caps): the rest contributes nothing, so leaving it out is unbiased.
+      // Over the part that can face `from` only (ViewCylinder's arc and caps;
+      // the rest contributes nothing), along the axis by its inverse-cube law.
       const CylinderView view = ViewCylinder(o, from);
       s.pdf_area = p_pick / view.area;
       const double x = rng.Uniform() * view.area;

@@ -32,7 +32,7 @@ import sys
 
 REFERENCE = (16, 1024, 0.01, 7)  # revision 2, in WORK/r2
 CONFIGS_R2 = [(16, 128, 0.05, 11), (16, 256, 0.03, 11)]
-CONFIGS = [(16, 128, 0.02, 11), (16, 256, 0.02, 11)]
+CONFIGS = [(16, 16, 0, 11), (16, 128, 0.02, 11), (16, 256, 0.02, 11)]
 FRAME_SCENES = ["lamp", "spheres", "room"]
 FRAME_POSITIONS = [0, 40, 79]
 FRAME_RIG = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "sim_rigs", "default.yaml")
