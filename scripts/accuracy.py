@@ -183,7 +183,7 @@ def plot(results, work):
     n = len(results)
     script = [f"set terminal svg size {420 * n},360 font 'sans,11'", f"set output '{svg}.tmp'",
               f"set multiplot layout 1,{n}", "set logscale xy", "set xlabel 'positions'",
-              "set ylabel 'relative RMS'", "set key bottom left", "set grid"]
+              "set ylabel 'relative RMS'", "set key bottom left noenhanced", "set grid"]
     index = 0
     for scene in results:
         parts = []

@@ -48,9 +48,12 @@ constexpr double kTotalVsPredicted = 0.20;
 constexpr double kHeldOutSamplingLow = 0.2, kHeldOutSamplingHigh = 2.0;
 constexpr double kFluxTolerance = 0.01;
 // The .wlf against the field it encodes: Haar details have zero mean, so only
-// the quantization of the root changes the flux: by 3e-6 to 1.3e-4 here,
-// depending on the step the auto budget chose.
-constexpr double kCodecFluxTolerance = 1e-3;
+// the rounding of the root changes the flux, by at most half the root level's
+// quantization step (times the root's basis scale and 4 W H), which the test
+// reads from the file: the auto budget sized against the whole predicted
+// error chooses coarse steps (room: 1.06e-3 of the flux, where a fixed 1e-3
+// used to hold). This much more for the float sums.
+constexpr double kFloatSumTolerance = 1e-5;
 // Small rigs at 320 x 240. The flux needs cameras close enough in angle
 // where each scene's light field changes: the lamp meets 1 % with 30
 // positions (-0.4 %), the spheres need 200 (-0.9 %; -6.7 % with 30: their
@@ -237,7 +240,14 @@ TEST_P(Scenes, BudgetFluxAndReport) {
   double measured_sum = 0;
   for (float x : field.channel(0)) measured_sum += x;
   const double measured_lm = 4 * wlf.patch().area_m2() * measured_sum / static_cast<double>(field.samples());
-  EXPECT_NEAR(wlf_lm, measured_lm, kCodecFluxTolerance * measured_lm);
+  double root_rounding_lm = 0;
+  for (size_t tree = 0; tree < wlf.trees().size(); ++tree) {
+    const std::vector<double>& steps = wlf.quantization()[tree].level_step;
+    if (!steps.empty()) {
+      root_rounding_lm += 4 * wlf.patch().area_m2() * wlf.trees()[tree].levels().basis_scale(0) * steps[0] / 2;
+    }
+  }
+  EXPECT_NEAR(wlf_lm, measured_lm, root_rounding_lm + kFloatSumTolerance * measured_lm);
 }
 
 INSTANTIATE_TEST_SUITE_P(Pipeline, Scenes, testing::Values("lamp", "spheres", "room"),
