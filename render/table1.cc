@@ -52,8 +52,8 @@ std::string PatchKey(const Patch& p) {
 }  // namespace
 
 // Lalonde & Fournier, "Interactive Rendering of Wavelet Projected Light
-// Fields", Graphics Interface 1999, Table 1 (shared/paper/, with the notes in
-// its README: "% Size" and "% Err." are fractions; the initial size is 32^4).
+// Fields", Graphics Interface 1999, Table 1 ("% Size" and "% Err." are
+// fractions, not percentages; the initial size is 32^4: docs/table1.md).
 const std::vector<PaperTable1Scene>& PaperTable1() {
   static const std::vector<PaperTable1Scene> table = {
       {"lamp", kPaperGridSamples, 116.62,

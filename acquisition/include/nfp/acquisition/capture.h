@@ -1,5 +1,5 @@
 // Simulating a capture: a rig file and a scene in, a capture directory out,
-// laid out exactly as a real rig writes it (shared/DESIGN.md), plus truth/.
+// laid out exactly as a real rig writes it (docs/design.md), plus truth/.
 //
 //   capture.yaml               the manifest (format nearfield-capture, version 1):
 //                              rig, nominal camera, sensor, board and its mount,

@@ -1,4 +1,4 @@
-// Reading a capture directory's manifest (capture.yaml, shared/DESIGN.md):
+// Reading a capture directory's manifest (capture.yaml, docs/design.md):
 // what calibration, resampling and the pipeline know about a capture. A real
 // rig and the simulator write the same file; nothing here reads truth/.
 //

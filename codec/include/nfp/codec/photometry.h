@@ -1,6 +1,6 @@
 // Photometric answers straight from the coefficients, without a full decode.
 //
-// With the Nusselt map (shared/DESIGN.md), the flux leaving a patch is
+// With the Nusselt map (docs/design.md), the flux leaving a patch is
 // Phi = 4 W H * mean(L) over the unit 4-cube, and mean(L) is the root's smooth
 // coefficient / sqrt(N). The far-field intensity is
 // I(d) = W H cos(theta) * integral of L(u, v, d) du dv, built from the

@@ -3,7 +3,7 @@
 // Axes follow the paper's order (u, v, kappa, lambda); each size is a power of
 // two. A sample is the average of L over its cell. Dense storage is planar by
 // channel and `u` fastest within a channel:
-//   index = ((l * Nk + k) * Nv + v) * Nu + u     (see shared/DESIGN.md)
+//   index = ((l * Nk + k) * Nv + v) * Nu + u     (see docs/design.md)
 #pragma once
 
 #include <array>

@@ -1,4 +1,4 @@
-// Reference patches and the Nusselt direction map (shared/DESIGN.md).
+// Reference patches and the Nusselt direction map (docs/design.md).
 //
 // A patch is a rectangle in the luminaire (world) frame, metres: origin O,
 // unit tangent T (u axis), unit normal N (the side light leaves from),

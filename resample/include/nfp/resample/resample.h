@@ -1,5 +1,5 @@
 // Resampling: calibrated camera pixels onto the light-field grid
-// L(u, v, kappa, lambda) of a reference patch (shared/DESIGN.md), with the
+// L(u, v, kappa, lambda) of a reference patch (docs/design.md), with the
 // per-cell uncertainty and a coverage mask, ready for the codec.
 //
 // The radiance a camera pixel records is that of the ray from the patch
