@@ -15,6 +15,7 @@
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
 #include "nfp/io/npy.h"
+#include "nfp/pipeline/pipeline.h"
 #include "nfp/resample/resample.h"
 
 namespace nfp::cli {
@@ -158,13 +159,7 @@ int RunResample(const ResampleArgs& a) {
                               {"positions_used", s.positions_used},
                               {"saturated_px", s.saturated_px},
                               {"threads", s.threads},
-                              {"depth_layers", s.depth_layers},
-                              {"depth_max_m", s.depth_max_m},
-                              {"depth_range_from_data", s.depth_range_from_data},
-                              {"depth_aperture", s.depth_aperture},
-                              {"depth_median_m", s.depth_median_m},
-                              {"depth_at_patch_plane", s.depth_at_patch_plane},
-                              {"depth_at_deepest", s.depth_at_deepest}};
+                              {"depth", pipeline::DepthSummaryJson(s)}};
     WriteFileAtomic(a.json, j.dump(2) + "\n");
   }
   return 0;

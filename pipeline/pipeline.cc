@@ -388,16 +388,7 @@ class Runner {
                             {"covered_cells", s.covered_cells}, {"uncovered_cells", s.uncovered_cells},
                             {"positions_used", s.positions_used}, {"calibration_draws", options.calibration_draws},
                             {"method", resample::MethodName(options.method)}};
-      if (s.depth_layers > 0) {
-        p.resample_summary["depth"] = {{"layers", s.depth_layers},
-                                       {"max_m", s.depth_max_m},
-                                       {"step_m", s.depth_step_m},
-                                       {"range_from_data", s.depth_range_from_data},
-                                       {"aperture", s.depth_aperture},
-                                       {"median_m", s.depth_median_m},
-                                       {"at_patch_plane", s.depth_at_patch_plane},
-                                       {"at_deepest", s.depth_at_deepest}};
-      }
+      if (s.depth_layers > 0) p.resample_summary["depth"] = DepthSummaryJson(s);
       summary[n] = p.resample_summary;
       io::WriteLightFieldNpy(ws_.dir() / ("lightfield_" + n + ".npy"), p.resampled.radiance);
       io::WriteLightFieldNpy(ws_.dir() / ("noise_variance_" + n + ".npy"), p.resampled.noise_variance);
@@ -1224,6 +1215,18 @@ std::string FormatSummary(const ProcessResult& r) {
   }
   s << "  report  " << (r.out_dir / "report.html").string() << ", " << (r.out_dir / "report.json").string() << "\n";
   return s.str();
+}
+
+json DepthSummaryJson(const resample::ResampleSummary& s) {
+  if (s.depth_layers == 0) return nullptr;
+  return {{"layers", s.depth_layers},
+          {"max_m", s.depth_max_m},
+          {"step_m", s.depth_step_m},
+          {"range_from_data", s.depth_range_from_data},
+          {"aperture", s.depth_aperture},
+          {"median_m", s.depth_median_m},
+          {"at_patch_plane", s.depth_at_patch_plane},
+          {"at_deepest", s.depth_at_deepest}};
 }
 
 }  // namespace nfp::pipeline

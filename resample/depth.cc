@@ -38,6 +38,36 @@ double Median(std::vector<double> v) {
   return v[v.size() / 2];
 }
 
+// Whether px lies inside the image's bilinear lookup range.
+bool InImage(const RadianceImage& image, const Eigen::Vector2d& px) {
+  return px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= image.width - 1.0 && px.y() <= image.height - 1.0;
+}
+
+// The mean over channels of a bilinear lookup and its noise variance; false
+// outside the image or where a pixel has no usable value (NaN, which the
+// sum carries through). The sweep's inner loop: a tight form of Bilinear,
+// with the variance of the top-left pixel standing for its neighbours'.
+bool ChannelMean(const RadianceImage& image, const Eigen::Vector2d& px, float* mean, float* variance) {
+  if (!InImage(image, px)) return false;
+  const int x0 = std::min(static_cast<int>(px.x()), image.width - 2), y0 = std::min(static_cast<int>(px.y()), image.height - 2);
+  const float fx = static_cast<float>(px.x() - x0), fy = static_cast<float>(px.y() - y0);
+  float sum = 0, var = 0;
+  for (int c = 0; c < image.channels; ++c) {
+    const size_t o = image.Offset(c, x0, y0);
+    const float* row = &image.radiance[o];
+    const float top = row[0] + fx * (row[1] - row[0]);
+    const float bottom = row[image.width] + fx * (row[image.width + 1] - row[image.width]);
+    sum += top + fy * (bottom - top);
+    var += image.variance[o];
+  }
+  if (std::isnan(sum)) return false;
+  const float n = static_cast<float>(image.channels);
+  const float weights2 = ((1 - fx) * (1 - fx) + fx * fx) * ((1 - fy) * (1 - fy) + fy * fy);
+  *mean = sum / n;
+  *variance = var * weights2 / (n * n);
+  return true;
+}
+
 }  // namespace
 
 DepthSweep::DepthSweep(const acquisition::CameraIntrinsics& camera, const std::vector<CameraView>& cameras,
@@ -79,40 +109,9 @@ DepthSweep::DepthSweep(const acquisition::CameraIntrinsics& camera, const std::v
 
 bool DepthSweep::Sample(const CameraView& view, const RadianceImage& image, const Eigen::Vector3d& x, float* value,
                         float* variance) const {
-  if (!ThroughPatch(view, x)) return false;
-  const Eigen::Vector3d q = view.camera_from_luminaire * x;
-  if (!(q.z() > 0.0)) return false;
-  if ((q.head<2>() / q.z()).squaredNorm() > visibility_.max_field2) return false;
-  const Eigen::Vector2d px = visibility_.camera->Project(q);
-  if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= image.width - 1.0 && px.y() <= image.height - 1.0)) return false;
-  return Bilinear(image, px, value, variance);
+  Eigen::Vector2d px;
+  return Pixel(view, x, &px) && InImage(image, px) && Bilinear(image, px, value, variance);
 }
-
-// The mean over channels of a bilinear lookup and its noise variance; false
-// outside the image or where a pixel has no usable value (NaN, which the
-// sum carries through). The sweep's inner loop: a tight form of Bilinear,
-// with the variance of the top-left pixel standing for its neighbours'.
-static bool ChannelMean(const RadianceImage& image, const Eigen::Vector2d& px, float* mean, float* variance) {
-  if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= image.width - 1.0 && px.y() <= image.height - 1.0)) return false;
-  const int x0 = std::min(static_cast<int>(px.x()), image.width - 2), y0 = std::min(static_cast<int>(px.y()), image.height - 2);
-  const float fx = static_cast<float>(px.x() - x0), fy = static_cast<float>(px.y() - y0);
-  float sum = 0, var = 0;
-  for (int c = 0; c < image.channels; ++c) {
-    const size_t o = image.Offset(c, x0, y0);
-    const float* row = &image.radiance[o];
-    const float top = row[0] + fx * (row[1] - row[0]);
-    const float bottom = row[image.width] + fx * (row[image.width + 1] - row[image.width]);
-    sum += top + fy * (bottom - top);
-    var += image.variance[o];
-  }
-  if (std::isnan(sum)) return false;
-  const float n = static_cast<float>(image.channels);
-  const float weights2 = ((1 - fx) * (1 - fx) + fx * fx) * ((1 - fy) * (1 - fy) + fy * fy);
-  *mean = sum / n;
-  *variance = var * weights2 / (n * n);
-  return true;
-}
-
 Eigen::Vector3d DepthSweep::PointAt(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer) const {
   return PointAtDepth(p, d, depth_[static_cast<size_t>(layer)]);
 }
@@ -132,12 +131,7 @@ bool DepthSweep::ThroughPatch(const CameraView& view, const Eigen::Vector3d& x) 
 }
 
 bool DepthSweep::Pixel(const CameraView& view, const Eigen::Vector3d& x, Eigen::Vector2d* px) const {
-  if (!ThroughPatch(view, x)) return false;
-  const Eigen::Vector3d q = view.camera_from_luminaire * x;
-  if (!(q.z() > 0.0)) return false;
-  if ((q.head<2>() / q.z()).squaredNorm() > visibility_.max_field2) return false;
-  *px = visibility_.camera->Project(q);
-  return true;
+  return ThroughPatch(view, x) && visibility_.Project(view, x, px);
 }
 
 double DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const Window& window,
@@ -217,11 +211,6 @@ DepthSweep::Window DepthSweep::MakeWindow(const Eigen::Vector3d& p, const Eigen:
     window.step_b[i] = cb - c;
   }
   return window;
-}
-
-double DepthSweep::Cost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const SweepCameras& ids,
-                        const std::vector<CameraView>& views, const std::vector<RadianceImage>& images) const {
-  return LayerCost(p, d, layer, MakeWindow(p, d, ids, views), views, images);
 }
 
 int DepthSweep::ChooseAmong(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,

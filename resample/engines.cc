@@ -122,10 +122,10 @@ class InterpolationEngine : public Engine {
     const bool reuse_depth = depth_wanted_ && !depth_->depth_m.empty();
     double pilot_depth_m = 0;
     if (depth_wanted_) {
+      cell_direction_ = CellDirections();
       double range = reuse_depth ? depth_->max_depth_m : depth_max_m_;
       if (range <= 0) range = pilot_depth_m = PilotDepthRange();
-      const bool aperture = depth_aperture_;
-      sweep_.emplace(camera_, cameras_, patch_, range, depth_max_layers_, kSweepCameras, 2, aperture);
+      sweep_.emplace(camera_, cameras_, patch_, range, depth_max_layers_, kSweepCameras, 2, depth_aperture_);
       if (!reuse_depth) {
         depth_->depth_m.assign(static_cast<size_t>(points_) * nkl, 0.0f);
         depth_->max_depth_m = range;
@@ -181,7 +181,7 @@ class InterpolationEngine : public Engine {
               if (!candidates.empty()) among = &candidates;
             }
             int layer = -1;
-            depth = CellDepth(tri, point, dirs, p * nkl + kl, reuse_depth, among, coords, &layer, &depth_counts);
+            depth = CellDepth(tri, point, kl, p * nkl + kl, reuse_depth, among, coords, &layer, &depth_counts);
             if (block > 1 && rank < heads) head_layer[static_cast<size_t>(rank) * nkl + kl] = static_cast<int16_t>(layer);
           }
           for (const Eigen::Vector2d& q : dirs) {
@@ -192,10 +192,9 @@ class InterpolationEngine : public Engine {
             ++covered[static_cast<size_t>(kl)];
             if (depth > 0) {
               // Each camera where it sees the chosen depth along (P, q); a
-              // camera that does not see it there keeps its patch-plane value.
-              // A camera that does not see that point (outside the patch or
-              // its image) is left out and the others' weights renormalised;
-              // with none left, the patch-plane values stand.
+              // camera that does not see that point (outside the patch or its
+              // image) is left out and the others' weights renormalised; with
+              // none left, the patch-plane values stand.
               const Eigen::Vector3d x = sweep_->PointAtDepth(point, Direction(q), depth);
               float val[3][kMaxChannels];
               double kept = 0;
@@ -287,18 +286,14 @@ class InterpolationEngine : public Engine {
   }
 
   // One depth per (spatial point, direction cell): the sweep at the cell's
-  // mean direction (its sub-samples lie within a cell of it, where the
-  // depth barely moves), or the depth an earlier engine chose there. The
-  // patch plane (0) when that direction is outside the hull.
-  double CellDepth(const DirectionTriangulation& tri, const Eigen::Vector3d& point,
-                   const std::vector<Eigen::Vector2d>& dirs, int64_t slot, bool reuse, const std::vector<int>* among,
-                   const std::vector<std::pair<Eigen::Vector2d, int>>& coords, int* layer_out,
-                   std::vector<int64_t>* counts) const {
+  // mean direction (cell_direction_), or the depth an earlier engine chose
+  // there. The patch plane (0) when that direction is outside the hull.
+  double CellDepth(const DirectionTriangulation& tri, const Eigen::Vector3d& point, int kl, int64_t slot, bool reuse,
+                   const std::vector<int>* among, const std::vector<std::pair<Eigen::Vector2d, int>>& coords,
+                   int* layer_out, std::vector<int64_t>* counts) const {
     float& kept = depth_->depth_m[static_cast<size_t>(slot)];
     if (reuse) return kept;
-    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    for (const Eigen::Vector2d& q : dirs) mean += q;
-    mean /= static_cast<double>(dirs.size());
+    const Eigen::Vector2d& mean = cell_direction_[static_cast<size_t>(kl)];
     std::array<int, 3> cam;
     std::array<double, 3> w;
     if (!tri.Locate(mean, cam, w)) return 0.0;
@@ -311,6 +306,20 @@ class InterpolationEngine : public Engine {
     *layer_out = layer;
     kept = static_cast<float>(sweep_->depth(layer));
     return kept;
+  }
+
+  // Per direction cell, the mean of its sub-sample directions: where the
+  // sweep looks for the cell's depth (its sub-samples lie within a cell of
+  // it, where the depth barely moves). Zero for cells outside the disk.
+  std::vector<Eigen::Vector2d> CellDirections() const {
+    std::vector<Eigen::Vector2d> out(lattice_.directions.size(), Eigen::Vector2d::Zero());
+    for (size_t kl = 0; kl < out.size(); ++kl) {
+      const auto& dirs = lattice_.directions[kl];
+      if (dirs.empty()) continue;
+      for (const Eigen::Vector2d& q : dirs) out[kl] += q;
+      out[kl] /= static_cast<double>(dirs.size());
+    }
+    return out;
   }
 
   // The direction triangle's cameras, then the others nearest to q (in the
@@ -362,7 +371,7 @@ class InterpolationEngine : public Engine {
   // every kPilotStride-th spatial cell along each axis (one point in it)
   // and every kPilotStride-th direction cell, with the kPilotCameras
   // cameras nearest in direction; returns what the visits return, in a
-  // fixed order whatever the thread count (-1 / NaN results are dropped).
+  // fixed order whatever the thread count (negative results are dropped).
   template <typename Visit>
   std::vector<double> PilotRays(Visit&& visit) const {
     const GridShape& g = lattice_.shape;
@@ -380,11 +389,8 @@ class InterpolationEngine : public Engine {
         if (!Triangulate(p, tri, mu, ids, &coords)) continue;
         const Eigen::Vector3d point = lattice_.Point(patch_, u, static_cast<int>(v), 0, 0);
         for (int kl = (u / kPilotStride + static_cast<int>(v) / kPilotStride) % kPilotStride; kl < nkl; kl += kPilotStride) {
-          const auto& dirs = lattice_.directions[static_cast<size_t>(kl)];
-          if (dirs.empty()) continue;
-          Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-          for (const Eigen::Vector2d& q : dirs) mean += q;
-          mean /= static_cast<double>(dirs.size());
+          if (lattice_.directions[static_cast<size_t>(kl)].empty()) continue;
+          const Eigen::Vector2d& mean = cell_direction_[static_cast<size_t>(kl)];
           std::array<int, 3> cam;
           std::array<double, 3> w;
           if (!tri.Locate(mean, cam, w)) continue;
@@ -449,6 +455,7 @@ class InterpolationEngine : public Engine {
   int depth_max_layers_ = 32;
   bool depth_aperture_ = true;
   std::optional<DepthSweep> sweep_;  // made in Finish, once the range is known
+  std::vector<Eigen::Vector2d> cell_direction_;  // per (k, l) cell: CellDirections()
   bool angular_;  // triangulate in angular coordinates
   acquisition::CameraIntrinsics camera_;
   std::vector<CameraView> cameras_;

@@ -97,13 +97,21 @@ struct Visibility {
     max_field2 *= kFieldMargin * kFieldMargin;
   }
 
+  // Where the camera images luminaire point x (before the image bounds);
+  // false behind it or beyond the lens's field.
+  bool Project(const CameraView& view, const Eigen::Vector3d& x, Eigen::Vector2d* pixel) const {
+    const Eigen::Vector3d q = view.camera_from_luminaire * x;
+    if (!(q.z() > 0.0)) return false;
+    if ((q.head<2>() / q.z()).squaredNorm() > max_field2) return false;
+    *pixel = camera->Project(q);
+    return true;
+  }
+
   bool Sees(const CameraView& view, const Eigen::Vector3d& p, Eigen::Vector2d* pixel, Eigen::Vector2d* mu) const {
     const Eigen::Vector3d d = view.centre - p;
     if (!(d.dot(patch->normal) > 0.0)) return false;
-    const Eigen::Vector3d q = view.camera_from_luminaire * p;
-    if (!(q.z() > 0.0)) return false;
-    if ((q.head<2>() / q.z()).squaredNorm() > max_field2) return false;
-    const Eigen::Vector2d px = camera->Project(q);
+    Eigen::Vector2d px;
+    if (!Project(view, p, &px)) return false;
     if (!(px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= camera->width_px - 1.0 && px.y() <= camera->height_px - 1.0)) {
       return false;
     }
@@ -171,9 +179,6 @@ class DepthSweep {
   // is seen at no layer.
   int ChooseLayer(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,
                   const std::vector<CameraView>& views, const std::vector<RadianceImage>& images) const;
-  // The cameras' disagreement at one layer (LayerCost), for the pilots.
-  double Cost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const SweepCameras& ids,
-              const std::vector<CameraView>& views, const std::vector<RadianceImage>& images) const;
   bool aperture() const { return aperture_; }
   // The same among `candidates` alone (layers a neighbouring ray chose).
   int ChooseAmong(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,
@@ -240,7 +245,6 @@ struct DepthStore {
   std::vector<float> depth_m;  // point * (Nk * Nl) + kl; empty until chosen
   double max_depth_m = 0;      // the sweep's range, once chosen
 };
-using ImageStore = DepthStore;
 
 // `images` is needed (and filled by the caller before Finish) for
 // Method::kDepthInterpolation only.

@@ -83,4 +83,8 @@ ProcessResult Process(const std::filesystem::path& capture_dir, const PipelineCo
 // The one-screen summary of a run, for the terminal.
 std::string FormatSummary(const ProcessResult& result);
 
+// The depth sweep's summary as report.json holds it (patches[].resample.depth)
+// and `nfp resample --json` writes it; null unless the method was depth.
+nlohmann::json DepthSummaryJson(const resample::ResampleSummary& s);
+
 }  // namespace nfp::pipeline
