@@ -1,5 +1,6 @@
 // nfp resample: a capture directory and a calibration in, the light field of
 // one reference patch out, with its variance and coverage beside it.
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <memory>
@@ -16,6 +17,7 @@
 #include "nfp/core/file_io.h"
 #include "nfp/io/npy.h"
 #include "nfp/pipeline/pipeline.h"
+#include "nfp/resample/grid_support.h"
 #include "nfp/resample/resample.h"
 
 namespace nfp::cli {
@@ -144,6 +146,14 @@ int RunResample(const ResampleArgs& a) {
                 s.depth_step_m, s.depth_median_m, 100 * s.depth_at_patch_plane, 100 * s.depth_at_deepest,
                 s.depth_aperture ? "the patch an aperture (views from outside it left out)" : "an open patch (every view counts)");
   }
+  const resample::GridSupport support =
+      resample::SupportedGrid(resample::MeasureCaptureSampling(cal, patch), patch, s.depth_median_m);
+  const std::string finer = resample::FinerThanSupported(options.grid, support);
+  std::printf("  supports      %s (cameras %.1f deg apart, pixels %.2f mm on the patch, depth %.3f m: %s)%s%s\n",
+              support.finest.ToString().c_str(), support.sampling.camera_spacing_rad * 180.0 / M_PI,
+              1000.0 * support.sampling.pixel_footprint_m, support.depth_m,
+              support.angular_from_depth ? "directions resolved by the pixels at that depth" : "directions limited by the camera spacing",
+              finer.empty() ? "" : "; finer than that here: ", finer.c_str());
   std::printf("  time          %.3f s (reading images %.3f s), %d threads\n", s.seconds, s.read_seconds, s.threads);
   std::printf("  wrote         %s and its _variance, _noise_variance, _calibration_variance, _coverage .npy\n",
               out.string().c_str());
@@ -159,7 +169,8 @@ int RunResample(const ResampleArgs& a) {
                               {"positions_used", s.positions_used},
                               {"saturated_px", s.saturated_px},
                               {"threads", s.threads},
-                              {"depth", pipeline::DepthSummaryJson(s)}};
+                              {"depth", pipeline::DepthSummaryJson(s)},
+                              {"grid_support", pipeline::GridSupportJson(support, options.grid)}};
     WriteFileAtomic(a.json, j.dump(2) + "\n");
   }
   return 0;

@@ -104,6 +104,11 @@ void YamlMap::Fail(const std::string& key, const std::string& rule) const {
 
 bool YamlMap::Has(const std::string& key) const { return static_cast<bool>(node_[key]); }
 
+bool YamlMap::IsMap(const std::string& key) const {
+  const YAML::Node node = node_[key];
+  return node && node.IsMap();
+}
+
 YAML::Node YamlMap::Get(const std::string& key) const {
   const YAML::Node node = node_[key];
   if (!node) FailAt(node_, key, "", "is required");

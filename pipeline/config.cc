@@ -68,10 +68,17 @@ PipelineConfig FromYaml(const io::YamlMap& m) {
     m.Fail("format_version", "this nfp reads version " + std::to_string(kConfigFormatVersion));
   }
   c.name = m.String("name", "");
-  {
+  if (m.IsMap("grid")) {
     const io::YamlMap g = m.Map("grid");
     c.grid = GridShape{{AxisSize(g, "u"), AxisSize(g, "v"), AxisSize(g, "kappa"), AxisSize(g, "lambda")}};
     if (c.grid.samples() > (int64_t{1} << kMaxSamplesLog2)) g.Fail("", "has more than 2^28 samples");
+  } else {
+    if (m.String("grid") != "auto") m.Fail("grid", "must be a mapping {u, v, kappa, lambda} of powers of two, or auto");
+    c.grid_auto = true;
+  }
+  if (m.Has("grid_max_cells")) {
+    if (!c.grid_auto) m.Fail("grid_max_cells", "applies to grid: auto only");
+    c.grid_max_cells = m.Integer("grid_max_cells", 1 << 8, 1 << kMaxSamplesLog2);
   }
   if (m.Has("patches")) {
     c.patches = m.Strings("patches");
@@ -191,6 +198,8 @@ nlohmann::json PipelineConfig::SectionJson(const std::string& stage) const {
   }
   if (stage == "resample") {
     return {{"grid", {grid.nu(), grid.nv(), grid.nk(), grid.nl()}},
+            {"grid_auto", grid_auto},
+            {"grid_max_cells", grid_max_cells},
             {"patches", patches},
             {"method", kMethodNames[static_cast<size_t>(method)]},
             {"subsamples", subsamples_per_axis},

@@ -60,6 +60,20 @@ TEST(Config, DepthKeysReachTheResampleOptions) {
   EXPECT_EQ(ParseError(kMinimal + "resample: {spatial_subsamples: 9}\n").field, "resample.spatial_subsamples");
 }
 
+TEST(Config, GridAutoAndItsCap) {
+  const PipelineConfig c = ParsePipelineConfig("format_version: 1\ngrid: auto\ngrid_max_cells: 65536\n", "a.yaml");
+  EXPECT_TRUE(c.grid_auto);
+  EXPECT_EQ(c.grid_max_cells, 65536);
+  EXPECT_EQ(c.SectionJson("resample")["grid_auto"], true);
+  EXPECT_EQ(ParsePipelineConfig("format_version: 1\ngrid: auto\n", "a.yaml").grid_max_cells, int64_t{1} << 18);
+  EXPECT_FALSE(ParsePipelineConfig(kMinimal, "m.yaml").grid_auto);
+  const ErrorInfo bad = ParseError("format_version: 1\ngrid: fine\n");
+  EXPECT_EQ(bad.field, "grid");
+  EXPECT_NE(bad.rule.find("or auto"), std::string::npos) << bad.rule;
+  EXPECT_EQ(ParseError(kMinimal + "grid_max_cells: 4096\n").field, "grid_max_cells");  // without auto
+  EXPECT_EQ(ParseError("format_version: 1\ngrid: auto\ngrid_max_cells: 10\n").field, "grid_max_cells");
+}
+
 TEST(Config, DefaultsFromAMinimalFile) {
   const PipelineConfig c = ParsePipelineConfig(kMinimal, "min.yaml");
   EXPECT_EQ(c.grid, (GridShape{{8, 8, 16, 16}}));

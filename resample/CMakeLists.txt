@@ -2,6 +2,7 @@
 # OpenCV (Subdiv2D, imgproc) and OpenImageIO (EXR frames) are private.
 add_library(nfp_resample
   depth.cc
+  grid_support.cc
   engines.cc
   photometry.cc
   resample.cc)
@@ -13,7 +14,7 @@ target_link_libraries(nfp_resample
   PRIVATE nfp::io opencv_core opencv_imgproc OpenImageIO::OpenImageIO Threads::Threads nfp_warnings)
 
 nfp_add_test(resample_test
-  SOURCES photometry_test.cc resample_test.cc
+  SOURCES grid_support_test.cc photometry_test.cc resample_test.cc
   LIBS nfp::resample nfp::io OpenImageIO::OpenImageIO
   LABELS resample)
 if(NFP_BUILD_TESTS)

@@ -31,6 +31,7 @@ class YamlMap {
   static YamlMap LoadString(const std::string& text, const std::string& name);
 
   bool Has(const std::string& key) const;
+  bool IsMap(const std::string& key) const;  // present and a mapping (does not mark it read)
   // Required values; throw if missing, of the wrong type, non-finite or out of [lo, hi].
   double Number(const std::string& key, double lo = -std::numeric_limits<double>::max(),
                 double hi = std::numeric_limits<double>::max()) const;

@@ -50,6 +50,11 @@ struct PipelineConfig {
   std::string file;   // where it was read from ("" for defaults)
   std::string name;   // the preset's name
   GridShape grid{{16, 16, 16, 16}};
+  // grid: auto: the finest grid the capture supports (resample/grid_support.h),
+  // halved until it has at most grid_max_cells cells; resolved into `grid`
+  // when the resample stage starts.
+  bool grid_auto = false;
+  int64_t grid_max_cells = int64_t{1} << 18;
   std::vector<std::string> patches;  // empty: every patch in the manifest
 
   // calibrate

@@ -24,6 +24,7 @@
 #include "nfp/acquisition/capture_manifest.h"
 #include "nfp/calibration/calibrate.h"
 #include "nfp/pipeline/config.h"
+#include "nfp/resample/grid_support.h"
 #include "nfp/resample/resample.h"
 
 namespace nfp::pipeline {
@@ -32,7 +33,7 @@ namespace nfp::pipeline {
 // the same inputs, so that a rerun redoes it instead of reusing a stale one.
 // 2: poses predicted for unseen positions, angular triangulation, held-out
 // sampling in the predicted budget.
-inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 4";
+inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 5";
 
 // The libraries a run calls: LibraryStages() gives the real ones
 // (calibration::CalibrateCapture, resample::Resample); tests may put in
@@ -86,5 +87,9 @@ std::string FormatSummary(const ProcessResult& result);
 // The depth sweep's summary as report.json holds it (patches[].resample.depth)
 // and `nfp resample --json` writes it; null unless the method was depth.
 nlohmann::json DepthSummaryJson(const resample::ResampleSummary& s);
+
+// The grid a capture supports against the one used, as report.json holds it
+// (patches[].resample.grid_support) and `nfp resample --json` writes it.
+nlohmann::json GridSupportJson(const resample::GridSupport& support, const GridShape& used);
 
 }  // namespace nfp::pipeline

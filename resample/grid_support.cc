@@ -1,0 +1,98 @@
+// The grid a capture supports (grid_support.h has the rules).
+#include "nfp/resample/grid_support.h"
+
+#include <algorithm>
+#include <cmath>
+#include <vector>
+
+#include "nfp/core/error.h"
+
+namespace nfp::resample {
+namespace {
+
+double Median(std::vector<double> v) {
+  NFP_CHECK(!v.empty());
+  const size_t mid = v.size() / 2;
+  std::nth_element(v.begin(), v.begin() + static_cast<std::ptrdiff_t>(mid), v.end());
+  return v[mid];
+}
+
+// The largest power of two at most x, within [lo, 2^kMaxAxisLog2].
+int PowerOfTwoAtMost(double x, int lo) {
+  int n = lo;
+  while (n < (1 << kMaxAxisLog2) && 2.0 * n <= x) n *= 2;
+  return n;
+}
+
+}  // namespace
+
+CaptureSampling MeasureCaptureSampling(const calibration::Calibration& calibration, const Patch& patch) {
+  const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
+  std::vector<Eigen::Vector3d> dirs;
+  std::vector<double> footprint;
+  for (const calibration::PositionCalibration& p : calibration.positions) {
+    if (!p.used) continue;
+    const acquisition::Pose& pose = p.camera_from_luminaire;
+    const Eigen::Vector3d camera = -(pose.rotation.transpose() * pose.translation);
+    dirs.push_back((camera - centre).normalized());
+    footprint.push_back((camera - centre).norm() / calibration.camera.fx);
+  }
+  if (dirs.size() < 2) {
+    throw Error({.field = "positions", .value = std::to_string(dirs.size()) + " used",
+                 .rule = "the grid a capture supports needs at least two calibrated positions"});
+  }
+  std::vector<double> spacing;
+  for (size_t i = 0; i < dirs.size(); ++i) {
+    double nearest = M_PI;
+    for (size_t j = 0; j < dirs.size(); ++j) {
+      if (j != i) nearest = std::min(nearest, std::acos(std::clamp(dirs[i].dot(dirs[j]), -1.0, 1.0)));
+    }
+    spacing.push_back(nearest);
+  }
+  return {.cameras = static_cast<int>(dirs.size()), .camera_spacing_rad = Median(spacing),
+          .pixel_footprint_m = Median(footprint)};
+}
+
+GridSupport SupportedGrid(const CaptureSampling& sampling, const Patch& patch, double depth_m) {
+  NFP_CHECK(sampling.pixel_footprint_m > 0 && sampling.camera_spacing_rad > 0);
+  GridSupport s{.sampling = sampling, .depth_m = std::max(0.0, depth_m)};
+  const double f = sampling.pixel_footprint_m;
+  // A direction cell spans 2 / N rad at the disk's centre: N <= 2 / angle.
+  const double by_cameras = 2.0 / sampling.camera_spacing_rad;
+  const double by_depth = s.depth_m > 0 ? 2.0 * s.depth_m / f : 0.0;
+  s.angular_from_depth = by_depth > by_cameras;
+  // At least 2 per direction axis: one cell would be the whole hemisphere.
+  const int angular = PowerOfTwoAtMost(std::max(by_cameras, by_depth), 2);
+  s.finest = GridShape{{PowerOfTwoAtMost(patch.width_m / f, 1), PowerOfTwoAtMost(patch.height_m / f, 1), angular, angular}};
+  return s;
+}
+
+GridShape CapGrid(GridShape grid, int64_t max_cells, const Patch& patch) {
+  NFP_CHECK(max_cells >= 1);
+  while (grid.samples() > max_cells) {
+    const int64_t spatial = int64_t{grid.nu()} * grid.nv(), angular = int64_t{grid.nk()} * grid.nl();
+    if ((spatial >= angular && spatial > 1) || angular == 1) {
+      // The axis with the smaller cells: a 2:1 patch keeps twice the cells along its length.
+      const bool u_finer = patch.width_m / grid.nu() <= patch.height_m / grid.nv();
+      grid.size[u_finer && grid.nu() > 1 ? kAxisU : kAxisV] /= 2;
+    } else {
+      grid.size[grid.nk() >= grid.nl() ? kAxisKappa : kAxisLambda] /= 2;
+    }
+  }
+  return grid;
+}
+
+std::string FinerThanSupported(const GridShape& requested, const GridSupport& support) {
+  static const char* const kNames[] = {"u", "v", "kappa", "lambda"};
+  constexpr size_t grid_axes = kNumAxes;
+  std::string out;
+  for (size_t a = 0; a < grid_axes; ++a) {
+    if (requested.size[a] <= support.finest.size[a]) continue;
+    if (!out.empty()) out += ", ";
+    out += std::string(kNames[a]) + " " + std::to_string(requested.size[a]) + " asked, " +
+           std::to_string(support.finest.size[a]) + " supported";
+  }
+  return out;
+}
+
+}  // namespace nfp::resample
