@@ -9,6 +9,7 @@ add_library(nfp_acquisition
   gantry.cc
   light_field.cc
   poses_yaml.cc
+  positions_yaml.cc
   render.cc
   rig.cc
   scene.cc

@@ -168,6 +168,10 @@ std::vector<GantryAngles> EqualAreaPositions(Hemisphere hemisphere, int count, s
 }
 
 std::vector<GantryAngles> GantryPositions(const PositionSpec& spec) {
+  if (spec.layout == PositionLayout::kList) {
+    if (spec.list.empty()) throw Error({.field = "positions", .rule = "a list of positions must not be empty"});
+    return spec.list;
+  }
   return spec.layout == PositionLayout::kLatLon ? LatLonPositions(spec.hemisphere, spec.lat_step_deg, spec.lon_step_deg)
                                                 : EqualAreaPositions(spec.hemisphere, spec.count);
 }

@@ -5,6 +5,7 @@
 #include <functional>
 
 #include "cli/commands.h"
+#include "nfp/acquisition/positions_yaml.h"
 #include "cli/progress.h"
 #include "cli/scene_lookup.h"
 #include "nfp/acquisition/capture.h"
@@ -28,6 +29,7 @@ struct SimulateArgs {
   bool rgb = false;
   bool exr = false;
   bool no_truth = false;
+  std::string positions;  // a positions.yaml replacing the rig's layout
   int threads = 0;
 };
 
@@ -43,7 +45,12 @@ fs::path RigFile(const std::string& rig) {
 int RunSimulate(const SimulateArgs& a) {
   const fs::path scene_file = SceneFile(a.scene, "--scene");
   const fs::path rig_file = RigFile(a.rig);
-  const acquisition::RigSpec rig = acquisition::LoadRigSpec(rig_file);
+  acquisition::RigSpec rig = acquisition::LoadRigSpec(rig_file);
+  if (!a.positions.empty()) {
+    rig.positions.layout = acquisition::PositionLayout::kList;
+    rig.positions.list = acquisition::Angles(acquisition::ReadPositionsYaml(a.positions));
+    std::printf("positions %zu from %s (the rig's layout replaced)\n", rig.positions.list.size(), a.positions.c_str());
+  }
   const acquisition::Scene scene = acquisition::LoadScene(scene_file);
   acquisition::SimulateOptions options;
   options.truth_grid = MakeGridShape(a.truth_size, a.truth_size, a.truth_size, a.truth_size);
@@ -99,6 +106,7 @@ void SetupSimulate(CLI::App& app, Run& run) {
   app.add_flag("--rgb", a->rgb, "RGB luminance frames instead of photopic (Y) ones");
   app.add_flag("--exr", a->exr, "lamp-on frames as float EXR (noisy DN, not quantized)");
   app.add_flag("--no-truth", a->no_truth, "skip the true light field");
+  app.add_option("--positions", a->positions, "positions.yaml (nfp plan's output): the gantry visits these instead of the rig's layout");
   app.add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
   app.callback([&run, a] { run = [a] { return RunSimulate(*a); }; });
 }

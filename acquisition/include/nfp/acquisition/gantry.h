@@ -51,7 +51,7 @@ struct GantryAngles {
   double longitude_deg = 0;
 };
 
-enum class PositionLayout { kLatLon, kEqualArea };
+enum class PositionLayout { kLatLon, kEqualArea, kList };
 
 struct PositionSpec {
   PositionLayout layout = PositionLayout::kEqualArea;
@@ -59,6 +59,7 @@ struct PositionSpec {
   int count = 80;               // kEqualArea: the number of positions
   double lat_step_deg = 15;     // kLatLon: rings every lat_step_deg from the pole(s)
   double lon_step_deg = 30;     // kLatLon: positions every lon_step_deg on a ring
+  std::vector<GantryAngles> list;  // kList: these, in order (nfp simulate --positions)
 };
 
 // One latitude band of an equal-area layout: `count` cells of equal solid
