@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 
+#include "cli/capture_args.h"
 #include "cli/commands.h"
 #include "cli/progress.h"
 #include "nfp/acquisition/capture_manifest.h"
@@ -44,48 +45,6 @@ struct ResampleArgs {
   bool read_only = false;
   std::string json;
 };
-
-GridShape ParseGrid(const std::string& text) {
-  std::vector<int> sizes;
-  std::stringstream in(text);
-  std::string item;
-  while (std::getline(in, item, ',')) {
-    try {
-      size_t used = 0;
-      sizes.push_back(std::stoi(item, &used));
-      if (used != item.size()) throw std::invalid_argument(item);
-    } catch (const std::exception&) {
-      throw Error({.field = "--grid", .value = text, .rule = "must be N or Nu,Nv,Nk,Nl (powers of two)"});
-    }
-  }
-  if (sizes.size() == 1) sizes.assign(4, sizes[0]);
-  if (sizes.size() != 4) throw Error({.field = "--grid", .value = text, .rule = "must be N or Nu,Nv,Nk,Nl"});
-  GridShape g{{sizes[0], sizes[1], sizes[2], sizes[3]}};
-  ValidateGridShape(g, "--grid");
-  return g;
-}
-
-// "truth": the simulator's true camera and poses (evaluation only: a real
-// capture has no truth/); "nominal": the manifest's datasheet camera on the
-// nominal gantry (the uncalibrated baseline); otherwise a calibration.yaml.
-calibration::Calibration LoadCalibration(const std::string& which, const acquisition::CaptureManifest& m) {
-  std::vector<acquisition::GantryAngles> angles;
-  for (const auto& p : m.positions) angles.push_back(p.nominal_angles);
-  if (which == "truth") {
-    const acquisition::CameraPosesRecord r = acquisition::ReadCameraPosesYaml(m.directory / "truth" / "camera_poses.yaml");
-    if (r.true_camera_from_luminaire.size() != m.positions.size()) {
-      throw Error({.file = (m.directory / "truth" / "camera_poses.yaml").string(), .field = "positions",
-                   .rule = "must have one entry per capture position"});
-    }
-    return calibration::KnownCalibration(r.true_camera, r.true_camera_from_luminaire, angles);
-  }
-  if (which == "nominal") {
-    std::vector<acquisition::Pose> poses;
-    for (size_t i = 0; i < m.positions.size(); ++i) poses.push_back(m.NominalCameraFromLuminaire(i));
-    return calibration::KnownCalibration(m.nominal_camera, poses, angles);
-  }
-  return calibration::ReadCalibrationYaml(which);
-}
 
 fs::path Beside(const fs::path& output, const std::string& suffix) {
   return output.parent_path() / (output.stem().string() + suffix + ".npy");
@@ -147,12 +106,9 @@ int RunResample(const ResampleArgs& a) {
                 s.depth_aperture ? "the patch an aperture (views from outside it left out)" : "an open patch (every view counts)");
   }
   const resample::GridSupport support =
-      resample::SupportedGrid(resample::MeasureCaptureSampling(cal, patch), patch, s.depth_median_m);
+      resample::SupportedGrid(resample::MeasureCaptureSampling(cal, patch), patch);
   const std::string finer = resample::FinerThanSupported(options.grid, support);
-  std::printf("  supports      %s (cameras %.1f deg apart, pixels %.2f mm on the patch, depth %.3f m: %s)%s%s\n",
-              support.finest.ToString().c_str(), support.sampling.camera_spacing_rad * 180.0 / M_PI,
-              1000.0 * support.sampling.pixel_footprint_m, support.depth_m,
-              support.angular_from_depth ? "directions resolved by the pixels at that depth" : "directions limited by the camera spacing",
+  std::printf("  supports      %s (%s)%s%s\n", support.finest.ToString().c_str(), pipeline::GridSupportWords(support).c_str(),
               finer.empty() ? "" : "; finer than that here: ", finer.c_str());
   std::printf("  time          %.3f s (reading images %.3f s), %d threads\n", s.seconds, s.read_seconds, s.threads);
   std::printf("  wrote         %s and its _variance, _noise_variance, _calibration_variance, _coverage .npy\n",

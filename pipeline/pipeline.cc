@@ -352,43 +352,22 @@ class Runner {
     return o;
   }
 
-  // grid: auto: the finest grid every patch supports, capped. The depth it
-  // assumes comes from a pilot resampling on a coarse grid (the sweep's
-  // median depth), for the depth method only.
+  // grid: auto: the finest grid every patch supports, capped.
   void ResolveAutoGrid() {
     if (!config_.grid_auto) return;
-    const Clock::time_point start = Clock::now();
     GridShape grid{{1 << kMaxAxisLog2, 1 << kMaxAxisLog2, 1 << kMaxAxisLog2, 1 << kMaxAxisLog2}};
     for (const PatchData& p : patches_) {
-      const resample::GridSupport s = SupportFor(p.patch, PilotDepth(p.patch));
+      const resample::GridSupport s = SupportFor(p.patch);
       const GridShape capped = resample::CapGrid(s.finest, config_.grid_max_cells, p.patch);
       for (size_t a = 0; a < grid.size.size(); ++a) grid.size[a] = std::min(grid.size[a], capped.size[a]);
-      log_("  " + p.patch.name + ": the capture supports " + s.finest.ToString() + " (cameras " +
-           Fixed(s.sampling.camera_spacing_rad * 180.0 / M_PI, 1) + " deg apart, pixels " +
-           Fixed(1000.0 * s.sampling.pixel_footprint_m, 2) + " mm, depth " + Fixed(s.depth_m, 3) + " m)");
+      log_("  " + p.patch.name + ": the capture supports " + s.finest.ToString() + " (" + GridSupportWords(s) + ")");
     }
     config_.grid = grid;
-    log_("  grid: auto chose " + grid.ToString() + " (at most " + std::to_string(config_.grid_max_cells) + " cells, " +
-         Fixed(std::chrono::duration<double>(Clock::now() - start).count(), 1) + " s)");
+    log_("  grid: auto chose " + grid.ToString() + " (at most " + std::to_string(config_.grid_max_cells) + " cells)");
   }
 
-  double PilotDepth(const Patch& patch) {
-    if (config_.method != resample::Method::kDepthInterpolation) return 0.0;
-    resample::ResampleOptions o = ResampleOptionsFor(calibration_);
-    o.grid = GridShape{{8, 8, 16, 16}};
-    o.subsamples_per_axis = 1;
-    o.spatial_subsamples_per_axis = 0;
-    o.calibration_draws = 0;
-    return options_.stages
-        .resample(manifest_, calibration_, patch, o,
-                  [this, &patch](const std::string& stage, int64_t done, int64_t total) {
-                    Progress("grid: auto, pilot " + patch.name + ": " + stage, done, total);
-                  })
-        .summary.depth_median_m;
-  }
-
-  resample::GridSupport SupportFor(const Patch& patch, double depth_m) const {
-    return resample::SupportedGrid(resample::MeasureCaptureSampling(calibration_, patch), patch, depth_m);
+  resample::GridSupport SupportFor(const Patch& patch) const {
+    return resample::SupportedGrid(resample::MeasureCaptureSampling(calibration_, patch), patch);
   }
 
   void Resample() {
@@ -429,7 +408,7 @@ class Runner {
                             {"positions_used", s.positions_used}, {"calibration_draws", options.calibration_draws},
                             {"method", resample::MethodName(options.method)}};
       if (s.depth_layers > 0) p.resample_summary["depth"] = DepthSummaryJson(s);
-      const resample::GridSupport support = SupportFor(p.patch, s.depth_median_m);
+      const resample::GridSupport support = SupportFor(p.patch);
       p.resample_summary["grid_support"] = GridSupportJson(support, options.grid);
       summary[n] = p.resample_summary;
       io::WriteLightFieldNpy(ws_.dir() / ("lightfield_" + n + ".npy"), p.resampled.radiance);
@@ -450,7 +429,7 @@ class Runner {
              Pct(s.depth_at_deepest) + " at the deepest layer");
       }
       const std::string finer = resample::FinerThanSupported(options.grid, support);
-      log_("  " + n + ": the capture supports " + support.finest.ToString() +
+      log_("  " + n + ": the capture supports " + support.finest.ToString() + " (" + GridSupportWords(support) + ")" +
            (finer.empty() ? "" : "; the grid is finer than that (" + finer + "): its extra cells are interpolated"));
     }
     End("resample", key, outputs, start, summary);
@@ -1271,8 +1250,15 @@ json GridSupportJson(const resample::GridSupport& support, const GridShape& used
           {"cameras", support.sampling.cameras},
           {"camera_spacing_deg", support.sampling.camera_spacing_rad * 180.0 / M_PI},
           {"pixel_footprint_mm", 1000.0 * support.sampling.pixel_footprint_m},
-          {"depth_m", support.depth_m},
-          {"angular_limit", support.angular_from_depth ? "pixels at depth" : "camera spacing"}};
+          {"pixel_rays", support.sampling.rays}};
+}
+
+std::string GridSupportWords(const resample::GridSupport& s) {
+  char text[160];
+  std::snprintf(text, sizeof text, "%.3g pixel rays from %d cameras %.1f deg apart, pixels %.2f mm on the patch",
+                s.sampling.rays, s.sampling.cameras, s.sampling.camera_spacing_rad * 180.0 / M_PI,
+                1000.0 * s.sampling.pixel_footprint_m);
+  return text;
 }
 
 json DepthSummaryJson(const resample::ResampleSummary& s) {

@@ -166,8 +166,7 @@ TEST_F(Runner, WritesEveryOutputAndTheBudgetAddsUp) {
 }
 
 // grid: auto resolves to the capped finest grid of resample/grid_support.h
-// for the calibration the run used (patch-plane method: no pilot, depth 0),
-// and the report says what the capture supports beside the grid it used.
+// for the calibration the run used, and the report says what the capture supports beside the grid it used.
 TEST_F(Runner, GridAutoResolvesToTheCappedSupportedGrid) {
   int calibrations = 0, resamplings = 0;
   PipelineConfig c = Config();
@@ -175,14 +174,14 @@ TEST_F(Runner, GridAutoResolvesToTheCappedSupportedGrid) {
   c.grid_max_cells = 256;  // within the stand-in truth's 8x8x8x8
   const fs::path out = *root_ / "out_auto";
   Process(*root_ / "capture", c, out, StandIns(&calibrations, &resamplings));
-  EXPECT_EQ(resamplings, 3);  // no pilot for a patch-plane method
+  EXPECT_EQ(resamplings, 3);  // no pilot: the support is the calibration's geometry
 
   const acquisition::CaptureManifest m = acquisition::ReadCaptureManifest(*root_ / "capture");
   const acquisition::CameraPosesRecord r = acquisition::ReadCameraPosesYaml(m.directory / "truth/camera_poses.yaml");
   const calibration::Calibration truth = calibration::KnownCalibration(r.true_camera, r.true_camera_from_luminaire, r.angles);
   const Patch& patch = m.patches.at(0);
   const resample::GridSupport support =
-      resample::SupportedGrid(resample::MeasureCaptureSampling(truth, patch), patch, 0.0);
+      resample::SupportedGrid(resample::MeasureCaptureSampling(truth, patch), patch);
   const GridShape expected = resample::CapGrid(support.finest, 256, patch);
 
   const json report = json::parse(ReadFile(out / "report.json", 64 << 20));
@@ -191,7 +190,6 @@ TEST_F(Runner, GridAutoResolvesToTheCappedSupportedGrid) {
   const json& g = p["resample"]["grid_support"];
   EXPECT_EQ(g["used"], json({expected.nu(), expected.nv(), expected.nk(), expected.nl()}));
   EXPECT_EQ(g["finest"], json({support.finest.nu(), support.finest.nv(), support.finest.nk(), support.finest.nl()}));
-  EXPECT_EQ(g["angular_limit"], "camera spacing");
   EXPECT_EQ(g["cameras"], support.sampling.cameras);
   EXPECT_TRUE(g["finer_than_supported"].is_null());  // the cap only ever coarsens
 }

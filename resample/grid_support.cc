@@ -30,16 +30,21 @@ CaptureSampling MeasureCaptureSampling(const calibration::Calibration& calibrati
   const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
   std::vector<Eigen::Vector3d> dirs;
   std::vector<double> footprint;
+  double rays = 0;
   for (const calibration::PositionCalibration& p : calibration.positions) {
     if (!p.used) continue;
     const acquisition::Pose& pose = p.camera_from_luminaire;
-    const Eigen::Vector3d camera = -(pose.rotation.transpose() * pose.translation);
-    dirs.push_back((camera - centre).normalized());
-    footprint.push_back((camera - centre).norm() / calibration.camera.fx);
+    const Eigen::Vector3d to_camera = -(pose.rotation.transpose() * pose.translation) - centre;
+    const double cos_theta = to_camera.normalized().dot(patch.normal);
+    if (cos_theta <= 0) continue;  // behind the patch: it sees none of it
+    const double f = to_camera.norm() / calibration.camera.fx;
+    dirs.push_back(to_camera.normalized());
+    footprint.push_back(f);
+    rays += patch.area_m2() * cos_theta / (f * f);
   }
   if (dirs.size() < 2) {
-    throw Error({.field = "positions", .value = std::to_string(dirs.size()) + " used",
-                 .rule = "the grid a capture supports needs at least two calibrated positions"});
+    throw Error({.field = "positions", .value = std::to_string(dirs.size()) + " in front of the patch",
+                 .rule = "the grid a capture supports needs at least two calibrated positions that see the patch"});
   }
   std::vector<double> spacing;
   for (size_t i = 0; i < dirs.size(); ++i) {
@@ -50,21 +55,16 @@ CaptureSampling MeasureCaptureSampling(const calibration::Calibration& calibrati
     spacing.push_back(nearest);
   }
   return {.cameras = static_cast<int>(dirs.size()), .camera_spacing_rad = Median(spacing),
-          .pixel_footprint_m = Median(footprint)};
+          .pixel_footprint_m = Median(footprint), .rays = rays};
 }
 
-GridSupport SupportedGrid(const CaptureSampling& sampling, const Patch& patch, double depth_m) {
-  NFP_CHECK(sampling.pixel_footprint_m > 0 && sampling.camera_spacing_rad > 0);
-  GridSupport s{.sampling = sampling, .depth_m = std::max(0.0, depth_m)};
+GridSupport SupportedGrid(const CaptureSampling& sampling, const Patch& patch) {
+  NFP_CHECK(sampling.pixel_footprint_m > 0);
   const double f = sampling.pixel_footprint_m;
-  // A direction cell spans 2 / N rad at the disk's centre: N <= 2 / angle.
-  const double by_cameras = 2.0 / sampling.camera_spacing_rad;
-  const double by_depth = s.depth_m > 0 ? 2.0 * s.depth_m / f : 0.0;
-  s.angular_from_depth = by_depth > by_cameras;
-  // At least 2 per direction axis: one cell would be the whole hemisphere.
-  const int angular = PowerOfTwoAtMost(std::max(by_cameras, by_depth), 2);
-  s.finest = GridShape{{PowerOfTwoAtMost(patch.width_m / f, 1), PowerOfTwoAtMost(patch.height_m / f, 1), angular, angular}};
-  return s;
+  constexpr int kMaxAxis = 1 << kMaxAxisLog2;
+  const GridShape start{{PowerOfTwoAtMost(patch.width_m / f, 1), PowerOfTwoAtMost(patch.height_m / f, 1), kMaxAxis, kMaxAxis}};
+  const double cells = std::clamp(sampling.rays, 1.0, static_cast<double>(int64_t{1} << 62));
+  return {.finest = CapGrid(start, static_cast<int64_t>(cells), patch), .sampling = sampling};
 }
 
 GridShape CapGrid(GridShape grid, int64_t max_cells, const Patch& patch) {
@@ -91,6 +91,10 @@ std::string FinerThanSupported(const GridShape& requested, const GridSupport& su
     if (!out.empty()) out += ", ";
     out += std::string(kNames[a]) + " " + std::to_string(requested.size[a]) + " asked, " +
            std::to_string(support.finest.size[a]) + " supported";
+  }
+  if (static_cast<double>(requested.samples()) > support.sampling.rays) {
+    out += std::string(out.empty() ? "" : "; ") + std::to_string(requested.samples()) + " cells for " +
+           std::to_string(static_cast<int64_t>(support.sampling.rays)) + " pixel rays";
   }
   return out;
 }

@@ -44,42 +44,40 @@ calibration::Calibration Ring(double distance, double polar, int count, double f
   return c;
 }
 
-TEST(GridSupport, SpacingAndFootprintOfCamerasPlacedByHand) {
-  // 36 cameras on the equator (90 deg polar): neighbours 10 deg apart.
-  const calibration::Calibration c = Ring(2.0, M_PI / 2, 36, 1000.0);
+TEST(GridSupport, SpacingFootprintAndRaysOfCamerasPlacedByHand) {
+  // 36 cameras on a ring 60 deg from the patch normal: neighbours 10 deg
+  // apart in azimuth, sin(60 deg) * 10 deg apart as seen from the centre.
+  const double polar = M_PI / 3;
+  const calibration::Calibration c = Ring(2.0, polar, 36, 1000.0);
   const CaptureSampling s = MeasureCaptureSampling(c, TestPatch());
   EXPECT_EQ(s.cameras, 36);
-  EXPECT_NEAR(s.camera_spacing_rad, 10.0 * M_PI / 180.0, 1e-12);
+  const double chord = 2 * std::asin(std::sin(polar) * std::sin(M_PI / 36));  // the angle between neighbours
+  EXPECT_NEAR(s.camera_spacing_rad, chord, 1e-12);
   EXPECT_NEAR(s.pixel_footprint_m, 2.0 / 1000.0, 1e-15);  // D / fx
+  // Each sees the 0.256 x 0.128 m patch foreshortened by cos 60 deg, in 2 mm pixels.
+  EXPECT_NEAR(s.rays, 36 * 0.256 * 0.128 * 0.5 / (0.002 * 0.002), 1e-6);
 }
 
-TEST(GridSupport, UnusedPositionsDoNotCount) {
-  calibration::Calibration c = Ring(2.0, M_PI / 2, 36, 1000.0);
+TEST(GridSupport, UnusedAndBackFacingPositionsDoNotCount) {
+  calibration::Calibration c = Ring(2.0, M_PI / 2 - 0.1, 36, 1000.0);
   for (size_t i = 1; i < c.positions.size(); i += 2) c.positions[i].used = false;  // every other one
-  EXPECT_NEAR(MeasureCaptureSampling(c, TestPatch()).camera_spacing_rad, 20.0 * M_PI / 180.0, 1e-12);
-  for (auto& p : c.positions) p.used = false;
-  c.positions[0].used = true;
-  EXPECT_THROW(MeasureCaptureSampling(c, TestPatch()), Error);
+  EXPECT_EQ(MeasureCaptureSampling(c, TestPatch()).cameras, 18);
+  calibration::Calibration behind = Ring(2.0, M_PI - 0.3, 36, 1000.0);  // all behind the patch
+  behind.positions[0] = c.positions[0];
+  EXPECT_THROW(MeasureCaptureSampling(behind, TestPatch()), Error);  // one camera in front is not enough
 }
 
-TEST(GridSupport, TheRulesInClosedForm) {
-  const CaptureSampling s{.cameras = 80, .camera_spacing_rad = 0.25, .pixel_footprint_m = 0.001};
-  // Patch plane: spatial 0.256 / 0.001 = 256 and 0.128 / 0.001 = 128 cells;
-  // directions 2 / 0.25 = 8 cells (one camera per cell at the disk's centre).
-  GridSupport g = SupportedGrid(s, TestPatch(), 0.0);
-  EXPECT_EQ(g.finest, (GridShape{{256, 128, 8, 8}}));
-  EXPECT_FALSE(g.angular_from_depth);
-  // Light from 5 cm: 2 * 0.05 / 0.001 = 100 cells, rounded down to 64.
-  g = SupportedGrid(s, TestPatch(), 0.05);
-  EXPECT_EQ(g.finest, (GridShape{{256, 128, 64, 64}}));
-  EXPECT_TRUE(g.angular_from_depth);
-  // A depth too shallow to beat the cameras leaves them the limit: 2 * 0.003 / 0.001 = 6 < 8.
-  g = SupportedGrid(s, TestPatch(), 0.003);
-  EXPECT_EQ(g.finest.nk(), 8);
-  EXPECT_FALSE(g.angular_from_depth);
-  // Sparse cameras far away: never below 2 directions per axis, 1 cell per spatial axis.
-  g = SupportedGrid({.cameras = 3, .camera_spacing_rad = 2.0, .pixel_footprint_m = 1.0}, TestPatch(), 0.0);
-  EXPECT_EQ(g.finest, (GridShape{{1, 1, 2, 2}}));
+TEST(GridSupport, OneRayPerCellAtMost) {
+  // 1 mm pixels: spatial at most 256 x 128; 2^20 rays: then halved to 2^20
+  // cells by CapGrid's rule, which balances the spatial and direction pairs.
+  const CaptureSampling s{.cameras = 80, .camera_spacing_rad = 0.25, .pixel_footprint_m = 0.001, .rays = 1 << 20};
+  const GridSupport g = SupportedGrid(s, TestPatch());
+  EXPECT_EQ(g.finest.samples(), 1 << 20);
+  EXPECT_EQ(g.finest, (GridShape{{32, 32, 32, 32}}));
+  // Few rays of coarse pixels: the footprint limits space first (0.256 / 0.064 = 4, 0.128 / 0.064 = 2).
+  const GridSupport coarse = SupportedGrid({.cameras = 4, .camera_spacing_rad = 1, .pixel_footprint_m = 0.064, .rays = 1 << 12}, TestPatch());
+  EXPECT_EQ(coarse.finest, (GridShape{{4, 2, 16, 32}}));  // kappa halved first
+  EXPECT_LE(coarse.finest.samples(), 1 << 12);
 }
 
 TEST(GridSupport, CapHalvesTheFinerPairAndKeepsThePatchAspect) {
@@ -97,9 +95,12 @@ TEST(GridSupport, CapHalvesTheFinerPairAndKeepsThePatchAspect) {
 TEST(GridSupport, AFinerRequestIsNamedAxisByAxis) {
   GridSupport g;
   g.finest = GridShape{{64, 32, 8, 8}};
+  g.sampling.rays = 1e6;
   EXPECT_EQ(FinerThanSupported(GridShape{{32, 32, 8, 8}}, g), "");
   EXPECT_EQ(FinerThanSupported(GridShape{{16, 16, 32, 32}}, g), "kappa 32 asked, 8 supported, lambda 32 asked, 8 supported");
   EXPECT_EQ(FinerThanSupported(GridShape{{128, 32, 8, 8}}, g), "u 128 asked, 64 supported");
+  g.sampling.rays = 1000;
+  EXPECT_EQ(FinerThanSupported(GridShape{{4, 4, 8, 8}}, g), "1024 cells for 1000 pixel rays");
 }
 
 }  // namespace

@@ -12,8 +12,9 @@ interpolation, and compares each with the truth two ways:
   - on the truth's own 32x32x32x32 grid (the result held constant over each
     of its cells): how much of the light field the grid captures at all.
 A grid finer than the capture supports gains little on the second and loses
-on the first. Each resampling's `nfp resample --json` also says which grid
-the capture supports (resample/grid_support.h), shown beside the table.
+on the first. `nfp resample --json` also says which grid the capture
+supports (resample/grid_support.h: one pixel ray per cell), shown above each
+table.
 
 Usage: scripts/grid_support.py [--build-dir build] [--work /tmp/nfp_accuracy]
                                [--out docs/resample.md] [--positions 80,320]
@@ -150,8 +151,9 @@ def write_doc(tables, args):
         lines += [f"**{scene}, {positions} positions**", ""]
         for method, s in supports.items():
             f = "x".join(str(x) for x in s["finest"])
-            lines.append(f"- {method}: supports {f} (cameras {s['camera_spacing_deg']:.1f} deg apart, pixels "
-                         f"{s['pixel_footprint_mm']:.2f} mm, depth {s['depth_m']:.3f} m: {s['angular_limit']})")
+            lines.append(f"- supports {f}: {s['pixel_rays']:.3g} pixel rays from {s['cameras']} cameras "
+                         f"{s['camera_spacing_deg']:.1f} deg apart, pixels {s['pixel_footprint_mm']:.2f} mm on the patch")
+            break  # the same for every method: the calibration's geometry
         lines += ["", f"| grid | depth: own cells | depth: on {truth_grid} | interpolate: own cells | "
                       f"interpolate: on {truth_grid} | depth time (s) |",
                   "|---|---|---|---|---|---|"]

@@ -91,5 +91,7 @@ nlohmann::json DepthSummaryJson(const resample::ResampleSummary& s);
 // The grid a capture supports against the one used, as report.json holds it
 // (patches[].resample.grid_support) and `nfp resample --json` writes it.
 nlohmann::json GridSupportJson(const resample::GridSupport& support, const GridShape& used);
+// The same in words: "1.05e+06 pixel rays from 80 cameras 16.0 deg apart, ...".
+std::string GridSupportWords(const resample::GridSupport& support);
 
 }  // namespace nfp::pipeline

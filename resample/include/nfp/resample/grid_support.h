@@ -1,22 +1,21 @@
-// The grid a capture supports: from the cameras' spacing, their pixels'
-// footprint on the patch and the depth the light comes from, the finest
-// (u, v, kappa, lambda) grid whose cells the capture's samples resolve
+// The grid a capture supports: how many cells its pixels can measure
 // (docs/resample.md, "The grid the capture supports").
 //
-// Spatial: a cell needs at least one pixel footprint f = D / fx (D the
-// camera's distance to the patch centre, median over the used cameras):
-// N_u <= W / f, N_v <= H / f.
-// Angular: a direction cell spans 2 / N radians at the disk's centre (the
-// Nusselt map, docs/design.md). Two routes resolve directions:
-//   - the cameras themselves, one per direction: 2 / N >= the median angle
-//     between neighbouring cameras seen from the patch centre;
-//   - with depth-aware resampling, light from a depth z behind the patch:
-//     directions delta apart meet that depth z * delta apart, resolved by the
-//     images if z * delta >= f, so 2 / N >= f / z (z the median depth the
-//     images chose; 0, and so no such route, for patch-plane methods).
-// The finer of the two, each axis rounded down to a power of two. These are
-// sampling limits, not guarantees of accuracy: docs/resample.md measures
-// error against grid on the test scenes.
+// Every pixel that sees the patch measures one ray, one point and one
+// direction of L(u, v, kappa, lambda). The capture holds
+// R = sum over the used cameras in front of the patch of W H cos(theta) / f^2
+// such rays, f = D / fx the camera's pixel footprint at its distance D and
+// theta its angle from the patch normal (the patch's foreshortened area in
+// pixels). A grid with more cells than R has cells no ray falls in: they are
+// interpolated, not measured. Spatially, a cell narrower than the median
+// footprint is below what any camera resolves.
+//
+// The finest supported grid: spatial axes at one median footprint per cell
+// (N_u <= W / f, N_v <= H / f), then halved with the direction axes by
+// CapGrid's rule until the grid has at most R cells. It is a sampling limit,
+// not an accuracy guarantee: docs/resample.md measures error against grid on
+// the test scenes (there, the grids at this limit were the most accurate of
+// those tried, and finer direction axes paid more than finer spatial ones).
 #pragma once
 
 #include <cstdint>
@@ -29,34 +28,35 @@
 namespace nfp::resample {
 
 struct CaptureSampling {
-  int cameras = 0;                // used positions
+  int cameras = 0;                // used positions in front of the patch
   double camera_spacing_rad = 0;  // median angle to the nearest other camera, seen from the patch centre
-  double pixel_footprint_m = 0;   // median D / fx over the used cameras
+  double pixel_footprint_m = 0;   // median D / fx over those cameras
+  double rays = 0;                // R: pixels that see the patch, over all of them
 };
 
 // From the used positions of `calibration` (their camera centres) and its
-// intrinsics. Throws nfp::Error with fewer than two used positions.
+// intrinsics. Throws nfp::Error with fewer than two used positions in front
+// of the patch.
 CaptureSampling MeasureCaptureSampling(const calibration::Calibration& calibration, const Patch& patch);
 
 struct GridSupport {
   GridShape finest{{1, 1, 1, 1}};
   CaptureSampling sampling;
-  double depth_m = 0;              // the depth it assumed (0: patch plane)
-  bool angular_from_depth = false; // the angular limit is the pixels at depth, not the camera spacing
 };
 
-// The finest grid `sampling` supports on `patch` for light from `depth_m`
-// behind it (0 for the patch-plane methods).
-GridSupport SupportedGrid(const CaptureSampling& sampling, const Patch& patch, double depth_m);
+// The finest grid `sampling` supports on `patch` (the header comment).
+GridSupport SupportedGrid(const CaptureSampling& sampling, const Patch& patch);
 
 // `grid` halved until it has at most `max_cells` cells: the pair (spatial or
-// angular) with more cells first, spatial on a tie (cheaper to resample, and
-// on the test scenes 32x32x16x16 and 16x16x32x32 are as accurate), within the
-// pair the axis with the smaller cells (metres on `patch`). Never below 1.
+// angular) with more cells first, spatial on a tie (on the test scenes
+// 32x32x16x16 and 16x16x32x32 are as accurate, and fewer spatial cells are
+// cheaper to resample), within the pair the axis with the smaller cells
+// (metres on `patch`; kappa before lambda). Never below 1 per axis.
 GridShape CapGrid(GridShape grid, int64_t max_cells, const Patch& patch);
 
-// The axes of `requested` finer than `support` allows, in words ("kappa,
-// lambda: 32 asked, 8 supported"), or "" if none.
+// The axes of `requested` finer than `support` allows, in words ("kappa
+// 32 asked, 8 supported, ..."), or "" if none; a request with more cells
+// than the capture has rays is named as such.
 std::string FinerThanSupported(const GridShape& requested, const GridSupport& support);
 
 }  // namespace nfp::resample
