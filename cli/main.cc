@@ -23,6 +23,8 @@ constexpr Command kCommands[] = {
     {"decode", "Expand a .wlf file into a dense light field (.npy or .exr atlas)", nfp::cli::SetupDecode},
     {"info", "Describe a .wlf file: grid, coefficients, bytes, error, flux", nfp::cli::SetupInfo},
     {"eval", "Evaluate a .wlf file at points (u, v, kappa, lambda) from a .npy", nfp::cli::SetupEval},
+    {"plan", "Plan gantry positions where a first capture under-samples the light field (positions.yaml)",
+     nfp::cli::SetupPlan},
     {"process", "Calibrate, resample, encode and report a capture directory (cached stages)", nfp::cli::SetupProcess},
     {"render", "Render a perspective view of a .wlf luminaire (beside a dense truth, optionally)", nfp::cli::SetupRender},
     {"resample", "Resample a calibrated capture onto a patch's light-field grid", nfp::cli::SetupResample},
