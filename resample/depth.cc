@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "nfp/core/error.h"
+#include "nfp/resample/grid_support.h"
 #include "resample/internal.h"
 
 namespace nfp::resample::internal {
@@ -78,23 +79,16 @@ DepthSweep::DepthSweep(const acquisition::CameraIntrinsics& camera, const std::v
   NFP_CHECK(sweep_cameras >= 3 && sweep_cameras <= kMaxSweepCameras);
   NFP_CHECK(min_seen >= 2 && min_seen <= sweep_cameras);
   const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
-  std::vector<double> distance, spacing;
+  std::vector<double> distance;
   std::vector<Eigen::Vector3d> dirs;
   for (const CameraView& c : cameras) {
     distance.push_back((c.centre - centre).norm());
     dirs.push_back((c.centre - centre).normalized());
   }
-  for (size_t i = 0; i < dirs.size(); ++i) {
-    double nearest = M_PI;
-    for (size_t j = 0; j < dirs.size(); ++j) {
-      if (j != i) nearest = std::min(nearest, std::acos(std::clamp(dirs[i].dot(dirs[j]), -1.0, 1.0)));
-    }
-    if (dirs.size() > 1) spacing.push_back(nearest);
-  }
   const double D = std::max(Median(distance), 1e-6);
   // Nearest-neighbour angle, as seen from the patch centre; with a single
   // camera there is no parallax to resolve and the layers are spaced evenly.
-  const double dtheta = spacing.empty() ? 0.0 : Median(spacing);
+  const double dtheta = MedianNearestAngle(dirs);
   const double zmax = max_depth_m > 0 ? max_depth_m : 0.5 * std::max(patch.width_m, patch.height_m);
   const double wmax = zmax / (zmax + D);
   // One pixel of parallax between neighbouring cameras: fx * dtheta * w.

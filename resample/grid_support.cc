@@ -26,6 +26,19 @@ int PowerOfTwoAtMost(double x, int lo) {
 
 }  // namespace
 
+double MedianNearestAngle(const std::vector<Eigen::Vector3d>& directions) {
+  if (directions.size() < 2) return 0.0;
+  std::vector<double> nearest;
+  for (size_t i = 0; i < directions.size(); ++i) {
+    double best = M_PI;
+    for (size_t j = 0; j < directions.size(); ++j) {
+      if (j != i) best = std::min(best, std::acos(std::clamp(directions[i].dot(directions[j]), -1.0, 1.0)));
+    }
+    nearest.push_back(best);
+  }
+  return Median(nearest);
+}
+
 CaptureSampling MeasureCaptureSampling(const calibration::Calibration& calibration, const Patch& patch) {
   const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
   std::vector<Eigen::Vector3d> dirs;
@@ -46,15 +59,7 @@ CaptureSampling MeasureCaptureSampling(const calibration::Calibration& calibrati
     throw Error({.field = "positions", .value = std::to_string(dirs.size()) + " in front of the patch",
                  .rule = "the grid a capture supports needs at least two calibrated positions that see the patch"});
   }
-  std::vector<double> spacing;
-  for (size_t i = 0; i < dirs.size(); ++i) {
-    double nearest = M_PI;
-    for (size_t j = 0; j < dirs.size(); ++j) {
-      if (j != i) nearest = std::min(nearest, std::acos(std::clamp(dirs[i].dot(dirs[j]), -1.0, 1.0)));
-    }
-    spacing.push_back(nearest);
-  }
-  return {.cameras = static_cast<int>(dirs.size()), .camera_spacing_rad = Median(spacing),
+  return {.cameras = static_cast<int>(dirs.size()), .camera_spacing_rad = MedianNearestAngle(dirs),
           .pixel_footprint_m = Median(footprint), .rays = rays};
 }
 

@@ -19,13 +19,20 @@
 #pragma once
 
 #include <cstdint>
+#include <Eigen/Core>
 #include <string>
+#include <vector>
 
 #include "nfp/calibration/calibration.h"
 #include "nfp/core/grid.h"
 #include "nfp/core/patch.h"
 
 namespace nfp::resample {
+
+// The camera spacing: the median over `directions` (unit vectors, cameras
+// seen from one point) of the angle to the nearest other one, radians; 0 for
+// fewer than two. The depth sweep spaces its layers by it too.
+double MedianNearestAngle(const std::vector<Eigen::Vector3d>& directions);
 
 struct CaptureSampling {
   int cameras = 0;                // used positions in front of the patch
