@@ -1,20 +1,27 @@
 #!/usr/bin/env bash
 # Installs every Debian 12 package nearfield needs. Idempotent, non-interactive.
-# Usage: scripts/setup.sh   (as root, or with sudo available)
+# Usage: scripts/setup.sh [--demo]   (as root, or with sudo available)
+#   --demo: only what building and running the nfp tool needs (scripts/demo.sh);
+#           without it, also the tests', benchmarks' and fuzzers' packages.
 set -euo pipefail
 
-packages=(
+packages=(                        # the nfp tool: build and run
   build-essential cmake ninja-build pkg-config git
-  clang libclang-rt-14-dev        # sanitizer and libFuzzer builds
   libeigen3-dev libyaml-cpp-dev libcli11-dev nlohmann-json3-dev
-  libzstd-dev libxxhash-dev libzfp-dev
-  libopenimageio-dev openimageio-tools
+  libzstd-dev libxxhash-dev
+  libopenimageio-dev
   libopencv-dev libceres-dev
-  libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox                     # the report's plots (SVG)
   ccache                          # faster rebuilds (used when present)
-  python3
 )
+if [ "${1:-}" != "--demo" ]; then
+  packages+=(                     # tests, benchmarks, fuzzing, generated docs
+    clang libclang-rt-14-dev      # sanitizer and libFuzzer builds
+    libzfp-dev openimageio-tools
+    libgtest-dev libgmock-dev libbenchmark-dev
+    python3
+  )
+fi
 
 missing=()
 for p in "${packages[@]}"; do

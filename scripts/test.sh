@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# Quick start, command 2: install what is needed, build, run every test:
+# Quick start, command 2: install what is needed, build, run every test
+# (build/ as scripts/demo.sh left it: the same flags, so what it built is reused):
 # the full suite, then the codec and core suites again under ASan + UBSan,
 # then a short libFuzzer run over the file readers (scripts/fuzz.sh).
 set -euo pipefail
@@ -9,10 +10,8 @@ bash scripts/build.sh
 ctest --test-dir build --output-on-failure --parallel "$(nproc)"
 
 echo "== sanitizer build (ASan + UBSan): codec and core tests"
-werror=OFF
-[ "${CI:-}" = "true" ] && werror=ON
 cmake -S . -B build-asan -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DNFP_SANITIZE=ON \
-  -DNFP_BUILD_BENCH=OFF -DNFP_WERROR="${NFP_WERROR:-$werror}" >/dev/null
+  -DNFP_BUILD_BENCH=OFF -DNFP_WERROR="${NFP_WERROR:-ON}" >/dev/null
 cmake --build build-asan --parallel "$(nproc)" --target codec_test core_test
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" -L 'codec|core'
