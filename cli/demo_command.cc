@@ -9,6 +9,7 @@
 #include <functional>
 
 #include "cli/commands.h"
+#include "cli/data_lookup.h"
 #include "cli/process_support.h"
 #include "cli/progress.h"
 #include "nfp/acquisition/capture.h"
@@ -42,9 +43,8 @@ struct TemporaryDir {
 
 int RunDemo(const DemoArgs& a) {
   const auto start = std::chrono::steady_clock::now();
-  const fs::path source(NFP_SOURCE_DIR);
-  const fs::path rig_file = source / "sim_rigs/default.yaml";
-  const fs::path scene_file = source / "configs/scenes/lamp.yaml";
+  const fs::path rig_file = DataDir() / "sim_rigs/default.yaml";
+  const fs::path scene_file = DataDir() / "configs/scenes/lamp.yaml";
   TemporaryDir temporary;
   fs::path capture = a.capture;
   if (capture.empty()) {
@@ -54,7 +54,7 @@ int RunDemo(const DemoArgs& a) {
   }
   // The configuration first: a bad one fails before a minute of simulation.
   pipeline::PipelineConfig config =
-      pipeline::LoadPipelineConfig(pipeline::FindConfigFile(a.config, source / "configs"));
+      pipeline::LoadPipelineConfig(ConfigFile(a.config));
   config.threads = a.threads;
 
   if (fs::exists(capture / "capture.yaml")) {

@@ -18,6 +18,7 @@ struct Command {
 constexpr Command kCommands[] = {
     {"calibrate", "Calibrate the camera and gantry poses from a capture (or a folder of board photos)",
      nfp::cli::SetupCalibrate},
+    {"data", "Say where the presets, scenes and rigs are found, and list them by name", nfp::cli::SetupData},
     {"demo", "The whole job: simulate the default rig and the lamp, process it, write the .wlf and the report", nfp::cli::SetupDemo},
     {"encode", "Compress a dense light field (.npy or .exr atlas) into a .wlf file", nfp::cli::SetupEncode},
     {"decode", "Expand a .wlf file into a dense light field (.npy or .exr atlas)", nfp::cli::SetupDecode},

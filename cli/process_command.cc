@@ -5,6 +5,7 @@
 #include <mutex>
 
 #include "cli/commands.h"
+#include "cli/data_lookup.h"
 #include "cli/process_support.h"
 #include "cli/progress.h"
 #include "nfp/pipeline/config.h"
@@ -24,7 +25,7 @@ struct ProcessArgs {
 
 int RunProcess(const ProcessArgs& a) {
   pipeline::PipelineConfig config =
-      pipeline::LoadPipelineConfig(pipeline::FindConfigFile(a.config, fs::path(NFP_SOURCE_DIR) / "configs"));
+      pipeline::LoadPipelineConfig(ConfigFile(a.config));
   if (a.threads >= 0) config.threads = a.threads;
   std::optional<pipeline::BudgetChoice> budget;
   if (!a.budget.empty()) budget = pipeline::ParseBudgetSpec(a.budget);

@@ -6,7 +6,7 @@
 
 #include "cli/commands.h"
 #include "cli/progress.h"
-#include "cli/scene_lookup.h"
+#include "cli/data_lookup.h"
 #include "nfp/acquisition/capture.h"
 #include "nfp/core/error.h"
 
@@ -30,15 +30,6 @@ struct SimulateArgs {
   bool no_truth = false;
   int threads = 0;
 };
-
-// A relative rig path that is not found here is looked up in the source tree,
-// so the default works from any directory.
-fs::path RigFile(const std::string& rig) {
-  const fs::path path(rig);
-  if (fs::exists(path) || path.is_absolute()) return path;
-  const fs::path in_source = fs::path(NFP_SOURCE_DIR) / path;
-  return fs::exists(in_source) ? in_source : path;
-}
 
 int RunSimulate(const SimulateArgs& a) {
   const fs::path scene_file = SceneFile(a.scene, "--scene");
@@ -79,7 +70,7 @@ int RunSimulate(const SimulateArgs& a) {
 
 void SetupSimulate(CLI::App& app, Run& run) {
   auto a = std::make_shared<SimulateArgs>();
-  app.add_option("--rig", a->rig, "rig file (sim_rigs/*.yaml)")->capture_default_str();
+  app.add_option("--rig", a->rig, "rig file or the name of one in sim_rigs/ (default)")->capture_default_str();
   app.add_option("--scene", a->scene, "scene: spheres, lamp, room, or a .yaml path")->capture_default_str();
   app.add_option("-o,--output", a->output, "capture directory to create")->required();
   app.add_option("--truth-size", a->truth_size, "true light field samples per axis")

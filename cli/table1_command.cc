@@ -14,7 +14,7 @@
 
 #include "cli/commands.h"
 #include "cli/progress.h"
-#include "cli/scene_lookup.h"
+#include "cli/data_lookup.h"
 #include "nfp/acquisition/light_field.h"
 #include "nfp/acquisition/scene.h"
 #include "nfp/core/error.h"

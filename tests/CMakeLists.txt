@@ -18,3 +18,10 @@ if(TARGET pipeline_e2e_test)
   target_include_directories(pipeline_e2e_test PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(pipeline_e2e_test PRIVATE NFP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()
+
+# cmake --install: the installed nfp finds its presets, scenes and rigs from any directory.
+if(NFP_BUILD_TESTS)
+  add_test(NAME CliInstall.FindsItsDataFromAnyDirectory
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(CliInstall.FindsItsDataFromAnyDirectory PROPERTIES LABELS e2e)
+endif()

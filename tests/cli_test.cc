@@ -131,6 +131,24 @@ TEST_F(Cli, SimulateRejectsABadRigFileByLineAndCreatesNothing) {
   EXPECT_NE(scene.output.find("no_such_scene"), std::string::npos) << scene.output;
 }
 
+// A build-tree nfp finds its presets, scenes and rigs in the source tree from
+// any directory (an installed one beside itself: CliInstall in ctest), and
+// names a rig that matches no file.
+TEST_F(Cli, FindsItsDataByNameFromAnyDirectory) {
+  const Result data = test_support::RunCommand("cd " + dir_.string() + " && " NFP_BINARY, "data");
+  ASSERT_EQ(data.status, 0) << data.output;
+  const std::string source = fs::path(NFP_SIM_RIGS_DIR).parent_path().string();
+  EXPECT_NE(data.output.find("data     " + source + "\n"), std::string::npos) << data.output;
+  EXPECT_NE(data.output.find("presets  accurate balanced fast\n"), std::string::npos) << data.output;
+  EXPECT_NE(data.output.find("scenes   lamp room spheres\n"), std::string::npos) << data.output;
+  EXPECT_NE(data.output.find("rigs     default\n"), std::string::npos) << data.output;
+  const Result rig = Nfp("simulate --rig no_such_rig --scene lamp -o " + Path("cap"));
+  EXPECT_EQ(rig.status, 1);
+  EXPECT_NE(rig.output.find("--rig"), std::string::npos) << rig.output;
+  EXPECT_NE(rig.output.find("no_such_rig"), std::string::npos) << rig.output;
+  EXPECT_FALSE(fs::exists(Path("cap")));
+}
+
 TEST_F(Cli, ResampleWritesTheLightFieldItsVarianceAndCoverage) {
   // The default rig shrunk to 6 positions at 160 x 120 with one exposure.
   std::string rig = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
