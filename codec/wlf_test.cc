@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -10,10 +11,11 @@
 
 #include "nfp/core/error.h"
 #include "nfp/core/synthetic.h"
+#include "nfp/test_support/temp_path.h"
 #include "wlf_testing.h"
 
-#ifndef NFP_WLF_REGRESSIONS_DIR
-#error "NFP_WLF_REGRESSIONS_DIR must name fuzz/regressions"
+#if !defined(NFP_WLF_REGRESSIONS_DIR) || !defined(NFP_WLF_CORPUS_DIR)
+#error "NFP_WLF_REGRESSIONS_DIR and NFP_WLF_CORPUS_DIR must name fuzz/regressions and fuzz/corpus"
 #endif
 
 namespace nfp::codec {
@@ -127,7 +129,7 @@ TEST(Wlf, UniformStepRoundTripsAndFileRoundTrips) {
   const CompressedLightField field =
       CompressedLightField::Encode(BaffledLampLightField(MakeGridShape(8, 8, 8, 8), 3), options);
   const std::filesystem::path path =
-      std::filesystem::path(::testing::TempDir()) / "wlf_test_uniform_step.wlf";
+      test_support::UniqueTempPath("nfp_wlf_test_uniform_step.wlf");
   const uint64_t size = WriteWlf(path, field);
   EXPECT_EQ(size, std::filesystem::file_size(path));
   ExpectSameField(field, ReadWlf(path));
@@ -313,22 +315,48 @@ TEST(WlfErrors, RejectsABadZstdLevel) {
 
 // Every input a fuzzer found: it must throw an nfp::Error or parse, as found
 // and with its checksums repaired (how the harness runs it).
-TEST(WlfRegressions, ParseOrThrow) {
-  int files = 0;
-  for (const auto& entry : std::filesystem::directory_iterator(NFP_WLF_REGRESSIONS_DIR)) {
-    if (!entry.is_regular_file() || entry.path().filename() == ".gitkeep") continue;
-    SCOPED_TRACE(entry.path().string());
-    std::ifstream in(entry.path(), std::ios::binary);
-    const std::string bytes((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
-    for (const std::string& b : {bytes, RepairWlfChecksums(bytes)}) {
-      try {
-        ParseWlf(b, entry.path().string());
-      } catch (const Error&) {
-      }
-    }
-    ++files;
+// The .wlf files in `dir`, sorted by name.
+std::vector<std::filesystem::path> WlfFilesIn(const std::filesystem::path& dir) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    if (entry.is_regular_file() && entry.path().extension() == ".wlf") files.push_back(entry.path());
   }
-  RecordProperty("files", files);
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+std::string FileBytes(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  return std::string((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+}
+
+// Every committed regression input (fuzz/make_wlf_regressions.py writes one
+// per defect; crashes the fuzzer finds join them) is rejected with an
+// nfp::Error naming its section and rule, as found and with its checksums
+// repaired, so the defect itself is caught, not only the checksum.
+TEST(WlfRegressions, EveryRegressionIsRejected) {
+  const std::vector<std::filesystem::path> files = WlfFilesIn(NFP_WLF_REGRESSIONS_DIR);
+  ASSERT_GE(files.size(), 13u) << "fuzz/regressions/ lost its inputs";
+  for (const std::filesystem::path& path : files) {
+    SCOPED_TRACE(path.filename().string());
+    const std::string bytes = FileBytes(path);
+    EXPECT_FALSE(Parses(bytes));
+    EXPECT_FALSE(Parses(RepairWlfChecksums(bytes)));
+  }
+}
+
+// The fuzzer's seeds are valid files: each parses unchanged (repairing their
+// checksums changes nothing), knows its own size, and evaluates.
+TEST(WlfRegressions, EverySeedParses) {
+  const std::vector<std::filesystem::path> files = WlfFilesIn(NFP_WLF_CORPUS_DIR);
+  ASSERT_GE(files.size(), 5u) << "fuzz/corpus/ lost its seeds";
+  for (const std::filesystem::path& path : files) {
+    SCOPED_TRACE(path.filename().string());
+    const std::string bytes = FileBytes(path);
+    EXPECT_EQ(RepairWlfChecksums(bytes), bytes);
+    EXPECT_TRUE(Parses(bytes));
+    EXPECT_EQ(ReadWlf(path).stats().file_bytes, uint64_t{bytes.size()});
+  }
 }
 
 }  // namespace

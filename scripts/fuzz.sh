@@ -12,8 +12,8 @@
 # A crash leaves its input in build-fuzz/artifacts/; commit it to the
 # fuzzer's regressions directory with the fix (the reader's own test replays
 # them: codec_test's WlfRegressions, acquisition_capture_test's
-# ManifestRegressions, calibration_test's CalibrationYamlRegressions,
-# pipeline_test's ConfigRegressions).
+# ManifestFuzz, calibration_test's CalibrationYamlFuzz, pipeline_test's
+# ConfigFuzz). fuzz/make_wlf_regressions.py writes the hand-made .wlf ones.
 set -euo pipefail
 
 seconds="${1:-60}"
