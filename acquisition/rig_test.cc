@@ -14,6 +14,7 @@
 
 #include "nfp/acquisition/poses_yaml.h"
 #include "nfp/core/error.h"
+#include "nfp/test_support/temp_path.h"
 
 namespace nfp::acquisition {
 namespace {
@@ -184,7 +185,7 @@ constexpr double kRoundTripTolerance = 1e-14;  // worst case, radians or metres
 
 TEST(PosesYaml, OpenCVFileStorageReadsIt) {
   const CameraPosesRecord record = SampleRecord();
-  const auto path = std::filesystem::path(::testing::TempDir()) / "nfp_camera_poses.yaml";
+  const auto path = test_support::UniqueTempPath("nfp_camera_poses.yaml");
   WriteCameraPosesYaml(path, record);
   cv::FileStorage fs(path.string(), cv::FileStorage::READ);
   ASSERT_TRUE(fs.isOpened());
@@ -220,11 +221,13 @@ TEST(PosesYaml, OpenCVFileStorageReadsIt) {
       for (int c = 0; c < 3; ++c) EXPECT_NEAR(rotation.at<double>(r, c), pose.rotation(r, c), kRoundTripTolerance);
     }
   }
+  fs.release();
+  std::filesystem::remove(path);
 }
 
 TEST(PosesYaml, PlainReaderRoundTrips) {
   const CameraPosesRecord record = SampleRecord();
-  const auto path = std::filesystem::path(::testing::TempDir()) / "nfp_camera_poses_rt.yaml";
+  const auto path = test_support::UniqueTempPath("nfp_camera_poses_rt.yaml");
   WriteCameraPosesYaml(path, record);
   const CameraPosesRecord back = ReadCameraPosesYaml(path);
   EXPECT_EQ(back.true_camera.fx, record.true_camera.fx);
@@ -237,6 +240,7 @@ TEST(PosesYaml, PlainReaderRoundTrips) {
                 0, kRoundTripTolerance);
     EXPECT_EQ(back.nominal_camera_from_luminaire[i].translation, record.nominal_camera_from_luminaire[i].translation);
   }
+  std::filesystem::remove(path);
 }
 
 // YAML 1.1 readers (PyYAML) read "1e-20" as a string; every exponent form

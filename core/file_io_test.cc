@@ -5,12 +5,13 @@
 #include <filesystem>
 
 #include "nfp/core/error.h"
+#include "nfp/test_support/temp_path.h"
 
 namespace nfp {
 namespace {
 
 TEST(FileIo, AtomicWriteReplacesAndLeavesNoTemporary) {
-  const auto dir = std::filesystem::temp_directory_path() / "nfp_file_io_test";
+  const auto dir = test_support::UniqueTempPath("nfp_file_io_test");
   std::filesystem::remove_all(dir);
   std::filesystem::create_directories(dir);
   const auto path = dir / "a.bin";

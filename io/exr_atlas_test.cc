@@ -12,6 +12,7 @@
 
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
+#include "nfp/test_support/temp_path.h"
 #include "nfp/io/image.h"
 #include "nfp/io/npy.h"
 
@@ -29,7 +30,7 @@ class ExrTest : public ::testing::Test {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     std::string name = std::string(info->test_suite_name()) + "_" + info->name();
     for (char& c : name) c = (c == '/') ? '_' : c;
-    dir_ = fs::temp_directory_path() / ("nfp_exr_test_" + name);
+    dir_ = test_support::UniqueTempPath("nfp_exr_test_" + name);
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }

@@ -14,6 +14,7 @@
 
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
+#include "nfp/test_support/temp_path.h"
 
 namespace nfp::io {
 namespace {
@@ -30,8 +31,7 @@ class NpyTest : public ::testing::Test {
  protected:
   void SetUp() override {
     const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    dir_ = fs::temp_directory_path() /
-           ("nfp_npy_test_" + std::string(info->test_suite_name()) + "_" + info->name());
+    dir_ = test_support::UniqueTempPath("nfp_npy_test_" + std::string(info->test_suite_name()) + "_" + info->name());
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
