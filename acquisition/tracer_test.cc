@@ -61,7 +61,7 @@ Object Sphere(const Eigen::Vector3d& center, double radius, int material) {
 // ---------------------------------------------------------------------------
 // Flux of a disk emitter: Phi = integral of L cos d(omega) dA = L A * 2 pi / (n + 2)
 // for radiance L cos^n (pi L A for Lambertian, n = 0), and from the light field
-// Phi = 4 W H mean(L) (DESIGN.md).
+// Phi = 4 W H mean(L) (docs/design.md).
 
 // Stratified sampling of the disk's edge in (u, v) and of the direction disk's
 // rim leaves a relative error near 1e-3 at this grid; 0.5% is about 4 times that.
@@ -526,15 +526,14 @@ TEST(TrueLightField, DeterministicForSeed) {
   EXPECT_NE(std::memcmp(a.data().data(), c.data().data(), a.data().size() * sizeof(float)), 0);
 }
 
-// The lamp at 16^4 with 16 samples per cell (1M samples) on 2 threads.
-// Budget: the issue asks for well under 10 s on 2 shared cores. Only an
-// optimised build without sanitizers is held to it (ASan + UBSan run about 20
-// times slower); other builds trace 8^4 and report their time.
-constexpr double kLampTruthBudget_s = 10.0;
+// The lamp at 16^4 with 16 samples per cell (1M samples) on 2 threads in an
+// optimised build; sanitizer builds (about 20 times slower) trace 8^4. How
+// long it takes is measured in bench/ (acquisition_bench's BM_LampTruth
+// beside BM_Radiance), not here: ctest runs tests in parallel.
 #if defined(NDEBUG) && !defined(__SANITIZE_ADDRESS__) && !defined(__SANITIZE_THREAD__)
-constexpr bool kTimedBuild = true;
+constexpr bool kOptimisedBuild = true;
 #else
-constexpr bool kTimedBuild = false;
+constexpr bool kOptimisedBuild = false;
 #endif
 
 double TubeFlux(const Scene& scene) {
@@ -546,7 +545,7 @@ double TubeFlux(const Scene& scene) {
   return flux;
 }
 
-void RunLampTruth(int n, double budget_s) {
+void RunLampTruth(int n) {
   const Scene lamp = LoadScene(std::string(NFP_SCENES_DIR) + "/lamp.yaml");
   TruthOptions options;
   options.threads = 2;
@@ -569,18 +568,15 @@ void RunLampTruth(int n, double budget_s) {
             << " Mrays/s; flux " << flux << " lm of " << TubeFlux(lamp) << " lm emitted\n";
   EXPECT_GE(calls, n * n);  // once per (kappa, lambda) column and pass
   EXPECT_EQ(last, 1.0);
-  if (kTimedBuild) {
-    EXPECT_LT(summary.seconds, budget_s);
-  }
   // Energy: the opening passes some but not all of the tubes' flux.
   EXPECT_GT(flux, 0.2 * TubeFlux(lamp));
   EXPECT_LT(flux, TubeFlux(lamp));
 }
 
-TEST(TrueLightField, LampAt16WithinBudget) { RunLampTruth(kTimedBuild ? 16 : 8, kLampTruthBudget_s); }
+TEST(TrueLightField, LampAt16PassesPartOfTheTubesFlux) { RunLampTruth(kOptimisedBuild ? 16 : 8); }
 
 // 32^4 takes 16 times longer; run with --gtest_also_run_disabled_tests.
-TEST(TrueLightField, DISABLED_LampAt32) { RunLampTruth(32, 16 * kLampTruthBudget_s); }
+TEST(TrueLightField, DISABLED_LampAt32) { RunLampTruth(32); }
 
 TEST(TrueLightField, RoomWindowSeesLitRoom) {
   const Scene room = LoadScene(std::string(NFP_SCENES_DIR) + "/room.yaml");

@@ -1,12 +1,16 @@
 // Ray tracer speed: full radiance per camera ray (bounces, next-event
 // estimation) against bare closest-hit queries on the same rays, the floor
 // any renderer of the scene pays. Rays/s counts every ray traced.
+// BM_LampTruth times the lamp's true light field (16 samples per cell, 2
+// threads: the truth tracer test's case, whose time is measured here and not
+// asserted there); its rays/s compares with BM_Radiance's on the lamp.
 #include <benchmark/benchmark.h>
 
 #include <filesystem>
 #include <map>
 #include <string>
 
+#include "nfp/acquisition/light_field.h"
 #include "nfp/acquisition/render.h"
 #include "nfp/acquisition/scene.h"
 #include "nfp/acquisition/tracer.h"
@@ -85,7 +89,25 @@ void BM_Intersect(benchmark::State& state) {
   state.SetLabel(kScenes[state.range(0)]);
 }
 
+void BM_LampTruth(benchmark::State& state) {
+  const Scene& lamp = GetSetup(1).scene;
+  const int n = static_cast<int>(state.range(0));
+  TruthOptions options;
+  options.threads = 2;
+  options.target_relative_noise = 0;  // the first batch only: 16 samples per cell
+  TruthSummary summary;
+  uint64_t rays = 0;
+  for (auto _ : state) {
+    benchmark::DoNotOptimize(TrueLightField(lamp, lamp.FindPatch("opening"), MakeGridShape(n, n, n, n), options, {},
+                                            &summary));
+    rays += summary.rays;
+  }
+  state.counters["rays_per_second"] = benchmark::Counter(double(rays), benchmark::Counter::kIsRate);
+  state.SetLabel("lamp " + std::to_string(n) + "^4");
+}
+
 BENCHMARK(BM_Radiance)->DenseRange(0, 2)->ArgName("scene");
+BENCHMARK(BM_LampTruth)->Arg(8)->Arg(16)->ArgName("n")->Unit(benchmark::kSecond)->UseRealTime();
 BENCHMARK(BM_Intersect)->DenseRange(0, 2)->ArgName("scene");
 
 }  // namespace

@@ -133,11 +133,21 @@ TEST(Table1, TruthCacheReusesAndRebuilds) {
   double seconds = -1;
   const LightField first = CachedTrueLightField(scene, text, scene.patches[0], shape, truth, dir, &cached, &seconds);
   EXPECT_FALSE(cached);
-  EXPECT_GE(seconds, 0.0);
+  EXPECT_GT(seconds, 0.0);  // traced now: the tracer's wall time
   EXPECT_GT(first.Rms(), 0.0);
+  // A cached entry reports the time recorded when it was made, not its own
+  // (near zero) read time: overwrite the record with a time no run takes.
+  int records = 0;
+  for (const auto& entry : fs::directory_iterator(dir)) {
+    if (entry.path().string().ends_with(".seconds")) {
+      WriteFileAtomic(entry.path(), std::string("1234.5\n"));
+      ++records;
+    }
+  }
+  ASSERT_EQ(records, 1);
   const LightField second = CachedTrueLightField(scene, text, scene.patches[0], shape, truth, dir, &cached, &seconds);
   EXPECT_TRUE(cached);
-  EXPECT_GE(seconds, 0.0);  // the time recorded when the entry was made (to the millisecond)
+  EXPECT_EQ(seconds, 1234.5);  // exact: parsed from the record's decimal text
   EXPECT_EQ(first.data(), second.data());
   // Another seed is another entry.
   truth.seed = 2;
