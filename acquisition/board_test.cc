@@ -234,7 +234,7 @@ INSTANTIATE_TEST_SUITE_P(PixelsPerSquare, ChessboardDetection, ::testing::Values
 // OpenCV's ArUco detector on an exact render of a ChArUco board: every marker
 // decoded with the id and place this board gives it, every ChArUco corner
 // interpolated with its id. OpenCV 4.6's interpolateCornersCharuco returns the
-// corners offset by about +0.5 px in x and y (the bias FIELD-NOTES records; the
+// corners offset by about +0.5 px in x and y (a bias OpenCV users report; the
 // chessboard test above shows the renders carry none). The test pins that
 // offset: if it fails after an OpenCV upgrade, the bias is gone and the
 // tolerance here should become kCornerTolerance_px.

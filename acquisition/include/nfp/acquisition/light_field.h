@@ -1,7 +1,7 @@
 // The true light field of a scene over one reference patch, with its noise.
 //
 // Each cell (u, v, kappa, lambda) of the grid holds the average of the
-// radiance L leaving the patch over the cell (the box filter of DESIGN.md).
+// radiance L leaving the patch over the cell (the box filter of docs/design.md).
 // Sub-samples outside the direction disk count as zero, so cells cut by the
 // rim average over their inside part. This is the ground truth that captures
 // are measured against; it is deterministic for a seed whatever the thread
