@@ -675,21 +675,34 @@ double MonotonicFraction(const acquisition::CameraIntrinsics& camera) {
 
 bool DistortionMonotonic(const acquisition::CameraIntrinsics& camera) { return MonotonicFraction(camera) >= 1; }
 
-Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureManifest* capture,
-                      const acquisition::CalibrationBoard& board, const CalibrateOptions& options,
-                      CalibrateSummary* summary_out) {
-  const auto t0 = std::chrono::steady_clock::now();
-  options.Validate();
-  CalibrateSummary summary;
+namespace {
+
+// The steps of Calibrate(), in the order it runs them. Each takes what the
+// earlier ones made and appends to the summary's degradations in that order.
+
+// What checking the input views found: the image size and, per capture
+// position, the input view that targets it (-1: none).
+struct CheckedViews {
+  int width = 0, height = 0;
+  std::vector<int> view_of_position;
+};
+
+// Step 1: the views must agree with each other and the capture (sizes, ids,
+// finite pixels inside the image, one target view per position). Throws
+// nfp::Error naming the view and the field.
+CheckedViews CheckViews(const std::vector<ViewObservations>& views, const CaptureManifest* capture,
+                        const acquisition::CalibrationBoard& board, CalibrateSummary& summary) {
   if (views.empty()) throw Error({.field = "views", .rule = "no views to calibrate from"});
-  const int width = views[0].width_px, height = views[0].height_px;
+  CheckedViews out;
+  const int width = out.width = views[0].width_px, height = out.height = views[0].height_px;
   if (capture && (width != capture->nominal_camera.width_px || height != capture->nominal_camera.height_px)) {
     ViewError(views[0], 0, "width_px x height_px", std::to_string(width) + "x" + std::to_string(height),
               "must equal the capture's camera, " + std::to_string(capture->nominal_camera.width_px) + "x" +
                   std::to_string(capture->nominal_camera.height_px));
   }
   const auto& corners = board.corners_in_board();
-  std::vector<int> seen_position(capture ? capture->positions.size() : 0, -1);
+  std::vector<int>& seen_position = out.view_of_position;
+  seen_position.assign(capture ? capture->positions.size() : 0, -1);
   bool position_without_capture = false;
   for (size_t i = 0; i < views.size(); ++i) {
     const ViewObservations& v = views[i];
@@ -731,8 +744,16 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
   if (position_without_capture) {
     summary.degradations.push_back("position views without a capture manifest are used as intrinsics views");
   }
+  return out;
+}
 
-  // The used views.
+// Step 2: the views detection made usable and with enough corners, their
+// corners in the pose's source frame (luminaire for positions, board for
+// intrinsics views). summary.views gets one outcome per input view.
+std::vector<ViewData> UsableViews(const std::vector<ViewObservations>& views, const CaptureManifest* capture,
+                                  const acquisition::CalibrationBoard& board, const CalibrateOptions& options,
+                                  CalibrateSummary& summary) {
+  const auto& corners = board.corners_in_board();
   const Pose luminaire_from_board = capture ? capture->luminaire_from_board : Pose{};
   std::vector<ViewData> data;
   summary.views.resize(views.size());
@@ -766,20 +787,39 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
     }
     data.push_back(std::move(d));
   }
-  auto no_views = [&] {
-    std::string reasons;
-    for (const ViewOutcome& o : summary.views) {
-      if (!o.used && !o.reason.empty() && reasons.size() < 300) reasons += (reasons.empty() ? "" : "; ") + o.image + ": " + o.reason;
-    }
-    throw Error({.field = "views", .value = std::to_string(views.size()) + " views",
-                 .rule = "none is usable (" + reasons + ")"});
-  };
-  if (data.empty()) no_views();
+  return data;
+}
 
-  // Starting point: cv::calibrateCamera (k1 k2 p1 p2) on every used view.
+// No view is left: the error lists why each was dropped.
+[[noreturn]] void ThrowNoUsableView(size_t input_views, const CalibrateSummary& summary) {
+  std::string reasons;
+  for (const ViewOutcome& o : summary.views) {
+    if (!o.used && !o.reason.empty() && reasons.size() < 300) reasons += (reasons.empty() ? "" : "; ") + o.image + ": " + o.reason;
+  }
+  throw Error({.field = "views", .value = std::to_string(input_views) + " views",
+               .rule = "none is usable (" + reasons + ")"});
+}
+
+// The starting camera and each view's camera_from_board.
+struct InitialCamera {
+  cv::Mat camera_matrix, distortion;
+  std::vector<cv::Mat> rvecs, tvecs;
+  bool guess = false;  // started from a guess (the nominal camera or, for one view, the image centre)
+};
+
+// Step 3: cv::calibrateCamera (k1 k2 p1 p2) on every usable view, from the
+// nominal camera when there is a capture; if it fails (or is not asked for)
+// with a capture, the nominal camera and solvePnP per view. Throws without a
+// capture if the views do not constrain the camera.
+InitialCamera StartCamera(const std::vector<ViewData>& data, const CaptureManifest* capture,
+                          const CalibrateOptions& options, int width, int height, CalibrateSummary& summary) {
+  InitialCamera out;
   const bool single = data.size() == 1;
-  cv::Mat k_cv = cv::Mat::eye(3, 3, CV_64F), d_cv = cv::Mat::zeros(1, 5, CV_64F);
-  bool guess = false;
+  cv::Mat& k_cv = out.camera_matrix;
+  cv::Mat& d_cv = out.distortion;
+  k_cv = cv::Mat::eye(3, 3, CV_64F);
+  d_cv = cv::Mat::zeros(1, 5, CV_64F);
+  bool& guess = out.guess;
   if (capture) {
     const CameraIntrinsics& n = capture->nominal_camera;
     k_cv.at<double>(0, 0) = n.fx;
@@ -805,7 +845,8 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
       image[j].emplace_back(static_cast<float>(data[j].pixels[k].x()), static_cast<float>(data[j].pixels[k].y()));
     }
   }
-  std::vector<cv::Mat> rvecs, tvecs;
+  std::vector<cv::Mat>& rvecs = out.rvecs;
+  std::vector<cv::Mat>& tvecs = out.tvecs;
   std::string start_failure;
   bool started = false;
   if (options.use_calibrate_camera || !capture) {
@@ -845,17 +886,29 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
       summary.degradations.push_back(start_failure + "; started from the nominal camera and solvePnP");
     }
   }
+  return out;
+}
 
+// Step 4: the starting parameters for the solver. Views whose board is
+// tilted past max_view_tilt_deg are dropped from `data` (their outcome says
+// so); a position's pose is camera_from_luminaire, an intrinsics view's
+// camera_from_board. With one view left the principal point is held, at the
+// image centre unless the nominal camera started it. Sets `fix_pp`.
+Params StartParams(const InitialCamera& start, const CaptureManifest* capture, const CalibrateOptions& options,
+                   int width, int height, std::vector<ViewData>& data, bool& fix_pp, CalibrateSummary& summary) {
   Params init;
+  const cv::Mat& k_cv = start.camera_matrix;
+  const cv::Mat& d_cv = start.distortion;
   init.intrinsics = {k_cv.at<double>(0, 0), k_cv.at<double>(1, 1), k_cv.at<double>(0, 2), k_cv.at<double>(1, 2)};
   for (int i = 0; i < 5; ++i) init.distortion[static_cast<size_t>(i)] = d_cv.at<double>(0, i);
   init.distortion[4] = 0;  // k3 was held; the ladder frees it
+  const Pose luminaire_from_board = capture ? capture->luminaire_from_board : Pose{};
   const Pose board_from_luminaire = luminaire_from_board.Inverse();
   std::vector<ViewData> kept;
   for (size_t j = 0; j < data.size(); ++j) {
     cv::Mat rv, tv;
-    rvecs[j].convertTo(rv, CV_64F);
-    tvecs[j].convertTo(tv, CV_64F);
+    start.rvecs[j].convertTo(rv, CV_64F);
+    start.tvecs[j].convertTo(tv, CV_64F);
     const Pose camera_from_board = Pose::FromRvecTvec({rv.at<double>(0), rv.at<double>(1), rv.at<double>(2)},
                                                       {tv.at<double>(0), tv.at<double>(1), tv.at<double>(2)});
     ViewOutcome& o = summary.views[static_cast<size_t>(data[j].input)];
@@ -868,35 +921,43 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
     kept.push_back(std::move(data[j]));
   }
   data = std::move(kept);
-  if (data.empty()) no_views();
-  const bool fix_pp = data.size() == 1;
+  fix_pp = data.size() == 1;
   if (fix_pp) {
     summary.degradations.push_back("a single view: principal point held at (" + Fixed(init.intrinsics[2], 2) + ", " +
                                    Fixed(init.intrinsics[3], 2) + ") px, the " +
                                    (capture ? "nominal camera's" : "image centre") +
                                    "; the ladder is scored on training RMS");
-    if (!capture || !guess) {
+    if (!capture || !start.guess) {
       init.intrinsics[2] = (width - 1) / 2.0;
       init.intrinsics[3] = (height - 1) / 2.0;
     }
   }
+  return init;
+}
 
-  const int threads =
-      options.threads > 0 ? options.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
-  Context ctx{data, capture, options, threads};
-  bool any_position = false;
-  for (const ViewData& d : data) any_position = any_position || d.position;
+// What the lens ladder chose.
+struct LensChoice {
+  Rung accepted;
+  std::string choice;  // why, in words (Calibration::choice starts with it)
+};
 
-  // The lens ladder (free poses).
+// Step 5: the lens ladder under free poses. Each rung starts from the last
+// accepted one and is accepted if it lowers the held-out RMS by more than
+// ladder_margin, its new coefficients are significant and its distortion
+// does not fold inside the observed corners; ladder_patience rejections in a
+// row stop the climb. Every rung's score goes to `ladder`.
+LensChoice ClimbLensLadder(Context& ctx, const Params& init, bool fix_pp, int width, int height,
+                           std::vector<ModelScore>& ladder, CalibrateSummary& summary) {
+  const CalibrateOptions& options = ctx.options;
+  const std::vector<ViewData>& data = ctx.views;
   std::vector<LensModel> rungs;
   if (options.lens) {
     rungs.push_back(*options.lens);
   } else {
     for (int i = 0; i < kLensModelCount; ++i) rungs.push_back(static_cast<LensModel>(i));
   }
-  Calibration c;
   std::optional<Rung> accepted;
-  std::string choice, accepted_fold_note;
+  std::string accepted_fold_note;
   int rejections = 0;
   for (LensModel lens : rungs) {
     Rung r;
@@ -942,7 +1003,7 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
         summary.degradations.push_back("lens " + LensModelName(lens) + f);
       }
       if (!fold_note.empty()) r.score.verdict += "; " + fold_note;
-      c.ladder.push_back(r.score);
+      ladder.push_back(r.score);
       accepted = std::move(r);
       accepted_fold_note = fold_note;
       continue;
@@ -974,7 +1035,7 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
       r.score.verdict = "accepted: held-out RMS " + Fixed(was, 4) + " -> " + Fixed(now, 4) + " px (" + Percent(now, was) +
                         "), new coefficients >= " + Fixed(r.score.max_significance, 1) + " sigma";
       if (!fold_note.empty()) r.score.verdict += "; " + fold_note;
-      c.ladder.push_back(r.score);
+      ladder.push_back(r.score);
       accepted = std::move(r);
       accepted_fold_note = fold_note;
       rejections = 0;
@@ -982,28 +1043,42 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
     }
     r.score.verdict = "rejected: ";
     for (size_t i = 0; i < faults.size(); ++i) r.score.verdict += (i ? "; " : "") + faults[i];
-    c.ladder.push_back(r.score);
+    ladder.push_back(r.score);
     if (++rejections >= options.ladder_patience) break;
   }
-  choice = "lens " + LensModelName(accepted->model.lens) +
-           (options.lens ? " (fixed by the caller)"
-                         : ": the last rung that lowered the held-out RMS by more than " +
-                               Fixed(100 * options.ladder_margin, 1) + " % with every new coefficient above " +
-                               Fixed(options.min_significance, 1) + " sigma and the distortion monotonic");
-
+  LensChoice out;
+  out.choice = "lens " + LensModelName(accepted->model.lens) +
+               (options.lens ? " (fixed by the caller)"
+                             : ": the last rung that lowered the held-out RMS by more than " +
+                                   Fixed(100 * options.ladder_margin, 1) + " % with every new coefficient above " +
+                                   Fixed(options.min_significance, 1) + " sigma and the distortion monotonic");
   if (!accepted_fold_note.empty()) summary.degradations.push_back("lens " + LensModelName(accepted->model.lens) + ": " + accepted_fold_note);
+  out.accepted = std::move(*accepted);
+  return out;
+}
 
-  // The rig: free poses against the parametric gantry, with the chosen lens.
-  Rung chosen = std::move(*accepted);
+// What the rig choice made.
+struct RigChoice {
+  Rung chosen;
   // Under free poses: the gantry fitted to the same views, to predict the
   // poses of positions whose own view was dropped.
   std::optional<std::array<double, kGantrySize>> gantry_predictor;
-  // Which used view (index into data) each input view became; -1: dropped.
-  std::vector<int> view_of_input(views.size(), -1);
-  for (size_t j = 0; j < data.size(); ++j) view_of_input[static_cast<size_t>(data[j].input)] = static_cast<int>(j);
-  const bool some_position_unseen = std::any_of(seen_position.begin(), seen_position.end(), [&](int input) {
-    return input < 0 || view_of_input[static_cast<size_t>(input)] < 0;
-  });
+};
+
+// Step 6: free poses against the parametric gantry, with the chosen lens.
+// The gantry is kept if its held-out RMS is within rig_margin of free poses'
+// (or the caller fixed it); under free poses a converged gantry fit is kept
+// as the predictor of positions without a usable view. Appends the choice to
+// `choice` and the gantry's score to `ladder`.
+RigChoice ChooseRig(Context& ctx, Rung lens_choice, bool fix_pp, bool some_position_unseen, int width, int height,
+                    std::string& choice, std::vector<ModelScore>& ladder, CalibrateSummary& summary) {
+  const CalibrateOptions& options = ctx.options;
+  RigChoice out;
+  Rung& chosen = out.chosen;
+  chosen = std::move(lens_choice);
+  bool any_position = false;
+  for (const ViewData& d : ctx.views) any_position = any_position || d.position;
+  if (!any_position) return out;
   auto fit_gantry = [&] {
     Rung g;
     g.model = {chosen.model.lens, RigModel::kParametricGantry, fix_pp};
@@ -1013,59 +1088,59 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
     g.score.monotonic = MonotonicFraction(CameraOf(g.params, width, height)) >= 1;
     return g;
   };
-  if (any_position) {
-    const std::string obstacle = ParametricGantryObstacle(ctx);
-    const bool forced = options.rig.has_value();
-    if (forced && *options.rig == RigModel::kParametricGantry && !obstacle.empty()) {
-      throw Error({.field = "rig", .value = "parametric_gantry", .rule = "cannot be identified here: " + obstacle});
+  const std::string obstacle = ParametricGantryObstacle(ctx);
+  const bool forced = options.rig.has_value();
+  if (forced && *options.rig == RigModel::kParametricGantry && !obstacle.empty()) {
+    throw Error({.field = "rig", .value = "parametric_gantry", .rule = "cannot be identified here: " + obstacle});
+  }
+  if (!obstacle.empty()) {
+    choice += "; rig free_poses (parametric gantry not tried: " + obstacle + ")";
+  } else if (forced && *options.rig == RigModel::kFreePoses) {
+    choice += "; rig free_poses (fixed by the caller)";
+    if (options.predict_unseen_poses && some_position_unseen) {
+      const Rung g = fit_gantry();
+      if (g.stats.converged) out.gantry_predictor = g.params.gantry;
     }
-    if (!obstacle.empty()) {
-      choice += "; rig free_poses (parametric gantry not tried: " + obstacle + ")";
-    } else if (forced && *options.rig == RigModel::kFreePoses) {
-      choice += "; rig free_poses (fixed by the caller)";
-      if (options.predict_unseen_poses && some_position_unseen) {
-        const Rung g = fit_gantry();
-        if (g.stats.converged) gantry_predictor = g.params.gantry;
-      }
+  } else {
+    Rung g = fit_gantry();
+    const double now = Score(g.score), was = Score(chosen.score);
+    const bool ok = g.stats.converged && (!options.compute_covariance || g.covariance.ok);
+    if (forced) {
+      g.score.accepted = true;
+      g.score.verdict = "fixed by the caller";
+      if (!ok) summary.degradations.push_back("parametric gantry: " + g.stats.termination + (g.covariance.ok ? "" : ", covariance rank-deficient"));
+      choice += "; rig parametric_gantry (fixed by the caller)";
+      ladder.push_back(g.score);
+      chosen = std::move(g);
+    } else if (ok && now <= was * (1 + options.rig_margin)) {
+      g.score.accepted = true;
+      g.score.verdict = "accepted: held-out RMS " + Fixed(now, 4) + " px within " + Fixed(100 * options.rig_margin, 0) +
+                        " % of free poses' " + Fixed(was, 4) + " px (" + Percent(now, was) + ")";
+      choice += "; rig parametric_gantry: it predicts held-out positions within " + Fixed(100 * options.rig_margin, 0) +
+                " % of the RMS free poses reach by refitting them, with " + std::to_string(kGantryFree) +
+                " parameters instead of 6 per position";
+      ladder.push_back(g.score);
+      chosen = std::move(g);
     } else {
-      Rung g = fit_gantry();
-      const double now = Score(g.score), was = Score(chosen.score);
-      const bool ok = g.stats.converged && (!options.compute_covariance || g.covariance.ok);
-      if (forced) {
-        g.score.accepted = true;
-        g.score.verdict = "fixed by the caller";
-        if (!ok) summary.degradations.push_back("parametric gantry: " + g.stats.termination + (g.covariance.ok ? "" : ", covariance rank-deficient"));
-        choice += "; rig parametric_gantry (fixed by the caller)";
-        c.ladder.push_back(g.score);
-        chosen = std::move(g);
-      } else if (ok && now <= was * (1 + options.rig_margin)) {
-        g.score.accepted = true;
-        g.score.verdict = "accepted: held-out RMS " + Fixed(now, 4) + " px within " + Fixed(100 * options.rig_margin, 0) +
-                          " % of free poses' " + Fixed(was, 4) + " px (" + Percent(now, was) + ")";
-        choice += "; rig parametric_gantry: it predicts held-out positions within " + Fixed(100 * options.rig_margin, 0) +
-                  " % of the RMS free poses reach by refitting them, with " + std::to_string(kGantryFree) +
-                  " parameters instead of 6 per position";
-        c.ladder.push_back(g.score);
-        chosen = std::move(g);
-      } else {
-        g.score.verdict = "rejected: " + (ok ? "held-out RMS " + Fixed(now, 4) + " px vs free poses' " + Fixed(was, 4) +
-                                                   " px (" + Percent(now, was) + ", allowed +" +
-                                                   Fixed(100 * options.rig_margin, 0) + " %)"
-                                             : std::string("solver or covariance failed"));
-        choice += "; rig free_poses: the parametric gantry " + g.score.verdict.substr(10) +
-                  " (the rig moves in ways the gantry model does not hold, e.g. per-position jitter)";
-        c.ladder.push_back(g.score);
-        if (options.predict_unseen_poses && some_position_unseen && g.stats.converged) gantry_predictor = g.params.gantry;
-      }
+      g.score.verdict = "rejected: " + (ok ? "held-out RMS " + Fixed(now, 4) + " px vs free poses' " + Fixed(was, 4) +
+                                                 " px (" + Percent(now, was) + ", allowed +" +
+                                                 Fixed(100 * options.rig_margin, 0) + " %)"
+                                           : std::string("solver or covariance failed"));
+      choice += "; rig free_poses: the parametric gantry " + g.score.verdict.substr(10) +
+                " (the rig moves in ways the gantry model does not hold, e.g. per-position jitter)";
+      ladder.push_back(g.score);
+      if (options.predict_unseen_poses && some_position_unseen && g.stats.converged) out.gantry_predictor = g.params.gantry;
     }
   }
+  return out;
+}
 
-  // The result.
+// Step 7: the chosen model's camera, gantry and residual statistics into `c`.
+void FillModel(const Rung& chosen, const CaptureManifest* capture, int width, int height, Calibration& c) {
   const Params& p = chosen.params;
   c.lens_model = chosen.model.lens;
   c.rig_model = chosen.model.rig;
   c.camera = CameraOf(p, width, height);
-  c.choice = choice;
   if (capture) c.nominal_gantry = capture->gantry;
   if (c.rig_model == RigModel::kParametricGantry) {
     c.gantry.azimuth_offset_deg = p.gantry[0];
@@ -1078,23 +1153,30 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
   c.degrees_of_freedom = chosen.stats.dof();
   c.residual_rms_px = chosen.stats.rms();
   c.residual_sigma_px = chosen.stats.sigma();
-  summary.termination = chosen.stats.termination;
+}
 
-  // Per-view outcomes.
-  for (size_t i = 0; i < views.size(); ++i) {
+// Step 8: each input view's outcome under the chosen model (used or not, its
+// residual RMS) and the counts.
+void FillViewOutcomes(const Context& ctx, const Rung& chosen, const std::vector<int>& view_of_input,
+                      CalibrateSummary& summary) {
+  for (size_t i = 0; i < summary.views.size(); ++i) {
     ViewOutcome& o = summary.views[i];
     const int j = view_of_input[i];
     o.used = j >= 0;
     if (o.used) {
-      o.rms_px = std::sqrt(ViewSquaredResiduals(ctx, chosen.model, p, j) / (2.0 * static_cast<double>(data[static_cast<size_t>(j)].points.size())));
+      o.rms_px = std::sqrt(ViewSquaredResiduals(ctx, chosen.model, chosen.params, j) /
+                           (2.0 * static_cast<double>(ctx.views[static_cast<size_t>(j)].points.size())));
       o.reason.clear();
       ++summary.views_used;
     } else {
       ++summary.views_dropped;
     }
   }
+}
 
-  // Global parameters and their covariance.
+// Step 9: the global parameters' names and, with a covariance, their
+// covariance. Returns each global's index into the ambient vector.
+std::vector<int> FillGlobalCovariance(const Rung& chosen, bool have_cov, Calibration& c) {
   std::vector<int> index = {0, 1, 2, 3};
   c.global_names = GlobalParameterNames(c.lens_model, c.rig_model);
   for (int i : FreeDistortionCoefficients(c.lens_model)) index.push_back(kDistortionOffset + i);
@@ -1106,91 +1188,116 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
   }
   NFP_CHECK_EQ(c.global_names.size(), index.size());
   const int ng = static_cast<int>(index.size());
-  const bool have_cov = options.compute_covariance && chosen.covariance.ok;
   if (have_cov) {
     c.global_covariance.resize(ng, ng);
     for (int a = 0; a < ng; ++a) {
       for (int b = 0; b < ng; ++b) c.global_covariance(a, b) = chosen.covariance.global(index[static_cast<size_t>(a)], index[static_cast<size_t>(b)]);
     }
   }
+  return index;
+}
 
-  // Positions, in the manifest's order.
-  std::vector<std::string> unseen_reason(capture ? capture->positions.size() : 0);  // why a predicted one has no view
-  if (capture) {
-    const size_t np = capture->positions.size();
-    c.positions.resize(np);
-    if (have_cov && c.rig_model == RigModel::kFreePoses) {
-      c.pose_covariance.assign(np, Eigen::Matrix<double, 6, 6>::Zero());
-      c.pose_global_covariance.assign(np, Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, ng));
-    }
-    for (size_t s = 0; s < np; ++s) {
-      PositionCalibration& pc = c.positions[s];
-      pc.index = capture->positions[s].index;
-      pc.nominal_angles = capture->positions[s].nominal_angles;
-      const int input = seen_position[s];
-      const int j = input >= 0 ? view_of_input[static_cast<size_t>(input)] : -1;
-      const std::string why = input < 0 ? "no target view" : summary.views[static_cast<size_t>(input)].reason;
-      if (j >= 0) {
-        const ViewData& d = data[static_cast<size_t>(j)];
-        pc.used = true;
-        pc.corners = static_cast<int>(d.points.size());
-        pc.rms_px = summary.views[static_cast<size_t>(input)].rms_px;
-        if (c.rig_model == RigModel::kFreePoses) {
-          pc.camera_from_luminaire = PoseOf(p.pose[static_cast<size_t>(j)]);
-          if (have_cov) {
-            c.pose_covariance[s] = chosen.covariance.pose[static_cast<size_t>(j)];
-            for (int b = 0; b < ng; ++b) {
-              c.pose_global_covariance[s].col(b) = chosen.covariance.pose_global[static_cast<size_t>(j)].col(index[static_cast<size_t>(b)]);
-            }
+// Step 10: every capture position's pose, in the manifest's order: from its
+// own view, from the parametric gantry, or predicted by the gantry fitted
+// under free poses (marked predicted; step 11 decides whether to trust it).
+// Returns, per position, why a predicted one has no view.
+std::vector<std::string> FillPositions(const std::vector<ViewData>& data, const CaptureManifest& capture,
+                                       const Rung& chosen, const CheckedViews& checked,
+                                       const std::vector<int>& view_of_input, const std::vector<int>& index,
+                                       bool have_cov,
+                                       const std::optional<std::array<double, kGantrySize>>& gantry_predictor,
+                                       const CalibrateSummary& summary, Calibration& c) {
+  const Params& p = chosen.params;
+  const int ng = static_cast<int>(index.size());
+  const size_t np = capture.positions.size();
+  std::vector<std::string> unseen_reason(np);
+  c.positions.resize(np);
+  if (have_cov && c.rig_model == RigModel::kFreePoses) {
+    c.pose_covariance.assign(np, Eigen::Matrix<double, 6, 6>::Zero());
+    c.pose_global_covariance.assign(np, Eigen::Matrix<double, 6, Eigen::Dynamic>::Zero(6, ng));
+  }
+  for (size_t s = 0; s < np; ++s) {
+    PositionCalibration& pc = c.positions[s];
+    pc.index = capture.positions[s].index;
+    pc.nominal_angles = capture.positions[s].nominal_angles;
+    const int input = checked.view_of_position[s];
+    const int j = input >= 0 ? view_of_input[static_cast<size_t>(input)] : -1;
+    const std::string why = input < 0 ? "no target view" : summary.views[static_cast<size_t>(input)].reason;
+    if (j >= 0) {
+      const ViewData& d = data[static_cast<size_t>(j)];
+      pc.used = true;
+      pc.corners = static_cast<int>(d.points.size());
+      pc.rms_px = summary.views[static_cast<size_t>(input)].rms_px;
+      if (c.rig_model == RigModel::kFreePoses) {
+        pc.camera_from_luminaire = PoseOf(p.pose[static_cast<size_t>(j)]);
+        if (have_cov) {
+          c.pose_covariance[s] = chosen.covariance.pose[static_cast<size_t>(j)];
+          for (int b = 0; b < ng; ++b) {
+            c.pose_global_covariance[s].col(b) = chosen.covariance.pose_global[static_cast<size_t>(j)].col(index[static_cast<size_t>(b)]);
           }
-        } else {
-          pc.camera_from_luminaire = GantryPose(capture->gantry, pc.nominal_angles, p.gantry);
         }
-      } else if (c.rig_model == RigModel::kParametricGantry) {
-        pc.used = true;
-        pc.predicted = true;
-        pc.reason = "pose predicted by the parametric gantry (target view not used: " + why + ")";
-        pc.camera_from_luminaire = GantryPose(capture->gantry, pc.nominal_angles, p.gantry);
-      } else if (gantry_predictor) {
-        pc.used = true;
-        pc.predicted = true;
-        unseen_reason[s] = why;
-        pc.reason = "pose predicted by the gantry fitted to the other positions (target view not used: " + why + ")";
-        pc.camera_from_luminaire = GantryPose(capture->gantry, pc.nominal_angles, *gantry_predictor);
       } else {
-        pc.used = false;
-        pc.reason = why;
+        pc.camera_from_luminaire = GantryPose(capture.gantry, pc.nominal_angles, p.gantry);
       }
+    } else if (c.rig_model == RigModel::kParametricGantry) {
+      pc.used = true;
+      pc.predicted = true;
+      pc.reason = "pose predicted by the parametric gantry (target view not used: " + why + ")";
+      pc.camera_from_luminaire = GantryPose(capture.gantry, pc.nominal_angles, p.gantry);
+    } else if (gantry_predictor) {
+      pc.used = true;
+      pc.predicted = true;
+      unseen_reason[s] = why;
+      pc.reason = "pose predicted by the gantry fitted to the other positions (target view not used: " + why + ")";
+      pc.camera_from_luminaire = GantryPose(capture.gantry, pc.nominal_angles, *gantry_predictor);
+    } else {
+      pc.used = false;
+      pc.reason = why;
     }
   }
+  return unseen_reason;
+}
 
-  if (capture && gantry_predictor) {
-    const PredictedPoseScatter scatter = PredictedPoseCovariance(c, *capture, *gantry_predictor);
-    const bool trusted = scatter.samples > 0 && scatter.rotation_rms_deg <= options.max_predicted_scatter_deg;
-    int predicted = 0;
-    for (size_t s = 0; s < c.positions.size(); ++s) {
-      PositionCalibration& pc = c.positions[s];
-      if (!pc.predicted) continue;
-      ++predicted;
-      if (!trusted) {
-        pc.used = pc.predicted = false;
-        pc.reason = unseen_reason[s];
-        continue;
-      }
-      if (have_cov) c.pose_covariance[s] = scatter.covariance;
+// Step 11: the poses the free-poses gantry predicted are kept, with the free
+// poses' scatter about that gantry as their covariance, if the scatter is
+// within max_predicted_scatter_deg; otherwise they are left out. Appends the
+// outcome to `choice`.
+void TrustPredictedPoses(const CaptureManifest& capture, const std::array<double, kGantrySize>& gantry_predictor,
+                         const std::vector<std::string>& unseen_reason, const CalibrateOptions& options, bool have_cov,
+                         std::string& choice, Calibration& c) {
+  const PredictedPoseScatter scatter = PredictedPoseCovariance(c, capture, gantry_predictor);
+  const bool trusted = scatter.samples > 0 && scatter.rotation_rms_deg <= options.max_predicted_scatter_deg;
+  int predicted = 0;
+  for (size_t s = 0; s < c.positions.size(); ++s) {
+    PositionCalibration& pc = c.positions[s];
+    if (!pc.predicted) continue;
+    ++predicted;
+    if (!trusted) {
+      pc.used = pc.predicted = false;
+      pc.reason = unseen_reason[s];
+      continue;
     }
-    const std::string what = std::to_string(predicted) + " position" + (predicted == 1 ? "" : "s") +
-                             " without a usable target view";
-    const std::string scatter_text = "free poses scatter about it by " + Fixed(scatter.rotation_rms_deg, 3) + " deg and " +
-                                     Fixed(scatter.translation_rms_mm, 2) + " mm RMS";
-    const std::string gantry = "the gantry fitted to the " + std::to_string(scatter.samples) + " others";
-    choice += trusted ? "; " + what + " posed by " + gantry + " (" + scatter_text + ", taken as their uncertainty)"
-                      : "; " + what + " left out: " + gantry + " cannot pose them (" + scatter_text + ", more than " +
-                            Fixed(options.max_predicted_scatter_deg, 2) + " deg)";
-    c.choice = choice;
+    if (have_cov) c.pose_covariance[s] = scatter.covariance;
   }
+  const std::string what = std::to_string(predicted) + " position" + (predicted == 1 ? "" : "s") +
+                           " without a usable target view";
+  const std::string scatter_text = "free poses scatter about it by " + Fixed(scatter.rotation_rms_deg, 3) + " deg and " +
+                                   Fixed(scatter.translation_rms_mm, 2) + " mm RMS";
+  const std::string gantry = "the gantry fitted to the " + std::to_string(scatter.samples) + " others";
+  choice += trusted ? "; " + what + " posed by " + gantry + " (" + scatter_text + ", taken as their uncertainty)"
+                    : "; " + what + " left out: " + gantry + " cannot pose them (" + scatter_text + ", more than " +
+                          Fixed(options.max_predicted_scatter_deg, 2) + " deg)";
+}
 
-  // Uncertainty and observability.
+// Step 12: whether the calibration is usable: the final solve converged and,
+// with a covariance, every parameter is observable and the focal length and
+// principal point are within their limits; then the projection and ray
+// uncertainty at the working distance (the arm length, or the views' median).
+bool AssessUncertainty(const Context& ctx, const Rung& chosen, const CaptureManifest* capture, int width, int height,
+                       Calibration& c, CalibrateSummary& summary) {
+  const CalibrateOptions& options = ctx.options;
+  const std::vector<ViewData>& data = ctx.views;
+  const Params& p = chosen.params;
   bool usable = chosen.stats.converged;
   if (options.compute_covariance) {
     if (!chosen.covariance.ok) {
@@ -1227,6 +1334,60 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
     }
   }
   if (!chosen.stats.converged) summary.degradations.push_back("final solve did not converge: " + chosen.stats.termination);
+  return usable;
+}
+
+}  // namespace
+
+Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureManifest* capture,
+                      const acquisition::CalibrationBoard& board, const CalibrateOptions& options,
+                      CalibrateSummary* summary_out) {
+  const auto t0 = std::chrono::steady_clock::now();
+  options.Validate();
+  CalibrateSummary summary;
+  const CheckedViews checked = CheckViews(views, capture, board, summary);
+  const int width = checked.width, height = checked.height;
+
+  std::vector<ViewData> data = UsableViews(views, capture, board, options, summary);
+  if (data.empty()) ThrowNoUsableView(views.size(), summary);
+  const InitialCamera start = StartCamera(data, capture, options, width, height, summary);
+  bool fix_pp = false;
+  const Params init = StartParams(start, capture, options, width, height, data, fix_pp, summary);
+  if (data.empty()) ThrowNoUsableView(views.size(), summary);
+
+  const int threads =
+      options.threads > 0 ? options.threads : std::max(1, static_cast<int>(std::thread::hardware_concurrency()));
+  Context ctx{data, capture, options, threads};
+  Calibration c;
+  LensChoice lens = ClimbLensLadder(ctx, init, fix_pp, width, height, c.ladder, summary);
+  std::string choice = std::move(lens.choice);
+
+  // Which used view (index into data) each input view became; -1: dropped.
+  std::vector<int> view_of_input(views.size(), -1);
+  for (size_t j = 0; j < data.size(); ++j) view_of_input[static_cast<size_t>(data[j].input)] = static_cast<int>(j);
+  const bool some_position_unseen =
+      std::any_of(checked.view_of_position.begin(), checked.view_of_position.end(), [&](int input) {
+        return input < 0 || view_of_input[static_cast<size_t>(input)] < 0;
+      });
+  const RigChoice rig =
+      ChooseRig(ctx, std::move(lens.accepted), fix_pp, some_position_unseen, width, height, choice, c.ladder, summary);
+  const Rung& chosen = rig.chosen;
+
+  FillModel(chosen, capture, width, height, c);
+  c.choice = choice;
+  summary.termination = chosen.stats.termination;
+  FillViewOutcomes(ctx, chosen, view_of_input, summary);
+  const bool have_cov = options.compute_covariance && chosen.covariance.ok;
+  const std::vector<int> index = FillGlobalCovariance(chosen, have_cov, c);
+  if (capture) {
+    const std::vector<std::string> unseen_reason = FillPositions(data, *capture, chosen, checked, view_of_input, index,
+                                                                 have_cov, rig.gantry_predictor, summary, c);
+    if (rig.gantry_predictor) {
+      TrustPredictedPoses(*capture, *rig.gantry_predictor, unseen_reason, options, have_cov, choice, c);
+      c.choice = choice;
+    }
+  }
+  const bool usable = AssessUncertainty(ctx, chosen, capture, width, height, c, summary);
 
   summary.usable = usable;
   summary.solves = ctx.solves;
