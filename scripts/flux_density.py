@@ -54,8 +54,13 @@ def flux_and_error(truth_path, field_path, coverage_path):
     flux_ratio = sum(fv) / sum(down)
     num = sum((a - b) ** 2 for a, b, c in zip(fv, down, cv) if c)
     den = sum(b * b for b, c in zip(down, cv) if c)
-    inside = sum(1 for b in down if b != 0)  # cells inside the disk with light
-    return flux_ratio, math.sqrt(num / den), sum(1 for c in cv if c) / max(inside, 1)
+    # Covered: the share of the lit cells (true luminance above zero) that the
+    # cameras' hull reaches. Both counts are of lit cells, so it is at most 1;
+    # counting every covered cell, dark ones included, over the lit ones read
+    # 269-304 % on the spheres, whose dark background the cameras also see.
+    lit = [b != 0 for b in down]
+    covered_lit = sum(1 for c, is_lit in zip(cv, lit) if c and is_lit)
+    return flux_ratio, math.sqrt(num / den), covered_lit / max(sum(lit), 1)
 
 
 def main():
@@ -97,7 +102,7 @@ def main():
              f"Default rig shrunk to a 160 x 120 camera, grid 8x8x16x16, truth 16^4 (2^4 samples per cell), true "
              f"calibration, direction interpolation; {platform.machine()}, {datetime.date.today().isoformat()}. "
              "Flux: resampled / true (4 W H times the mean luminance of each field). Relative RMS over the covered "
-             "cells. The room's gantry visits the whole sphere: half its positions see the window.", "",
+             "cells. Covered: the share of the lit cells (true luminance above zero) inside the cameras' hull. The room's gantry visits the whole sphere: half its positions see the window.", "",
              "| scene | positions | flux, angular | flux, mu | rel. RMS, angular | rel. RMS, mu | covered |",
              "|---|---|---|---|---|---|---|"]
     for r in rows:
