@@ -22,5 +22,6 @@ void SetupResample(CLI::App& app, Run& run);
 void SetupCalibrate(CLI::App& app, Run& run);
 void SetupProcess(CLI::App& app, Run& run);
 void SetupPlan(CLI::App& app, Run& run);
+void SetupData(CLI::App& app, Run& run);
 
 }  // namespace nfp::cli
