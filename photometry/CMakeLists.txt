@@ -1,0 +1,21 @@
+# nfp::photometry: far-field intensity tables (IES LM-63, EULUMDAT) and
+# near-field illuminance from .wlf light fields, and the simulator's truth
+# for both (docs/photometry.md).
+add_library(nfp_photometry
+  eulumdat.cc
+  ies.cc
+  intensity.cc
+  text_records.cc
+  truth.cc)
+add_library(nfp::photometry ALIAS nfp_photometry)
+target_include_directories(nfp_photometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(nfp_photometry PUBLIC nfp::core nfp::codec nfp::acquisition PRIVATE Threads::Threads nfp_warnings)
+
+nfp_add_test(photometry_test
+  SOURCES intensity_test.cc luminaire_files_test.cc
+  LIBS nfp::photometry
+  LABELS photometry)
+if(TARGET photometry_test)
+  target_compile_definitions(photometry_test PRIVATE NFP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+    NFP_PHOTOMETRY_REGRESSIONS_DIR="${PROJECT_SOURCE_DIR}/fuzz/regressions_luminaire_files")
+endif()

@@ -1,0 +1,114 @@
+#include "nfp/photometry/truth.h"
+
+#include <algorithm>
+#include <atomic>
+#include <thread>
+
+#include "nfp/core/error.h"
+#include "nfp/core/grid.h"
+
+namespace nfp::photometry {
+namespace {
+
+double Luminance(const Eigen::Vector3d& rgb) {
+  return kLuminanceWeights[0] * rgb.x() + kLuminanceWeights[1] * rgb.y() + kLuminanceWeights[2] * rgb.z();
+}
+
+// Runs body(i) for i in [0, n) on `threads` threads (0: all cores).
+template <class Body>
+void ParallelFor(size_t n, int threads, Body&& body) {
+  int t = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  t = static_cast<int>(std::min<size_t>(static_cast<size_t>(t), std::max<size_t>(n, 1)));
+  std::atomic<size_t> next{0};
+  auto work = [&] {
+    for (size_t i = next++; i < n; i = next++) body(i);
+  };
+  std::vector<std::thread> pool;
+  for (int k = 1; k < t; ++k) pool.emplace_back(work);
+  work();
+  for (std::thread& th : pool) th.join();
+}
+
+// Integral over the patches of L(P, d(P)) * weight(P, d) dA, jittered strata.
+// `direction_at(P, &d, &w)` gives the direction leaving P and the weight
+// (0 to skip).
+template <class DirectionAt>
+double PatchIntegral(const acquisition::Tracer& tracer, std::span<const Patch> patches, const TruthSampling& s,
+                     uint64_t query, DirectionAt&& direction_at) {
+  double total = 0.0;
+  const int n = s.strata_per_axis;
+  for (size_t p = 0; p < patches.size(); ++p) {
+    const Patch& patch = patches[p];
+    acquisition::Rng rng(s.seed, query, p);
+    double sum = 0.0;
+    for (int j = 0; j < n; ++j)
+      for (int i = 0; i < n; ++i) {
+        const double u = (i + rng.Uniform()) / n, v = (j + rng.Uniform()) / n;
+        const Eigen::Vector3d point = patch.PointAt(u, v);
+        Eigen::Vector3d d;
+        double w = 0.0;
+        direction_at(patch, point, &d, &w);
+        if (w <= 0.0) continue;
+        double y = 0.0;
+        for (int k = 0; k < s.paths_per_point; ++k) y += Luminance(tracer.Radiance({point, -d}, rng, nullptr));
+        sum += w * y / s.paths_per_point;
+      }
+    total += sum * patch.area_m2() / (double(n) * n);
+  }
+  return total;
+}
+
+}  // namespace
+
+void TruthSampling::Validate() const {
+  auto fail = [](const char* field, const std::string& value, const char* rule) {
+    ErrorInfo info;
+    info.field = field;
+    info.value = value;
+    info.rule = rule;
+    throw Error(info);
+  };
+  if (strata_per_axis < 1 || strata_per_axis > 4096) fail("strata_per_axis", std::to_string(strata_per_axis), "1 to 4096");
+  if (paths_per_point < 1 || paths_per_point > 65536) fail("paths_per_point", std::to_string(paths_per_point), "1 to 65536");
+  if (threads < 0) fail("threads", std::to_string(threads), "0 (all cores) or more");
+  tracer.Validate();
+}
+
+std::vector<double> TrueIntensity(const acquisition::Scene& scene, std::span<const Patch> patches,
+                                  std::span<const Eigen::Vector3d> directions, const TruthSampling& sampling) {
+  sampling.Validate();
+  const acquisition::Tracer tracer(scene, sampling.tracer);
+  std::vector<double> out(directions.size(), 0.0);
+  ParallelFor(directions.size(), sampling.threads, [&](size_t i) {
+    const Eigen::Vector3d d = directions[i];
+    out[i] = PatchIntegral(tracer, patches, sampling, i, [&](const Patch& patch, const Eigen::Vector3d&,
+                                                            Eigen::Vector3d* dir, double* w) {
+      *dir = d;
+      *w = d.dot(patch.normal);
+    });
+  });
+  return out;
+}
+
+std::vector<double> TrueIlluminance(const acquisition::Scene& scene, std::span<const Patch> patches,
+                                    std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals,
+                                    const TruthSampling& sampling) {
+  sampling.Validate();
+  NFP_CHECK_EQ(points.size(), normals.size());
+  const acquisition::Tracer tracer(scene, sampling.tracer);
+  std::vector<double> out(points.size(), 0.0);
+  ParallelFor(points.size(), sampling.threads, [&](size_t i) {
+    const Eigen::Vector3d x = points[i], n = normals[i];
+    out[i] = PatchIntegral(tracer, patches, sampling, i, [&](const Patch& patch, const Eigen::Vector3d& p,
+                                                            Eigen::Vector3d* dir, double* w) {
+      const Eigen::Vector3d r = x - p;
+      const double r2 = r.squaredNorm();
+      *dir = r / std::sqrt(r2);
+      const double cos_out = dir->dot(patch.normal), cos_in = -dir->dot(n);
+      *w = cos_out > 0.0 && cos_in > 0.0 ? cos_out * cos_in / r2 : 0.0;
+    });
+  });
+  return out;
+}
+
+}  // namespace nfp::photometry
