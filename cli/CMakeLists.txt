@@ -3,6 +3,7 @@ add_executable(nfp
   calibrate_command.cc
   codec_commands.cc
   demo_command.cc
+  export_command.cc
   process_command.cc
   progress.cc
   render_command.cc
@@ -12,5 +13,5 @@ add_executable(nfp
   simulate_command.cc
   table1_command.cc)
 target_include_directories(nfp PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(nfp PRIVATE nfp::acquisition nfp::calibration nfp::resample nfp::codec nfp::render nfp::pipeline nfp::io CLI11::CLI11 nlohmann_json::nlohmann_json nfp_warnings)
+target_link_libraries(nfp PRIVATE nfp::acquisition nfp::calibration nfp::resample nfp::codec nfp::render nfp::pipeline nfp::photometry nfp::io CLI11::CLI11 nlohmann_json::nlohmann_json nfp_warnings)
 target_compile_definitions(nfp PRIVATE NFP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

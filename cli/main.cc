@@ -19,6 +19,7 @@ constexpr Command kCommands[] = {
     {"calibrate", "Calibrate the camera and gantry poses from a capture (or a folder of board photos)",
      nfp::cli::SetupCalibrate},
     {"demo", "The whole job: simulate the default rig and the lamp, process it, write the .wlf and the report", nfp::cli::SetupDemo},
+    {"export", "Far-field intensity from .wlf files as IES LM-63 and EULUMDAT tables", nfp::cli::SetupExport},
     {"encode", "Compress a dense light field (.npy or .exr atlas) into a .wlf file", nfp::cli::SetupEncode},
     {"decode", "Expand a .wlf file into a dense light field (.npy or .exr atlas)", nfp::cli::SetupDecode},
     {"info", "Describe a .wlf file: grid, coefficients, bytes, error, flux", nfp::cli::SetupInfo},

@@ -29,3 +29,12 @@ endforeach()
 target_link_libraries(capture_manifest_fuzzer PRIVATE nfp::acquisition)
 target_link_libraries(calibration_yaml_fuzzer PRIVATE nfp::calibration)
 target_link_libraries(pipeline_config_fuzzer PRIVATE nfp::pipeline)
+
+# The luminaire-file readers of nfp::photometry: arbitrary text as IES LM-63
+# and as EULUMDAT.
+foreach(name ies_reader ldt_reader)
+  add_executable(${name}_fuzzer ${name}_fuzzer.cc)
+  target_compile_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+  target_link_libraries(${name}_fuzzer PRIVATE nfp::photometry nfp_warnings)
+endforeach()

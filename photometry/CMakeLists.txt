@@ -3,6 +3,8 @@
 # for both (docs/photometry.md).
 add_library(nfp_photometry
   eulumdat.cc
+  export.cc
+  illuminance.cc
   ies.cc
   intensity.cc
   text_records.cc
@@ -12,7 +14,7 @@ target_include_directories(nfp_photometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(nfp_photometry PUBLIC nfp::core nfp::codec nfp::acquisition PRIVATE Threads::Threads nfp_warnings)
 
 nfp_add_test(photometry_test
-  SOURCES intensity_test.cc luminaire_files_test.cc
+  SOURCES illuminance_test.cc intensity_test.cc luminaire_files_test.cc truth_test.cc
   LIBS nfp::photometry
   LABELS photometry)
 if(TARGET photometry_test)

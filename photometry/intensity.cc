@@ -8,15 +8,12 @@
 #include "nfp/core/error.h"
 #include "nfp/core/grid.h"
 #include "nfp/core/patch.h"
+#include "angular_lookup.h"
 
 namespace nfp::photometry {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
-// Sub-samples per axis for a rim cell's share inside the disk: 64^2 points
-// put the share within about 1/64 of the rim's length in a cell, far below
-// the cells' own resolution.
-constexpr int kCoverageSamples = 64;
 
 [[noreturn]] void Fail(const std::string& file, const std::string& field, const std::string& value,
                        const std::string& rule) {
@@ -163,7 +160,7 @@ FarFieldIntensity::FarFieldIntensity(std::span<const codec::CompressedLightField
     out.nk = mean.width;
     out.nl = mean.height;
     out.luminance.resize(static_cast<size_t>(out.nk) * out.nl);
-    out.coverage.resize(out.luminance.size());
+    out.coverage = internal::CellCoverage(out.nk, out.nl);
     for (int l = 0; l < out.nl; ++l)
       for (int k = 0; k < out.nk; ++k) {
         double y = 0.0;
@@ -172,10 +169,7 @@ FarFieldIntensity::FarFieldIntensity(std::span<const codec::CompressedLightField
         } else {
           for (int c = 0; c < 3; ++c) y += kLuminanceWeights[c] * mean.at(k, l, c);
         }
-        const size_t i = static_cast<size_t>(l) * out.nk + k;
-        out.luminance[i] = y;
-        out.coverage[i] = DiskCoverage(double(k) / out.nk, double(k + 1) / out.nk, double(l) / out.nl,
-                                       double(l + 1) / out.nl, kCoverageSamples);
+        out.luminance[static_cast<size_t>(l) * out.nk + k] = y;
       }
     flux_lm_ += codec::TotalFlux(field).luminous_lm;
     patches_.push_back(std::move(out));
@@ -189,22 +183,8 @@ double FarFieldIntensity::At(const Eigen::Vector3d& d) const {
     if (cos_theta <= 0.0) continue;
     const double kappa = KappaFromMu(d.dot(p.patch.tangent));
     const double lambda = KappaFromMu(d.dot(p.patch.bitangent()));
-    // Bilinear between cell centres, each cell weighted by its share inside
-    // the disk: sum w v / sum w c is the mean of L over the inside part.
-    const double x = kappa * p.nk - 0.5, y = lambda * p.nl - 0.5;
-    const int x0 = static_cast<int>(std::floor(x)), y0 = static_cast<int>(std::floor(y));
-    const double tx = x - x0, ty = y - y0;
-    double num = 0.0, den = 0.0;
-    for (int dy = 0; dy <= 1; ++dy)
-      for (int dx = 0; dx <= 1; ++dx) {
-        const int k = std::clamp(x0 + dx, 0, p.nk - 1), l = std::clamp(y0 + dy, 0, p.nl - 1);
-        const double w = (dx ? tx : 1.0 - tx) * (dy ? ty : 1.0 - ty);
-        const size_t i = static_cast<size_t>(l) * p.nk + k;
-        num += w * p.luminance[i];
-        den += w * p.coverage[i];
-      }
-    if (den <= 0.0) continue;
-    total += p.patch.area_m2() * cos_theta * num / den;
+    total += p.patch.area_m2() * cos_theta *
+             internal::LookupDirection(p.luminance.data(), p.coverage.data(), p.nk, p.nl, kappa, lambda);
   }
   return total;
 }

@@ -6,6 +6,7 @@
 #include <fstream>
 #include <random>
 #include <sstream>
+#include <unistd.h>
 
 #include "nfp/core/error.h"
 #include "test_fields.h"
@@ -212,6 +213,60 @@ TEST(LuminaireFiles, Regressions) {
     } catch (const Error&) {
     }
   }
+}
+
+}  // namespace
+}  // namespace nfp::photometry
+
+namespace nfp::photometry {
+namespace {
+
+// The standard readers of web rendering (three.js, Babylon.js; pinned in
+// tools/ies-check, installed by scripts/setup.sh) load every symmetry of an
+// IES file this project writes and build the intensities we expect.
+TEST(ExternalReaders, ThreeJsAndBabylonJsLoadOurIesFiles) {
+  const std::filesystem::path tool = std::filesystem::path(NFP_SOURCE_DIR) / "tools/ies-check";
+  if (!std::filesystem::exists(tool / "node_modules/three") || std::system("node --version > /dev/null 2>&1") != 0)
+    GTEST_SKIP() << "node or tools/ies-check/node_modules missing: run scripts/setup.sh";
+  const std::filesystem::path dir = std::filesystem::temp_directory_path() / ("nfp_ies_check_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(dir);
+  for (Symmetry symmetry : {Symmetry::kNone, Symmetry::kBilateral, Symmetry::kQuadrilateral, Symmetry::kRotational}) {
+    for (IesVersion version : {IesVersion::k2019, IesVersion::k2002}) {
+      const IntensityTable table = ReduceToSymmetry(AsymmetricTable(5, 2.5), symmetry);
+      const std::string stem = std::string(SymmetryName(symmetry)) + (version == IesVersion::k2019 ? "_2019" : "_2002");
+      const std::filesystem::path ies = dir / (stem + ".ies"), json = dir / (stem + ".json");
+      std::ofstream(ies, std::ios::binary) << WriteIes(table, Info(), version);
+      // Texel (theta, phi): three.js samples vertical angle phi * 180 / 179,
+      // Babylon.js phi itself; both at horizontal angle theta.
+      const double peak = table.MaxCandela();
+      const int three_columns = symmetry == Symmetry::kRotational ? 1 : 360;
+      std::ofstream out(json);
+      out.precision(9);
+      out << "{\"three\": [";
+      for (int theta = 0; theta < three_columns; ++theta) {
+        out << (theta ? ",[" : "[");
+        for (int phi = 0; phi < 180; ++phi) out << (phi ? "," : "") << table.Interpolate(theta, phi * 180.0 / 179.0) / peak;
+        out << "]";
+      }
+      // Babylon.js writes a symmetric file's texels at the folded angle
+      // only (its loader indexes by the mirrored angle), so the stored C
+      // range is what it fills.
+      const int babylon_columns = symmetry == Symmetry::kBilateral       ? 181
+                                  : symmetry == Symmetry::kQuadrilateral ? 91
+                                                                         : 360;
+      out << "], \"babylon\": [";
+      for (int theta = 0; theta < babylon_columns; ++theta) {
+        out << (theta ? ",[" : "[");
+        for (int phi = 0; phi < 180; ++phi) out << (phi ? "," : "") << table.Interpolate(theta, phi) / peak;
+        out << "]";
+      }
+      out << "]}\n";
+      out.close();
+      const std::string command = "node " + (tool / "check.mjs").string() + " " + ies.string() + " " + json.string();
+      EXPECT_EQ(std::system(command.c_str()), 0) << command;
+    }
+  }
+  std::filesystem::remove_all(dir);
 }
 
 }  // namespace

@@ -90,6 +90,42 @@ std::vector<double> TrueIntensity(const acquisition::Scene& scene, std::span<con
   return out;
 }
 
+double TrueFlux(const acquisition::Scene& scene, std::span<const Patch> patches, const TruthSampling& sampling) {
+  sampling.Validate();
+  const acquisition::Tracer tracer(scene, sampling.tracer);
+  const int n = sampling.strata_per_axis;
+  const size_t strata = static_cast<size_t>(n) * n;
+  double total = 0.0;
+  for (size_t p = 0; p < patches.size(); ++p) {
+    const Patch& patch = patches[p];
+    // Direction stratum of spatial stratum s: a fixed permutation, so the
+    // two grids are paired without correlation between them.
+    std::vector<size_t> pairing(strata);
+    for (size_t s = 0; s < strata; ++s) pairing[s] = s;
+    acquisition::Rng shuffle(sampling.seed, 1u << 30, p);
+    for (size_t s = strata; s > 1; --s) std::swap(pairing[s - 1], pairing[shuffle.NextU64() % s]);
+    std::vector<double> row(strata, 0.0);
+    ParallelFor(strata, sampling.threads, [&](size_t s) {
+      acquisition::Rng rng(sampling.seed, s, p);
+      const double u = (double(s % n) + rng.Uniform()) / n, v = (double(s / n) + rng.Uniform()) / n;
+      const size_t t = pairing[s];
+      const double mx = -1.0 + 2.0 * (double(t % n) + rng.Uniform()) / n;
+      const double my = -1.0 + 2.0 * (double(t / n) + rng.Uniform()) / n;
+      const double r2 = mx * mx + my * my;
+      if (r2 >= 1.0) return;
+      const Eigen::Vector3d d = mx * patch.tangent + my * patch.bitangent() + std::sqrt(1.0 - r2) * patch.normal;
+      double y = 0.0;
+      for (int k = 0; k < sampling.paths_per_point; ++k) y += Luminance(tracer.Radiance({patch.PointAt(u, v), -d}, rng, nullptr));
+      row[s] = y / sampling.paths_per_point;
+    });
+    double sum = 0.0;
+    for (double y : row) sum += y;
+    // Mean over the square [-1, 1]^2 times its area 4, times W H.
+    total += 4.0 * patch.area_m2() * sum / double(strata);
+  }
+  return total;
+}
+
 std::vector<double> TrueIlluminance(const acquisition::Scene& scene, std::span<const Patch> patches,
                                     std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals,
                                     const TruthSampling& sampling) {

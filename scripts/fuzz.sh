@@ -6,14 +6,16 @@
 #   capture_manifest_fuzzer  capture.yaml      fuzz/corpus_capture_manifest/  fuzz/regressions_capture_manifest/
 #   calibration_yaml_fuzzer  calibration.yaml  fuzz/corpus_calibration_yaml/  fuzz/regressions_calibration_yaml/
 #   pipeline_config_fuzzer   configs/*.yaml    fuzz/corpus_pipeline_config/   fuzz/regressions_pipeline_config/
+#   ies_reader_fuzzer        IES LM-63 files   fuzz/corpus_ies/               fuzz/regressions_luminaire_files/
+#   ldt_reader_fuzzer        EULUMDAT files    fuzz/corpus_ldt/               fuzz/regressions_luminaire_files/
 # Usage: scripts/fuzz.sh [seconds=60]   (NFP_FUZZ_JOBS=N: build with N jobs)
-# `seconds` is the total: .wlf 30 %, .npy 20 %, the three YAML readers the
-# rest in equal shares (each fuzzer at least 1 s).
+# `seconds` is the total: .wlf 30 %, .npy 20 %, IES and EULUMDAT 10 % each,
+# the three YAML readers the rest in equal shares (each fuzzer at least 1 s).
 # A crash leaves its input in build-fuzz/artifacts/; commit it to the
 # fuzzer's regressions directory with the fix (the reader's own test replays
 # them: codec_test's WlfRegressions, acquisition_capture_test's
 # ManifestRegressions, calibration_test's CalibrationYamlRegressions,
-# pipeline_test's ConfigRegressions).
+# pipeline_test's ConfigRegressions, photometry_test's LuminaireFiles.Regressions).
 set -euo pipefail
 
 seconds="${1:-60}"
@@ -25,7 +27,7 @@ command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DNFP_FUZZ=ON -DNFP_BUILD_TESTS=OFF -DNFP_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
 ninja -C "$build" ${NFP_FUZZ_JOBS:+-j"$NFP_FUZZ_JOBS"} wlf_reader_fuzzer make_wlf_corpus npy_reader_fuzzer \
-  capture_manifest_fuzzer calibration_yaml_fuzzer pipeline_config_fuzzer
+  capture_manifest_fuzzer calibration_yaml_fuzzer pipeline_config_fuzzer ies_reader_fuzzer ldt_reader_fuzzer
 
 share() {  # share PERCENT: that part of $seconds, at least 1
   local s=$(( seconds * $1 / 100 ))
@@ -33,7 +35,8 @@ share() {  # share PERCENT: that part of $seconds, at least 1
 }
 wlf_s="$(share 30)"
 npy_s="$(share 20)"
-yaml_s=$(( (seconds - wlf_s - npy_s) / 3 ))
+luminaire_s="$(share 10)"
+yaml_s=$(( (seconds - wlf_s - npy_s - 2 * luminaire_s) / 3 ))
 (( yaml_s < 1 )) && yaml_s=1
 
 work="$(mktemp -d)"
@@ -68,4 +71,14 @@ for name in capture_manifest calibration_yaml pipeline_config; do
   echo "== fuzz $name ($yaml_s s)"
   TMPDIR="$work/tmp" "$build/fuzz/${name}_fuzzer" -max_total_time="$yaml_s" -max_len=16384 -dict="$root/fuzz/yaml.dict" \
     "${common[@]}" "$work/$name" "$root/fuzz/regressions_$name"
+done
+
+# The luminaire-file readers: text up to 16 KiB (the seeds are 2 to 12 KiB).
+mkdir -p "$root/fuzz/regressions_luminaire_files"
+for kind in ies ldt; do
+  mkdir -p "$work/$kind"
+  cp "$root/fuzz/corpus_$kind"/* "$work/$kind"/
+  echo "== fuzz ${kind}_reader ($luminaire_s s)"
+  "$build/fuzz/${kind}_reader_fuzzer" -max_total_time="$luminaire_s" -max_len=16384 "${common[@]}" \
+    "$work/$kind" "$root/fuzz/regressions_luminaire_files"
 done

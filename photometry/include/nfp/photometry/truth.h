@@ -36,6 +36,12 @@ struct TruthSampling {
 std::vector<double> TrueIntensity(const acquisition::Scene& scene, std::span<const Patch> patches,
                                   std::span<const Eigen::Vector3d> directions, const TruthSampling& sampling);
 
+// lm leaving through the patches: 4 W H times the mean of L over
+// (u, v, mu_x, mu_y) in [0, 1]^2 x [-1, 1]^2 (0 outside the disk), from n^2
+// jittered strata of (u, v) each paired with a jittered stratum of
+// (mu_x, mu_y) (a Latin pairing of the two n^2 grids).
+double TrueFlux(const acquisition::Scene& scene, std::span<const Patch> patches, const TruthSampling& sampling);
+
 // lx, one per receiver point; `normals` unit, one per point.
 std::vector<double> TrueIlluminance(const acquisition::Scene& scene, std::span<const Patch> patches,
                                     std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals,
