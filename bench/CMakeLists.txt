@@ -18,3 +18,7 @@ target_compile_definitions(calibration_bench PRIVATE NFP_SIM_RIGS_DIR="${PROJECT
 add_executable(truth_noise truth_noise.cc)
 target_link_libraries(truth_noise PRIVATE nfp::acquisition nfp::pipeline nfp_warnings)
 target_compile_definitions(truth_noise PRIVATE NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes")
+
+# Illuminance maps from the tree against a dense-array baseline (docs/photometry.md).
+add_executable(photometry_bench photometry_bench.cc)
+target_link_libraries(photometry_bench PRIVATE nfp::photometry nfp::render benchmark::benchmark_main nfp_warnings)

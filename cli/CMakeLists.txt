@@ -4,6 +4,7 @@ add_executable(nfp
   codec_commands.cc
   demo_command.cc
   export_command.cc
+  illuminance_command.cc
   process_command.cc
   progress.cc
   render_command.cc

@@ -22,5 +22,6 @@ void SetupResample(CLI::App& app, Run& run);
 void SetupCalibrate(CLI::App& app, Run& run);
 void SetupProcess(CLI::App& app, Run& run);
 void SetupExport(CLI::App& app, Run& run);
+void SetupIlluminance(CLI::App& app, Run& run);
 
 }  // namespace nfp::cli

@@ -83,6 +83,7 @@ int RunExport(const ExportArgs& a) {
   std::vector<const codec::CompressedLightField*> patches;
   for (const auto& f : fields) patches.push_back(&f);
   options.info.luminaire = fields.front().patch().name;
+  options.info.issue_date.clear();  // ExportLuminaire writes today's date
   const photometry::ExportSummary s = photometry::ExportLuminaire(patches, a.inputs, options);
   const double quadrature = std::abs(s.table_flux_lm - s.fine_table_flux_lm);
   if (a.json) {

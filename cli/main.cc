@@ -22,6 +22,8 @@ constexpr Command kCommands[] = {
     {"export", "Far-field intensity from .wlf files as IES LM-63 and EULUMDAT tables", nfp::cli::SetupExport},
     {"encode", "Compress a dense light field (.npy or .exr atlas) into a .wlf file", nfp::cli::SetupEncode},
     {"decode", "Expand a .wlf file into a dense light field (.npy or .exr atlas)", nfp::cli::SetupDecode},
+    {"illuminance", "Illuminance on a plane of receivers from .wlf files (beside the far field and the truth)",
+     nfp::cli::SetupIlluminance},
     {"info", "Describe a .wlf file: grid, coefficients, bytes, error, flux", nfp::cli::SetupInfo},
     {"eval", "Evaluate a .wlf file at points (u, v, kappa, lambda) from a .npy", nfp::cli::SetupEval},
     {"process", "Calibrate, resample, encode and report a capture directory (cached stages)", nfp::cli::SetupProcess},

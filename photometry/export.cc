@@ -1,6 +1,7 @@
 #include "nfp/photometry/export.h"
 
 #include <algorithm>
+#include <ctime>
 #include <limits>
 
 #include "nfp/core/error.h"
@@ -62,6 +63,14 @@ ExportSummary ExportLuminaire(const std::vector<const codec::CompressedLightFiel
 
   LuminaireInfo info = options.info;
   info.simulated = options.simulated;
+  if (info.issue_date.empty()) {
+    const std::time_t now = std::time(nullptr);
+    std::tm utc{};
+    gmtime_r(&now, &utc);
+    char date[16];
+    std::strftime(date, sizeof date, "%Y-%m-%d", &utc);
+    info.issue_date = date;
+  }
   info.length_m = Extent(patches, options.frame.c0);
   info.width_m = Extent(patches, options.frame.c90());
   info.height_m = Extent(patches, options.frame.nadir);

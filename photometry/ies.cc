@@ -60,8 +60,8 @@ std::string WriteIes(const IntensityTable& table, const LuminaireInfo& info, Ies
   out += Keyword("MANUFAC", info.manufacturer);
   out += Keyword("LUMINAIRE", info.luminaire);
   if (version == IesVersion::k2019)
-    out += Keyword("FILEGENINFO", info.simulated ? "far field from a near-field light field computed from simulated captures"
-                                                 : "far field from a measured near-field light field");
+    out += Keyword("FILEGENINFO", info.simulated ? "far field of a light field from simulated captures"
+                                                 : "far field of a measured near-field light field");
   out += "TILT=NONE\r\n";
   std::vector<double> horizontal = table.c_deg;
   const bool full_circle = table.symmetry == Symmetry::kNone;

@@ -29,7 +29,9 @@ struct ExportOptions {
   // direction grid's own asymmetry (0.3 % on the tests' fields).
   double symmetry_tolerance = 0.01;
   bool simulated = true;  // LM-63-2019 file generation type
-  LuminaireInfo info;     // names and dates; dimensions and flux are filled in
+  // Names; dimensions and flux are filled in, and an empty issue_date
+  // becomes today's (UTC).
+  LuminaireInfo info;
   // Throws nfp::Error naming the option (e.g. "--angles", "--symmetry").
   void Validate() const;
 };

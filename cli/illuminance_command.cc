@@ -1,0 +1,196 @@
+// nfp illuminance: illuminance on a plane of receivers from .wlf files
+// (nfp::photometry::NearFieldIlluminance), optionally beside the far-field
+// answer (inverse-square law from the patches' centre) and the simulator's
+// truth for the same receivers.
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+#include <vector>
+
+#include "cli/commands.h"
+#include "cli/scene_lookup.h"
+#include "nfp/codec/wlf.h"
+#include "nfp/core/error.h"
+#include "nfp/core/file_io.h"
+#include "nfp/io/image.h"
+#include "nfp/photometry/illuminance.h"
+#include "nfp/photometry/luminaire_files.h"
+#include "nfp/photometry/truth.h"
+
+namespace nfp::cli {
+namespace {
+
+struct IlluminanceArgs {
+  std::vector<std::string> inputs;
+  std::string plane = "-0.5,-0.5,-1,1,0,0,0,1,0", size = "1x1", resolution = "64x64", output, truth_scene, ies;
+  int subsamples = 2, truth_strata = 32, truth_paths = 1, threads = 0;
+  bool json = false;
+};
+
+[[noreturn]] void Bad(const std::string& option, const std::string& value, const std::string& rule) {
+  ErrorInfo info;
+  info.field = option;
+  info.value = value;
+  info.rule = rule;
+  throw Error(info);
+}
+
+std::vector<double> Numbers(const std::string& text, char separator, size_t count, const std::string& option) {
+  std::vector<double> out;
+  std::stringstream in(text);
+  for (std::string item; std::getline(in, item, separator);) {
+    char* end = nullptr;
+    const double v = std::strtod(item.c_str(), &end);
+    if (item.empty() || *end != '\0' || !std::isfinite(v)) Bad(option, text, "not a list of numbers");
+    out.push_back(v);
+  }
+  if (out.size() != count) Bad(option, text, "expected " + std::to_string(count) + " numbers");
+  return out;
+}
+
+double RelativeRms(const std::vector<double>& a, const std::vector<double>& truth) {
+  double sq = 0.0, err = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    sq += truth[i] * truth[i];
+    err += (a[i] - truth[i]) * (a[i] - truth[i]);
+  }
+  return sq > 0.0 ? std::sqrt(err / sq) : 0.0;
+}
+
+int RunIlluminance(const IlluminanceArgs& a) {
+  photometry::ReceiverPlane plane;
+  const std::vector<double> p = Numbers(a.plane, ',', 9, "--plane");
+  plane.origin = {p[0], p[1], p[2]};
+  plane.u_axis = Eigen::Vector3d(p[3], p[4], p[5]);
+  plane.v_axis = Eigen::Vector3d(p[6], p[7], p[8]);
+  const std::vector<double> size = Numbers(a.size, 'x', 2, "--size");
+  plane.width_m = size[0];
+  plane.height_m = size[1];
+  const std::vector<double> res = Numbers(a.resolution, 'x', 2, "--resolution");
+  if (res[0] != std::floor(res[0]) || res[1] != std::floor(res[1])) Bad("--resolution", a.resolution, "whole numbers");
+  plane.nx = static_cast<int>(res[0]);
+  plane.ny = static_cast<int>(res[1]);
+  plane.Validate("--plane");
+  const std::string ext = std::filesystem::path(a.output).extension().string();
+  if (!a.output.empty() && ext != ".csv" && ext != ".exr") Bad("-o", a.output, "must end in .csv or .exr");
+  photometry::IlluminanceOptions options;
+  options.subsamples = a.subsamples;
+  options.threads = a.threads;
+  options.Validate();
+
+  std::vector<codec::CompressedLightField> fields;
+  for (const std::string& path : a.inputs) fields.push_back(codec::ReadWlf(path));
+  std::vector<const codec::CompressedLightField*> patches;
+  std::vector<Patch> geometry;
+  Eigen::Vector3d centre = Eigen::Vector3d::Zero();
+  for (const auto& f : fields) {
+    patches.push_back(&f);
+    geometry.push_back(f.patch());
+    centre += f.patch().PointAt(0.5, 0.5) / static_cast<double>(fields.size());
+  }
+  const auto start = std::chrono::steady_clock::now();
+  const photometry::NearFieldIlluminance near_field(patches, a.inputs, options);
+  const std::vector<Eigen::Vector3d> points = plane.Points();
+  const std::vector<double> lux = near_field.At(points, plane.normal());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  // The far-field answer: from an IES file if given (as a lighting program
+  // would use it, default photometric frame), else from the .wlf's own far
+  // field; a point source at the patches' centre either way.
+  std::vector<double> far(points.size());
+  if (!a.ies.empty()) {
+    const photometry::IesFile ies = photometry::ParseIes(ReadFile(a.ies, uint64_t{64} << 20), a.ies);
+    for (size_t i = 0; i < points.size(); ++i)
+      far[i] = photometry::InverseSquareIlluminance(ies.table, photometry::PhotometricFrame{}, centre, points[i],
+                                                    plane.normal());
+  } else {
+    const photometry::FarFieldIntensity far_field(patches, a.inputs);
+    for (size_t i = 0; i < points.size(); ++i)
+      far[i] = photometry::InverseSquareIlluminance(far_field, centre, points[i], plane.normal());
+  }
+
+  nlohmann::json j;
+  j["receivers"] = points.size();
+  j["seconds"] = seconds;
+  double mean = 0.0, peak = 0.0;
+  for (double e : lux) {
+    mean += e / static_cast<double>(lux.size());
+    peak = std::max(peak, e);
+  }
+  j["mean_lx"] = mean;
+  j["max_lx"] = peak;
+  std::vector<double> truth;
+  if (!a.truth_scene.empty()) {
+    const acquisition::Scene scene = acquisition::LoadScene(SceneFile(a.truth_scene, "--truth-scene"));
+    photometry::TruthSampling sampling;
+    sampling.strata_per_axis = a.truth_strata;
+    sampling.paths_per_point = a.truth_paths;
+    sampling.threads = a.threads;
+    const std::vector<Eigen::Vector3d> normals(points.size(), plane.normal());
+    truth = photometry::TrueIlluminance(scene, geometry, points, normals, sampling);
+    j["wlf_relative_rms"] = RelativeRms(lux, truth);
+    j["inverse_square_relative_rms"] = RelativeRms(far, truth);
+  }
+  if (!a.output.empty()) {
+    if (ext == ".csv") {
+      std::string csv = truth.empty() ? "x_m,y_m,z_m,E_lx,E_inverse_square_lx\n"
+                                      : "x_m,y_m,z_m,E_lx,E_inverse_square_lx,E_truth_lx\n";
+      char line[256];
+      for (size_t i = 0; i < points.size(); ++i) {
+        std::snprintf(line, sizeof line, "%.6g,%.6g,%.6g,%.7g,%.7g", points[i].x(), points[i].y(), points[i].z(),
+                      lux[i], far[i]);
+        csv += line;
+        if (!truth.empty()) {
+          std::snprintf(line, sizeof line, ",%.7g", truth[i]);
+          csv += line;
+        }
+        csv += "\n";
+      }
+      WriteFileAtomic(a.output, csv);
+    } else {
+      // Row 0 at the top: receivers j = ny - 1 first, so the image shows the
+      // plane as seen from its front (its normal towards the viewer).
+      std::vector<float> image(points.size());
+      for (int jj = 0; jj < plane.ny; ++jj)
+        for (int i = 0; i < plane.nx; ++i)
+          image[static_cast<size_t>(plane.ny - 1 - jj) * plane.nx + i] =
+              static_cast<float>(lux[static_cast<size_t>(jj) * plane.nx + i]);
+      io::WriteImage(a.output, image.data(), plane.nx, plane.ny, 1, false);
+    }
+  }
+  if (a.json) {
+    std::printf("%s\n", j.dump(2).c_str());
+  } else {
+    std::printf("nfp illuminance: %zu receivers in %.2f s, mean %.4g lx, max %.4g lx\n", points.size(), seconds, mean,
+                peak);
+    if (!truth.empty())
+      std::printf("  against the tracer's truth: .wlf %.2f %% RMS, inverse-square law %.2f %% RMS\n",
+                  100 * j["wlf_relative_rms"].get<double>(), 100 * j["inverse_square_relative_rms"].get<double>());
+    if (!a.output.empty()) std::printf("  wrote %s\n", a.output.c_str());
+  }
+  return 0;
+}
+
+}  // namespace
+
+void SetupIlluminance(CLI::App& app, Run& run) {
+  auto a = std::make_shared<IlluminanceArgs>();
+  app.add_option("inputs", a->inputs, ".wlf file(s): the luminaire's patches, summed")->required();
+  app.add_option("--plane", a->plane, "OX,OY,OZ,UX,UY,UZ,VX,VY,VZ: corner and unit axes; receivers face U x V");
+  app.add_option("--size", a->size, "WxH metres along U and V");
+  app.add_option("--resolution", a->resolution, "NxM receivers");
+  app.add_option("-o,--output", a->output, "E.csv (x, y, z, lx per receiver) or E.exr (one channel, lx)");
+  app.add_option("--ies", a->ies, "far-field comparison from this IES file (default: the .wlf's own far field)");
+  app.add_option("--subsamples", a->subsamples, "quadrature points per (u, v) cell and axis (default 2)");
+  app.add_option("--truth-scene", a->truth_scene, "also trace the scene's own illuminance (lamp, spheres, room, FILE.yaml)");
+  app.add_option("--truth-strata", a->truth_strata, "truth: n^2 points per patch and receiver (default 32)");
+  app.add_option("--truth-paths", a->truth_paths, "truth: paths per point (default 1)");
+  app.add_option("--threads", a->threads, "0: all cores");
+  app.add_flag("--json", a->json, "print the summary as JSON");
+  app.callback([&run, a] { run = [a] { return RunIlluminance(*a); }; });
+}
+
+}  // namespace nfp::cli
