@@ -14,7 +14,7 @@ target_include_directories(nfp_photometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inc
 target_link_libraries(nfp_photometry PUBLIC nfp::core nfp::codec nfp::acquisition PRIVATE Threads::Threads nfp_warnings)
 
 nfp_add_test(photometry_test
-  SOURCES illuminance_test.cc intensity_test.cc luminaire_files_test.cc truth_test.cc
+  SOURCES export_test.cc illuminance_test.cc intensity_test.cc luminaire_files_test.cc truth_test.cc
   LIBS nfp::photometry
   LABELS photometry)
 if(TARGET photometry_test)

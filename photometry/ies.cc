@@ -1,4 +1,5 @@
 // IES LM-63-2019 and LM-63-2002 files, photometric type C.
+#include <cctype>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
