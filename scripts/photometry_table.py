@@ -88,9 +88,14 @@ def main():
         ies = work / f"{scene}.ies"
         summary, _ = run([nfp, "export", wlf, "--ies", ies, "--json"])
         s = json.loads(summary)
+        quadrature = abs(s["table_flux_lm"] - s["fine_table_flux_lm"]) / s["wlf_flux_lm"]
         notes.append(f"{scene}: {wlf.stat().st_size} bytes of .wlf; IES {s['c_planes']} C planes x "
-                     f"{s['gamma_angles']} gamma angles, symmetry {s['symmetry']}; flux {s['table_flux_lm']:.1f} lm "
-                     f"from the table, {s['wlf_flux_lm']:.1f} lm from the .wlf")
+                     f"{s['gamma_angles']} gamma angles, symmetry {s['symmetry']} (mirror differences: bilateral "
+                     f"{100 * s['bilateral_relative_rms']:.2f} %, quadrilateral {100 * s['quadrilateral_relative_rms']:.2f} %, "
+                     f"rotational {100 * s['rotational_relative_rms']:.2f} %); flux {s['table_flux_lm']:.1f} lm from the "
+                     f"table, {s['wlf_flux_lm']:.1f} lm from the .wlf "
+                     f"({100 * (s['table_flux_lm'] / s['wlf_flux_lm'] - 1):+.2f} %; quadrature estimate "
+                     f"{100 * quadrature:.3f} %, the rest is the table's bilinear interpolation)")
         origin, tangent, normal, width, height = patch_geometry(ROOT / f"configs/scenes/{scene}.yaml", PATCHES[scene])
         bitangent = cross(normal, tangent)
         centre = [origin[i] + width / 2 * tangent[i] + height / 2 * bitangent[i] for i in range(3)]
