@@ -1,14 +1,13 @@
 #include "nfp/photometry/illuminance.h"
 
-#include <atomic>
 #include <cmath>
 #include <numbers>
-#include <thread>
 
 #include "angular_lookup.h"
 #include "nfp/codec/slice.h"
 #include "nfp/core/error.h"
 #include "nfp/core/grid.h"
+#include "parallel.h"
 
 namespace nfp::photometry {
 namespace {
@@ -21,20 +20,6 @@ namespace {
   info.value = value;
   info.rule = rule;
   throw Error(info);
-}
-
-template <class Body>
-void ParallelFor(size_t n, int threads, Body&& body) {
-  int t = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  t = static_cast<int>(std::min<size_t>(static_cast<size_t>(t), std::max<size_t>(n, 1)));
-  std::atomic<size_t> next{0};
-  auto work = [&] {
-    for (size_t i = next++; i < n; i = next++) body(i);
-  };
-  std::vector<std::thread> pool;
-  for (int k = 1; k < t; ++k) pool.emplace_back(work);
-  work();
-  for (std::thread& th : pool) th.join();
 }
 
 }  // namespace
@@ -136,7 +121,7 @@ double NearFieldIlluminance::At(const Eigen::Vector3d& x, const Eigen::Vector3d&
 
 std::vector<double> NearFieldIlluminance::At(std::span<const Eigen::Vector3d> points, const Eigen::Vector3d& n) const {
   std::vector<double> out(points.size());
-  ParallelFor(points.size(), options_.threads, [&](size_t i) { out[i] = At(points[i], n); });
+  internal::ParallelFor(points.size(), options_.threads, [&](size_t i) { out[i] = At(points[i], n); });
   return out;
 }
 

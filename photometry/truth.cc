@@ -1,32 +1,16 @@
 #include "nfp/photometry/truth.h"
 
 #include <algorithm>
-#include <atomic>
-#include <thread>
 
 #include "nfp/core/error.h"
 #include "nfp/core/grid.h"
+#include "parallel.h"
 
 namespace nfp::photometry {
 namespace {
 
 double Luminance(const Eigen::Vector3d& rgb) {
   return kLuminanceWeights[0] * rgb.x() + kLuminanceWeights[1] * rgb.y() + kLuminanceWeights[2] * rgb.z();
-}
-
-// Runs body(i) for i in [0, n) on `threads` threads (0: all cores).
-template <class Body>
-void ParallelFor(size_t n, int threads, Body&& body) {
-  int t = threads > 0 ? threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
-  t = static_cast<int>(std::min<size_t>(static_cast<size_t>(t), std::max<size_t>(n, 1)));
-  std::atomic<size_t> next{0};
-  auto work = [&] {
-    for (size_t i = next++; i < n; i = next++) body(i);
-  };
-  std::vector<std::thread> pool;
-  for (int k = 1; k < t; ++k) pool.emplace_back(work);
-  work();
-  for (std::thread& th : pool) th.join();
 }
 
 // Integral over the patches of L(P, d(P)) * weight(P, d) dA, jittered strata.
@@ -79,7 +63,7 @@ std::vector<double> TrueIntensity(const acquisition::Scene& scene, std::span<con
   sampling.Validate();
   const acquisition::Tracer tracer(scene, sampling.tracer);
   std::vector<double> out(directions.size(), 0.0);
-  ParallelFor(directions.size(), sampling.threads, [&](size_t i) {
+  internal::ParallelFor(directions.size(), sampling.threads, [&](size_t i) {
     const Eigen::Vector3d d = directions[i];
     out[i] = PatchIntegral(tracer, patches, sampling, i, [&](const Patch& patch, const Eigen::Vector3d&,
                                                             Eigen::Vector3d* dir, double* w) {
@@ -105,7 +89,7 @@ double TrueFlux(const acquisition::Scene& scene, std::span<const Patch> patches,
     acquisition::Rng shuffle(sampling.seed, 1u << 30, p);
     for (size_t s = strata; s > 1; --s) std::swap(pairing[s - 1], pairing[shuffle.NextU64() % s]);
     std::vector<double> row(strata, 0.0);
-    ParallelFor(strata, sampling.threads, [&](size_t s) {
+    internal::ParallelFor(strata, sampling.threads, [&](size_t s) {
       acquisition::Rng rng(sampling.seed, s, p);
       const double u = (double(s % n) + rng.Uniform()) / n, v = (double(s / n) + rng.Uniform()) / n;
       const size_t t = pairing[s];
@@ -133,7 +117,7 @@ std::vector<double> TrueIlluminance(const acquisition::Scene& scene, std::span<c
   NFP_CHECK_EQ(points.size(), normals.size());
   const acquisition::Tracer tracer(scene, sampling.tracer);
   std::vector<double> out(points.size(), 0.0);
-  ParallelFor(points.size(), sampling.threads, [&](size_t i) {
+  internal::ParallelFor(points.size(), sampling.threads, [&](size_t i) {
     const Eigen::Vector3d x = points[i], n = normals[i];
     out[i] = PatchIntegral(tracer, patches, sampling, i, [&](const Patch& patch, const Eigen::Vector3d& p,
                                                             Eigen::Vector3d* dir, double* w) {
