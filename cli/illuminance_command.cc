@@ -9,6 +9,8 @@
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <string>
+#include <unistd.h>
+#include <utility>
 #include <vector>
 
 #include "cli/commands.h"
@@ -20,13 +22,14 @@
 #include "nfp/photometry/illuminance.h"
 #include "nfp/photometry/luminaire_files.h"
 #include "nfp/photometry/truth.h"
+#include "nfp/pipeline/report.h"
 
 namespace nfp::cli {
 namespace {
 
 struct IlluminanceArgs {
   std::vector<std::string> inputs;
-  std::string plane = "-0.5,-0.5,-1,1,0,0,0,1,0", size = "1x1", resolution = "64x64", output, truth_scene, ies;
+  std::string plane = "-0.5,-0.5,-1,1,0,0,0,1,0", size = "1x1", resolution = "64x64", output, truth_scene, ies, plot;
   int subsamples = 2, truth_strata = 32, truth_paths = 1, threads = 0;
   bool json = false;
 };
@@ -50,6 +53,48 @@ std::vector<double> Numbers(const std::string& text, char separator, size_t coun
   }
   if (out.size() != count) Bad(option, text, "expected " + std::to_string(count) + " numbers");
   return out;
+}
+
+// A false-colour map of the receivers with isolux lines and the patches'
+// outlines projected onto the plane (gnuplot), written to `path` as SVG.
+void WritePlot(const std::string& path, const photometry::ReceiverPlane& plane, const std::vector<double>& lux,
+               const std::vector<Patch>& patches) {
+  const std::filesystem::path work =
+      std::filesystem::temp_directory_path() / ("nfp_illuminance_plot_" + std::to_string(::getpid()));
+  std::filesystem::create_directories(work);
+  std::string data;
+  char line[128];
+  for (int j = 0; j < plane.ny; ++j) {
+    for (int i = 0; i < plane.nx; ++i) {
+      std::snprintf(line, sizeof line, "%.6g %.6g %.7g\n", (i + 0.5) / plane.nx * plane.width_m,
+                    (j + 0.5) / plane.ny * plane.height_m, lux[static_cast<size_t>(j) * plane.nx + i]);
+      data += line;
+    }
+    data += "\n";
+  }
+  WriteFileAtomic(work / "e.dat", data);
+  std::string outline;
+  for (const Patch& p : patches) {
+    for (const auto& [u, v] : {std::pair{0.0, 0.0}, {1.0, 0.0}, {1.0, 1.0}, {0.0, 1.0}, {0.0, 0.0}}) {
+      const Eigen::Vector3d r = p.PointAt(u, v) - plane.origin;
+      std::snprintf(line, sizeof line, "%.6g %.6g 0\n", r.dot(plane.u_axis), r.dot(plane.v_axis));
+      outline += line;
+    }
+    outline += "\n";
+  }
+  WriteFileAtomic(work / "outline.dat", outline);
+  const std::string script =
+      "set view map\nset size ratio -1\nset xrange [0:" + std::to_string(plane.width_m) + "]\nset yrange [0:" +
+      std::to_string(plane.height_m) + "]\n"
+      "set palette rgbformulae 33,13,10\nset contour base\n"
+      "set cntrparam levels auto 10\nunset clabel\nunset key\nset xlabel 'U (m)'\nset ylabel 'V (m)'\n"
+      "set cblabel 'E (lx)'\nset title 'illuminance, isolux lines (white), luminaire outline (black)'\n"
+      "splot '" + (work / "e.dat").string() + "' using 1:2:3 with pm3d, '" + (work / "e.dat").string() +
+      "' using 1:2:3 with lines nosurface lc rgb 'white', '" + (work / "outline.dat").string() +
+      "' using 1:2:3 with lines lc rgb 'black' lw 2 nocontours\n";
+  const std::string svg = pipeline::RunGnuplot(script, work, 720, 640);
+  std::filesystem::remove_all(work);
+  WriteFileAtomic(path, svg);
 }
 
 double RelativeRms(const std::vector<double>& a, const std::vector<double>& truth) {
@@ -77,6 +122,7 @@ int RunIlluminance(const IlluminanceArgs& a) {
   plane.Validate("--plane");
   const std::string ext = std::filesystem::path(a.output).extension().string();
   if (!a.output.empty() && ext != ".csv" && ext != ".exr") Bad("-o", a.output, "must end in .csv or .exr");
+  if (!a.plot.empty() && std::filesystem::path(a.plot).extension() != ".svg") Bad("--plot", a.plot, "must end in .svg");
   photometry::IlluminanceOptions options;
   options.subsamples = a.subsamples;
   options.threads = a.threads;
@@ -161,6 +207,7 @@ int RunIlluminance(const IlluminanceArgs& a) {
       io::WriteImage(a.output, image.data(), plane.nx, plane.ny, 1, false);
     }
   }
+  if (!a.plot.empty()) WritePlot(a.plot, plane, lux, geometry);
   if (a.json) {
     std::printf("%s\n", j.dump(2).c_str());
   } else {
@@ -170,6 +217,7 @@ int RunIlluminance(const IlluminanceArgs& a) {
       std::printf("  against the tracer's truth: .wlf %.2f %% RMS, inverse-square law %.2f %% RMS\n",
                   100 * j["wlf_relative_rms"].get<double>(), 100 * j["inverse_square_relative_rms"].get<double>());
     if (!a.output.empty()) std::printf("  wrote %s\n", a.output.c_str());
+    if (!a.plot.empty()) std::printf("  wrote %s\n", a.plot.c_str());
   }
   return 0;
 }
@@ -183,6 +231,7 @@ void SetupIlluminance(CLI::App& app, Run& run) {
   app.add_option("--size", a->size, "WxH metres along U and V");
   app.add_option("--resolution", a->resolution, "NxM receivers");
   app.add_option("-o,--output", a->output, "E.csv (x, y, z, lx per receiver) or E.exr (one channel, lx)");
+  app.add_option("--plot", a->plot, "E.svg: false-colour map with isolux lines and the luminaire's outline (gnuplot)");
   app.add_option("--ies", a->ies, "far-field comparison from this IES file (default: the .wlf's own far field)");
   app.add_option("--subsamples", a->subsamples, "quadrature points per (u, v) cell and axis (default 2)");
   app.add_option("--truth-scene", a->truth_scene, "also trace the scene's own illuminance (lamp, spheres, room, FILE.yaml)");

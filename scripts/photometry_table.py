@@ -11,8 +11,9 @@ file (nfp export), and computes the illuminance on planes facing the patch at
 side) with nfp illuminance: (a) from the .wlf, (b) from the IES file with the
 inverse-square law (a point source at the patch's centre), each against the
 tracer's illuminance for the same receivers (--truth-scene), as the relative
-RMS over 16 x 16 receivers spread over (size + 2 distance)^2. Every number in
-the table comes from this run.
+RMS over 16 x 16 receivers spread over (size + 2 distance)^2, and plots the
+lamp's map at 0.5x (docs/images/illuminance_lamp.svg). Every number in the
+table comes from this run.
 
 Usage: scripts/photometry_table.py [--build-dir build] [--work /tmp/nfp_photometry]
                                    [--out docs/photometry.md] [--scenes lamp,spheres]
@@ -112,6 +113,11 @@ def main():
                                  "--truth-strata", TRUTH_STRATA, "--truth-paths", TRUTH_PATHS,
                                  "--threads", a.threads, "--json"])
             r = json.loads(text)
+            if scene == "lamp" and m == 0.5:
+                # The map in docs/photometry.md: 40 x 40 receivers on the same plane (a small SVG).
+                run([nfp, "illuminance", wlf, "--plane", plane, "--size", f"{side:g}x{side:g}",
+                     "--resolution", "40x40", "--threads", a.threads,
+                     "--plot", ROOT / "docs/images/illuminance_lamp.svg"])
             rows.append((scene, m, d, r["wlf_relative_rms"], r["inverse_square_relative_rms"], r["mean_lx"]))
             print(f"{scene} {m}x ({d:.3f} m): .wlf {100 * r['wlf_relative_rms']:.2f} %, "
                   f"IES inverse square {100 * r['inverse_square_relative_rms']:.1f} % ({seconds:.0f} s)", flush=True)
