@@ -1,6 +1,7 @@
 // End-to-end tests of the nfp command-line tool: real files, real processes.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -118,6 +119,38 @@ TEST_F(Cli, BadInputIsOneClearMessageAndLeavesOutputsAlone) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("row 1, column 1"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(Path("v.npy")));
+}
+
+TEST_F(Cli, ExportAndIlluminanceWriteTheirFilesOrNothing) {
+  ASSERT_EQ(Nfp("encode " + Path("in.npy") + " -o " + Path("l.wlf") + " --patch-size 0.6 0.3").status, 0);
+  // The patch faces +z: gamma is measured from +z.
+  Result r = Nfp("export " + Path("l.wlf") + " --ies " + Path("l.ies") + " --ldt " + Path("l.ldt") +
+                 " --nadir 0,0,1 --json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json s = nlohmann::json::parse(r.output);
+  // The table's flux against the .wlf's: the table's bilinear interpolation
+  // and quadrature (docs/photometry.md); measured +0.41 % on this
+  // 16^2-direction field, held to 1 %.
+  RecordProperty("table_over_wlf_flux", std::to_string(s["table_flux_lm"].get<double>() / s["wlf_flux_lm"].get<double>()));
+  EXPECT_NEAR(s["table_flux_lm"].get<double>(), s["wlf_flux_lm"].get<double>(), 0.01 * s["wlf_flux_lm"].get<double>());
+  EXPECT_EQ(ReadFile(Path("l.ies"), 1 << 20).substr(0, 16), "IES:LM-63-2019\r\n");
+  EXPECT_TRUE(fs::exists(Path("l.ldt")));
+  // A bad option is named and nothing is written.
+  r = Nfp("export " + Path("l.wlf") + " --ies " + Path("m.ies") + " --angles 7,2.5");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("--angles"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Path("m.ies")));
+
+  r = Nfp("illuminance " + Path("l.wlf") + " --plane -1,-1,1,1,0,0,0,1,0 --size 2.6x2.3 --resolution 8x4 -o " +
+          Path("e.csv") + " --ies " + Path("l.ies") + " --json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(r.output)["receivers"].get<int>(), 32);
+  const std::string csv = ReadFile(Path("e.csv"), 1 << 20);
+  EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 33);
+  r = Nfp("illuminance " + Path("l.wlf") + " --plane 0,0,1,1,0,0,1,0,0 -o " + Path("f.csv"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("--plane"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Path("f.csv")));
 }
 
 TEST_F(Cli, SimulateRejectsABadRigFileByLineAndCreatesNothing) {
