@@ -7,6 +7,8 @@ add_executable(nfp
   data_lookup.cc
   demo_command.cc
   plan_command.cc
+  export_command.cc
+  illuminance_command.cc
   process_command.cc
   progress.cc
   render_command.cc
@@ -15,7 +17,7 @@ add_executable(nfp
   simulate_command.cc
   table1_command.cc)
 target_include_directories(nfp PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(nfp PRIVATE nfp::acquisition nfp::calibration nfp::resample nfp::codec nfp::render nfp::pipeline nfp::plan nfp::io CLI11::CLI11 nlohmann_json::nlohmann_json nfp_warnings)
+target_link_libraries(nfp PRIVATE nfp::acquisition nfp::calibration nfp::resample nfp::codec nfp::render nfp::pipeline nfp::plan nfp::photometry nfp::io CLI11::CLI11 nlohmann_json::nlohmann_json nfp_warnings)
 
 # nfp finds its data (presets, scenes, rigs) beside itself once installed
 # (cli/data_lookup.h), else in the source tree it was built from. Only

@@ -23,5 +23,7 @@ void SetupCalibrate(CLI::App& app, Run& run);
 void SetupProcess(CLI::App& app, Run& run);
 void SetupPlan(CLI::App& app, Run& run);
 void SetupData(CLI::App& app, Run& run);
+void SetupExport(CLI::App& app, Run& run);
+void SetupIlluminance(CLI::App& app, Run& run);
 
 }  // namespace nfp::cli
