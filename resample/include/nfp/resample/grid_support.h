@@ -14,8 +14,8 @@
 // (N_u <= W / f, N_v <= H / f), then halved with the direction axes by
 // CapGrid's rule until the grid has at most R cells. It is a sampling limit,
 // not an accuracy guarantee: docs/resample.md measures error against grid on
-// the test scenes (there, the grids at this limit were the most accurate of
-// those tried, and finer direction axes paid more than finer spatial ones).
+// the test scenes (there, every refinement up to 32^4 still brought the
+// result closer to the finest truth, direction axes as much as spatial ones).
 #pragma once
 
 #include <cstdint>
