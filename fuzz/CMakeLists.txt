@@ -17,10 +17,10 @@ target_compile_options(npy_reader_fuzzer PRIVATE -fsanitize=fuzzer,address,undef
 target_link_options(npy_reader_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(npy_reader_fuzzer PRIVATE nfp::io nfp_warnings)
 
-# The YAML readers added in session 3: arbitrary text as capture.yaml (in a
-# temporary capture directory with empty frame files), as calibration.yaml,
-# and as a pipeline configuration.
-foreach(name capture_manifest calibration_yaml pipeline_config)
+# The YAML readers: arbitrary text as capture.yaml (in a temporary capture
+# directory with empty frame files), as calibration.yaml, as a pipeline
+# configuration and as positions.yaml (nfp plan's output).
+foreach(name capture_manifest calibration_yaml pipeline_config positions_yaml)
   add_executable(${name}_fuzzer ${name}_fuzzer.cc)
   target_compile_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
@@ -29,6 +29,7 @@ endforeach()
 target_link_libraries(capture_manifest_fuzzer PRIVATE nfp::acquisition)
 target_link_libraries(calibration_yaml_fuzzer PRIVATE nfp::calibration)
 target_link_libraries(pipeline_config_fuzzer PRIVATE nfp::pipeline)
+target_link_libraries(positions_yaml_fuzzer PRIVATE nfp::acquisition)
 
 # The luminaire-file readers of nfp::photometry: arbitrary text as IES LM-63
 # and as EULUMDAT.

@@ -13,5 +13,6 @@ nfp_add_test(plan_test
 if(NFP_BUILD_TESTS)
   target_include_directories(plan_test PRIVATE ${PROJECT_SOURCE_DIR})
   target_compile_definitions(plan_test PRIVATE
-    NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes" NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs")
+    NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes" NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs"
+    NFP_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 endif()

@@ -9,6 +9,7 @@
 
 #include "nfp/acquisition/positions_yaml.h"
 #include "nfp/core/error.h"
+#include "fuzz/positions_yaml_fuzz.h"
 #include "resample/test_captures.h"
 
 namespace nfp::plan {
@@ -158,6 +159,24 @@ TEST(PositionsYaml, BadFilesNameTheField) {
   EXPECT_EQ(field(head + "positions: [{latitude_deg: 0, longitude_deg: .nan}]\n"), "positions[0].longitude_deg");
   EXPECT_EQ(field(head + "positions: [{latitude_deg: 0, longitude_deg: 0, roll_deg: 3}]\n"), "positions[0].roll_deg");
   EXPECT_EQ(field(head + "positions: [{latitude_deg: 0, longitude_deg: 0, score: -1}]\n"), "positions[0].score");
+}
+
+// The fuzzer's seeds parse and round-trip; its regressions (every input it
+// ever crashed on, and hand-made bad files) end in nfp::Error or parse, as
+// the harness demands, without aborting.
+TEST(PositionsYaml, FuzzSeedsAndRegressions) {
+  const fs::path scratch = TestRoot() / "fuzz_positions.yaml";
+  int seeds = 0, regressions = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(NFP_SOURCE_DIR) / "fuzz/corpus_positions_yaml")) {
+    EXPECT_TRUE(fuzz::FuzzPositionsYaml(ReadFile(e.path(), 1 << 20), scratch.string())) << e.path();
+    ++seeds;
+  }
+  for (const auto& e : fs::directory_iterator(fs::path(NFP_SOURCE_DIR) / "fuzz/regressions_positions_yaml")) {
+    fuzz::FuzzPositionsYaml(ReadFile(e.path(), 1 << 20), scratch.string());
+    ++regressions;
+  }
+  EXPECT_GE(seeds, 2);
+  EXPECT_GE(regressions, 1);
 }
 
 }  // namespace

@@ -6,6 +6,7 @@
 #   capture_manifest_fuzzer  capture.yaml      fuzz/corpus_capture_manifest/  fuzz/regressions_capture_manifest/
 #   calibration_yaml_fuzzer  calibration.yaml  fuzz/corpus_calibration_yaml/  fuzz/regressions_calibration_yaml/
 #   pipeline_config_fuzzer   configs/*.yaml    fuzz/corpus_pipeline_config/   fuzz/regressions_pipeline_config/
+#   positions_yaml_fuzzer    positions.yaml    fuzz/corpus_positions_yaml/    fuzz/regressions_positions_yaml/
 #   ies_reader_fuzzer        IES LM-63 files   fuzz/corpus_ies/               fuzz/regressions_luminaire_files/
 #   ldt_reader_fuzzer        EULUMDAT files    fuzz/corpus_ldt/               fuzz/regressions_luminaire_files/
 # Usage: scripts/fuzz.sh [seconds=60]   (NFP_FUZZ_JOBS=N: build with N jobs)
@@ -28,7 +29,8 @@ command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DNFP_FUZZ=ON -DNFP_BUILD_TESTS=OFF -DNFP_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
 ninja -C "$build" ${NFP_FUZZ_JOBS:+-j"$NFP_FUZZ_JOBS"} wlf_reader_fuzzer make_wlf_corpus npy_reader_fuzzer \
-  capture_manifest_fuzzer calibration_yaml_fuzzer pipeline_config_fuzzer ies_reader_fuzzer ldt_reader_fuzzer
+  capture_manifest_fuzzer calibration_yaml_fuzzer pipeline_config_fuzzer positions_yaml_fuzzer ies_reader_fuzzer \
+  ldt_reader_fuzzer
 
 share() {  # share PERCENT: that part of $seconds, at least 1
   local s=$(( seconds * $1 / 100 ))
@@ -37,7 +39,7 @@ share() {  # share PERCENT: that part of $seconds, at least 1
 wlf_s="$(share 30)"
 npy_s="$(share 20)"
 luminaire_s="$(share 10)"
-yaml_s=$(( (seconds - wlf_s - npy_s - 2 * luminaire_s) / 3 ))
+yaml_s=$(( (seconds - wlf_s - npy_s - 2 * luminaire_s) / 4 ))
 (( yaml_s < 1 )) && yaml_s=1
 
 work="$(mktemp -d)"
@@ -66,7 +68,7 @@ echo "== fuzz npy_reader ($npy_s s)"
 # The harnesses that read paths make their files under TMPDIR: here, so that
 # the trap removes them (libFuzzer's timed exit skips the harness's cleanup).
 mkdir -p "$work/tmp"
-for name in capture_manifest calibration_yaml pipeline_config; do
+for name in capture_manifest calibration_yaml pipeline_config positions_yaml; do
   mkdir -p "$work/$name"
   cp "$root/fuzz/corpus_$name"/* "$work/$name"/
   echo "== fuzz $name ($yaml_s s)"

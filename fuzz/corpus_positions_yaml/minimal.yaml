@@ -1,0 +1,4 @@
+format: nfp-positions
+format_version: 1
+positions:
+  - {latitude_deg: -90, longitude_deg: 0}
