@@ -21,5 +21,6 @@ void SetupTable1(CLI::App& app, Run& run);
 void SetupResample(CLI::App& app, Run& run);
 void SetupCalibrate(CLI::App& app, Run& run);
 void SetupProcess(CLI::App& app, Run& run);
+void SetupView(CLI::App& app, Run& run);
 
 }  // namespace nfp::cli

@@ -29,6 +29,8 @@ constexpr Command kCommands[] = {
     {"simulate", "Simulate a gantry rig photographing a scene into a capture directory", nfp::cli::SetupSimulate},
     {"slice", "Reconstruct one direction's (or one point's) image from a .wlf file", nfp::cli::SetupSlice},
     {"table1", "Reproduce the paper's Table 1 on the lamp, spheres and room scenes at 32^4", nfp::cli::SetupTable1},
+    {"view", "Look around a .wlf luminaire in a browser: a loopback server with frames rendered level by level",
+     nfp::cli::SetupView},
 };
 
 }  // namespace

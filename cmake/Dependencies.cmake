@@ -3,6 +3,8 @@ find_package(Eigen3 3.4 REQUIRED CONFIG)
 find_package(zstd 1.5 REQUIRED CONFIG)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(XXHASH REQUIRED IMPORTED_TARGET libxxhash>=0.8)
+# cpp-httplib is used header only (nfp view's loopback server); the .pc adds nothing we link.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib>=0.11)
 find_package(CLI11 2.1 REQUIRED CONFIG)
 find_package(nlohmann_json 3.11 REQUIRED CONFIG)
 find_package(OpenImageIO 2.4 REQUIRED CONFIG)

@@ -1,0 +1,89 @@
+#include "nfp/viewer/frames.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstring>
+#include <limits>
+#include <vector>
+
+#include "nfp/core/error.h"
+
+namespace nfp::viewer {
+namespace {
+
+const codec::CompressedLightField& AtLevel(const LoadedField& field, int level) {
+  return field.levels[level < 0 ? field.max_level() : std::min(level, field.max_level())];
+}
+
+void AppendFloats(std::string& out, std::span<const float> values) {
+  static_assert(std::numeric_limits<float>::is_iec559);
+  const size_t at = out.size();
+  out.resize(at + values.size() * sizeof(float));
+  // x86-64 and arm64 are little-endian, as the wire format is.
+  std::memcpy(out.data() + at, values.data(), values.size() * sizeof(float));
+}
+
+}  // namespace
+
+render::View RenderFrame(std::span<const std::shared_ptr<const LoadedField>> fields, const FrameRequest& request,
+                         int threads) {
+  if (fields.empty()) throw Error({.rule = "no file could be read: nothing to render"});
+  std::vector<render::PatchField> sources;
+  for (const auto& field : fields) {
+    const codec::CompressedLightField& f = AtLevel(*field, request.level);
+    sources.push_back({.patch = &f.patch(), .compressed = &f});
+  }
+  const render::LookAtCamera camera = MakeCamera(request.camera);
+  render::RenderOptions options;
+  options.interpolation = request.interpolation;
+  options.threads = threads;
+  return render::RenderView(sources, camera.intrinsics, camera.camera_from_luminaire, options);
+}
+
+std::optional<Pick> PickPatch(std::span<const std::shared_ptr<const LoadedField>> fields, const PickRequest& request) {
+  const render::LookAtCamera camera = MakeCamera(request.camera);
+  // The ray through the pixel in the camera frame, then in the luminaire frame.
+  const Eigen::Vector3d ray_in_camera =
+      camera.intrinsics.Unproject(Eigen::Vector2d(request.x_px, request.y_px)).normalized();
+  const render::Pose luminaire_from_camera = camera.camera_from_luminaire.Inverse();
+  const Eigen::Vector3d origin = luminaire_from_camera.translation;
+  const Eigen::Vector3d direction = luminaire_from_camera.rotation * ray_in_camera;
+  std::optional<Pick> best;
+  double best_distance = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < fields.size(); ++i) {
+    const render::PatchHit hit = render::IntersectPatch(fields[i]->field.patch(), origin, direction);
+    if (hit.front && hit.distance_m < best_distance) {
+      best_distance = hit.distance_m;
+      best = Pick{.field = i, .q = hit.q};
+    }
+  }
+  return best;
+}
+
+codec::Image AngularSlice(const LoadedField& field, const SliceRequest& request) {
+  codec::SliceOptions options;
+  options.level = request.level < 0 ? -1 : std::min(request.level, field.max_level());
+  return codec::PositionalSlice(field.field, request.a, request.b, options);
+}
+
+codec::Image SpatialSlice(const LoadedField& field, const SliceRequest& request) {
+  codec::SliceOptions options;
+  options.level = request.level < 0 ? -1 : std::min(request.level, field.max_level());
+  return codec::DirectionalSlice(field.field, request.a, request.b, options);
+}
+
+std::string ViewBytes(const render::View& view) {
+  std::string out;
+  out.reserve(view.radiance.data.size() * sizeof(float) + view.coverage.size());
+  AppendFloats(out, view.radiance.data);
+  for (float c : view.coverage) out.push_back(static_cast<char>(std::lround(255.0f * std::clamp(c, 0.0f, 1.0f))));
+  return out;
+}
+
+std::string ImageBytes(const codec::Image& image) {
+  std::string out;
+  AppendFloats(out, image.data);
+  return out;
+}
+
+}  // namespace nfp::viewer

@@ -1,0 +1,60 @@
+// The files a viewer was given, and nothing else: each .wlf is read (under a
+// size limit), cut into its levels of detail (levels.h), and read again when
+// it changes on disk, so a bad file can be fixed while the server runs.
+#pragma once
+
+#include <cstdint>
+#include <filesystem>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <vector>
+
+#include "nfp/codec/codec.h"
+
+namespace nfp::viewer {
+
+// One file read successfully.
+struct LoadedField {
+  codec::CompressedLightField field;
+  // levels[n]: the tree cut to level n (TruncateToLevel), n in [0, levels()];
+  // the last one is the full tree.
+  std::vector<codec::CompressedLightField> levels;
+  int max_level() const { return static_cast<int>(levels.size()) - 1; }
+};
+
+struct CatalogEntry {
+  std::filesystem::path path;
+  std::shared_ptr<const LoadedField> loaded;  // null when the file could not be read
+  std::string error;                          // why not (nfp::Error's message, naming the file)
+  // What the file was when last read, to notice a change.
+  std::filesystem::file_time_type mtime{};
+  uintmax_t size_bytes = 0;
+  bool seen = false;
+};
+
+class FileCatalog {
+ public:
+  // Reads nothing yet: Refresh does. max_file_bytes > 0.
+  FileCatalog(std::vector<std::filesystem::path> paths, uint64_t max_file_bytes);
+
+  // Reads each file that is new, or whose size or modification time changed.
+  // Returns one line per file read, for the terminal ("read PATH: ..." or
+  // the error). Never throws for a bad file: its entry carries the error.
+  std::vector<std::string> Refresh();
+
+  size_t size() const { return entries_.size(); }
+  // A copy, safe to use while another thread refreshes.
+  CatalogEntry entry(size_t index) const;
+
+ private:
+  uint64_t max_file_bytes_;
+  mutable std::mutex mutex_;
+  std::vector<CatalogEntry> entries_;
+};
+
+// Reads and parses one .wlf: nfp::Error (naming the file) if it is larger
+// than max_file_bytes, unreadable or invalid.
+LoadedField LoadField(const std::filesystem::path& path, uint64_t max_file_bytes);
+
+}  // namespace nfp::viewer

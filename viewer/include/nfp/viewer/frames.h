@@ -1,0 +1,43 @@
+// What the viewer's server computes for the page: views at a level of
+// detail, picks, slices, and their bytes on the wire.
+//
+// Wire format of an image (a view or a slice): width * height * channels
+// little-endian float32 values (radiance in the file's units, channels
+// interleaved, rows top to bottom), then for a view width * height bytes of
+// coverage (round(255 * coverage)). Sizes and timings travel in headers.
+#pragma once
+
+#include <memory>
+#include <optional>
+#include <span>
+#include <string>
+
+#include "nfp/codec/slice.h"
+#include "nfp/render/render.h"
+#include "nfp/viewer/catalog.h"
+#include "nfp/viewer/request.h"
+
+namespace nfp::viewer {
+
+// Renders every field together (render::RenderView, as `nfp render` with
+// several inputs), each cut to request.level (clamped to the field's own
+// depth; -1: full). The fields must have one channel count (else nfp::Error).
+render::View RenderFrame(std::span<const std::shared_ptr<const LoadedField>> fields, const FrameRequest& request,
+                         int threads);
+
+struct Pick {
+  size_t field = 0;                     // index into the fields given
+  std::array<double, 4> q = {0, 0, 0, 0};  // (u, v, kappa, lambda) of the nearest front hit
+};
+// The nearest patch front the pixel's centre ray meets, if any.
+std::optional<Pick> PickPatch(std::span<const std::shared_ptr<const LoadedField>> fields, const PickRequest& request);
+
+// The angular (positional) or spatial (directional) slice of one field at a
+// level (-1: full; else clamped to the field's depth), codec::SliceFilter::kMipmap.
+codec::Image AngularSlice(const LoadedField& field, const SliceRequest& request);
+codec::Image SpatialSlice(const LoadedField& field, const SliceRequest& request);
+
+std::string ViewBytes(const render::View& view);
+std::string ImageBytes(const codec::Image& image);
+
+}  // namespace nfp::viewer

@@ -1,0 +1,392 @@
+// nfp view's page: orbits a camera around the luminaire and shows frames the
+// server renders with the C++ codec (no evaluation of the tree here). While
+// the camera moves it asks for coarse levels of detail at fewer pixels (the
+// paper's level-by-level display, section 3.7); when it stops, the full level
+// at full size, which is what `nfp render` computes for the same arguments.
+'use strict';
+
+const kViewSide = 512;         // canvas pixels
+const kFrameBudgetMs = 33;     // a moving frame should fit 30 frames per second
+const kStillAfterMs = 120;     // no input for this long: the camera is still
+const kPollFilesMs = 2000;     // re-read the file list (the server re-reads changed files)
+const kLuminance = [0.2126, 0.7152, 0.0722];  // Rec. 709, as render::DisplayLuminance
+
+const $ = (id) => document.getElementById(id);
+const state = {
+  files: [], loaded: [], maxLevel: 0, channels: 1, units: '',
+  home: null, camera: null,    // camera: {at, distance, yaw, pitch, fov, basis: {t, b, n}}
+  exposureStops: 0, baseExposure: null, exposureProvisional: false, mode: 'colour', colourMap: null,
+  moving: false, lastInput: 0, inFlight: false, dirty: false,
+  levelMs: {},                 // measured total frame time per level, for choosing while moving
+  frame: null,                 // the last frame drawn: {level, width, height, channels, data, coverage, args}
+  frames: 0, filesKey: '',
+};
+window.nfpViewer = state;      // for tests and the benchmark script
+
+// ------------------------------------------------------------ vector helpers
+const add = (a, b) => a.map((x, i) => x + b[i]);
+const scale = (a, s) => a.map((x) => x * s);
+const sub = (a, b) => a.map((x, i) => x - b[i]);
+const norm = (a) => Math.hypot(a[0], a[1], a[2]);
+const num = (x) => String(x);  // shortest text that reads back to the same double
+const vec = (v) => v.map(num).join(',');
+
+function showMessage(text) {
+  $('messages').textContent = text;
+}
+
+async function getJson(url) {
+  const res = await fetch(url);
+  const body = await res.json();
+  if (!res.ok) throw new Error(body.error || res.statusText);
+  return body;
+}
+
+// A float image from the server: {width, height, channels, data, coverage?, headers}.
+async function getImage(url, withCoverage) {
+  const res = await fetch(url);
+  if (!res.ok) {
+    const body = await res.json().catch(() => ({}));
+    throw new Error(body.error || res.statusText);
+  }
+  const width = +res.headers.get('X-Nfp-Width');
+  const height = +res.headers.get('X-Nfp-Height');
+  const channels = +res.headers.get('X-Nfp-Channels');
+  const bytes = await res.arrayBuffer();
+  const count = width * height * channels;
+  const image = { width, height, channels, headers: res.headers, data: new Float32Array(bytes, 0, count) };
+  if (withCoverage) image.coverage = new Uint8Array(bytes, 4 * count, width * height);
+  return image;
+}
+
+// ------------------------------------------------------------------ camera
+// A turntable about the patch's v axis B: yaw turns about B, pitch tilts
+// towards B; yaw = pitch = 0 is `nfp render`'s default view, along N.
+function cameraFrom(c) {
+  const { t, b, n } = c.basis;
+  const cy = Math.cos(c.yaw), sy = Math.sin(c.yaw), cp = Math.cos(c.pitch), sp = Math.sin(c.pitch);
+  const dir = add(add(scale(t, cp * sy), scale(n, cp * cy)), scale(b, sp));
+  return add(c.at, scale(dir, c.distance));
+}
+
+function cameraQuery(c, side) {
+  const w = side || kViewSide;
+  return `from=${vec(cameraFrom(c))}&at=${vec(c.at)}&up=${vec(c.basis.b)}&fov=${num(c.fov)}&size=${w}x${w}`;
+}
+
+function resetCamera() {
+  const h = state.home;
+  state.camera = { at: h.at.slice(), distance: norm(sub(h.from, h.at)), yaw: 0, pitch: 0, fov: h.fov, basis: h.basis };
+  requestFrame();
+}
+
+// ---------------------------------------------------------------- display
+function exposure() {
+  return (state.baseExposure || 1) * Math.pow(2, state.exposureStops);
+}
+
+function srgb8(linear) {  // render.cc's Srgb8
+  const v = Math.min(Math.max(linear, 0), 1);
+  const e = v <= 0.0031308 ? 12.92 * v : 1.055 * Math.pow(v, 1 / 2.4) - 0.055;
+  return Math.round(e * 255);
+}
+
+function luminance(data, i, channels) {
+  return channels >= 3 ? kLuminance[0] * data[i] + kLuminance[1] * data[i + 1] + kLuminance[2] * data[i + 2] : data[i];
+}
+
+// Float image -> RGBA pixels: sRGB through the exposure (render::ToneMap), or
+// luminance in false colour (OpenCV's inferno, 0 to 1 / exposure).
+function toPixels(image, exposureValue, mode) {
+  const { width, height, channels, data, coverage } = image;
+  const out = new ImageData(width, height);
+  const px = out.data;
+  for (let p = 0; p < width * height; ++p) {
+    const i = p * channels;
+    if (mode === 'false') {
+      const covered = !coverage || coverage[p] > 0;
+      const y = luminance(data, i, channels) * exposureValue;
+      const c = covered ? state.colourMap[Math.round(255 * Math.min(Math.max(y, 0), 1))] : [0, 0, 0];
+      px[4 * p] = c[0]; px[4 * p + 1] = c[1]; px[4 * p + 2] = c[2];
+    } else {
+      for (let c = 0; c < 3; ++c) px[4 * p + c] = srgb8(exposureValue * data[i + (channels >= 3 ? c : 0)]);
+    }
+    px[4 * p + 3] = 255;
+  }
+  return out;
+}
+
+function drawScaled(canvas, image, exposureValue, mode, smooth) {
+  const ctx = canvas.getContext('2d');
+  const pixels = toPixels(image, exposureValue, mode);
+  if (image.width === canvas.width && image.height === canvas.height) {
+    ctx.putImageData(pixels, 0, 0);  // 1:1, exactly the tone-mapped values
+    return;
+  }
+  const small = document.createElement('canvas');
+  small.width = image.width;
+  small.height = image.height;
+  small.getContext('2d').putImageData(pixels, 0, 0);
+  ctx.imageSmoothingEnabled = smooth;
+  ctx.drawImage(small, 0, 0, canvas.width, canvas.height);
+}
+
+function drawScaleBar() {
+  const bar = $('scale-bar');
+  const ctx = bar.getContext('2d');
+  for (let x = 0; x < bar.width; ++x) {
+    const t = x / (bar.width - 1);
+    let rgb;
+    if (state.mode === 'false') rgb = state.colourMap[Math.round(255 * t)];
+    else { const g = srgb8(t); rgb = state.channels >= 3 ? [g, g, g] : [g, g, g]; }
+    ctx.fillStyle = `rgb(${rgb[0]},${rgb[1]},${rgb[2]})`;
+    ctx.fillRect(x, 0, 1, bar.height);
+  }
+  $('scale-high').textContent = `${(1 / exposure()).toPrecision(4)} ${state.units}`;
+  $('exposure-text').textContent = `${state.exposureStops >= 0 ? '+' : ''}${state.exposureStops} stops`;
+}
+
+function redraw() {
+  if (!state.frame) return;
+  drawScaled($('view'), state.frame, exposure(), state.mode, true);
+  drawScaleBar();
+  if (state.angular) drawScaled($('angular'), state.angular, state.angular.exposure, 'false', false);
+  if (state.spatial) drawScaled($('spatial'), state.spatial, state.spatial.exposure, 'false', false);
+}
+
+// ----------------------------------------------------------------- frames
+// Level n at 512 / 2^(maxLevel - n) pixels a side: a coarser tree has less
+// detail to show, and the cost is per ray.
+function sideForLevel(level) {
+  return Math.max(32, kViewSide >> Math.max(0, state.maxLevel - level));
+}
+
+function levelWhileMoving() {
+  // The finest level below the full one whose last frame fit the budget.
+  for (let level = state.maxLevel - 1; level > 0; --level) {
+    const ms = state.levelMs[level];
+    if (ms === undefined || ms <= kFrameBudgetMs) return level;
+  }
+  return 0;
+}
+
+function requestFrame() {
+  state.dirty = true;
+  state.lastInput = performance.now();
+  pump();
+}
+
+async function pump() {
+  if (state.inFlight || !state.camera || state.loaded.length === 0) return;
+  const still = performance.now() - state.lastInput >= kStillAfterMs;
+  const done = state.frame && state.frame.level === state.maxLevel && !state.dirty;
+  if (done) { document.body.dataset.state = 'idle'; return; }
+  if (!still && !state.dirty) return;
+  const level = still ? state.maxLevel : levelWhileMoving();
+  const side = sideForLevel(level);
+  state.inFlight = true;
+  state.dirty = false;
+  document.body.dataset.state = 'rendering';
+  const start = performance.now();
+  try {
+    const frame = await getImage(`/api/frame?${cameraQuery(state.camera, side)}&level=${level}`, true);
+    frame.level = +frame.headers.get('X-Nfp-Level');
+    frame.renderMs = +frame.headers.get('X-Nfp-Render-Ms');
+    frame.args = frame.headers.get('X-Nfp-Render-Args');
+    // The automatic exposure of the first full frame (a coarse frame's until then).
+    if (state.baseExposure === null || state.exposureProvisional) {
+      state.baseExposure = +frame.headers.get('X-Nfp-Auto-Exposure') || 1;
+      state.exposureProvisional = frame.level < state.maxLevel;
+    }
+    state.frame = frame;
+    redraw();
+    const totalMs = performance.now() - start;
+    state.levelMs[level] = totalMs;
+    state.frames += 1;
+    $('level').textContent = `level ${frame.level} of ${state.maxLevel} (${frame.width}x${frame.height} px)`;
+    $('timing').textContent = `render ${frame.renderMs.toFixed(1)} ms, frame ${totalMs.toFixed(1)} ms`;
+    $('render-args').textContent = frame.level === state.maxLevel && frame.width === kViewSide
+      ? `nfp render ${state.files.filter((f) => f.ok).map((f) => f.path).join(' ')} -o view.png ${frame.args} --exposure ${num(exposure())}`
+      : '';
+    showMessage('');
+  } catch (e) {
+    showMessage(`frame: ${e.message}`);
+  } finally {
+    state.inFlight = false;
+  }
+  // Refine once the input stops, or follow the camera while it moves.
+  setTimeout(pump, state.dirty ? 0 : Math.max(0, kStillAfterMs - (performance.now() - state.lastInput)));
+}
+
+// ------------------------------------------------------------------ slices
+async function showAngular(pick) {
+  const image = await getImage(`/api/angular?file=${pick.file}&u=${num(pick.u)}&v=${num(pick.v)}`, false);
+  image.exposure = 1 / Math.max(1e-30, maxLuminance(image));
+  image.file = pick.file;
+  state.angular = image;
+  const name = state.files[pick.file].patch.name;
+  $('angular-caption').textContent =
+    `angular image at u ${pick.u.toFixed(3)}, v ${pick.v.toFixed(3)} of ${name}: kappa right, lambda down, ` +
+    `0 to ${(1 / image.exposure).toPrecision(4)} ${state.units}`;
+  redraw();
+}
+
+async function showSpatial(file, kappa, lambda) {
+  const image = await getImage(`/api/spatial?file=${file}&kappa=${num(kappa)}&lambda=${num(lambda)}`, false);
+  image.exposure = 1 / Math.max(1e-30, maxLuminance(image));
+  state.spatial = image;
+  $('spatial-caption').textContent =
+    `spatial image along kappa ${kappa.toFixed(3)}, lambda ${lambda.toFixed(3)}: u right, v down, ` +
+    `0 to ${(1 / image.exposure).toPrecision(4)} ${state.units}`;
+  redraw();
+}
+
+function maxLuminance(image) {
+  let top = 0;
+  for (let p = 0; p < image.width * image.height; ++p) top = Math.max(top, luminance(image.data, p * image.channels, image.channels));
+  return top;
+}
+
+async function pickAt(x, y) {
+  try {
+    const pick = await getJson(`/api/pick?${cameraQuery(state.camera)}&x=${num(x)}&y=${num(y)}`);
+    if (!pick.hit) { $('angular-caption').textContent = 'angular image: that pixel shows no patch'; return; }
+    await showAngular(pick);
+  } catch (e) {
+    showMessage(`pick: ${e.message}`);
+  }
+}
+
+// ------------------------------------------------------------------- input
+function canvasPoint(canvas, event) {
+  const r = canvas.getBoundingClientRect();
+  // Pixel centres are integers (OpenCV's convention, as the server's).
+  return [(event.clientX - r.left) * canvas.width / r.width - 0.5, (event.clientY - r.top) * canvas.height / r.height - 0.5];
+}
+
+function setupInput() {
+  const view = $('view');
+  const pointers = new Map();
+  let dragged = 0, pinch = null;
+  view.addEventListener('contextmenu', (e) => e.preventDefault());
+  view.addEventListener('pointerdown', (e) => {
+    view.setPointerCapture(e.pointerId);
+    pointers.set(e.pointerId, { x: e.clientX, y: e.clientY, button: e.button, shift: e.shiftKey });
+    dragged = 0;
+    if (pointers.size === 2) {
+      const [a, b] = [...pointers.values()];
+      pinch = { d: Math.hypot(a.x - b.x, a.y - b.y), distance: state.camera.distance };
+    }
+  });
+  view.addEventListener('pointermove', (e) => {
+    const p = pointers.get(e.pointerId);
+    if (!p || !state.camera) return;
+    const dx = e.clientX - p.x, dy = e.clientY - p.y;
+    p.x = e.clientX; p.y = e.clientY;
+    dragged += Math.abs(dx) + Math.abs(dy);
+    const c = state.camera;
+    if (pointers.size === 2 && pinch) {
+      const [a, b] = [...pointers.values()];
+      c.distance = pinch.distance * pinch.d / Math.max(1, Math.hypot(a.x - b.x, a.y - b.y));
+    } else if (p.button === 2 || p.shift) {
+      // Pan in the image plane, by the view's scale at the target.
+      const perPixel = 2 * c.distance * Math.tan((c.fov * Math.PI) / 360) / kViewSide;
+      const from = cameraFrom(c);
+      const forward = scale(sub(c.at, from), 1 / norm(sub(c.at, from)));
+      const b = c.basis.b;
+      const right = [forward[1] * b[2] - forward[2] * b[1], forward[2] * b[0] - forward[0] * b[2], forward[0] * b[1] - forward[1] * b[0]];
+      const r = scale(right, 1 / norm(right));
+      const down = [forward[1] * r[2] - forward[2] * r[1], forward[2] * r[0] - forward[0] * r[2], forward[0] * r[1] - forward[1] * r[0]];
+      c.at = add(c.at, add(scale(r, -dx * perPixel), scale(down, -dy * perPixel)));
+    } else {
+      c.yaw -= dx * 0.01;
+      c.pitch = Math.max(-1.45, Math.min(1.45, c.pitch + dy * 0.01));
+    }
+    requestFrame();
+  });
+  const release = (e) => {
+    const p = pointers.get(e.pointerId);
+    pointers.delete(e.pointerId);
+    if (pointers.size < 2) pinch = null;
+    if (p && e.type === 'pointerup' && dragged < 3 && p.button === 0 && !p.shift) {
+      const [x, y] = canvasPoint(view, e);
+      pickAt(x, y);
+    }
+  };
+  view.addEventListener('pointerup', release);
+  view.addEventListener('pointercancel', release);
+  view.addEventListener('wheel', (e) => {
+    e.preventDefault();
+    state.camera.distance *= Math.exp(e.deltaY * 0.001);
+    requestFrame();
+  }, { passive: false });
+  $('angular').addEventListener('click', (e) => {
+    if (!state.angular) return;
+    const [x, y] = canvasPoint($('angular'), e);
+    const kappa = Math.min(1, Math.max(0, (x + 0.5) / $('angular').width));
+    const lambda = Math.min(1, Math.max(0, (y + 0.5) / $('angular').height));
+    showSpatial(state.angular.file, kappa, lambda).catch((err) => showMessage(`spatial image: ${err.message}`));
+  });
+  $('exposure').addEventListener('input', (e) => { state.exposureStops = +e.target.value; redraw(); updateArgs(); });
+  $('mode').addEventListener('change', (e) => { state.mode = e.target.value; redraw(); });
+  $('reset').addEventListener('click', resetCamera);
+}
+
+function updateArgs() {
+  const text = $('render-args').textContent;
+  if (text) $('render-args').textContent = text.replace(/--exposure \S+$/, `--exposure ${num(exposure())}`);
+}
+
+// ------------------------------------------------------------------- files
+async function loadFiles() {
+  let list;
+  try {
+    list = await getJson('/api/files');
+  } catch (e) {
+    showMessage(`file list: ${e.message}`);
+    return;
+  }
+  const key = JSON.stringify(list.files.map((f) => [f.ok, f.error, f.bytes, f.kept_coefficients]));
+  if (key === state.filesKey) return;
+  state.filesKey = key;
+  state.files = list.files;
+  state.loaded = list.files.filter((f) => f.ok);
+  const ul = $('files');
+  ul.textContent = '';
+  for (const f of list.files) {
+    const li = document.createElement('li');
+    li.className = f.ok ? 'ok' : 'bad';
+    li.textContent = f.ok ? `${f.path}: patch ${f.patch.name}, ${f.shape.join('x')}, ${f.levels} levels` : `${f.path}: not shown`;
+    ul.appendChild(li);
+  }
+  const errors = list.files.filter((f) => !f.ok).map((f) => f.error);
+  if (state.loaded.length === 0) {
+    errors.push('no file could be read: nothing to show (fix the file; this page reads it again by itself)');
+    document.body.dataset.state = 'error';
+  }
+  showMessage(errors.join('\n'));
+  if (state.loaded.length === 0) return;
+  state.maxLevel = Math.max(...state.loaded.map((f) => f.levels));
+  state.channels = state.loaded[0].channels;
+  state.units = state.loaded[0].units;
+  state.levelMs = {};
+  state.frame = null;
+  const p = state.loaded[0].patch;
+  state.home = { from: list.camera.from, at: list.camera.at, fov: list.camera.fov_deg,
+                 basis: { t: p.tangent, b: list.camera.up, n: p.normal } };
+  if (state.channels < 3) $('mode').options[0].textContent = 'radiance (grey, sRGB)';
+  resetCamera();
+}
+
+async function main() {
+  setupInput();
+  try {
+    state.colourMap = await getJson('/api/colormap');
+  } catch (e) {
+    showMessage(`colour map: ${e.message}`);
+  }
+  await loadFiles();
+  setInterval(loadFiles, kPollFilesMs);
+}
+
+main();
