@@ -249,6 +249,13 @@ ViewerServer::~ViewerServer() = default;
 
 int ViewerServer::Bind() {
   state_->Refresh();
+  // httplib's default also sets SO_REUSEPORT, with which a second server
+  // binds the same port and shares its connections: keep SO_REUSEADDR alone
+  // (a restart may reuse a port in TIME_WAIT), so a port in use is an error.
+  state_->http.set_socket_options([](socket_t sock) {
+    int yes = 1;
+    setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+  });
   const int requested = state_->options.port;
   const int port = requested == 0 ? state_->http.bind_to_any_port(kLoopback)
                                   : (state_->http.bind_to_port(kLoopback, requested) ? requested : -1);

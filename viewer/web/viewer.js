@@ -178,10 +178,15 @@ function requestFrame() {
 
 async function pump() {
   if (state.inFlight || !state.camera || state.loaded.length === 0) return;
-  const still = performance.now() - state.lastInput >= kStillAfterMs;
+  const quietMs = performance.now() - state.lastInput;
+  const still = quietMs >= kStillAfterMs;
   const done = state.frame && state.frame.level === state.maxLevel && !state.dirty;
   if (done) { document.body.dataset.state = 'idle'; return; }
-  if (!still && !state.dirty) return;
+  if (!still && !state.dirty) {
+    // A timer may fire a little early: look again when the input has been quiet long enough.
+    setTimeout(pump, kStillAfterMs - quietMs + 1);
+    return;
+  }
   const level = still ? state.maxLevel : levelWhileMoving();
   const side = sideForLevel(level);
   state.inFlight = true;

@@ -1,0 +1,220 @@
+// End-to-end tests of `nfp view` in Debian's chromium (headless, through
+// playwright-core): the page, its frames against `nfp render`, the slices,
+// bad input and what the server refuses. Run: node --test (scripts/test.sh).
+import assert from 'node:assert/strict';
+import fs from 'node:fs';
+import http from 'node:http';
+import path from 'node:path';
+import { after, before, describe, test } from 'node:test';
+import {
+  comparePictures, launchBrowser, makeWlf, nfp, openViewer, readPng, startViewer, stopViewer, tempDir, waitIdle,
+} from './support.mjs';
+
+// The page tone-maps the server's float frame in JavaScript with render.cc's
+// formula; Math.pow and std::pow may differ in the last bit, which moves a
+// value across a rounding boundary of the 8-bit code: at most 1 code, rarely.
+const kMaxCodeDifference = 1;
+const kMaxDifferingFraction = 1e-3;
+// An orbit of 0.3 rad changes most of the patch's pixels; a tenth of the
+// image is far below that and far above rounding noise (none: same frame).
+const kMinChangedFraction = 0.02;
+
+let dir, wlf, browser;
+before(async () => {
+  dir = tempDir('viewer');
+  wlf = makeWlf(dir);
+  browser = await launchBrowser();
+});
+after(async () => {
+  await browser.close();
+  fs.rmSync(dir, { recursive: true, force: true });
+});
+
+// The canvas as the screen shows it (its CSS box is 512 x 512 at whole pixels).
+async function viewShot(page) {
+  const box = await page.locator('#view').boundingBox();
+  assert.ok(Number.isInteger(box.x) && Number.isInteger(box.y), `canvas at whole pixels: ${JSON.stringify(box)}`);
+  return readPng(await page.screenshot({ clip: box }));
+}
+
+// Opens a page, runs fn(page, errors), closes the page whatever happens.
+async function withPage(url, fn) {
+  const { page, errors } = await openViewer(browser.context, url);
+  try {
+    await fn(page, errors);
+  } finally {
+    await page.close();
+  }
+}
+
+async function drag(page, dx, dy, steps = 12) {
+  const box = await page.locator('#view').boundingBox();
+  const x = box.x + box.width / 2, y = box.y + box.height / 2;
+  await page.mouse.move(x, y);
+  await page.mouse.down();
+  for (let i = 1; i <= steps; ++i) {
+    await page.mouse.move(x + (dx * i) / steps, y + (dy * i) / steps);
+    await page.waitForTimeout(30);
+  }
+  await page.mouse.up();
+}
+
+function get(url, headers = {}) {
+  return new Promise((resolve, reject) => {
+    const u = new URL(url);
+    // A raw path: no normalisation of "..", as a hostile client would send it.
+    const req = http.request({ host: u.hostname, port: u.port, path: url.slice(u.origin.length), headers }, (res) => {
+      let body = '';
+      res.on('data', (d) => { body += d; });
+      res.on('end', () => resolve({ status: res.statusCode, body }));
+    });
+    req.on('error', reject);
+    req.end();
+  });
+}
+
+describe('nfp view', () => {
+  let server;
+  before(async () => { server = await startViewer([wlf]); });
+  after(async () => {
+    const exit = await stopViewer(server);
+    assert.equal(exit.code, 0, `Ctrl-C ends the server cleanly: ${server.stdout}${server.stderr}`);
+    assert.match(server.stdout, /stopped \(interrupt\)/);
+  });
+
+  test('the page loads, orbits, refines level by level and matches nfp render', async () => {
+    await withPage(server.url, async (page, errors) => {
+    await waitIdle(page);
+    assert.match(await page.locator('#files').textContent(), /field\.wlf: patch patch, 16x16x16x16, 4 levels/);
+    const before = await viewShot(page);
+
+    // Levels drawn while the mouse moves: coarse ones first, the full one last.
+    await page.evaluate(() => {
+      window.levelsSeen = [];
+      const drawn = window.nfpViewer;
+      let last = drawn.frames;
+      window.levelWatch = setInterval(() => {
+        if (drawn.frames !== last) { last = drawn.frames; window.levelsSeen.push(drawn.frame.level); }
+      }, 5);
+    });
+    await drag(page, 60, -40);
+    await waitIdle(page);
+    const levels = await page.evaluate(() => { clearInterval(window.levelWatch); return window.levelsSeen; });
+    assert.ok(levels.some((l) => l < 4), `a coarse level was shown while moving: ${levels}`);
+    assert.equal(levels.at(-1), 4, `the full level when still: ${levels}`);
+    assert.match(await page.locator('#level').textContent(), /level 4 of 4 \(512x512 px\)/);
+    assert.match(await page.locator('#timing').textContent(), /render [\d.]+ ms, frame [\d.]+ ms/);
+
+    const after = await viewShot(page);
+    const change = comparePictures(before, after);
+    assert.ok(change.differingFraction > kMinChangedFraction, `the orbit changed ${change.differingFraction} of the values`);
+
+    // The same camera and exposure through `nfp render`, pixel by pixel.
+    const args = (await page.locator('#render-args').textContent()).trim().split(/\s+/);
+    assert.equal(args[0], 'nfp');
+    const out = path.join(dir, 'view.png');
+    const o = args.indexOf('-o');
+    args[o + 1] = out;
+    const r = nfp(args.slice(1));
+    assert.equal(r.status, 0, r.output);
+    const rendered = readPng(fs.readFileSync(out));
+    const match = comparePictures(after, rendered);
+    assert.ok(match.max <= kMaxCodeDifference, `largest difference ${match.max} codes`);
+    assert.ok(match.differingFraction <= kMaxDifferingFraction, `${match.differingFraction} of the values differ`);
+    assert.deepEqual(errors, []);
+    });
+  });
+
+  test('a click on the patch shows its angular image, a click there the spatial image', async () => {
+    await withPage(server.url, async (page, errors) => {
+    await waitIdle(page);
+    await page.locator('#view').click({ position: { x: 256, y: 256 } });
+    await page.waitForFunction(() => window.nfpViewer.angular);
+    assert.match(await page.locator('#angular-caption').textContent(), /angular image at u 0\.5\d*, v 0\.5\d* of patch/);
+    const angular = await page.evaluate(() => ({ w: window.nfpViewer.angular.width, h: window.nfpViewer.angular.height }));
+    assert.deepEqual(angular, { w: 16, h: 16 }, 'Nk x Nl of the file');
+    const shot = readPng(await page.locator('#angular').screenshot());
+    assert.ok(shot.rgb.some((x) => x > 64), 'the angular image shows light');
+    await page.locator('#angular').click({ position: { x: 128, y: 128 } });
+    await page.waitForFunction(() => window.nfpViewer.spatial);
+    assert.match(await page.locator('#spatial-caption').textContent(), /spatial image along kappa 0\.(49|50)\d, lambda 0\.(49|50)\d/);
+    // A click off the patch says so instead.
+    await page.locator('#view').click({ position: { x: 5, y: 5 } });
+    await page.waitForFunction(() => /shows no patch/.test(document.getElementById('angular-caption').textContent));
+    assert.deepEqual(errors, []);
+    });
+  });
+
+  test('loopback only, its own routes only', async () => {
+    // The listening socket is bound to 127.0.0.1 (0100007F in /proc/net/tcp).
+    const port = Number(new URL(server.url).port);
+    const hex = port.toString(16).toUpperCase().padStart(4, '0');
+    const listening = fs.readFileSync('/proc/net/tcp', 'utf8').split('\n')
+      .map((l) => l.trim().split(/\s+/)).filter((f) => f[1] && f[1].endsWith(`:${hex}`) && f[3] === '0A');
+    assert.deepEqual(listening.map((f) => f[1]), [`0100007F:${hex}`]);
+    for (const p of ['/../../etc/passwd', '/%2e%2e/%2e%2e/etc/passwd', '/viewer.js/../../etc/passwd',
+      `/${encodeURIComponent(wlf)}`, '/api/file?path=/etc/passwd']) {
+      const r = await get(server.url + p.slice(1));
+      assert.equal(r.status, 404, `${p}: ${r.body}`);
+      assert.doesNotMatch(r.body, /root:/);
+    }
+    const bad = await get(`${server.url}api/angular?file=7&u=0.5&v=0.5`);
+    assert.equal(bad.status, 400);
+    assert.match(JSON.parse(bad.body).error, /no such file/);
+    const outside = await get(`${server.url}api/angular?file=0&u=1.5&v=0.5`);
+    assert.match(JSON.parse(outside.body).error, /u = 1\.5: must be in \[0, 1\]/);
+    const rebound = await get(server.url, { Host: 'attacker.example:80' });
+    assert.equal(rebound.status, 403);
+  });
+});
+
+describe('bad input', () => {
+  test('a truncated .wlf: a message in the terminal and the page, then the fixed file is shown', async () => {
+    const bad = path.join(dir, 'damaged.wlf');
+    const bytes = fs.readFileSync(wlf);
+    fs.writeFileSync(bad, bytes.subarray(0, Math.floor(bytes.length / 2)));
+    const server = await startViewer([bad]);
+    try {
+      assert.match(server.stderr, /error: .*damaged\.wlf/);
+      await withPage(server.url, async (page, errors) => {
+      await page.waitForFunction(() => document.body.dataset.state === 'error');
+      const message = await page.locator('#messages').textContent();
+      assert.match(message, /damaged\.wlf/);
+      assert.match(message, /no file could be read/);
+      // The server stays up: the repaired file appears without a restart.
+      fs.writeFileSync(`${bad}.tmp`, bytes);
+      fs.renameSync(`${bad}.tmp`, bad);
+      await waitIdle(page);
+      assert.equal(await page.locator('#messages').textContent(), '');
+      assert.match(server.stderr, /read .*damaged\.wlf: 16x16x16x16/);
+      assert.deepEqual(errors, []);
+      });
+    } finally {
+      await stopViewer(server);
+    }
+  });
+
+  test('a file above --max-file-mb is refused with the limit named', async () => {
+    const server = await startViewer([wlf], ['--port', '0', '--max-file-mb', '0.001']);
+    try {
+      assert.match(server.stderr, /larger than the viewer's limit of 1048 bytes \(--max-file-mb\)/);
+      await withPage(server.url, async (page) => {
+      await page.waitForFunction(() => /--max-file-mb/.test(document.getElementById('messages').textContent));
+      });
+    } finally {
+      await stopViewer(server);
+    }
+  });
+
+  test('a port in use: a clear message and status 1', async () => {
+    const first = await startViewer([wlf]);
+    try {
+      const port = new URL(first.url).port;
+      const r = nfp(['view', wlf, '--port', port], 20000);
+      assert.equal(r.status, 1, r.output);
+      assert.match(r.output, new RegExp(`cannot listen on 127\\.0\\.0\\.1:${port}: the port is in use`));
+    } finally {
+      await stopViewer(first);
+    }
+  });
+});
