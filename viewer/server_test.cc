@@ -1,1 +1,162 @@
+// The viewer's server over real HTTP on the loopback interface: its frames
+// are nfp::render's views byte for byte, at every level of detail; bad
+// requests and paths get errors and the server goes on.
+#include "nfp/viewer/server.h"
+
 #include <gtest/gtest.h>
+#include <unistd.h>
+
+#include <cstring>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <thread>
+
+#include "nfp/codec/slice.h"
+#include "nfp/codec/wlf.h"
+#include "nfp/core/error.h"
+#include "nfp/core/file_io.h"
+#include "nfp/core/synthetic.h"
+#include "nfp/render/render.h"
+#include "nfp/viewer/frames.h"
+#include "nfp/viewer/levels.h"
+
+// Last: <resolv.h> (through httplib.h) defines `_res`, which breaks Eigen's headers after it.
+#include <httplib.h>
+
+namespace nfp::viewer {
+namespace {
+
+namespace fs = std::filesystem;
+
+class Server : public testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() / ("nfp_viewer_server_test_" + std::to_string(::getpid()));
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    codec::EncodeOptions options;
+    options.patch = BaffledLampPatch();
+    options.budget = {codec::Budget::Kind::kRelativeRms, 0.02};
+    field_ = codec::CompressedLightField::Encode(BaffledLampLightField(MakeGridShape(8, 8, 16, 16), 3), options);
+    codec::WriteWlf(dir_ / "lamp.wlf", field_);
+  }
+  void TearDown() override {
+    if (server_) {
+      server_->Stop();
+      serving_.join();
+    }
+    fs::remove_all(dir_);
+  }
+  // Starts a server on any free port for `files`; returns a client for it.
+  httplib::Client Start(std::vector<fs::path> files, ViewerOptions options = {}) {
+    options.port = 0;
+    server_ = std::make_unique<ViewerServer>(std::move(files), options);
+    port_ = server_->Bind();
+    serving_ = std::thread([this] { server_->Serve(); });
+    return httplib::Client("127.0.0.1", port_);
+  }
+
+  fs::path dir_;
+  codec::CompressedLightField field_;
+  std::unique_ptr<ViewerServer> server_;
+  std::thread serving_;
+  int port_ = 0;
+};
+
+std::string Query(const CameraRequest& c) {
+  auto v = [](const Eigen::Vector3d& x) {
+    char s[100];
+    std::snprintf(s, sizeof s, "%.17g,%.17g,%.17g", x.x(), x.y(), x.z());
+    return std::string(s);
+  };
+  return "from=" + v(c.from_m) + "&at=" + v(c.at_m) + "&up=" + v(c.up) + "&fov=" + std::to_string(c.fov_deg) +
+         "&size=" + std::to_string(c.width_px) + "x" + std::to_string(c.height_px);
+}
+
+TEST_F(Server, FramesAreRenderViewsAtEachLevel) {
+  httplib::Client client = Start({dir_ / "lamp.wlf"});
+  CameraRequest camera;
+  camera.from_m = BaffledLampPatch().PointAt(0.5, 0.5) + Eigen::Vector3d(0.3, 0.2, -1.0);
+  camera.at_m = BaffledLampPatch().PointAt(0.5, 0.5);
+  camera.up = BaffledLampPatch().bitangent();
+  camera.width_px = 96;
+  camera.height_px = 64;
+  const render::LookAtCamera look = MakeCamera(camera);
+  const int levels = field_.trees().front().levels().levels();
+  for (int level = 0; level <= levels; ++level) {
+    const auto res = client.Get("/api/frame?" + Query(camera) + "&level=" + std::to_string(level));
+    ASSERT_TRUE(res);
+    ASSERT_EQ(res->status, 200) << res->body;
+    EXPECT_EQ(res->get_header_value("X-Nfp-Level"), std::to_string(level));
+    const codec::CompressedLightField cut = TruncateToLevel(field_, level);
+    const render::View expected = render::RenderLightFieldView(cut, look.intrinsics, look.camera_from_luminaire);
+    EXPECT_EQ(res->body, ViewBytes(expected)) << "level " << level;
+    if (level == levels) {
+      // The full level is what `nfp render` computes from the file itself.
+      const render::View direct = render::RenderLightFieldView(codec::ReadWlf(dir_ / "lamp.wlf"), look.intrinsics,
+                                                               look.camera_from_luminaire);
+      EXPECT_EQ(res->body, ViewBytes(direct));
+    }
+  }
+}
+
+TEST_F(Server, SlicesAreTheCodecsSlices) {
+  httplib::Client client = Start({dir_ / "lamp.wlf"});
+  const auto angular = client.Get("/api/angular?file=0&u=0.3&v=0.6");
+  ASSERT_TRUE(angular);
+  ASSERT_EQ(angular->status, 200) << angular->body;
+  EXPECT_EQ(angular->body, ImageBytes(codec::PositionalSlice(field_, 0.3, 0.6)));
+  const auto spatial = client.Get("/api/spatial?file=0&kappa=0.5&lambda=0.45&level=2");
+  ASSERT_TRUE(spatial);
+  EXPECT_EQ(spatial->body, ImageBytes(codec::DirectionalSlice(field_, 0.5, 0.45, {.level = 2})));
+}
+
+TEST_F(Server, FilesListsErrorsAndRereadsAChangedFile) {
+  const std::string good = ReadFile(dir_ / "lamp.wlf", 1 << 30);
+  WriteFileAtomic(dir_ / "cut.wlf", good.substr(0, good.size() - 10));
+  httplib::Client client = Start({dir_ / "lamp.wlf", dir_ / "cut.wlf"});
+  auto files = nlohmann::json::parse(client.Get("/api/files")->body);
+  EXPECT_TRUE(files["files"][0]["ok"]);
+  EXPECT_FALSE(files["files"][1]["ok"]);
+  EXPECT_NE(files["files"][1]["error"].get<std::string>().find("cut.wlf"), std::string::npos);
+  // A slice of the bad file: its error, status 400, and the server goes on.
+  const auto bad = client.Get("/api/angular?file=1&u=0.5&v=0.5");
+  EXPECT_EQ(bad->status, 400);
+  // Repaired on disk: read again on the next listing.
+  WriteFileAtomic(dir_ / "cut.wlf", good);
+  files = nlohmann::json::parse(client.Get("/api/files")->body);
+  EXPECT_TRUE(files["files"][1]["ok"]);
+}
+
+TEST_F(Server, OnlyItsRoutesAndOnlyItsHost) {
+  httplib::Client client = Start({dir_ / "lamp.wlf"});
+  EXPECT_EQ(client.Get("/")->status, 200);
+  EXPECT_EQ(client.Get("/viewer.js")->status, 200);
+  for (const char* path : {"/lamp.wlf", "/../lamp.wlf", "/etc/passwd", "/api/frame/../../etc/passwd"}) {
+    const auto res = client.Get(path);
+    ASSERT_TRUE(res) << path;
+    EXPECT_EQ(res->status, 404) << path;
+  }
+  const auto unknown = client.Get("/api/frame?from=0,0,1&at=0,0,0&up=0,1,0&fov=40&size=8x8&file=/etc/passwd");
+  EXPECT_EQ(unknown->status, 400);
+  EXPECT_NE(unknown->body.find("unknown parameter"), std::string::npos);
+  const auto other_host = client.Get("/", {{"Host", "example.com"}});
+  EXPECT_EQ(other_host->status, 403);
+}
+
+TEST_F(Server, APortInUseIsAnErrorNamingIt) {
+  Start({dir_ / "lamp.wlf"});
+  ViewerOptions options;
+  options.port = port_;
+  ViewerServer second({dir_ / "lamp.wlf"}, options);
+  try {
+    second.Bind();
+    FAIL() << "bound a port in use";
+  } catch (const Error& e) {
+    EXPECT_EQ(e.info().field, "--port");
+    EXPECT_NE(std::string(e.what()).find("in use"), std::string::npos);
+  }
+}
+
+}  // namespace
+}  // namespace nfp::viewer
