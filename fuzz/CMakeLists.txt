@@ -29,3 +29,9 @@ endforeach()
 target_link_libraries(capture_manifest_fuzzer PRIVATE nfp::acquisition)
 target_link_libraries(calibration_yaml_fuzzer PRIVATE nfp::calibration)
 target_link_libraries(pipeline_config_fuzzer PRIVATE nfp::pipeline)
+
+# nfp view's request parser: arbitrary text as an HTTP query.
+add_executable(viewer_request_fuzzer viewer_request_fuzzer.cc)
+target_compile_options(viewer_request_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(viewer_request_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(viewer_request_fuzzer PRIVATE nfp::viewer nfp_warnings)

@@ -6,9 +6,10 @@
 #   capture_manifest_fuzzer  capture.yaml      fuzz/corpus_capture_manifest/  fuzz/regressions_capture_manifest/
 #   calibration_yaml_fuzzer  calibration.yaml  fuzz/corpus_calibration_yaml/  fuzz/regressions_calibration_yaml/
 #   pipeline_config_fuzzer   configs/*.yaml    fuzz/corpus_pipeline_config/   fuzz/regressions_pipeline_config/
+#   viewer_request_fuzzer    nfp view queries  fuzz/corpus_viewer_request/
 # Usage: scripts/fuzz.sh [seconds=60]   (NFP_FUZZ_JOBS=N: build with N jobs)
 # `seconds` is the total: .wlf 30 %, .npy 20 %, the three YAML readers the
-# rest in equal shares (each fuzzer at least 1 s).
+# rest in equal shares with the viewer's request parser (each fuzzer at least 1 s).
 # A crash leaves its input in build-fuzz/artifacts/; commit it to the
 # fuzzer's regressions directory with the fix (the reader's own test replays
 # them: codec_test's WlfRegressions, acquisition_capture_test's
@@ -25,7 +26,7 @@ command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DNFP_FUZZ=ON -DNFP_BUILD_TESTS=OFF -DNFP_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
 ninja -C "$build" ${NFP_FUZZ_JOBS:+-j"$NFP_FUZZ_JOBS"} wlf_reader_fuzzer make_wlf_corpus npy_reader_fuzzer \
-  capture_manifest_fuzzer calibration_yaml_fuzzer pipeline_config_fuzzer
+  capture_manifest_fuzzer calibration_yaml_fuzzer pipeline_config_fuzzer viewer_request_fuzzer
 
 share() {  # share PERCENT: that part of $seconds, at least 1
   local s=$(( seconds * $1 / 100 ))
@@ -33,7 +34,7 @@ share() {  # share PERCENT: that part of $seconds, at least 1
 }
 wlf_s="$(share 30)"
 npy_s="$(share 20)"
-yaml_s=$(( (seconds - wlf_s - npy_s) / 3 ))
+yaml_s=$(( (seconds - wlf_s - npy_s) / 4 ))
 (( yaml_s < 1 )) && yaml_s=1
 
 work="$(mktemp -d)"
@@ -69,3 +70,9 @@ for name in capture_manifest calibration_yaml pipeline_config; do
   TMPDIR="$work/tmp" "$build/fuzz/${name}_fuzzer" -max_total_time="$yaml_s" -max_len=16384 -dict="$root/fuzz/yaml.dict" \
     "${common[@]}" "$work/$name" "$root/fuzz/regressions_$name"
 done
+
+# nfp view's request parser: query text up to 4 KiB.
+mkdir -p "$work/viewer_request"
+cp "$root"/fuzz/corpus_viewer_request/* "$work/viewer_request"/
+echo "== fuzz viewer_request ($yaml_s s)"
+"$build/fuzz/viewer_request_fuzzer" -max_total_time="$yaml_s" -max_len=4096 "${common[@]}" "$work/viewer_request"

@@ -12,9 +12,16 @@ packages=(
   libopencv-dev libceres-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   gnuplot-nox                     # the report's plots (SVG)
+  libcpp-httplib-dev              # nfp view's loopback HTTP server
+  chromium                        # nfp view's browser tests (headless, tests/browser/)
   ccache                          # faster rebuilds (used when present)
   python3
 )
+
+# Node.js and npm drive the browser tests (playwright-core, pinned in
+# tests/browser/package-lock.json); Debian's packages unless a node with npm
+# is already installed (e.g. from another source, which Debian's would clash with).
+command -v npm >/dev/null || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do

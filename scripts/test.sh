@@ -17,6 +17,11 @@ cmake --build build-asan --parallel "$(nproc)" --target codec_test core_test
 ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
   ctest --test-dir build-asan --output-on-failure --parallel "$(nproc)" -L 'codec|core'
 
+echo "== browser tests: nfp view in headless chromium (tests/browser/)"
+# npm ci installs the pinned playwright-core from the lock file; --prefer-offline
+# takes it from npm's cache when it is there, so a rerun needs no network.
+(cd tests/browser && npm ci --prefer-offline --no-audit --no-fund --loglevel=error && node --test viewer.test.mjs)
+
 echo "== libFuzzer smoke run over the .wlf, .npy and YAML readers (log: build-fuzz.log)"
 if ! bash scripts/fuzz.sh "${NFP_FUZZ_SECONDS:-30}" > build-fuzz.log 2>&1; then
   tail -n 60 build-fuzz.log

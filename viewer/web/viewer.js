@@ -223,6 +223,25 @@ async function pump() {
   setTimeout(pump, state.dirty ? 0 : Math.max(0, kStillAfterMs - (performance.now() - state.lastInput)));
 }
 
+// Frames one after another along an orbit, as while dragging but at a fixed
+// level, through the same fetch and draw: for scripts/viewer_bench.sh.
+// Returns per frame {totalMs, renderMs, args}.
+state.benchmark = async (level, frames, yawStep) => {
+  const side = sideForLevel(level);
+  const camera = { ...state.camera };
+  const out = [];
+  for (let i = 0; i < frames; ++i) {
+    camera.yaw = state.camera.yaw + i * yawStep;
+    const start = performance.now();
+    const frame = await getImage(`/api/frame?${cameraQuery(camera, side)}&level=${level}`, true);
+    drawScaled($('view'), frame, exposure(), state.mode, true);
+    await new Promise((resolve) => requestAnimationFrame(resolve));  // until it is on screen
+    out.push({ totalMs: performance.now() - start, renderMs: +frame.headers.get('X-Nfp-Render-Ms'),
+               args: frame.headers.get('X-Nfp-Render-Args'), side });
+  }
+  return out;
+};
+
 // ------------------------------------------------------------------ slices
 async function showAngular(pick) {
   const image = await getImage(`/api/angular?file=${pick.file}&u=${num(pick.u)}&v=${num(pick.v)}`, false);

@@ -1,0 +1,61 @@
+// Frames per second of nfp view in headless chromium, level by level, against
+// `nfp render`'s own time for the same frames (its library render time, which
+// it prints). Usage: node bench.mjs [FILE.wlf] [FRAMES]  (scripts/viewer_bench.sh);
+// with NFP_BENCH_DOC=1 the table also replaces the block in docs/viewer.md.
+import os from 'node:os';
+import path from 'node:path';
+import fs from 'node:fs';
+import { fileURLToPath } from 'node:url';
+import { launchBrowser, makeWlf, nfp, openViewer, startViewer, stopViewer, tempDir, waitIdle } from './support.mjs';
+
+const dir = tempDir('bench');
+const wlf = process.argv[2] ? path.resolve(process.argv[2]) : makeWlf(dir);
+const frames = Number(process.argv[3] || 30);
+const median = (xs) => { const s = [...xs].sort((a, b) => a - b); return s[Math.floor(s.length / 2)]; };
+
+const lines = [];
+const log = (line) => { console.log(line); lines.push(line); };
+const server = await startViewer([wlf]);
+const browser = await launchBrowser();
+try {
+  const { page, errors } = await openViewer(browser.context, server.url);
+  await waitIdle(page);
+  const maxLevel = await page.evaluate(() => window.nfpViewer.maxLevel);
+  log(`nfp view benchmark: ${wlf}, ${frames} frames per level along an orbit, ${os.cpus().length} cores, load ${os.loadavg()[0].toFixed(2)}`);
+  log('level  size     browser fps  frame ms (median)  server render ms (median)  nfp render ms (median, same frames)');
+  for (let level = 0; level <= maxLevel; ++level) {
+    const result = await page.evaluate(([l, n]) => window.nfpViewer.benchmark(l, n, 0.02), [level, frames]);
+    const total = result.reduce((a, r) => a + r.totalMs, 0);
+    let cli = '';
+    if (level === maxLevel) {
+      // nfp render renders the full tree only: the same cameras, one process each.
+      const times = [];
+      for (const r of result.slice(0, Math.min(10, result.length))) {
+        const out = nfp(['render', wlf, '-o', path.join(dir, 'b.png'), ...r.args.split(' ')]);
+        const m = out.output.match(/; ([\d.]+) s \(/);
+        if (out.status !== 0 || !m) throw new Error(out.output);
+        times.push(1000 * Number(m[1]));
+      }
+      cli = `${median(times).toFixed(1)} (${times.length} frames)`;
+    }
+    const side = result[0].side;
+    log(`${String(level).padEnd(6)} ${`${side}x${side}`.padEnd(8)} ${(1000 * result.length / total).toFixed(1).padStart(11)}  ` +
+      `${median(result.map((r) => r.totalMs)).toFixed(1).padStart(17)}  ${median(result.map((r) => r.renderMs)).toFixed(1).padStart(25)}  ${cli}`);
+  }
+  if (errors.length) log(`console errors: ${errors.join('; ')}`);
+  if (process.env.NFP_BENCH_DOC) {
+    const doc = path.join(path.dirname(fileURLToPath(import.meta.url)), '..', '..', 'docs', 'viewer.md');
+    const text = fs.readFileSync(doc, 'utf8');
+    const begin = '<!-- BEGIN BENCH (scripts/viewer_bench.sh) -->\n', end = '<!-- END BENCH -->';
+    const a = text.indexOf(begin), b = text.indexOf(end);
+    if (a < 0 || b < a) throw new Error(`${doc}: no BENCH block`);
+    const cmd = `scripts/viewer_bench.sh ${process.argv.slice(2).join(' ')}`.trim();
+    fs.writeFileSync(`${doc}.tmp`, `${text.slice(0, a + begin.length)}\`\`\`\n$ ${cmd}\n${lines.join('\n')}\n\`\`\`\n${text.slice(b)}`);
+    fs.renameSync(`${doc}.tmp`, doc);
+  }
+  await page.close();
+} finally {
+  await browser.close();
+  await stopViewer(server);
+  fs.rmSync(dir, { recursive: true, force: true });
+}
