@@ -1,8 +1,13 @@
 #include "nfp/viewer/server.h"
 
+#include <netinet/in.h>
+#include <netinet/tcp.h>
+
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <mutex>
+#include <thread>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -63,6 +68,8 @@ struct ViewerServer::State {
   httplib::Server http;
   int port = 0;
   std::mutex render_mutex;  // one render at a time: each already uses every core
+  std::atomic<bool> serving{false};
+  std::atomic<bool> stop_requested{false};
 
   State(std::vector<fs::path> files, const ViewerOptions& o) : options(o), catalog(std::move(files), o.max_file_bytes) {}
 
@@ -252,9 +259,13 @@ int ViewerServer::Bind() {
   // httplib's default also sets SO_REUSEPORT, with which a second server
   // binds the same port and shares its connections: keep SO_REUSEADDR alone
   // (a restart may reuse a port in TIME_WAIT), so a port in use is an error.
+  // TCP_NODELAY (inherited by accepted sockets): a frame's headers and body
+  // go out as two writes, and Nagle's algorithm with delayed ACKs holds the
+  // second for up to 40 ms on loopback.
   state_->http.set_socket_options([](socket_t sock) {
     int yes = 1;
     setsockopt(sock, SOL_SOCKET, SO_REUSEADDR, &yes, sizeof yes);
+    setsockopt(sock, IPPROTO_TCP, TCP_NODELAY, &yes, sizeof yes);
   });
   const int requested = state_->options.port;
   const int port = requested == 0 ? state_->http.bind_to_any_port(kLoopback)
@@ -271,10 +282,20 @@ int ViewerServer::Bind() {
 
 void ViewerServer::Serve() {
   NFP_CHECK(state_->port > 0);
+  state_->serving = true;
+  if (state_->stop_requested) return;
   state_->http.listen_after_bind();
 }
 
-void ViewerServer::Stop() { state_->http.stop(); }
+void ViewerServer::Stop() {
+  // httplib's stop() does nothing before its loop runs: a Stop() that comes
+  // while Serve() is starting waits for the loop, and one that comes before
+  // Serve() makes it return at once.
+  state_->stop_requested = true;
+  if (!state_->serving) return;
+  while (!state_->http.is_running()) std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  state_->http.stop();
+}
 
 std::string ViewerServer::url() const { return "http://" + std::string(kLoopback) + ":" + std::to_string(state_->port) + "/"; }
 

@@ -8,6 +8,7 @@ import fs from 'node:fs';
 import { fileURLToPath } from 'node:url';
 import { launchBrowser, makeWlf, nfp, openViewer, startViewer, stopViewer, tempDir, waitIdle } from './support.mjs';
 
+const repo = path.join(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 const dir = tempDir('bench');
 const wlf = process.argv[2] ? path.resolve(process.argv[2]) : makeWlf(dir);
 const frames = Number(process.argv[3] || 30);
@@ -21,7 +22,7 @@ try {
   const { page, errors } = await openViewer(browser.context, server.url);
   await waitIdle(page);
   const maxLevel = await page.evaluate(() => window.nfpViewer.maxLevel);
-  log(`nfp view benchmark: ${wlf}, ${frames} frames per level along an orbit, ${os.cpus().length} cores, load ${os.loadavg()[0].toFixed(2)}`);
+  log(`nfp view benchmark: ${process.argv[2] ? path.relative(repo, wlf) : 'the browser tests\' 16^4 RGB field'}, ${frames} frames per level along an orbit, ${os.cpus().length} cores, load ${os.loadavg()[0].toFixed(2)}`);
   log('level  size     browser fps  frame ms (median)  server render ms (median)  nfp render ms (median, same frames)');
   for (let level = 0; level <= maxLevel; ++level) {
     const result = await page.evaluate(([l, n]) => window.nfpViewer.benchmark(l, n, 0.02), [level, frames]);
@@ -44,12 +45,12 @@ try {
   }
   if (errors.length) log(`console errors: ${errors.join('; ')}`);
   if (process.env.NFP_BENCH_DOC) {
-    const doc = path.join(path.dirname(fileURLToPath(import.meta.url)), '..', '..', 'docs', 'viewer.md');
+    const doc = path.join(repo, 'docs', 'viewer.md');
     const text = fs.readFileSync(doc, 'utf8');
     const begin = '<!-- BEGIN BENCH (scripts/viewer_bench.sh) -->\n', end = '<!-- END BENCH -->';
     const a = text.indexOf(begin), b = text.indexOf(end);
     if (a < 0 || b < a) throw new Error(`${doc}: no BENCH block`);
-    const cmd = `scripts/viewer_bench.sh ${process.argv.slice(2).join(' ')}`.trim();
+    const cmd = `scripts/viewer_bench.sh ${process.argv[2] ? path.relative(repo, wlf) : ''} ${process.argv[3] || ''}`.replace(/ +/g, ' ').trim();
     fs.writeFileSync(`${doc}.tmp`, `${text.slice(0, a + begin.length)}\`\`\`\n$ ${cmd}\n${lines.join('\n')}\n\`\`\`\n${text.slice(b)}`);
     fs.renameSync(`${doc}.tmp`, doc);
   }

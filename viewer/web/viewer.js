@@ -138,7 +138,7 @@ function drawScaleBar() {
     const t = x / (bar.width - 1);
     let rgb;
     if (state.mode === 'false') rgb = state.colourMap[Math.round(255 * t)];
-    else { const g = srgb8(t); rgb = state.channels >= 3 ? [g, g, g] : [g, g, g]; }
+    else { const g = srgb8(t); rgb = [g, g, g]; }  // white's radiance is 1 / exposure
     ctx.fillStyle = `rgb(${rgb[0]},${rgb[1]},${rgb[2]})`;
     ctx.fillRect(x, 0, 1, bar.height);
   }

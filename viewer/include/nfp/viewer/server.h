@@ -38,7 +38,8 @@ class ViewerServer {
   // 127.0.0.1:port. Returns the port. Throws nfp::Error naming the port if it
   // is in use or cannot be bound.
   int Bind();
-  // Serves until Stop() (from another thread). Call after Bind().
+  // Serves until Stop() (from another thread; it may come before Serve()
+  // starts, or while it does). Call after Bind().
   void Serve();
   void Stop();
   std::string url() const;  // "http://127.0.0.1:PORT/"
