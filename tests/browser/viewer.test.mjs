@@ -82,7 +82,7 @@ describe('nfp view', () => {
     assert.match(server.stdout, /stopped \(interrupt\)/);
   });
 
-  test('the page loads, orbits, refines level by level and matches nfp render', async () => {
+  test('the page loads, orbits, refines level by level and matches nfp render', async (t) => {
     await withPage(server.url, async (page, errors) => {
     await waitIdle(page);
     assert.match(await page.locator('#files').textContent(), /field\.wlf: patch patch, 16x16x16x16, 4 levels/);
@@ -119,6 +119,7 @@ describe('nfp view', () => {
     assert.equal(r.status, 0, r.output);
     const rendered = readPng(fs.readFileSync(out));
     const match = comparePictures(after, rendered);
+    t.diagnostic(`screenshot vs nfp render: largest difference ${match.max} codes, ${match.differingFraction} of the values differ; levels drawn ${levels}`);
     assert.ok(match.max <= kMaxCodeDifference, `largest difference ${match.max} codes`);
     assert.ok(match.differingFraction <= kMaxDifferingFraction, `${match.differingFraction} of the values differ`);
     assert.deepEqual(errors, []);
