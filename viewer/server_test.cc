@@ -100,6 +100,45 @@ TEST_F(Server, FramesAreRenderViewsAtEachLevel) {
   }
 }
 
+TEST_F(Server, SeveralPatchesAreDrawnTogetherAndPickedApart) {
+  // A second patch beside the first, as two openings of one luminaire.
+  codec::EncodeOptions options;
+  options.patch = BaffledLampPatch();
+  options.patch.name = "second";
+  options.patch.origin += Eigen::Vector3d(0.7, 0.0, 0.0);
+  const codec::CompressedLightField second =
+      codec::CompressedLightField::Encode(RandomLightField(MakeGridShape(4, 4, 8, 8), 3, 5), options);
+  codec::WriteWlf(dir_ / "second.wlf", second);
+  httplib::Client client = Start({dir_ / "lamp.wlf", dir_ / "second.wlf"});
+  CameraRequest camera;
+  camera.at_m = 0.5 * (BaffledLampPatch().PointAt(0.5, 0.5) + options.patch.PointAt(0.5, 0.5));
+  camera.from_m = camera.at_m + 3.0 * BaffledLampPatch().normal;  // in front: light leaves along N
+  camera.up = BaffledLampPatch().bitangent();
+  camera.width_px = 128;
+  camera.height_px = 64;
+  const render::LookAtCamera look = MakeCamera(camera);
+  const render::PatchField both[] = {{.patch = &field_.patch(), .compressed = &field_},
+                                     {.patch = &second.patch(), .compressed = &second}};
+  const auto frame = client.Get("/api/frame?" + Query(camera));
+  ASSERT_TRUE(frame);
+  ASSERT_EQ(frame->status, 200) << frame->body;
+  EXPECT_EQ(frame->body, ViewBytes(render::RenderView(both, look.intrinsics, look.camera_from_luminaire)));
+  // Each patch's centre, projected, picks that patch at (0.5, 0.5).
+  for (int file = 0; file < 2; ++file) {
+    const Eigen::Vector3d centre = (file == 0 ? field_.patch() : second.patch()).PointAt(0.5, 0.5);
+    const Eigen::Vector2d px = look.intrinsics.Project(look.camera_from_luminaire * centre);
+    const auto pick = client.Get("/api/pick?" + Query(camera) + "&x=" + std::to_string(px.x()) + "&y=" + std::to_string(px.y()));
+    ASSERT_TRUE(pick);
+    const auto json = nlohmann::json::parse(pick->body);
+    ASSERT_TRUE(json["hit"]) << pick->body;
+    EXPECT_EQ(json["file"], file);
+    // std::to_string keeps 6 decimals of a pixel: a few micro-pixels on a patch 30+ px wide.
+    constexpr double kPickTolerance = 1e-4;
+    EXPECT_NEAR(json["u"].get<double>(), 0.5, kPickTolerance);
+    EXPECT_NEAR(json["v"].get<double>(), 0.5, kPickTolerance);
+  }
+}
+
 TEST_F(Server, SlicesAreTheCodecsSlices) {
   httplib::Client client = Start({dir_ / "lamp.wlf"});
   const auto angular = client.Get("/api/angular?file=0&u=0.3&v=0.6");
