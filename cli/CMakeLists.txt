@@ -15,9 +15,10 @@ add_executable(nfp
   report.cc
   resample_command.cc
   simulate_command.cc
-  table1_command.cc)
+  table1_command.cc
+  view_command.cc)
 target_include_directories(nfp PRIVATE ${PROJECT_SOURCE_DIR})
-target_link_libraries(nfp PRIVATE nfp::acquisition nfp::calibration nfp::resample nfp::codec nfp::render nfp::pipeline nfp::plan nfp::photometry nfp::io CLI11::CLI11 nlohmann_json::nlohmann_json nfp_warnings)
+target_link_libraries(nfp PRIVATE nfp::acquisition nfp::calibration nfp::resample nfp::codec nfp::render nfp::pipeline nfp::plan nfp::photometry nfp::viewer nfp::io CLI11::CLI11 nlohmann_json::nlohmann_json nfp_warnings)
 
 # nfp finds its data (presets, scenes, rigs) beside itself once installed
 # (cli/data_lookup.h), else in the source tree it was built from. Only

@@ -25,5 +25,6 @@ void SetupPlan(CLI::App& app, Run& run);
 void SetupData(CLI::App& app, Run& run);
 void SetupExport(CLI::App& app, Run& run);
 void SetupIlluminance(CLI::App& app, Run& run);
+void SetupView(CLI::App& app, Run& run);
 
 }  // namespace nfp::cli

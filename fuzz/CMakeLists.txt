@@ -39,3 +39,9 @@ foreach(name ies_reader ldt_reader)
   target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_libraries(${name}_fuzzer PRIVATE nfp::photometry nfp_warnings)
 endforeach()
+
+# nfp view's request parser: arbitrary text as an HTTP query.
+add_executable(viewer_request_fuzzer viewer_request_fuzzer.cc)
+target_compile_options(viewer_request_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(viewer_request_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(viewer_request_fuzzer PRIVATE nfp::viewer nfp_warnings)

@@ -9,9 +9,11 @@
 #   positions_yaml_fuzzer    positions.yaml    fuzz/corpus_positions_yaml/    fuzz/regressions_positions_yaml/
 #   ies_reader_fuzzer        IES LM-63 files   fuzz/corpus_ies/               fuzz/regressions_luminaire_files/
 #   ldt_reader_fuzzer        EULUMDAT files    fuzz/corpus_ldt/               fuzz/regressions_luminaire_files/
+#   viewer_request_fuzzer    nfp view queries  fuzz/corpus_viewer_request/
 # Usage: scripts/fuzz.sh [seconds=60]   (NFP_FUZZ_JOBS=N: build with N jobs)
 # `seconds` is the total: .wlf 30 %, .npy 20 %, IES and EULUMDAT 10 % each,
-# the three YAML readers the rest in equal shares (each fuzzer at least 1 s).
+# the four YAML readers and the viewer's request parser the rest in equal
+# shares (each fuzzer at least 1 s).
 # A crash leaves its input in build-fuzz/artifacts/; commit it to the
 # fuzzer's regressions directory with the fix (the reader's own test replays
 # them: codec_test's WlfRegressions, acquisition_capture_test's
@@ -30,7 +32,7 @@ CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Re
   -DNFP_FUZZ=ON -DNFP_BUILD_TESTS=OFF -DNFP_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
 ninja -C "$build" ${NFP_FUZZ_JOBS:+-j"$NFP_FUZZ_JOBS"} wlf_reader_fuzzer make_wlf_corpus npy_reader_fuzzer \
   capture_manifest_fuzzer calibration_yaml_fuzzer pipeline_config_fuzzer positions_yaml_fuzzer ies_reader_fuzzer \
-  ldt_reader_fuzzer
+  ldt_reader_fuzzer viewer_request_fuzzer
 
 share() {  # share PERCENT: that part of $seconds, at least 1
   local s=$(( seconds * $1 / 100 ))
@@ -39,7 +41,7 @@ share() {  # share PERCENT: that part of $seconds, at least 1
 wlf_s="$(share 30)"
 npy_s="$(share 20)"
 luminaire_s="$(share 10)"
-yaml_s=$(( (seconds - wlf_s - npy_s - 2 * luminaire_s) / 4 ))
+yaml_s=$(( (seconds - wlf_s - npy_s - 2 * luminaire_s) / 5 ))
 (( yaml_s < 1 )) && yaml_s=1
 
 work="$(mktemp -d)"
@@ -85,3 +87,9 @@ for kind in ies ldt; do
   "$build/fuzz/${kind}_reader_fuzzer" -max_total_time="$luminaire_s" -max_len=16384 "${common[@]}" \
     "$work/$kind" "$root/fuzz/regressions_luminaire_files"
 done
+
+# nfp view's request parser: query text up to 4 KiB.
+mkdir -p "$work/viewer_request"
+cp "$root"/fuzz/corpus_viewer_request/* "$work/viewer_request"/
+echo "== fuzz viewer_request ($yaml_s s)"
+"$build/fuzz/viewer_request_fuzzer" -max_total_time="$yaml_s" -max_len=4096 "${common[@]}" "$work/viewer_request"

@@ -12,6 +12,7 @@ packages=(                        # the nfp tool: build and run
   libopenimageio-dev
   libopencv-dev libceres-dev
   gnuplot-nox                     # the report's plots (SVG)
+  libcpp-httplib-dev              # nfp view's loopback HTTP server
   ccache                          # faster rebuilds (used when present)
 )
 if [ "${1:-}" != "--demo" ]; then
@@ -20,9 +21,15 @@ if [ "${1:-}" != "--demo" ]; then
     libzfp-dev openimageio-tools
     libgtest-dev libgmock-dev libbenchmark-dev
     python3
-    nodejs                        # tools/ies-check: the web renderers' IES readers (photometry tests)
+    chromium                      # nfp view's browser tests (headless, tests/browser/)
   )
 fi
+
+# Node.js and npm drive the browser tests (playwright-core, pinned in
+# tests/browser/package-lock.json) and tools/ies-check (the photometry tests'
+# IES readers); Debian's packages unless a node with npm
+# is already installed (e.g. from another source, which Debian's would clash with).
+[ "${1:-}" = "--demo" ] || command -v npm >/dev/null || packages+=(nodejs npm)
 
 missing=()
 for p in "${packages[@]}"; do
