@@ -25,6 +25,11 @@ encode:
   quantization: auto    # none, auto, bits (+ quantization_bits), step (+ quantization_step)
   colour: joint         # separate, joint, opponent, joint-opponent
   zstd_level: 19
+export:                 # the luminaire's far-field tables beside the .wlf (docs/photometry.md)
+  ies: true             # IES LM-63 (ies_version: 2019 or 2002)
+  ldt: true             # EULUMDAT
+  angles: [5, 2.5]      # C-plane and gamma steps, degrees
+  symmetry: auto        # auto (from the data), none, bilateral, quadrilateral, rotational
 report:
   error_budget: true    # with truth/: measure every part against the true light field
   rate_distortion: [0.005, 0.01, 0.02, 0.05, 0.1, 0.2]

@@ -10,7 +10,7 @@ add_library(nfp::pipeline ALIAS nfp_pipeline)
 target_include_directories(nfp_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(nfp_pipeline
   PUBLIC nfp::core nfp::codec nfp::acquisition nfp::calibration nfp::resample nlohmann_json::nlohmann_json
-  PRIVATE nfp::render
+  PRIVATE nfp::render nfp::photometry
   PRIVATE nfp::io PkgConfig::XXHASH nfp_warnings)
 
 # The real stage libraries, apart so that the runner's tests link without them.
@@ -18,7 +18,7 @@ target_sources(nfp_pipeline PRIVATE library_stages.cc)
 
 nfp_add_test(pipeline_test
   SOURCES config_test.cc error_budget_test.cc pipeline_test.cc stage_cache_test.cc
-  LIBS nfp::pipeline nfp::io
+  LIBS nfp::pipeline nfp::photometry nfp::io
   LABELS pipeline)
 if(TARGET pipeline_test)
   target_compile_definitions(pipeline_test PRIVATE NFP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs"

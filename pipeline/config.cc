@@ -6,6 +6,7 @@
 
 #include "nfp/core/error.h"
 #include "nfp/io/yaml.h"
+#include "nfp/photometry/intensity.h"
 
 namespace nfp::pipeline {
 namespace {
@@ -139,6 +140,23 @@ PipelineConfig FromYaml(const io::YamlMap& m) {
     c.colour = codec::ParseColourMode(colour);
     c.zstd_level = s.Integer("zstd_level", c.zstd_level, 1, 22);
   }
+  if (m.Has("export")) {
+    const io::YamlMap s = m.Map("export");
+    c.export_ies = s.Bool("ies", c.export_ies);
+    c.export_ldt = s.Bool("ldt", c.export_ldt);
+    c.ies_version = std::stoi(ChoiceOr(s, "ies_version", "2019", {"2019", "2002"}));
+    if (s.Has("angles")) {
+      const std::vector<double> steps = s.Numbers("angles", 2);
+      c.export_c_step_deg = steps[0];
+      c.export_gamma_step_deg = steps[1];
+      try {
+        photometry::AngleGrid{c.export_c_step_deg, c.export_gamma_step_deg}.Validate("angles");
+      } catch (const Error& e) {
+        s.Fail("angles", e.info().rule);
+      }
+    }
+    c.export_symmetry = ChoiceOr(s, "symmetry", "auto", {"auto", "none", "bilateral", "quadrilateral", "rotational"});
+  }
   if (m.Has("report")) {
     const io::YamlMap s = m.Map("report");
     c.error_budget = s.Bool("error_budget", c.error_budget);
@@ -225,6 +243,13 @@ nlohmann::json PipelineConfig::SectionJson(const std::string& stage) const {
     if (quantization.kind == QuantizationChoice::Kind::kAuto) j["quantization_error_share"] = quantization.error_share;
     return j;
   }
+  if (stage == "export") {
+    return {{"ies", export_ies},
+            {"ldt", export_ldt},
+            {"ies_version", ies_version},
+            {"angles", {export_c_step_deg, export_gamma_step_deg}},
+            {"symmetry", export_symmetry}};
+  }
   if (stage == "report") {
     return {{"error_budget", error_budget},
             {"rate_distortion", rate_distortion},
@@ -238,7 +263,8 @@ nlohmann::json PipelineConfig::SectionJson(const std::string& stage) const {
 nlohmann::json PipelineConfig::ToJson() const {
   return {{"file", file}, {"name", name},
           {"calibrate", SectionJson("calibrate")}, {"resample", SectionJson("resample")},
-          {"encode", SectionJson("encode")}, {"report", SectionJson("report")}, {"threads", threads}};
+          {"encode", SectionJson("encode")}, {"export", SectionJson("export")}, {"report", SectionJson("report")},
+          {"threads", threads}};
 }
 
 void PipelineConfig::Validate() const {

@@ -74,6 +74,23 @@ TEST(Config, GridAutoAndItsCap) {
   EXPECT_EQ(ParseError("format_version: 1\ngrid: auto\ngrid_max_cells: 10\n").field, "grid_max_cells");
 }
 
+TEST(Config, ExportKeys) {
+  const PipelineConfig c = ParsePipelineConfig(
+      kMinimal + "export: {ies: true, ldt: false, ies_version: 2002, angles: [10, 5], symmetry: none}\n", "e.yaml");
+  EXPECT_TRUE(c.export_ies);
+  EXPECT_FALSE(c.export_ldt);
+  EXPECT_EQ(c.ies_version, 2002);
+  EXPECT_EQ(c.export_c_step_deg, 10);
+  EXPECT_EQ(c.export_gamma_step_deg, 5);
+  EXPECT_EQ(c.export_symmetry, "none");
+  EXPECT_EQ(c.SectionJson("export")["angles"], nlohmann::json({10.0, 5.0}));
+  EXPECT_FALSE(ParsePipelineConfig(kMinimal, "m.yaml").export_ies);  // off unless asked (the presets ask)
+  EXPECT_TRUE(ParsePipelineConfig(ReadFile(fs::path(NFP_CONFIGS_DIR) / "balanced.yaml", 1 << 20), "b.yaml").export_ies);
+  EXPECT_EQ(ParseError(kMinimal + "export: {angles: [7, 2.5]}\n").field, "export.angles");  // 7 does not divide 90
+  EXPECT_EQ(ParseError(kMinimal + "export: {ies_version: 2010}\n").field, "export.ies_version");
+  EXPECT_EQ(ParseError(kMinimal + "export: {symmetry: mirror}\n").field, "export.symmetry");
+}
+
 TEST(Config, DefaultsFromAMinimalFile) {
   const PipelineConfig c = ParsePipelineConfig(kMinimal, "min.yaml");
   EXPECT_EQ(c.grid, (GridShape{{8, 8, 16, 16}}));

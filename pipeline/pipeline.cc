@@ -16,6 +16,7 @@
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
 #include "nfp/io/npy.h"
+#include "nfp/photometry/export.h"
 #include "nfp/pipeline/error_budget.h"
 #include "nfp/pipeline/report.h"
 #include "nfp/pipeline/stage_cache.h"
@@ -449,6 +450,7 @@ class Runner {
       section["budget_value"] = config_.budget.value;
     }
     key.AddJson("config", section);
+    key.AddJson("export", config_.SectionJson("export"));
     // auto sizes compression against the whole predicted error, whose
     // sampling part comes from the held-out positions.
     const bool auto_budget = config_.budget.kind == BudgetChoice::Kind::kAuto;
@@ -460,6 +462,7 @@ class Runner {
         p.compressed = codec::ReadWlf(ws_.dir() / (p.patch.name + ".wlf"));
         p.encode = summary.value(p.patch.name, json::object());
       }
+      photometry_ = summary.value("photometry", json(nullptr));
       return;
     }
     const Clock::time_point start = Clock::now();
@@ -482,7 +485,48 @@ class Runner {
            " of " + std::to_string(s.coefficients) + " coefficients, equation-5 relative RMS " +
            Pct(s.predicted_relative_rms));
     }
+    photometry_ = ExportFarField(&outputs);
+    if (!photometry_.is_null()) summary["photometry"] = photometry_;
     End("encode", key, outputs, start, summary);
+  }
+
+  // The far-field tables of the whole luminaire (every patch, each in its
+  // own frame) beside the .wlf files, as `nfp export` writes them; null when
+  // the configuration asks for neither.
+  json ExportFarField(std::vector<std::string>* outputs) {
+    if (!config_.export_ies && !config_.export_ldt) return nullptr;
+    photometry::ExportOptions ex;
+    const std::string stem = patches_.size() == 1 ? patches_[0].patch.name : "luminaire";
+    if (config_.export_ies) ex.ies_path = ws_.dir() / (stem + ".ies");
+    if (config_.export_ldt) ex.ldt_path = ws_.dir() / (stem + ".ldt");
+    ex.ies_version = config_.ies_version == 2002 ? photometry::IesVersion::k2002 : photometry::IesVersion::k2019;
+    ex.angles = {config_.export_c_step_deg, config_.export_gamma_step_deg};
+    ex.symmetry = config_.export_symmetry;
+    ex.simulated = has_truth_;
+    ex.info.luminaire = stem;
+    ex.info.issue_date.clear();  // today's
+    std::vector<const codec::CompressedLightField*> fields;
+    std::vector<std::string> names;
+    for (const PatchData& p : patches_) {
+      fields.push_back(&p.compressed);
+      names.push_back(p.patch.name + ".wlf");
+    }
+    const photometry::ExportSummary s = photometry::ExportLuminaire(fields, names, ex);
+    json files = json::array();
+    for (const fs::path& f : s.written) {
+      files.push_back(f.filename().string());
+      outputs->push_back(f.filename().string());
+    }
+    log_("  far field: " + std::string(photometry::SymmetryName(s.symmetry.symmetry)) + " symmetry, " +
+         Fixed(s.table_flux_lm, 1) + " lm in the table, " + Fixed(s.wlf_flux_lm, 1) + " lm in the .wlf, peak " +
+         Fixed(s.max_candela, 1) + " cd; wrote " + files.dump());
+    return {{"files", files},
+            {"symmetry", photometry::SymmetryName(s.symmetry.symmetry)},
+            {"angles_deg", {config_.export_c_step_deg, config_.export_gamma_step_deg}},
+            {"table_flux_lm", s.table_flux_lm},
+            {"wlf_flux_lm", s.wlf_flux_lm},
+            {"quadrature_estimate_lm", std::abs(s.table_flux_lm - s.fine_table_flux_lm)},
+            {"max_candela", s.max_candela}};
   }
 
   calibration::Calibration TrueCalibration() const {
@@ -628,6 +672,7 @@ class Runner {
     report_["patches"] = json::array();
     for (PatchData& p : patches_) report_["patches"].push_back(PatchReport(p, with_truth, work));
     PositionFigure(work);
+    if (!photometry_.is_null()) report_["photometry"] = photometry_;
     report_["figures"] = json::array();
     for (const Figure& f : figures_) report_["figures"].push_back("figures/" + f.file_name());
     fs::remove_all(work);
@@ -1163,6 +1208,7 @@ class Runner {
   }
 
   std::optional<json> held_out_;        // HeldOutJson's, once per run
+  json photometry_;                     // the far-field export's summary (null: none asked for)
   std::optional<Figure> held_out_figure_;
   PipelineConfig config_;
   ProcessOptions options_;
@@ -1235,6 +1281,14 @@ std::string FormatSummary(const ProcessResult& r) {
       s << ", true " << Fixed(f["truth_lm"].get<double>(), 2) << " lm ("
         << Fixed(100 * f["relative_difference"].get<double>(), 2) << " %)";
     }
+    s << "\n";
+  }
+  if (r.report.contains("photometry")) {
+    const json& ph = r.report["photometry"];
+    s << "  far field  " << ph["symmetry"].get<std::string>() << " symmetry, " << Fixed(ph["table_flux_lm"].get<double>(), 1)
+      << " lm in the table (" << Fixed(ph["wlf_flux_lm"].get<double>(), 1) << " in the .wlf), peak "
+      << Fixed(ph["max_candela"].get<double>(), 1) << " cd:";
+    for (const json& f : ph["files"]) s << " " << (r.out_dir / f.get<std::string>()).string();
     s << "\n";
   }
   s << "  report  " << (r.out_dir / "report.html").string() << ", " << (r.out_dir / "report.json").string() << "\n";

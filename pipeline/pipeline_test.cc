@@ -24,6 +24,7 @@
 #include "nfp/core/file_io.h"
 #include "nfp/io/npy.h"
 #include "nfp/pipeline/error_budget.h"
+#include "nfp/photometry/luminaire_files.h"
 #include "nfp/pipeline/report.h"
 #include "nfp/resample/grid_support.h"
 #include "tests/json_schema_check.h"
@@ -192,6 +193,39 @@ TEST_F(Runner, GridAutoResolvesToTheCappedSupportedGrid) {
   EXPECT_EQ(g["finest"], json({support.finest.nu(), support.finest.nv(), support.finest.nk(), support.finest.nl()}));
   EXPECT_EQ(g["cameras"], support.sampling.cameras);
   EXPECT_TRUE(g["finer_than_supported"].is_null());  // the cap only ever coarsens
+}
+
+// export: the far-field tables beside the .wlf, readable by the project's
+// strict readers, their flux in report.json against the .wlf's own.
+TEST_F(Runner, WritesTheFarFieldTablesWhenAsked) {
+  int calibrations = 0, resamplings = 0;
+  PipelineConfig c = Config();
+  c.export_ies = c.export_ldt = true;
+  c.export_c_step_deg = 15;  // the stand-in's 8x8 direction cells resolve no finer
+  c.export_gamma_step_deg = 10;
+  const fs::path out = *root_ / "out_export";
+  const ProcessResult r = Process(*root_ / "capture", c, out, StandIns(&calibrations, &resamplings));
+  ASSERT_TRUE(r.report.contains("photometry")) << r.report.dump(2).substr(0, 2000);
+  const json& ph = r.report["photometry"];
+  EXPECT_EQ(ph["files"], json({"opening.ies", "opening.ldt"}));
+  const photometry::IesFile ies = photometry::ParseIes(ReadFile(out / "opening.ies", 1 << 20), "opening.ies");
+  const photometry::EulumdatFile ldt = photometry::ParseEulumdat(ReadFile(out / "opening.ldt", 1 << 20), "opening.ldt");
+  EXPECT_EQ(ies.lumens_per_lamp, -1.0);  // absolute photometry, as LM-63 asks of a measured luminaire
+  EXPECT_EQ(ies.file_generation, 1.00010);  // simulated data (the capture has truth/)
+  ASSERT_EQ(ldt.lamp_sets.size(), 1u);
+  EXPECT_NEAR(ldt.lamp_sets[0].flux_lm, ph["table_flux_lm"].get<double>(), 0.05 + 1e-3 * ldt.lamp_sets[0].flux_lm);
+  // The table against the .wlf: the angle grid's quadrature and the
+  // table's interpolation, a few percent at 15 x 10 degrees on an 8x8
+  // direction grid (a regression ceiling, not a claim of accuracy: the
+  // accuracy is measured in photometry_test and docs/photometry.md).
+  const double table = ph["table_flux_lm"], wlf = ph["wlf_flux_lm"];
+  EXPECT_NEAR(table / wlf, 1.0, 0.05) << ph.dump(2);
+  // Changing only the export reruns the encode stage (it writes the
+  // tables) and the report, not the resampling.
+  c.export_ldt = false;
+  const ProcessResult again = Process(*root_ / "capture", c, out, StandIns(&calibrations, &resamplings));
+  EXPECT_EQ(again.report["photometry"]["files"], json({"opening.ies"}));
+  EXPECT_FALSE(fs::exists(out / "opening.ldt"));
 }
 
 TEST_F(Runner, ReusesUnchangedStagesAndRedoesChangedOnes) {

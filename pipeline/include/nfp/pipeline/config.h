@@ -81,6 +81,14 @@ struct PipelineConfig {
   codec::ColourMode colour = codec::ColourMode::kJoint;
   int zstd_level = 19;
 
+  // export: far-field tables beside the .wlf files (photometry/, docs/photometry.md)
+  bool export_ies = false;
+  bool export_ldt = false;
+  int ies_version = 2019;             // 2019 or 2002 (LM-63)
+  double export_c_step_deg = 5.0;     // C planes
+  double export_gamma_step_deg = 2.5; // gamma angles
+  std::string export_symmetry = "auto";
+
   // report
   bool error_budget = true;  // compare with truth/ when the capture has it
   std::vector<double> rate_distortion = {0.005, 0.01, 0.02, 0.05, 0.1, 0.2};  // relative RMS budgets
@@ -89,8 +97,8 @@ struct PipelineConfig {
 
   int threads = 0;  // 0: all cores
 
-  // The canonical JSON of one stage's section: "calibrate", "resample",
-  // "encode" or "report" (the grid and patches belong to "resample").
+  // The canonical JSON of one section: "calibrate", "resample", "encode",
+  // "export" or "report" (the grid and patches belong to "resample").
   nlohmann::json SectionJson(const std::string& stage) const;
   nlohmann::json ToJson() const;  // every section
   // Throws nfp::Error naming the field for values the stages would refuse.
