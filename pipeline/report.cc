@@ -304,6 +304,17 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
     }
     h << "</table>\n";
   }
+  if (report.contains("photometry")) {
+    const json& ph = report["photometry"];
+    h << "<h2>Far field</h2>\n<p>" << Html(ph.value("symmetry", "")) << " symmetry (from the data); "
+      << Number(ph.value("table_flux_lm", 0.0)) << " lm in the table against " << Number(ph.value("wlf_flux_lm", 0.0))
+      << " lm in the .wlf; peak " << Number(ph.value("max_candela", 0.0)) << " cd. Files beside this report:";
+    for (const json& f : ph["files"]) h << " <code>" << Html(f.get<std::string>()) << "</code>";
+    h << " (docs/photometry.md).</p>\n";
+  }
+  h << "<p>To look around the luminaire interactively: <code>nfp view";
+  for (const json& p : report["patches"]) h << " " << Html(p["encode"].value("file", ""));
+  h << "</code> in this folder (docs/viewer.md).</p>\n";
   h << "<h2>Figures</h2>\n<div class=\"figs\">\n";
   for (const Figure& f : figures) {
     h << "<div class=\"fig\" id=\"" << Html(f.id) << "\"><h3>" << Html(f.title) << "</h3>\n";
