@@ -55,9 +55,9 @@ CaptureSampling MeasureCaptureSampling(const calibration::Calibration& calibrati
     footprint.push_back(f);
     rays += patch.area_m2() * cos_theta / (f * f);
   }
-  if (dirs.size() < 2) {
-    throw Error({.field = "positions", .value = std::to_string(dirs.size()) + " in front of the patch",
-                 .rule = "the grid a capture supports needs at least two calibrated positions that see the patch"});
+  if (dirs.empty()) {
+    throw Error({.field = "positions", .value = "none in front of the patch",
+                 .rule = "the grid a capture supports needs a calibrated position that sees the patch"});
   }
   return {.cameras = static_cast<int>(dirs.size()), .camera_spacing_rad = MedianNearestAngle(dirs),
           .pixel_footprint_m = Median(footprint), .rays = rays};

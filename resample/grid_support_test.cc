@@ -63,8 +63,12 @@ TEST(GridSupport, UnusedAndBackFacingPositionsDoNotCount) {
   for (size_t i = 1; i < c.positions.size(); i += 2) c.positions[i].used = false;  // every other one
   EXPECT_EQ(MeasureCaptureSampling(c, TestPatch()).cameras, 18);
   calibration::Calibration behind = Ring(2.0, M_PI - 0.3, 36, 1000.0);  // all behind the patch
-  behind.positions[0] = c.positions[0];
-  EXPECT_THROW(MeasureCaptureSampling(behind, TestPatch()), Error);  // one camera in front is not enough
+  EXPECT_THROW(MeasureCaptureSampling(behind, TestPatch()), Error);
+  behind.positions[0] = c.positions[0];  // one camera in front: rays, no spacing
+  const CaptureSampling one = MeasureCaptureSampling(behind, TestPatch());
+  EXPECT_EQ(one.cameras, 1);
+  EXPECT_EQ(one.camera_spacing_rad, 0.0);
+  EXPECT_GT(one.rays, 0.0);
 }
 
 TEST(GridSupport, OneRayPerCellAtMost) {

@@ -42,8 +42,8 @@ struct CaptureSampling {
 };
 
 // From the used positions of `calibration` (their camera centres) and its
-// intrinsics. Throws nfp::Error with fewer than two used positions in front
-// of the patch.
+// intrinsics (the spacing is 0 for a single camera). Throws nfp::Error when
+// no used position is in front of the patch.
 CaptureSampling MeasureCaptureSampling(const calibration::Calibration& calibration, const Patch& patch);
 
 struct GridSupport {
