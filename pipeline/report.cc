@@ -255,6 +255,19 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
       << stats.value("file_bytes", 0) << " bytes, " << stats.value("kept_coefficients", 0) << " of "
       << stats.value("coefficients", 0) << " coefficients kept (budget " << Html(enc.value("budget", json::object()).dump())
       << ").</p>\n";
+    const json& support = p.value("resample", json::object()).value("grid_support", json::object());
+    if (support.contains("finest")) {
+      std::string finest;
+      for (const json& n : support["finest"]) finest += (finest.empty() ? "" : "x") + std::to_string(n.get<int>());
+      h << "<p>The capture supports up to " << finest << " (one pixel ray per cell: "
+        << Number(support.value("pixel_rays", 0.0), 3) << " rays from " << support.value("cameras", 0) << " cameras "
+        << Number(support.value("camera_spacing_deg", 0.0), 3) << " deg apart, pixels "
+        << Number(support.value("pixel_footprint_mm", 0.0), 3) << " mm on the patch; docs/resample.md)"
+        << (support["finer_than_supported"].is_string()
+                ? "; this grid is finer: " + Html(support["finer_than_supported"].get<std::string>())
+                : std::string())
+        << ".</p>\n";
+    }
     const json& b = p.value("budget", json::object());
     h << "<table><tr><th>error (relative RMS)</th><th>value</th></tr>\n";
     if (b.contains("truth") && b["truth"].is_object()) {
