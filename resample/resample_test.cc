@@ -63,7 +63,7 @@ ResampledLightField ResampleCapture(const fs::path& dir, const std::string& patc
 struct AccuracyCase {
   std::string scene;
   Method method;
-  double max_relative_rms;  // over covered cells
+  double regression_ceiling;  // relative RMS over covered cells: measured + 10 %, not an accuracy claim
   double min_covered_fraction;  // of the cells inside the disk
 };
 
@@ -82,7 +82,7 @@ TEST_P(Accuracy, RelativeRmsAgainstTruthWithinBound) {
   RecordProperty("covered_fraction", std::to_string(covered));
   std::cout << c.scene << " " << MethodName(c.method) << ": relative RMS " << rel << ", covered " << covered
             << (c.method == Method::kDepthInterpolation ? (r.summary.depth_aperture ? ", aperture" : ", open") : "") << "\n";
-  EXPECT_LE(rel, c.max_relative_rms);
+  EXPECT_LE(rel, c.regression_ceiling);
   EXPECT_GE(covered, c.min_covered_fraction);
   // Uncovered cells and cells outside the disk are zero, never invented.
   for (int ch = 0; ch < r.radiance.channels(); ++ch) {
@@ -97,8 +97,11 @@ TEST_P(Accuracy, RelativeRmsAgainstTruthWithinBound) {
   r.noise_variance.CheckFinite("noise variance");
 }
 
-// Bounds: the measured relative RMS (in the comment) plus 10 % for the
-// platform's floating-point differences in the simulation. What limits them
+// Regression ceilings, not accuracy claims: the measured relative RMS (in the
+// comment) plus 10 % for the platform's floating-point differences in the
+// simulation, so that a change that makes a method worse fails here. The
+// accuracy itself is measured against converged truths in docs/accuracy.md
+// (scripts/accuracy.py) and tests/pipeline_e2e_test.cc. What limits them
 // is the angular sampling: 40 cameras over the direction disk are about one
 // per 1.2 direction cells of an 8^4 grid, against the lamp's mirror louvers
 // and the spheres' silhouettes; the truth is itself a 3^4-sample Monte-Carlo
@@ -135,14 +138,70 @@ namespace {
 
 fs::path TestScene(const std::string& name) { return fs::path(NFP_RESAMPLE_TESTDATA) / (name + ".yaml"); }
 
+// The area of the unit disk inside [0, x] x [0, y], x, y >= 0, in closed
+// form: the rectangle while its corner is inside, else the part left of
+// x0 = sqrt(1 - y^2) plus the circular segment from x0 to x, using
+// integral sqrt(1 - u^2) du = (u sqrt(1 - u^2) + asin u) / 2.
+double QuadrantDiskArea(double x, double y) {
+  x = std::min(x, 1.0);
+  y = std::min(y, 1.0);
+  if (x * x + y * y <= 1.0) return x * y;
+  const double x0 = std::sqrt(1.0 - y * y);
+  auto integral = [](double u) { return 0.5 * (u * std::sqrt(std::max(0.0, 1.0 - u * u)) + std::asin(u)); };
+  return x0 * y + integral(x) - integral(x0);
+}
+// Odd in each coordinate, so any rectangle is four quadrant areas.
+double SignedDiskArea(double x, double y) {
+  return (x < 0 ? -1.0 : 1.0) * (y < 0 ? -1.0 : 1.0) * QuadrantDiskArea(std::abs(x), std::abs(y));
+}
+// The inside fraction of the Nusselt cell [k0, k1] x [l0, l1] (mu = 2 kappa - 1).
+double ClosedFormDiskFraction(double k0, double k1, double l0, double l1) {
+  const double x0 = 2 * k0 - 1, x1 = 2 * k1 - 1, y0 = 2 * l0 - 1, y1 = 2 * l1 - 1;
+  const double area = SignedDiskArea(x1, y1) - SignedDiskArea(x0, y1) - SignedDiskArea(x1, y0) + SignedDiskArea(x0, y0);
+  return area / ((x1 - x0) * (y1 - y0));
+}
+
+// The library's rim fractions (DiskCoverage with the resampler's 64^2 strata)
+// against the closed form. A stratum the circle crosses is counted whole or
+// not at all, off by less than its 1/4096 of the cell; the circle crosses up
+// to about 128 of them, with errors of either sign, so a cell errs by about
+// sqrt(128) / 4096 / sqrt(3) = 1.6e-3 at most by chance. Measured on 32^2
+// cells: worst 8.1e-4, RMS 3.6e-4; held to 2e-3 and 1e-3.
+TEST(RimCells, InsideFractionsAgreeWithTheClosedForm) {
+  constexpr int kCells = 32, kStrata = 64;
+  double worst = 0, sum2 = 0, total_closed = 0;
+  int rim = 0;
+  for (int l = 0; l < kCells; ++l) {
+    for (int k = 0; k < kCells; ++k) {
+      const double k0 = double(k) / kCells, k1 = double(k + 1) / kCells, l0 = double(l) / kCells, l1 = double(l + 1) / kCells;
+      const double closed = ClosedFormDiskFraction(k0, k1, l0, l1);
+      const double strata = DiskCoverage(k0, k1, l0, l1, kStrata);
+      total_closed += closed;
+      if (closed > 1e-12 && closed < 1 - 1e-12) {  // rounding of the closed form: 1e-14
+        ++rim;
+        worst = std::max(worst, std::abs(strata - closed));
+        sum2 += (strata - closed) * (strata - closed);
+      } else {
+        EXPECT_NEAR(strata, closed, 1e-12) << k << " " << l;  // wholly inside or outside
+      }
+    }
+  }
+  std::cout << rim << " rim cells: worst " << worst << ", RMS " << std::sqrt(sum2 / rim) << " of a cell\n";
+  EXPECT_NEAR(total_closed / (kCells * kCells), M_PI / 4, 1e-12);  // the closed form sums to the disk
+  EXPECT_GT(rim, 0);
+  EXPECT_LE(worst, 2e-3);
+  EXPECT_LE(std::sqrt(sum2 / rim), 1e-3);
+}
+
 // The closed form of the uniform scene: 1000 cd/m^2 times each direction
-// cell's inside fraction (by 256^2 strata: exact to 1e-4).
+// cell's inside fraction (ClosedFormDiskFraction, not the library's
+// DiskCoverage that the resampler itself uses).
 LightField UniformTruth(const GridShape& g) {
   LightField f(g, 1);
   for (int l = 0; l < g.nl(); ++l) {
     for (int k = 0; k < g.nk(); ++k) {
-      const double fraction = DiskCoverage(double(k) / g.nk(), double(k + 1) / g.nk(), double(l) / g.nl(),
-                                           double(l + 1) / g.nl(), 256);
+      const double fraction = ClosedFormDiskFraction(double(k) / g.nk(), double(k + 1) / g.nk(), double(l) / g.nl(),
+                                                     double(l + 1) / g.nl());
       for (int v = 0; v < g.nv(); ++v) {
         for (int u = 0; u < g.nu(); ++u) f.at(u, v, k, l) = static_cast<float>(1000.0 * fraction);
       }
