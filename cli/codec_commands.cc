@@ -76,9 +76,9 @@ int RunEncode(const EncodeArgs& a) {
   options.zstd_level = a.zstd_level;
   const LightField field = ReadDense(a.input);
   CompressedLightField compressed = CompressedLightField::Encode(field, options);
-  compressed.mutable_stats().file_bytes = codec::WriteWlf(a.output, compressed, options.zstd_level);
+  const uint64_t file_bytes = codec::WriteWlf(a.output, compressed, options.zstd_level);
   std::printf("encoded %s -> %s\n", a.input.c_str(), a.output.c_str());
-  PrintSummary(compressed, stdout);
+  PrintSummary(compressed, file_bytes, stdout);
   return 0;
 }
 
@@ -93,12 +93,11 @@ int RunDecode(const std::string& input, const std::string& output) {
 
 int RunInfo(const std::string& input, bool json) {
   CompressedLightField compressed = codec::ReadWlf(input);
-  compressed.mutable_stats().file_bytes = fs::file_size(input);
   if (json) {
-    std::printf("%s\n", SummaryJson(compressed).dump(2).c_str());
+    std::printf("%s\n", SummaryJson(compressed, compressed.stats().file_bytes).dump(2).c_str());
   } else {
     std::printf("%s\n", input.c_str());
-    PrintSummary(compressed, stdout);
+    PrintSummary(compressed, compressed.stats().file_bytes, stdout);
   }
   return 0;
 }

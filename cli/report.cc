@@ -26,7 +26,7 @@ std::string QuantizationText(const codec::CompressedLightField& field) {
 
 }  // namespace
 
-void PrintSummary(const codec::CompressedLightField& field, std::FILE* out) {
+void PrintSummary(const codec::CompressedLightField& field, uint64_t file_bytes, std::FILE* out) {
   const codec::EncodeStats& s = field.stats();
   const codec::Flux flux = codec::TotalFlux(field);
   const char* u = field.units().c_str();
@@ -41,15 +41,15 @@ void PrintSummary(const codec::CompressedLightField& field, std::FILE* out) {
   std::fprintf(out, "  values        %s\n", QuantizationText(field).c_str());
   std::fprintf(out, "  error         RMS %.6g %s, relative %.5f (data RMS %.6g): thresholding %.6g, quantization %.6g\n",
                s.predicted_rms, u, s.predicted_relative_rms, s.data_rms, s.threshold_rms, s.quantization_rms);
-  if (s.file_bytes > 0) {
+  if (file_bytes > 0) {
     const double dense = 4.0 * double(s.coefficients);
     std::fprintf(out, "  file          %llu bytes, %.1f:1 against float32 dense (%.0f bytes)\n",
-                 static_cast<unsigned long long>(s.file_bytes), dense / double(s.file_bytes), dense);
+                 static_cast<unsigned long long>(file_bytes), dense / double(file_bytes), dense);
   }
   if (std::isfinite(flux.luminous_lm)) std::fprintf(out, "  flux          %.6g lm (from the root coefficient)\n", flux.luminous_lm);
 }
 
-nlohmann::json SummaryJson(const codec::CompressedLightField& field) {
+nlohmann::json SummaryJson(const codec::CompressedLightField& field, uint64_t file_bytes) {
   const codec::EncodeStats& s = field.stats();
   const codec::Flux flux = codec::TotalFlux(field);
   nlohmann::json trees = nlohmann::json::array();
@@ -79,7 +79,7 @@ nlohmann::json SummaryJson(const codec::CompressedLightField& field) {
       {"kept_coefficients", s.kept_coefficients},
       {"kept_fraction", s.coefficients ? double(s.kept_coefficients) / double(s.coefficients) : 0.0},
       {"nodes", s.nodes},
-      {"bytes", s.file_bytes},
+      {"bytes", file_bytes},
       {"data_rms", s.data_rms},
       {"threshold_rms", s.threshold_rms},
       {"quantization_rms", s.quantization_rms},

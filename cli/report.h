@@ -1,6 +1,7 @@
 // Human and JSON summaries of a compressed light field, shared by the commands.
 #pragma once
 
+#include <cstdint>
 #include <cstdio>
 #include <nlohmann/json.hpp>
 
@@ -8,8 +9,9 @@
 
 namespace nfp::cli {
 
-void PrintSummary(const codec::CompressedLightField& field, std::FILE* out);
-nlohmann::json SummaryJson(const codec::CompressedLightField& field);
+// file_bytes: the .wlf's size on disk (0: not written, not shown).
+void PrintSummary(const codec::CompressedLightField& field, uint64_t file_bytes, std::FILE* out);
+nlohmann::json SummaryJson(const codec::CompressedLightField& field, uint64_t file_bytes);
 
 }  // namespace nfp::cli
 

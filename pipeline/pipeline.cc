@@ -93,7 +93,8 @@ std::vector<uint8_t> CoverageFromField(const LightField& f) {
   return out;
 }
 
-json StatsJson(const codec::EncodeStats& s) {
+// file_bytes: the .wlf's size as written (EncodeStats holds it only when read).
+json StatsJson(const codec::EncodeStats& s, uint64_t file_bytes) {
   return {{"coefficients", s.coefficients},
           {"nonzero_coefficients", s.nonzero_coefficients},
           {"kept_coefficients", s.kept_coefficients},
@@ -104,7 +105,7 @@ json StatsJson(const codec::EncodeStats& s) {
           {"quantization_rms", s.quantization_rms},
           {"predicted_rms", s.predicted_rms},
           {"predicted_relative_rms", s.predicted_relative_rms},
-          {"file_bytes", s.file_bytes}};
+          {"file_bytes", file_bytes}};
 }
 
 // The codec's options for a budget choice; kAuto sizes the compression against
@@ -475,13 +476,13 @@ class Runner {
           EncodeOptionsFor(config_, config_.budget, p.patch, MeasurementRms(p), sampling, &chosen);
       p.compressed = codec::CompressedLightField::Encode(p.resampled.radiance, o);
       const std::string file = p.patch.name + ".wlf";
-      p.compressed.mutable_stats().file_bytes = codec::WriteWlf(ws_.dir() / file, p.compressed, o.zstd_level);
-      p.encode = {{"file", file}, {"budget", chosen}, {"stats", StatsJson(p.compressed.stats())},
+      const uint64_t file_bytes = codec::WriteWlf(ws_.dir() / file, p.compressed, o.zstd_level);
+      p.encode = {{"file", file}, {"budget", chosen}, {"stats", StatsJson(p.compressed.stats(), file_bytes)},
                   {"seconds", SecondsSince(t)}};
       summary[p.patch.name] = p.encode;
       outputs.push_back(file);
       const codec::EncodeStats& s = p.compressed.stats();
-      log_("  " + file + ": " + std::to_string(s.file_bytes) + " bytes, " + std::to_string(s.kept_coefficients) +
+      log_("  " + file + ": " + std::to_string(file_bytes) + " bytes, " + std::to_string(s.kept_coefficients) +
            " of " + std::to_string(s.coefficients) + " coefficients, equation-5 relative RMS " +
            Pct(s.predicted_relative_rms));
     }

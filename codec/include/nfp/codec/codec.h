@@ -92,7 +92,10 @@ struct EncodeStats {
   double quantization_rms = 0.0;   // from rounding the kept ones alone
   double predicted_rms = 0.0;      // both, by Parseval: exact, not a bound
   double predicted_relative_rms = 0.0;  // predicted_rms / data_rms (0 when the data is 0)
-  uint64_t file_bytes = 0;         // size of the .wlf serialization, when known
+  // Size of the .wlf serialization where the codec knows it: ReadWlf's input,
+  // or a byte budget's trial serialization; 0 otherwise (WriteWlf returns the
+  // size it wrote and leaves the field as it is).
+  uint64_t file_bytes = 0;
 };
 
 // Per tree: the quantization step of each level (0 = float32 storage).
@@ -123,7 +126,6 @@ class CompressedLightField {
   const std::vector<CoefficientTree>& trees() const { return trees_; }
   const std::vector<TreeQuantization>& quantization() const { return quantization_; }
   const EncodeStats& stats() const { return stats_; }
-  EncodeStats& mutable_stats() { return stats_; }
   // First coded channel of each tree.
   int tree_first_channel(size_t tree) const { return tree_first_channel_[tree]; }
   // Coded channel j = sum_i coded_from_input[j][i] * input channel i (orthonormal).
