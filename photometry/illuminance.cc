@@ -7,20 +7,13 @@
 #include "nfp/codec/slice.h"
 #include "nfp/core/error.h"
 #include "nfp/core/grid.h"
+#include "fail.h"
 #include "parallel.h"
 
 namespace nfp::photometry {
 namespace {
 
-[[noreturn]] void Fail(const std::string& file, const std::string& field, const std::string& value,
-                       const std::string& rule) {
-  ErrorInfo info;
-  info.file = file;
-  info.field = field;
-  info.value = value;
-  info.rule = rule;
-  throw Error(info);
-}
+using internal::Fail;
 
 }  // namespace
 

@@ -9,21 +9,14 @@
 #include "nfp/core/grid.h"
 #include "nfp/core/patch.h"
 #include "angular_lookup.h"
+#include "fail.h"
 
 namespace nfp::photometry {
 namespace {
 
 constexpr double kDeg = std::numbers::pi / 180.0;
 
-[[noreturn]] void Fail(const std::string& file, const std::string& field, const std::string& value,
-                       const std::string& rule) {
-  ErrorInfo info;
-  info.file = file;
-  info.field = field;
-  info.value = value;
-  info.rule = rule;
-  throw Error(info);
-}
+using internal::Fail;
 
 bool DividesEvenly(double range, double step) {
   const double n = range / step;
