@@ -89,6 +89,19 @@ def compare(truth, field_path):
     return rel, sum(y) / sum(truth.values)
 
 
+def ensure_capture(nfp, work, scene, positions, with_truth, script="accuracy.py"):
+    """work/SCENE_POSITIONS: the default rig at 320 x 240 with `positions`
+    positions (the room's whole-sphere edits), simulated unless it exists;
+    with_truth: also its true light field. Returns the directory."""
+    edits = PRESET_SCENES["room"][1] if scene == "room" else []
+    cap = work / f"{scene}_{positions}"
+    rig = work / f"{scene}_{positions}.yaml"
+    rig.write_text(small_rig(positions, edits, divisor=2, views=12, script=script))
+    if not (cap / "capture.yaml").exists():
+        run([nfp, "simulate", "--rig", rig, "--scene", scene, "-o", cap] + ([] if with_truth else ["--no-truth"]))
+    return cap
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("--build-dir", default="build")
@@ -109,17 +122,12 @@ def main():
         if scene not in SCENES:
             fail(f"unknown scene {scene}")
         patch, factor = SCENES[scene]
-        edits = PRESET_SCENES["room"][1] if scene == "room" else []
         truth_cap = None
         rows = []
         for n in counts:
             positions = n * factor
-            cap = work / f"{scene}_{positions}"
-            rig = work / f"{scene}_{positions}.yaml"
-            rig.write_text(small_rig(positions, edits, divisor=2, views=12, script="accuracy.py"))
             first = truth_cap is None
-            if not (cap / "capture.yaml").exists():
-                run([nfp, "simulate", "--rig", rig, "--scene", scene, "-o", cap] + ([] if first else ["--no-truth"]))
+            cap = ensure_capture(nfp, work, scene, positions, with_truth=first)
             if first:
                 truth_cap = cap
                 truth = Truth(cap, patch)

@@ -29,8 +29,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from accuracy import SCENES, fail, run  # noqa: E402  (the same captures, made the same way)
-from presets import SCENES as PRESET_SCENES, small_rig  # noqa: E402
+from accuracy import SCENES, ensure_capture, fail, run  # noqa: E402  (the same captures, made the same way)
 from resample_bench import luminance, read_npy  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -97,15 +96,9 @@ def main():
         if scene not in SCENES:
             fail(f"unknown scene {scene}")
         patch, factor = SCENES[scene]
-        edits = PRESET_SCENES["room"][1] if scene == "room" else []
         truth_cap = None
         for n in counts:
-            positions = n * factor
-            cap = work / f"{scene}_{positions}"
-            if not (cap / "capture.yaml").exists():
-                rig = work / f"{scene}_{positions}.yaml"
-                rig.write_text(small_rig(positions, edits, divisor=2, views=12, script="grid_support.py"))
-                run([nfp, "simulate", "--rig", rig, "--scene", scene, "-o", cap] + ([] if truth_cap else ["--no-truth"]))
+            cap = ensure_capture(nfp, work, scene, n * factor, with_truth=truth_cap is None, script="grid_support.py")
             if (cap / "truth" / f"lightfield_{patch}.npy").exists():
                 truth_cap = cap
         # accuracy.py writes the truth into its first capture of the scene only.
