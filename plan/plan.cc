@@ -14,10 +14,6 @@ namespace {
 // Linear interpolation's error ~ h^2 L'': its square ~ h^4.
 constexpr double kGapExponent = 4.0;
 
-Eigen::Vector3d CentreOf(const acquisition::Pose& camera_from_luminaire) {
-  return -(camera_from_luminaire.rotation.transpose() * camera_from_luminaire.translation);
-}
-
 // Direction cosines (mu_x, mu_y) on the patch: the Nusselt disk the grid's
 // direction cells tile, where the cells are equal and the error is counted.
 Eigen::Vector2d Mu(const Patch& patch, const Eigen::Vector3d& d) { return {d.dot(patch.tangent), d.dot(patch.bitangent())}; }
@@ -124,7 +120,7 @@ acquisition::PositionList PlanPositions(const acquisition::CaptureManifest& capt
     if (!calibration.positions[i].used) continue;
     out.positions.push_back({.angles = capture.positions[i].nominal_angles});
     ++kept;
-    const Eigen::Vector3d d = (CentreOf(calibration.positions[i].camera_from_luminaire) - centre).normalized();
+    const Eigen::Vector3d d = (calibration.positions[i].camera_from_luminaire.Inverse().translation - centre).normalized();
     if (d.dot(patch.normal) > 0) cameras.push_back(Mu(patch, d));  // a camera behind the patch samples none of it
   }
   if (cameras.size() < 3) {
@@ -158,7 +154,7 @@ acquisition::PositionList PlanPositions(const acquisition::CaptureManifest& capt
   if (options.extend_reach) reach = 1.0;
   std::vector<Candidate> candidates;
   for (const acquisition::GantryAngles& a : acquisition::EqualAreaPositions(HemisphereOf(capture), count)) {
-    const Eigen::Vector3d d = (CentreOf(acquisition::NominalCameraFromLuminaire(capture.gantry, a)) - centre).normalized();
+    const Eigen::Vector3d d = (acquisition::NominalCameraFromLuminaire(capture.gantry, a).Inverse().translation - centre).normalized();
     if (d.dot(patch.normal) <= 0) continue;
     const Eigen::Vector2d mu = Mu(patch, d);
     if (mu.norm() > reach) continue;

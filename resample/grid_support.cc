@@ -46,8 +46,7 @@ CaptureSampling MeasureCaptureSampling(const calibration::Calibration& calibrati
   double rays = 0;
   for (const calibration::PositionCalibration& p : calibration.positions) {
     if (!p.used) continue;
-    const acquisition::Pose& pose = p.camera_from_luminaire;
-    const Eigen::Vector3d to_camera = -(pose.rotation.transpose() * pose.translation) - centre;
+    const Eigen::Vector3d to_camera = p.camera_from_luminaire.Inverse().translation - centre;
     const double cos_theta = to_camera.normalized().dot(patch.normal);
     if (cos_theta <= 0) continue;  // behind the patch: it sees none of it
     const double f = to_camera.norm() / calibration.camera.fx;
