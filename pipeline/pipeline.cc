@@ -1,6 +1,7 @@
 #include "nfp/pipeline/pipeline.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -978,27 +979,39 @@ class Runner {
     return best;
   }
 
-  // The RMS over the direction cells some camera covers of the angle from the
-  // cell's centre direction to the nearest used camera.
-  double TypicalCameraAngle(const PatchData& p, const std::vector<int>& used) const {
-    const GridShape& g = p.resampled.radiance.shape();
-    double sum2 = 0;
-    int64_t n = 0;
-    for (int l = 0; l < g.nl(); ++l) {
-      for (int k = 0; k < g.nk(); ++k) {
+  // The mean over the covered direction cells of (delta / held_angle)^2,
+  // delta the angle from the cell's centre direction to the nearest used
+  // camera, weighted by the cell's light (its sum of squares over (u, v), as
+  // the relative RMS weighs cells): the held-out error's squared scale to
+  // the grid's, for an error growing in proportion to the distance.
+  double SpacingFactor2(const PatchData& p, const std::vector<int>& used, double held_angle) const {
+    const GridShape& g4 = p.resampled.radiance.shape();
+    const std::vector<float>& x = p.resampled.radiance.data();
+    const int64_t cells = g4.samples();
+    double sum = 0, weight = 0;
+    for (int l = 0; l < g4.nl(); ++l) {
+      for (int k = 0; k < g4.nk(); ++k) {
+        double w = 0;
         bool covered = false;
-        for (int v = 0; v < g.nv() && !covered; ++v) {
-          for (int u = 0; u < g.nu() && !covered; ++u) covered = p.resampled.coverage[size_t(g.Index(u, v, k, l))] != 0;
+        for (int v = 0; v < g4.nv(); ++v) {
+          for (int u = 0; u < g4.nu(); ++u) {
+            const int64_t i = g4.Index(u, v, k, l);
+            covered = covered || p.resampled.coverage[size_t(i)] != 0;
+            for (int c = 0; c < p.resampled.radiance.channels(); ++c) {
+              const double y = x[size_t(c * cells + i)];
+              w += y * y;
+            }
+          }
         }
-        if (!covered) continue;
-        const Eigen::Vector3d d = DirectionAt(p.patch, (k + 0.5) / g.nk(), (l + 0.5) / g.nl());
+        if (!covered || !(w > 0)) continue;
+        const Eigen::Vector3d d = DirectionAt(p.patch, (k + 0.5) / g4.nk(), (l + 0.5) / g4.nl());
         double best = M_PI;
         for (int u : used) best = std::min(best, std::acos(std::clamp(d.dot(CameraDirection(p.patch, u)), -1.0, 1.0)));
-        sum2 += best * best;
-        ++n;
+        sum += w * (best / held_angle) * (best / held_angle);
+        weight += w;
       }
     }
-    return n ? std::sqrt(sum2 / double(n)) : 0.0;
+    return weight > 0 ? sum / weight : 1.0;
   }
 
   // Cell level sums of one patch in a view: pixel-weighted squared residual
@@ -1031,11 +1044,21 @@ class Runner {
   // above it (excess) is the light field's error in that view.
   json HeldOut(const fs::path& work) {
     json positions = json::array();
-    std::vector<int> used;
+    std::vector<int> used, facing;
     for (size_t i = 0; i < calibration_.positions.size(); ++i) {
-      if (calibration_.positions[i].used) used.push_back(static_cast<int>(i));
+      if (!calibration_.positions[i].used) continue;
+      used.push_back(static_cast<int>(i));
+      // Only a camera in front of some patch can see it: a whole-sphere rig's
+      // other half would hold out views with nothing to compare.
+      const Eigen::Vector3d c = CameraCentre(calibration_.positions[i].camera_from_luminaire);
+      for (const PatchData& p : patches_) {
+        if ((c - p.patch.PointAt(0.5, 0.5)).dot(p.patch.normal) > 0) {
+          facing.push_back(static_cast<int>(i));
+          break;
+        }
+      }
     }
-    const int count = std::min<int>(config_.held_out_positions, static_cast<int>(used.size()) - 3);
+    const int count = std::min<int>(config_.held_out_positions, static_cast<int>(facing.size()) - 3);
     if (count <= 0) {
       return {{"positions", positions}, {"mean_relative_rms", nullptr}, {"patches", json::object()},
               {"note", config_.held_out_positions ? "too few positions to hold one out" : "not asked for"}};
@@ -1049,21 +1072,25 @@ class Runner {
     // of the squared observed cell means, for the predicted budget's sampling
     // part: the ratio of the pooled sums, so that a camera that sees mostly
     // dark cells weighs by its light rather than blowing up its own ratio.
-    std::vector<double> pooled_d2(patches_.size(), 0.0), pooled_var(patches_.size(), 0.0), pooled_o2(patches_.size(), 0.0);
-    std::vector<int> sampling_count(patches_.size(), 0);
-    std::vector<double> kept_excess(patches_.size(), 0.0);  // pooled d2 - var with the position kept
-    std::vector<double> held_out_angle2(patches_.size(), 0.0);  // squared angle to the nearest other camera
-    for (int j = 0; j < count; ++j) {
-      const int i = used[static_cast<size_t>((j + 0.5) * static_cast<double>(used.size()) / count)];
+    const size_t np = patches_.size();
+    std::vector<double> pooled_d2(np, 0.0), pooled_var(np, 0.0), pooled_o2(np, 0.0);
+    std::vector<int> sampling_count(np, 0);
+    std::vector<double> kept_excess(np, 0.0);       // pooled d2 - var with the position kept
+    std::vector<double> held_out_angle2(np, 0.0);   // squared angle to the nearest other camera
+
+    // Resamples and encodes every patch without the positions in `out`.
+    auto fields_without = [&](const std::vector<int>& out, int i, const char* what) {
       calibration::Calibration without = calibration_;
-      without.positions[i].used = false;
-      without.positions[i].reason = "held out";
+      for (int o : out) {
+        without.positions[o].used = false;
+        without.positions[o].reason = "held out";
+      }
       std::vector<codec::CompressedLightField> fields;
       std::vector<std::vector<uint8_t>> coverage;
       for (const PatchData& p : patches_) {
         const resample::ResampledLightField r = options_.stages.resample(
-            manifest_, without, p.patch, options, [this, i](const std::string& stage, int64_t done, int64_t total) {
-              Progress("held out " + std::to_string(i) + ": " + stage, done, total);
+            manifest_, without, p.patch, options, [this, i, what](const std::string& stage, int64_t done, int64_t total) {
+              Progress(std::string(what) + " " + std::to_string(i) + ": " + stage, done, total);
             });
         json chosen;
         const double m = Quadrature({RmsOfVariance(r.noise_variance), RmsOfVariance(r.calibration_variance)});
@@ -1071,12 +1098,22 @@ class Runner {
             r.radiance, EncodeOptionsFor(config_, config_.budget, p.patch, m, 0, &chosen)));
         coverage.push_back(r.coverage);
       }
-      std::vector<const codec::CompressedLightField*> field_ptrs;
-      std::vector<const std::vector<uint8_t>*> coverage_ptrs;
-      for (size_t k = 0; k < patches_.size(); ++k) {
-        field_ptrs.push_back(&fields[k]);
-        coverage_ptrs.push_back(&coverage[k]);
+      return std::make_pair(std::move(fields), std::move(coverage));
+    };
+    auto pointers = [](const auto& fields, const auto& coverage) {
+      std::vector<const codec::CompressedLightField*> f;
+      std::vector<const std::vector<uint8_t>*> c;
+      for (size_t k = 0; k < fields.size(); ++k) {
+        f.push_back(&fields[k]);
+        c.push_back(&coverage[k]);
       }
+      return std::make_pair(f, c);
+    };
+
+    for (int j = 0; j < count; ++j) {
+      const int i = facing[static_cast<size_t>((j + 0.5) * static_cast<double>(facing.size()) / count)];
+      const auto [fields, coverage] = fields_without({i}, i, "held out");
+      const auto [field_ptrs, coverage_ptrs] = pointers(fields, coverage);
       const resample::RadianceImage observed = photometry.ReadPosition(manifest_.positions[i]);
       const ViewComparison cmp_view = CompareView(field_ptrs, coverage_ptrs, i, observed);
       const render::View& view = cmp_view.view;
@@ -1097,18 +1134,17 @@ class Runner {
       // prediction, weighted by the pixels that saw it; cells seen by fewer
       // than kMinHeldOutCellPixels pixels are too noisy to count.
       json per_patch = json::object();
-      for (size_t k = 0; k < patches_.size(); ++k) {
+      for (size_t k = 0; k < np; ++k) {
         const PatchCells s = SumCells(cells[k]);
         const double cd2 = s.d2, cvar = s.var, co2 = s.o2;
         const int64_t used_cells = s.cells;
         if (used_cells == 0 || !(co2 > 0)) continue;
         const double cell_rel = std::sqrt(cd2 / co2), cell_noise = std::sqrt(cvar / co2);
-        per_patch[patches_[k].patch.name] = {
-            {"cells", used_cells}, {"cell_relative_rms", cell_rel}, {"cell_noise_relative_rms", cell_noise},
-            {"cell_excess_relative_rms", std::sqrt(std::max(0.0, cell_rel * cell_rel - cell_noise * cell_noise))}};
+        json& pj = per_patch[patches_[k].patch.name];
+        pj = {{"cells", used_cells}, {"cell_relative_rms", cell_rel}, {"cell_noise_relative_rms", cell_noise},
+              {"cell_excess_relative_rms", std::sqrt(std::max(0.0, cell_rel * cell_rel - cell_noise * cell_noise))}};
         const PatchCells sk = SumCells(kept.cells[k]);
-        per_patch[patches_[k].patch.name]["kept_cell_excess_relative_rms"] =
-            std::sqrt(std::max(0.0, (sk.d2 - sk.var) / co2));
+        pj["kept_cell_excess_relative_rms"] = std::sqrt(std::max(0.0, (sk.d2 - sk.var) / co2));
         pooled_d2[k] += cd2;
         pooled_var[k] += cvar;
         pooled_o2[k] += co2;
@@ -1116,6 +1152,7 @@ class Runner {
         const double angle = NearestCameraAngle(patches_[k].patch, CameraCentre(pose_i), used, i);
         held_out_angle2[k] += angle * angle;
         ++sampling_count[k];
+        pj["held_out_angle_deg"] = angle * 180 / M_PI;
       }
       positions.push_back({{"position", manifest_.positions[i].index}, {"pixels", pixels}, {"observed_rms", obs_rms},
                            {"relative_rms", rel}, {"noise_relative_rms", noise},
@@ -1139,25 +1176,26 @@ class Runner {
       }
     }
     json sampling = json::object();
-    for (size_t k = 0; k < patches_.size(); ++k) {
+    for (size_t k = 0; k < np; ++k) {
       const bool known = sampling_count[k] > 0 && pooled_o2[k] > 0;
       const double held2 = known ? std::max(0.0, (pooled_d2[k] - pooled_var[k]) / pooled_o2[k]) : 0.0;
       const double kept2 = known ? std::max(0.0, kept_excess[k] / pooled_o2[k]) : 0.0;
+      const double excess1 = std::max(0.0, held2 - kept2);
+      const double held_angle = known ? std::sqrt(held_out_angle2[k] / sampling_count[k]) : 0.0;
       // Spacing: the held-out directions lie a whole camera spacing from the
       // nearest camera left, a cell of the grid on average much nearer; with
-      // the error growing in proportion to that distance (first order),
-      // the grid's error is the held-out one scaled by the ratio of the RMS
-      // distances.
-      const double typical = TypicalCameraAngle(patches_[k], used);
-      const double held_angle = known ? std::sqrt(held_out_angle2[k] / sampling_count[k]) : 0.0;
-      const double spacing_ratio = held_angle > 0 ? std::min(1.0, typical / held_angle) : 1.0;
-      const double excess2 = spacing_ratio * spacing_ratio * std::max(0.0, held2 - kept2);
+      // the error growing in proportion to that distance (first order), the
+      // grid's error is the held-out one times the light-weighted RMS of
+      // (delta_cell / held angle) over the covered direction cells.
+      const double factor2 = held_angle > 0 ? SpacingFactor2(patches_[k], used, held_angle) : 1.0;
+      const double sampling2 = factor2 * excess1;
       sampling[patches_[k].patch.name] = {
-          {"sampling_relative_rms", known ? json(std::sqrt(excess2)) : json(nullptr)},
+          {"sampling_relative_rms", known ? json(std::sqrt(sampling2)) : json(nullptr)},
           {"positions", sampling_count[k]},
           {"held_out_relative_rms", known ? json(std::sqrt(held2)) : json(nullptr)},
           {"kept_relative_rms", known ? json(std::sqrt(kept2)) : json(nullptr)},
-          {"spacing_ratio", spacing_ratio}};
+          {"held_out_angle_deg", held_angle * 180 / M_PI},
+          {"spacing_ratio", std::sqrt(factor2)}};
     }
     return {{"positions", positions}, {"mean_relative_rms", sum_rel / count}, {"patches", sampling},
             {"note", "each position resampled out and predicted from the compressed light field"}};

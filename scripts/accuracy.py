@@ -89,16 +89,39 @@ def compare(truth, field_path):
     return rel, sum(y) / sum(truth.values)
 
 
-def ensure_capture(nfp, work, scene, positions, with_truth, script="accuracy.py"):
+def ensure_capture(nfp, work, scene, positions, script="accuracy.py"):
     """work/SCENE_POSITIONS: the default rig at 320 x 240 with `positions`
-    positions (the room's whole-sphere edits), simulated unless it exists;
-    with_truth: also its true light field. Returns the directory."""
+    positions (the room's whole-sphere edits), simulated without its truth
+    unless it exists (ensure_truth has the scene's). Returns the directory."""
     edits = PRESET_SCENES["room"][1] if scene == "room" else []
     cap = work / f"{scene}_{positions}"
     rig = work / f"{scene}_{positions}.yaml"
     rig.write_text(small_rig(positions, edits, divisor=2, views=12, script=script))
     if not (cap / "capture.yaml").exists():
-        run([nfp, "simulate", "--rig", rig, "--scene", scene, "-o", cap] + ([] if with_truth else ["--no-truth"]))
+        run([nfp, "simulate", "--rig", rig, "--scene", scene, "-o", cap, "--no-truth"])
+    return cap
+
+
+# The truth the scripts measure against: 512 samples per cell at 32^4 (the
+# demo's truth has 128), four times the demo's samples, so that its noise on
+# GRID is about half the demo's (docs/truth.md: the lamp's 1.47 % at 128),
+# below a fifth of the smallest error in these tables.
+TRUTH_MAX_SAMPLES = 512
+
+
+def ensure_truth(nfp, work, scene, script="accuracy.py"):
+    """work/truth_SCENE_MAX: a capture (30 positions, the room's 60) carrying the
+    scene's truth with TRUTH_MAX_SAMPLES samples per cell, simulated unless it
+    exists. The truth depends on the scene, the patch and the rig's seed, not
+    on the positions, so every capture of the scene is compared with it."""
+    factor = SCENES[scene][1]
+    edits = PRESET_SCENES["room"][1] if scene == "room" else []
+    cap = work / f"truth_{scene}_{TRUTH_MAX_SAMPLES}"
+    rig = work / f"truth_{scene}.yaml"
+    rig.write_text(small_rig(30 * factor, edits, divisor=2, views=12, script=script))
+    if not (cap / "capture.yaml").exists():
+        run([nfp, "simulate", "--rig", rig, "--scene", scene, "-o", cap,
+             "--truth-max-samples", TRUTH_MAX_SAMPLES])
     return cap
 
 
@@ -122,15 +145,11 @@ def main():
         if scene not in SCENES:
             fail(f"unknown scene {scene}")
         patch, factor = SCENES[scene]
-        truth_cap = None
+        truth = Truth(ensure_truth(nfp, work, scene), patch)
         rows = []
         for n in counts:
             positions = n * factor
-            first = truth_cap is None
-            cap = ensure_capture(nfp, work, scene, positions, with_truth=first)
-            if first:
-                truth_cap = cap
-                truth = Truth(cap, patch)
+            cap = ensure_capture(nfp, work, scene, positions)
             row = {"positions": positions, "methods": {}}
             for label, extra in METHODS:
                 out = work / f"{scene}_{positions}_{label.replace(' ', '_').replace(',', '').replace('^', '')}.npy"

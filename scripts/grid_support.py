@@ -29,7 +29,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from accuracy import SCENES, ensure_capture, fail, run  # noqa: E402  (the same captures, made the same way)
+from accuracy import SCENES, ensure_capture, ensure_truth, fail, run  # noqa: E402  (the same captures, made the same way)
 from resample_bench import luminance, read_npy  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -96,16 +96,9 @@ def main():
         if scene not in SCENES:
             fail(f"unknown scene {scene}")
         patch, factor = SCENES[scene]
-        truth_cap = None
         for n in counts:
-            cap = ensure_capture(nfp, work, scene, n * factor, with_truth=truth_cap is None, script="grid_support.py")
-            if (cap / "truth" / f"lightfield_{patch}.npy").exists():
-                truth_cap = cap
-        # accuracy.py writes the truth into its first capture of the scene only.
-        for cap in sorted(work.glob(f"{scene}_*/truth/lightfield_{patch}.npy")):
-            truth_cap = truth_cap or cap.parent.parent
-        if truth_cap is None:
-            fail(f"no capture of {scene} in {work} has a truth: remove them and run again")
+            ensure_capture(nfp, work, scene, n * factor, script="grid_support.py")
+        truth_cap = ensure_truth(nfp, work, scene, script="grid_support.py")
         ts, tv = read_npy(truth_cap / "truth" / f"lightfield_{patch}.npy")
         truth = luminance(ts, tv)
         truth_grid = "x".join(str(x) for x in reversed(ts[:4]))

@@ -33,7 +33,7 @@ namespace nfp::pipeline {
 // the same inputs, so that a rerun redoes it instead of reusing a stale one.
 // 2: poses predicted for unseen positions, angular triangulation, held-out
 // sampling in the predicted budget.
-inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 5";
+inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 6";
 
 // The libraries a run calls: LibraryStages() gives the real ones
 // (calibration::CalibrateCapture, resample::Resample); tests may put in
