@@ -186,7 +186,7 @@ double LuminousFluxDense(const LightField& f, const Patch& patch) {
 }
 
 // The camera centre of a camera_from_luminaire pose, in the luminaire frame (m).
-Eigen::Vector3d CameraCentre(const acquisition::Pose& p) { return -(p.rotation.transpose() * p.translation); }
+Eigen::Vector3d CameraCentre(const acquisition::Pose& p) { return p.Inverse().translation; }
 
 double RotationAngleDeg(const Eigen::Matrix3d& a, const Eigen::Matrix3d& b) {
   const Eigen::AngleAxisd d(a * b.transpose());
