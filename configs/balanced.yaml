@@ -14,7 +14,7 @@ calibrate:
 resample:
   method: depth         # nearest, interpolate, splat, depth (docs/resample.md)
   subsamples: 2         # stratified sub-samples per cell and axis
-  spatial_subsamples: 0 # spatial ones, if more (0: as subsamples)
+  spatial_subsamples: 4 # spatial ones, if more (0: as subsamples); 4: the cells' 3.75 cm averaged over 4 x 4 points (docs/accuracy.md, "depth, 4^2 spatial": about twice the time)
   depth_max_m: 0        # depth: the sweep's range behind the patch (0: from the images)
   depth_aperture: true  # depth: the patch is the luminaire's opening (false: an open source above it)
   calibration_draws: 4  # re-resamplings with calibrations drawn from the covariance
