@@ -38,6 +38,7 @@ struct ResampleArgs {
   double depth_max_m = 0.0;
   int spatial_subsamples = 0;
   bool depth_open = false;
+  bool depth_no_fill = false;
   int depth_layers = 32;
   int draws = 0;
   uint64_t seed = 1;
@@ -71,6 +72,7 @@ int RunResample(const ResampleArgs& a) {
   options.depth_max_m = a.depth_max_m;
   options.spatial_subsamples_per_axis = a.spatial_subsamples;
   options.depth_aperture = !a.depth_open;
+  options.depth_fill = !a.depth_no_fill;
   options.depth_max_layers = a.depth_layers;
   options.calibration_draws = a.draws;
   options.seed = a.seed;
@@ -100,9 +102,10 @@ int RunResample(const ResampleArgs& a) {
   std::printf("  saturated     %lld pixel-channels with no usable exposure\n", static_cast<long long>(s.saturated_px));
   if (s.calibration_draws > 0) std::printf("  calibration   %d draws from the covariance\n", s.calibration_draws);
   if (s.depth_layers > 0) {
-    std::printf("  depth         %d layers to %.3f m (%s, first step %.4f m); median chosen %.3f m, %.1f %% at the patch plane, %.1f %% at the deepest; %s\n",
+    std::printf("  depth         %d layers to %.3f m (%s, first step %.4f m); median chosen %.3f m, %.1f %% at the patch plane, %.1f %% at the deepest, %.1f %% undecided (%s); %s\n",
                 s.depth_layers, s.depth_max_m, s.depth_range_from_data ? "range from the images" : "range given",
                 s.depth_step_m, s.depth_median_m, 100 * s.depth_at_patch_plane, 100 * s.depth_at_deepest,
+                100 * s.depth_undecided, options.depth_fill ? "filled from the nearest decided direction" : "at the patch plane",
                 s.depth_aperture ? "the patch an aperture (views from outside it left out)" : "an open patch (every view counts)");
   }
   const resample::GridSupport support =
@@ -148,6 +151,8 @@ void SetupResample(CLI::App& app, Run& run) {
       ->capture_default_str();
   app.add_option("--depth-max", a->depth_max_m, "depth: the sweep's deepest layer behind the patch, metres (0: half the patch's longer side)")
       ->capture_default_str()->check(CLI::Range(0.0, 999.0));
+  app.add_flag("--depth-no-fill", a->depth_no_fill,
+               "depth: a (point, direction) no two cameras decide keeps the patch plane instead of its nearest decided direction's depth");
   app.add_flag("--depth-open", a->depth_open,
                "depth: the patch is not an aperture (an open source above it): views of points behind it from outside it count");
   app.add_option("--depth-layers", a->depth_layers, "depth: at most this many layers")

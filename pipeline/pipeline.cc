@@ -1363,7 +1363,8 @@ json DepthSummaryJson(const resample::ResampleSummary& s) {
           {"aperture", s.depth_aperture},
           {"median_m", s.depth_median_m},
           {"at_patch_plane", s.depth_at_patch_plane},
-          {"at_deepest", s.depth_at_deepest}};
+          {"at_deepest", s.depth_at_deepest},
+          {"undecided", s.depth_undecided}};
 }
 
 }  // namespace nfp::pipeline

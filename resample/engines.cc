@@ -81,6 +81,7 @@ class InterpolationEngine : public Engine {
       depth_max_m_ = options.depth_max_m;
       depth_max_layers_ = options.depth_max_layers;
       depth_aperture_ = options.depth_aperture;
+      fill_depths_ = options.depth_fill;
     }
   }
 
@@ -132,6 +133,7 @@ class InterpolationEngine : public Engine {
       }
     }
     std::vector<int64_t> layer_counts(sweep_ ? static_cast<size_t>(sweep_->layers()) : 0, 0);
+    int64_t undecided_total = 0;
     ParallelFor(units, threads_, [&](int64_t uv) {
       const int u = static_cast<int>(uv % g.nu()), v = static_cast<int>(uv / g.nu());
       std::vector<double> sum(static_cast<size_t>(nkl) * channels_, 0.0), var(sum.size(), 0.0);
@@ -158,17 +160,28 @@ class InterpolationEngine : public Engine {
       std::vector<int16_t> head_layer(block > 1 ? static_cast<size_t>(heads) * nkl : 0, -1);
       std::vector<int> candidates;
       std::vector<std::pair<Eigen::Vector2d, int>> coords;  // the cameras seeing a point, in triangulation coordinates
+      std::vector<int> cell_layer(sweep_ ? static_cast<size_t>(nkl) : 0);  // per direction cell at one point
+      std::vector<double> cell_depth(sweep_ ? static_cast<size_t>(nkl) : 0);
+      int64_t undecided = 0;
       for (int rank = 0; rank < s * s; ++rank) {
         const int p_in_cell = order[static_cast<size_t>(rank)];
         const int64_t p = uv * s * s + p_in_cell;
         if (!Triangulate(p, tri, mu, ids, sweep_ ? &coords : nullptr)) continue;
         const Eigen::Vector3d point = lattice_.Point(patch_, u, v, p_in_cell % s, p_in_cell / s);
-        for (int kl = 0; kl < nkl; ++kl) {
-          const auto& dirs = lattice_.directions[static_cast<size_t>(kl)];
-          if (dirs.empty()) continue;
-          share.clear();
-          double depth = 0.0;
-          if (sweep_) {
+        std::fill(cell_layer.begin(), cell_layer.end(), kOutsideHull);
+        std::fill(cell_depth.begin(), cell_depth.end(), 0.0);
+        // The depth of every direction cell at this point first, so that a
+        // cell whose window no two cameras see at any layer can take the
+        // depth of the nearest direction that has one rather than the
+        // patch plane's.
+        if (sweep_) {
+          for (int kl = 0; kl < nkl; ++kl) {
+            if (lattice_.directions[static_cast<size_t>(kl)].empty()) continue;
+            const int64_t slot = p * nkl + kl;
+            if (reuse_depth) {
+              cell_depth[static_cast<size_t>(kl)] = depth_->depth_m[static_cast<size_t>(slot)];
+              continue;
+            }
             const std::vector<int>* among = nullptr;
             if (block > 1 && rank >= heads) {
               candidates.clear();
@@ -180,10 +193,29 @@ class InterpolationEngine : public Engine {
               }
               if (!candidates.empty()) among = &candidates;
             }
-            int layer = -1;
-            depth = CellDepth(tri, point, kl, p * nkl + kl, reuse_depth, among, coords, &layer, &depth_counts);
-            if (block > 1 && rank < heads) head_layer[static_cast<size_t>(rank) * nkl + kl] = static_cast<int16_t>(layer);
+            cell_layer[static_cast<size_t>(kl)] = CellLayer(tri, point, kl, among, coords);
           }
+          if (!reuse_depth) {
+            for (int kl = 0; kl < nkl; ++kl) {
+              int layer = cell_layer[static_cast<size_t>(kl)];
+              if (layer == kOutsideHull || lattice_.directions[static_cast<size_t>(kl)].empty()) continue;
+              if (layer == kAmbiguous) {
+                layer = fill_depths_ ? NearestDecidedLayer(kl, cell_layer) : 0;
+                ++undecided;
+              }
+              ++depth_counts[static_cast<size_t>(layer)];
+              const float depth = static_cast<float>(sweep_->depth(layer));
+              depth_->depth_m[static_cast<size_t>(p * nkl + kl)] = depth;
+              cell_depth[static_cast<size_t>(kl)] = depth;
+              if (block > 1 && rank < heads) head_layer[static_cast<size_t>(rank) * nkl + kl] = static_cast<int16_t>(layer);
+            }
+          }
+        }
+        for (int kl = 0; kl < nkl; ++kl) {
+          const auto& dirs = lattice_.directions[static_cast<size_t>(kl)];
+          if (dirs.empty()) continue;
+          share.clear();
+          const double depth = sweep_ ? cell_depth[static_cast<size_t>(kl)] : 0.0;
           for (const Eigen::Vector2d& q : dirs) {
             std::array<int, 3> cam;
             std::array<double, 3> w;
@@ -261,11 +293,15 @@ class InterpolationEngine : public Engine {
       const int64_t finished = done.fetch_add(1) + 1;
       std::lock_guard<std::mutex> lock(progress_mutex);
       for (size_t i = 0; i < depth_counts.size(); ++i) layer_counts[i] += depth_counts[i];
+      undecided_total += undecided;
       if (progress) progress("cells", finished, units);
     });
     CountCells(lattice_, out);
     if (sweep_ && !reuse_depth) {
       SummarizeDepths(layer_counts, &out.summary);
+      int64_t decided = 0;
+      for (int64_t c : layer_counts) decided += c;
+      out.summary.depth_undecided = decided > 0 ? double(undecided_total) / double(decided) : 0.0;
       out.summary.depth_range_from_data = pilot_depth_m > 0;
       out.summary.depth_aperture = sweep_->aperture();
     }
@@ -285,27 +321,40 @@ class InterpolationEngine : public Engine {
     else it->second += w;
   }
 
-  // One depth per (spatial point, direction cell): the sweep at the cell's
-  // mean direction (cell_direction_), or the depth an earlier engine chose
-  // there. The patch plane (0) when that direction is outside the hull.
-  double CellDepth(const DirectionTriangulation& tri, const Eigen::Vector3d& point, int kl, int64_t slot, bool reuse,
-                   const std::vector<int>* among, const std::vector<std::pair<Eigen::Vector2d, int>>& coords,
-                   int* layer_out, std::vector<int64_t>* counts) const {
-    float& kept = depth_->depth_m[static_cast<size_t>(slot)];
-    if (reuse) return kept;
+  // CellLayer's verdicts besides a layer.
+  static constexpr int kAmbiguous = -1;    // no layer at which two cameras see the window
+  static constexpr int kOutsideHull = -2;  // the cell's mean direction is outside the cameras' hull
+
+  // One depth layer per (spatial point, direction cell): the sweep at the
+  // cell's mean direction (cell_direction_), among `among` if given.
+  int CellLayer(const DirectionTriangulation& tri, const Eigen::Vector3d& point, int kl, const std::vector<int>* among,
+                const std::vector<std::pair<Eigen::Vector2d, int>>& coords) const {
     const Eigen::Vector2d& mean = cell_direction_[static_cast<size_t>(kl)];
     std::array<int, 3> cam;
     std::array<double, 3> w;
-    if (!tri.Locate(mean, cam, w)) return 0.0;
+    if (!tri.Locate(mean, cam, w)) return kOutsideHull;
     const SweepCameras sweep_cameras = NearestCameras(tri.Coordinates(mean), cam, coords, sweep_->cameras());
-    int layer = among == nullptr ? sweep_->ChooseLayer(point, Direction(mean), sweep_cameras, cameras_, depth_->images)
-                : among->size() == 1 ? among->front()
-                                     : sweep_->ChooseAmong(point, Direction(mean), sweep_cameras, *among, cameras_, depth_->images);
-    if (layer < 0) layer = 0;  // no layer the window is seen at: the patch plane
-    ++(*counts)[static_cast<size_t>(layer)];
-    *layer_out = layer;
-    kept = static_cast<float>(sweep_->depth(layer));
-    return kept;
+    const int layer = among == nullptr ? sweep_->ChooseLayer(point, Direction(mean), sweep_cameras, cameras_, depth_->images)
+                      : among->size() == 1 ? among->front()
+                                           : sweep_->ChooseAmong(point, Direction(mean), sweep_cameras, *among, cameras_, depth_->images);
+    return layer < 0 ? kAmbiguous : layer;
+  }
+
+  // The layer of the direction cell nearest to cell kl (in mu) whose depth
+  // the sweep decided at the same point; the patch plane if none did.
+  int NearestDecidedLayer(int kl, const std::vector<int>& cell_layer) const {
+    const Eigen::Vector2d& q = cell_direction_[static_cast<size_t>(kl)];
+    int best = 0;
+    double best_d2 = std::numeric_limits<double>::infinity();
+    for (size_t j = 0; j < cell_layer.size(); ++j) {
+      if (cell_layer[j] < 0) continue;
+      const double d2 = (cell_direction_[j] - q).squaredNorm();
+      if (d2 < best_d2) {
+        best_d2 = d2;
+        best = cell_layer[j];
+      }
+    }
+    return best;
   }
 
   // Per direction cell, the mean of its sub-sample directions: where the
@@ -454,6 +503,7 @@ class InterpolationEngine : public Engine {
   double depth_max_m_ = 0;
   int depth_max_layers_ = 32;
   bool depth_aperture_ = true;
+  bool fill_depths_ = true;
   std::optional<DepthSweep> sweep_;  // made in Finish, once the range is known
   std::vector<Eigen::Vector2d> cell_direction_;  // per (k, l) cell: CellDirections()
   bool angular_;  // triangulate in angular coordinates

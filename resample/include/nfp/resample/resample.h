@@ -109,6 +109,13 @@ struct ResampleOptions {
   // views do see it. Measured on the default rig: lamp 13.0 % with it, 16.2 %
   // without; spheres 14.5 % with it, 11.2 % without.
   bool depth_aperture = true;
+  // A (point, direction cell) whose window no two cameras see at any layer
+  // takes the depth of the nearest direction cell at the same point that has
+  // one; false: the patch plane. Measured with 4^2 spatial points (true
+  // calibration, 320 x 240): lamp at 320 positions 6.06 % against 6.07 %,
+  // spheres at 80 12.31 % against 12.33 %, the room at 160 37.57 % against
+  // 37.80 %: a little, never worse.
+  bool depth_fill = true;
   void Validate() const;           // throws nfp::Error naming the field
 };
 
@@ -137,6 +144,7 @@ struct ResampleSummary {
   double depth_median_m = 0;        // median chosen depth
   double depth_at_patch_plane = 0;  // fraction choosing layer 0 (the patch plane)
   double depth_at_deepest = 0;      // fraction choosing the deepest layer: the range may be too short
+  double depth_undecided = 0;       // fraction no two cameras decided: filled (depth_fill) or the patch plane
   bool depth_range_from_data = false;  // depth_max_m chosen by the pilot sweep (options.depth_max_m = 0)
   bool depth_aperture = false;      // ResampleOptions::depth_aperture, as used
 };
