@@ -9,6 +9,7 @@
 #include <fstream>
 #include <vector>
 
+#include "nfp/core/atomic_file.h"
 #include "nfp/core/error.h"
 
 namespace nfp {
@@ -20,49 +21,76 @@ namespace {
 
 }  // namespace
 
-void WriteFileAtomic(const std::filesystem::path& path, std::span<const char> bytes) {
+AtomicFileWriter::AtomicFileWriter(const std::filesystem::path& path) : path_(path) {
   const std::filesystem::path dir = path.has_parent_path() ? path.parent_path() : ".";
   std::string tmpl = (dir / ("." + path.filename().string() + ".tmp.XXXXXX")).string();
   std::vector<char> name(tmpl.begin(), tmpl.end());
   name.push_back('\0');
-  const int fd = ::mkstemp(name.data());
-  if (fd < 0) ThrowSystem(path, "mkstemp in " + dir.string());
-  const std::string tmp(name.data());
-  auto fail = [&](const std::string& call) {
-    const int saved = errno;
-    ::close(fd);
-    ::unlink(tmp.c_str());
-    errno = saved;
-    ThrowSystem(path, call);
-  };
+  fd_ = ::mkstemp(name.data());
+  if (fd_ < 0) ThrowSystem(path, "mkstemp in " + dir.string());
+  tmp_ = name.data();
+}
+
+AtomicFileWriter::~AtomicFileWriter() {
+  if (fd_ >= 0) {
+    ::close(fd_);
+    ::unlink(tmp_.c_str());
+  }
+}
+
+void AtomicFileWriter::Fail(const std::string& call) {
+  const int saved = errno;
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(tmp_.c_str());
+  errno = saved;
+  ThrowSystem(path_, call);
+}
+
+void AtomicFileWriter::Append(std::span<const char> bytes) {
+  NFP_CHECK(fd_ >= 0);
   size_t done = 0;
   while (done < bytes.size()) {
-    const ssize_t n = ::write(fd, bytes.data() + done, bytes.size() - done);
+    const ssize_t n = ::write(fd_, bytes.data() + done, bytes.size() - done);
     if (n < 0) {
       if (errno == EINTR) continue;
-      fail("write");
+      Fail("write");
     }
     done += static_cast<size_t>(n);
   }
-  if (::fchmod(fd, 0644) != 0) fail("fchmod");
-  if (::fsync(fd) != 0) fail("fsync");
+  written_ += bytes.size();
+}
+
+void AtomicFileWriter::Commit() {
+  NFP_CHECK(fd_ >= 0);
+  if (::fchmod(fd_, 0644) != 0) Fail("fchmod");
+  if (::fsync(fd_) != 0) Fail("fsync");
+  const int fd = fd_;
+  fd_ = -1;
   if (::close(fd) != 0) {
     const int saved = errno;
-    ::unlink(tmp.c_str());
+    ::unlink(tmp_.c_str());
     errno = saved;
-    ThrowSystem(path, "close");
+    ThrowSystem(path_, "close");
   }
-  if (::rename(tmp.c_str(), path.c_str()) != 0) {
+  if (::rename(tmp_.c_str(), path_.c_str()) != 0) {
     const int saved = errno;
-    ::unlink(tmp.c_str());
+    ::unlink(tmp_.c_str());
     errno = saved;
-    ThrowSystem(path, "rename");
+    ThrowSystem(path_, "rename");
   }
+  const std::filesystem::path dir = path_.has_parent_path() ? path_.parent_path() : ".";
   const int dfd = ::open(dir.c_str(), O_RDONLY | O_DIRECTORY);
   if (dfd >= 0) {
     ::fsync(dfd);  // best effort: some filesystems refuse fsync on directories
     ::close(dfd);
   }
+}
+
+void WriteFileAtomic(const std::filesystem::path& path, std::span<const char> bytes) {
+  AtomicFileWriter writer(path);
+  writer.Append(bytes);
+  writer.Commit();
 }
 
 std::string ReadFile(const std::filesystem::path& path, uint64_t max_bytes) {

@@ -4,6 +4,7 @@
 
 #include <filesystem>
 
+#include "nfp/core/atomic_file.h"
 #include "nfp/core/error.h"
 #include "nfp/test_support/temp_path.h"
 
@@ -24,6 +25,31 @@ TEST(FileIo, AtomicWriteReplacesAndLeavesNoTemporary) {
   EXPECT_THROW(ReadFile(path, 3), Error);
   EXPECT_THROW(WriteFileAtomic(dir / "missing" / "b.bin", std::string("x")), Error);
   EXPECT_EQ(ReadFile(path, 100), "second");
+  std::filesystem::remove_all(dir);
+}
+
+TEST(FileIo, StreamedWriteAppearsOnlyOnCommit) {
+  const auto dir = test_support::UniqueTempPath("nfp_file_io_stream_test");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir);
+  const auto path = dir / "a.bin";
+  WriteFileAtomic(path, std::string("old"));
+  {
+    AtomicFileWriter writer(path);
+    writer.Append(std::string("new "));
+    writer.Append(std::string("bytes"));
+    EXPECT_EQ(writer.bytes_written(), 9u);
+    EXPECT_EQ(ReadFile(path, 100), "old");  // not before Commit
+  }  // destroyed without Commit: the old file stays, no temporary is left
+  EXPECT_EQ(ReadFile(path, 100), "old");
+  AtomicFileWriter writer(path);
+  writer.Append(std::string("new "));
+  writer.Append(std::string("bytes"));
+  writer.Commit();
+  EXPECT_EQ(ReadFile(path, 100), "new bytes");
+  int files = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) files += entry.is_regular_file();
+  EXPECT_EQ(files, 1);
   std::filesystem::remove_all(dir);
 }
 

@@ -32,8 +32,8 @@ target_link_libraries(pipeline_config_fuzzer PRIVATE nfp::pipeline)
 target_link_libraries(positions_yaml_fuzzer PRIVATE nfp::acquisition)
 
 # The luminaire-file readers of nfp::photometry: arbitrary text as IES LM-63
-# and as EULUMDAT.
-foreach(name ies_reader ldt_reader)
+# and as EULUMDAT, arbitrary bytes as a TM-25 ray file.
+foreach(name ies_reader ldt_reader tm25_reader)
   add_executable(${name}_fuzzer ${name}_fuzzer.cc)
   target_compile_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)

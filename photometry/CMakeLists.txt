@@ -7,17 +7,21 @@ add_library(nfp_photometry
   illuminance.cc
   ies.cc
   intensity.cc
+  rays.cc
   text_records.cc
+  tm25.cc
   truth.cc)
 add_library(nfp::photometry ALIAS nfp_photometry)
 target_include_directories(nfp_photometry PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(nfp_photometry PUBLIC nfp::core nfp::codec nfp::acquisition PRIVATE Threads::Threads nfp_warnings)
 
 nfp_add_test(photometry_test
-  SOURCES export_test.cc illuminance_test.cc intensity_test.cc luminaire_files_test.cc truth_test.cc
+  SOURCES export_test.cc illuminance_test.cc intensity_test.cc luminaire_files_test.cc rays_test.cc tm25_test.cc
+          truth_test.cc
   LIBS nfp::photometry
   LABELS photometry)
 if(TARGET photometry_test)
   target_compile_definitions(photometry_test PRIVATE NFP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-    NFP_PHOTOMETRY_REGRESSIONS_DIR="${PROJECT_SOURCE_DIR}/fuzz/regressions_luminaire_files")
+    NFP_PHOTOMETRY_REGRESSIONS_DIR="${PROJECT_SOURCE_DIR}/fuzz/regressions_luminaire_files"
+    NFP_TM25_REGRESSIONS_DIR="${PROJECT_SOURCE_DIR}/fuzz/regressions_tm25")
 endif()

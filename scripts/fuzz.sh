@@ -9,16 +9,18 @@
 #   positions_yaml_fuzzer    positions.yaml    fuzz/corpus_positions_yaml/    fuzz/regressions_positions_yaml/
 #   ies_reader_fuzzer        IES LM-63 files   fuzz/corpus_ies/               fuzz/regressions_luminaire_files/
 #   ldt_reader_fuzzer        EULUMDAT files    fuzz/corpus_ldt/               fuzz/regressions_luminaire_files/
+#   tm25_reader_fuzzer       TM-25 ray files   fuzz/corpus_tm25/              fuzz/regressions_tm25/
 #   viewer_request_fuzzer    nfp view queries  fuzz/corpus_viewer_request/
 # Usage: scripts/fuzz.sh [seconds=60]   (NFP_FUZZ_JOBS=N: build with N jobs)
 # `seconds` is the total: .wlf 30 %, .npy 20 %, IES and EULUMDAT 10 % each,
-# the four YAML readers and the viewer's request parser the rest in equal
-# shares (each fuzzer at least 1 s).
+# TM-25 5 %, the four YAML readers and the viewer's request parser the rest
+# in equal shares (each fuzzer at least 1 s).
 # A crash leaves its input in build-fuzz/artifacts/; commit it to the
 # fuzzer's regressions directory with the fix (the reader's own test replays
 # them: codec_test's WlfRegressions, acquisition_capture_test's
 # ManifestFuzz, calibration_test's CalibrationYamlFuzz, pipeline_test's
-# ConfigFuzz, photometry_test's LuminaireFiles.Regressions).
+# ConfigFuzz, photometry_test's LuminaireFiles.Regressions and
+# Tm25.Regressions).
 # fuzz/make_wlf_regressions.py writes the hand-made .wlf ones.
 set -euo pipefail
 
@@ -32,7 +34,7 @@ CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Re
   -DNFP_FUZZ=ON -DNFP_BUILD_TESTS=OFF -DNFP_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
 ninja -C "$build" ${NFP_FUZZ_JOBS:+-j"$NFP_FUZZ_JOBS"} wlf_reader_fuzzer make_wlf_corpus npy_reader_fuzzer \
   capture_manifest_fuzzer calibration_yaml_fuzzer pipeline_config_fuzzer positions_yaml_fuzzer ies_reader_fuzzer \
-  ldt_reader_fuzzer viewer_request_fuzzer
+  ldt_reader_fuzzer tm25_reader_fuzzer viewer_request_fuzzer
 
 share() {  # share PERCENT: that part of $seconds, at least 1
   local s=$(( seconds * $1 / 100 ))
@@ -41,7 +43,8 @@ share() {  # share PERCENT: that part of $seconds, at least 1
 wlf_s="$(share 30)"
 npy_s="$(share 20)"
 luminaire_s="$(share 10)"
-yaml_s=$(( (seconds - wlf_s - npy_s - 2 * luminaire_s) / 5 ))
+tm25_s="$(share 5)"
+yaml_s=$(( (seconds - wlf_s - npy_s - 2 * luminaire_s - tm25_s) / 5 ))
 (( yaml_s < 1 )) && yaml_s=1
 
 work="$(mktemp -d)"
@@ -87,6 +90,14 @@ for kind in ies ldt; do
   "$build/fuzz/${kind}_reader_fuzzer" -max_total_time="$luminaire_s" -max_len=16384 "${common[@]}" \
     "$work/$kind" "$root/fuzz/regressions_luminaire_files"
 done
+
+# The TM-25 reader: the seeds are 36 KiB headers with a few rays (and one
+# with a spectral table and an additional column), so inputs up to 40 KiB.
+mkdir -p "$work/tm25"
+cp "$root"/fuzz/corpus_tm25/* "$work/tm25"/
+echo "== fuzz tm25_reader ($tm25_s s)"
+"$build/fuzz/tm25_reader_fuzzer" -max_total_time="$tm25_s" -max_len=40960 "${common[@]}" \
+  "$work/tm25" "$root/fuzz/regressions_tm25"
 
 # nfp view's request parser: query text up to 4 KiB.
 mkdir -p "$work/viewer_request"

@@ -1,0 +1,295 @@
+#include "nfp/photometry/rays.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <ctime>
+#include <random>
+
+#include "fail.h"
+#include "nfp/codec/photometry.h"
+#include "nfp/core/atomic_file.h"
+#include "nfp/core/error.h"
+#include "nfp/core/grid.h"
+#include "nfp/photometry/tm25.h"
+#include "parallel.h"
+
+namespace nfp::photometry {
+namespace {
+
+using internal::Fail;
+
+// Linear Rec. 709 / sRGB to CIE XYZ, rows X and Z (IEC 61966-2-1); Y is
+// kLuminanceWeights, as everywhere in the project.
+constexpr double kX[3] = {0.4124564, 0.3575761, 0.1804375};
+constexpr double kZ[3] = {0.0193339, 0.1191920, 0.9503041};
+
+constexpr double kMmPerM = 1000.0;
+
+// Does the cell [k0, k1] x [l0, l1] of Nusselt coordinates reach inside the
+// direction disk? (Its point nearest the disk's centre is inside.)
+bool CellMeetsDisk(int k, int l, int nk, int nl) {
+  auto nearest = [](int i, int n) {
+    const double lo = MuFromKappa(double(i) / n), hi = MuFromKappa(double(i + 1) / n);
+    return lo > 0 ? lo : hi < 0 ? hi : 0.0;
+  };
+  const double x = nearest(k, nk), y = nearest(l, nl);
+  return x * x + y * y < 1.0;
+}
+
+// Vose's alias method: probability[i] and alias[i] such that picking i
+// uniformly, then keeping it with probability[i] or taking alias[i], draws
+// i with probability weight[i] / sum.
+void BuildAliasTable(const std::vector<double>& weight, std::vector<float>* probability, std::vector<uint32_t>* alias) {
+  const size_t n = weight.size();
+  double sum = 0.0;
+  for (double w : weight) sum += w;
+  std::vector<double> scaled(n);
+  std::vector<uint32_t> small, large;
+  for (size_t i = 0; i < n; ++i) {
+    scaled[i] = weight[i] * static_cast<double>(n) / sum;
+    (scaled[i] < 1.0 ? small : large).push_back(static_cast<uint32_t>(i));
+  }
+  probability->assign(n, 1.0f);
+  alias->resize(n);
+  for (size_t i = 0; i < n; ++i) (*alias)[i] = static_cast<uint32_t>(i);
+  while (!small.empty() && !large.empty()) {
+    const uint32_t s = small.back(), l = large.back();
+    small.pop_back();
+    (*probability)[s] = static_cast<float>(scaled[s]);
+    (*alias)[s] = l;
+    scaled[l] -= 1.0 - scaled[s];
+    if (scaled[l] < 1.0) {
+      large.pop_back();
+      small.push_back(l);
+    }
+  }
+  // What is left is 1 up to rounding: kept with probability 1.
+}
+
+std::string NowIso8601() {
+  const std::time_t now = std::time(nullptr);
+  std::tm utc{};
+  gmtime_r(&now, &utc);
+  char text[32];
+  std::strftime(text, sizeof text, "%Y-%m-%dT%H:%M:%SZ", &utc);
+  return text;
+}
+
+}  // namespace
+
+RaySampler::RaySampler(std::span<const codec::CompressedLightField* const> patches, std::span<const std::string> names) {
+  NFP_CHECK_EQ(patches.size(), names.size());
+  if (patches.empty()) Fail("", "patches", "0", "a luminaire needs at least one .wlf");
+  for (size_t p = 0; p < patches.size(); ++p) {
+    const codec::CompressedLightField& field = *patches[p];
+    if (field.units() != "cd/m^2")
+      Fail(names[p], "units", field.units(), "ray files need luminance in cd/m^2 (this .wlf has no photometric units)");
+    if (field.channels() != 1 && field.channels() != 3)
+      Fail(names[p], "channels", std::to_string(field.channels()), "ray files need 1 channel (Y) or 3 (RGB)");
+  }
+  tristimulus_ = std::all_of(patches.begin(), patches.end(), [](const auto* f) { return f->channels() == 3; });
+  for (size_t p = 0; p < patches.size(); ++p) {
+    const codec::CompressedLightField& field = *patches[p];
+    const LightField dense = field.Decode();
+    PatchGrid g;
+    g.patch = field.patch();
+    g.nu = field.shape().nu();
+    g.nv = field.shape().nv();
+    g.nk = field.shape().nk();
+    g.nl = field.shape().nl();
+    g.first_cell = cell_flux_.size();
+    const int64_t n = field.shape().samples();
+    NFP_CHECK_LE(static_cast<uint64_t>(cell_flux_.size() + n), uint64_t{0xffffffff});
+    const double cell_measure = g.patch.area_m2() / (double(g.nu) * g.nv) * 4.0 / (double(g.nk) * g.nl);
+    for (int64_t i = 0; i < n; ++i) {
+      const int k = static_cast<int>((i / (int64_t{g.nu} * g.nv)) % g.nk);
+      const int l = static_cast<int>(i / (int64_t{g.nu} * g.nv * g.nk));
+      double rgb[3] = {0, 0, 0}, y = 0.0;
+      if (field.channels() == 1) {
+        y = dense.data()[i];
+      } else {
+        for (int c = 0; c < 3; ++c) rgb[c] = dense.data()[c * n + i];
+        for (int c = 0; c < 3; ++c) y += kLuminanceWeights[c] * rgb[c];
+      }
+      double flux = y * cell_measure;
+      if (!(flux > 0.0) || !CellMeetsDisk(k, l, g.nk, g.nl)) {
+        dropped_lm_ += std::abs(flux);
+        flux = 0.0;
+      }
+      cell_flux_.push_back(flux);
+      cell_patch_.push_back(static_cast<uint32_t>(p));
+      flux_lm_ += flux;
+      if (tristimulus_) {
+        double x = 0.0, z = 0.0;
+        for (int c = 0; c < 3; ++c) {
+          x += kX[c] * rgb[c];
+          z += kZ[c] * rgb[c];
+        }
+        // Negative X or Z (out-of-gamut noise of a lossy field) would be
+        // rejected by readers; 0 is the nearest valid colour.
+        x_over_y_.push_back(flux > 0.0 ? static_cast<float>(std::max(0.0, x / y)) : 0.0f);
+        z_over_y_.push_back(flux > 0.0 ? static_cast<float>(std::max(0.0, z / y)) : 0.0f);
+      }
+    }
+    wlf_flux_lm_ += codec::TotalFlux(field).luminous_lm;
+    patches_.push_back(g);
+  }
+  if (!(flux_lm_ > 0.0)) Fail(names[0], "patches", "", "the luminaire emits no light: no ray to draw");
+  BuildAliasTable(cell_flux_, &alias_probability_, &alias_);
+}
+
+int64_t RaySampler::CellOf(size_t patch, const Eigen::Vector3d& x, const Eigen::Vector3d& d) const {
+  const PatchGrid& g = patches_[patch];
+  const Eigen::Vector3d r = x - g.patch.origin;
+  const double u = r.dot(g.patch.tangent) / g.patch.width_m, v = r.dot(g.patch.bitangent()) / g.patch.height_m;
+  const double kappa = KappaFromMu(d.dot(g.patch.tangent)), lambda = KappaFromMu(d.dot(g.patch.bitangent()));
+  const auto index = [](double t, int n) { return std::clamp(static_cast<int>(std::floor(t * n)), 0, n - 1); };
+  if (u < 0 || u > 1 || v < 0 || v > 1 || d.dot(g.patch.normal) <= 0) return -1;
+  return static_cast<int64_t>(g.first_cell) +
+         MakeGridShape(g.nu, g.nv, g.nk, g.nl)
+             .Index(index(u, g.nu), index(v, g.nv), index(kappa, g.nk), index(lambda, g.nl));
+}
+
+void RaySampler::SampleChunk(uint64_t seed, uint64_t chunk, size_t count, double ray_flux_lm, float* out) const {
+  NFP_CHECK_LE(count, kRaysPerChunk);
+  std::seed_seq seq{static_cast<uint32_t>(seed), static_cast<uint32_t>(seed >> 32), static_cast<uint32_t>(chunk),
+                    static_cast<uint32_t>(chunk >> 32)};
+  std::mt19937_64 engine(seq);
+  const auto uniform = [&engine] { return static_cast<double>(engine() >> 11) * 0x1p-53; };  // [0, 1)
+  const uint64_t n = cell_flux_.size();
+  const int columns = this->columns();
+  for (size_t r = 0; r < count; ++r) {
+    // One 64-bit draw picks the column (high half, multiply-shift) and
+    // decides it against its alias (low half).
+    const uint64_t bits = engine();
+    uint64_t cell = ((bits >> 32) * n) >> 32;
+    if (static_cast<double>(bits & 0xffffffffu) * 0x1p-32 >= alias_probability_[cell]) cell = alias_[cell];
+    const PatchGrid& g = patches_[cell_patch_[cell]];
+    const uint64_t local = cell - g.first_cell;
+    const int u = static_cast<int>(local % g.nu), v = static_cast<int>((local / g.nu) % g.nv);
+    const int k = static_cast<int>((local / (uint64_t(g.nu) * g.nv)) % g.nk);
+    const int l = static_cast<int>(local / (uint64_t(g.nu) * g.nv * g.nk));
+    const Eigen::Vector3d p = g.patch.PointAt((u + uniform()) / g.nu, (v + uniform()) / g.nv);
+    double mx = 0.0, my = 0.0;
+    do {  // uniform in the part of the cell inside the disk
+      mx = MuFromKappa((k + uniform()) / g.nk);
+      my = MuFromKappa((l + uniform()) / g.nl);
+    } while (mx * mx + my * my >= 1.0);
+    const Eigen::Vector3d d =
+        mx * g.patch.tangent + my * g.patch.bitangent() + std::sqrt(1.0 - mx * mx - my * my) * g.patch.normal;
+    float* ray = out + r * columns;
+    for (int i = 0; i < 3; ++i) {
+      ray[i] = static_cast<float>(kMmPerM * p[i]);
+      ray[3 + i] = static_cast<float>(d[i]);
+    }
+    ray[6] = static_cast<float>(ray_flux_lm);
+    if (tristimulus_) {
+      ray[7] = static_cast<float>(ray_flux_lm * x_over_y_[cell]);
+      ray[8] = static_cast<float>(ray_flux_lm * z_over_y_[cell]);
+    }
+  }
+}
+
+void RayExportOptions::Validate() const {
+  if (path.empty()) Fail("", "--tm25", "", "name the ray file to write");
+  if (rays < 1 || rays > kMaxRays)
+    Fail("", "--rays", std::to_string(rays), "must be 1 to " + std::to_string(kMaxRays));
+  if (threads < 0) Fail("", "--threads", std::to_string(threads), "must be 0 (all cores) or more");
+  if (created.size() > 28) Fail("", "created", created, "at most 28 characters (TM-25 4.7.1.7)");
+}
+
+RayExportSummary ExportRayFile(std::span<const codec::CompressedLightField* const> patches,
+                               std::span<const std::string> names, const RayExportOptions& options) {
+  options.Validate();
+  const RaySampler sampler(patches, names);
+  // Each ray carries the float nearest flux / N; the header's total is
+  // what they sum to.
+  const double ray_flux = static_cast<float>(sampler.flux_lm() / static_cast<double>(options.rays));
+  const double total_flux = ray_flux * static_cast<double>(options.rays);
+  Tm25Header h;
+  h.creation_method = options.simulated ? 0 : 1;
+  h.luminous_flux_lm = static_cast<float>(total_flux);
+  h.rays = options.rays;
+  h.created = options.created.empty() ? NowIso8601() : options.created;
+  h.luminous_flux = true;
+  h.tristimulus = sampler.tristimulus();
+  h.description = {options.source_name.substr(0, 1000),
+                   "unknown",
+                   "nearfield (light field resampled from a near-field capture)",
+                   "nfp export --tm25",
+                   options.simulated ? "nearfield simulated gantry rig" : "nearfield near-field goniophotometer",
+                   "unknown",
+                   "unknown",
+                   "rays importance-sampled from the .wlf light field, seed " + std::to_string(options.seed),
+                   "positions in mm in the luminaire frame of the .wlf patches"};
+  for (std::string& text : h.description)
+    for (char& c : text)
+      if (c < 32 || c > 126) c = '?';  // the description blocks are written as ASCII
+  NFP_CHECK_EQ(static_cast<uint64_t>(sampler.columns()), static_cast<uint64_t>(h.columns()));
+
+  AtomicFileWriter writer(options.path);
+  writer.Append(WriteTm25Header(h));
+  const uint64_t chunks = (options.rays + kRaysPerChunk - 1) / kRaysPerChunk;
+  const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
+  // A batch of chunks is drawn in parallel, then written in order: memory
+  // is the batch (4 chunks a thread, about 2.4 MB each for RGB).
+  const uint64_t batch = 4 * static_cast<uint64_t>(threads);
+  std::vector<std::vector<float>> buffers(batch);
+  for (uint64_t first = 0; first < chunks; first += batch) {
+    const uint64_t in_batch = std::min(batch, chunks - first);
+    internal::ParallelFor(in_batch, threads, [&](size_t b) {
+      const uint64_t chunk = first + b;
+      const size_t count = static_cast<size_t>(std::min(kRaysPerChunk, options.rays - chunk * kRaysPerChunk));
+      buffers[b].resize(count * sampler.columns());
+      sampler.SampleChunk(options.seed, chunk, count, ray_flux, buffers[b].data());
+    });
+    for (uint64_t b = 0; b < in_batch; ++b)
+      writer.Append(std::span<const char>(reinterpret_cast<const char*>(buffers[b].data()), buffers[b].size() * 4));
+    if (options.progress) options.progress(std::min(options.rays, (first + in_batch) * kRaysPerChunk), options.rays);
+  }
+  NFP_CHECK_EQ(writer.bytes_written(), h.ray_offset + h.rays * h.record_bytes());
+  RayExportSummary summary;
+  summary.rays = options.rays;
+  summary.file_bytes = writer.bytes_written();
+  writer.Commit();
+  summary.ray_flux_lm = total_flux;
+  summary.wlf_flux_lm = sampler.wlf_flux_lm();
+  summary.dropped_lm = sampler.dropped_lm();
+  summary.tristimulus = sampler.tristimulus();
+  return summary;
+}
+
+std::vector<double> RayFileIlluminance(const std::filesystem::path& path, const ReceiverPlane& plane) {
+  plane.Validate();
+  Tm25Reader reader(path);
+  const Tm25Header& h = reader.header();
+  const int flux_column = h.luminous_flux_column();
+  if (flux_column < 0) Fail(path.string(), "luminous flux flag", "0", "illuminance needs each ray's luminous flux");
+  const Eigen::Vector3d n = plane.normal();
+  std::vector<double> flux(static_cast<size_t>(plane.nx) * plane.ny, 0.0);
+  std::vector<float> rays;
+  const int columns = h.columns();
+  while (const size_t count = reader.Read(kRaysPerChunk, &rays)) {
+    for (size_t r = 0; r < count; ++r) {
+      const float* ray = &rays[r * columns];
+      const Eigen::Vector3d x(ray[0] / kMmPerM, ray[1] / kMmPerM, ray[2] / kMmPerM);
+      const Eigen::Vector3d d(ray[3], ray[4], ray[5]);
+      const double towards = d.dot(n);
+      if (towards >= 0.0) continue;  // parallel to the plane or arriving from behind
+      const double t = (plane.origin - x).dot(n) / towards;
+      if (t <= 0.0) continue;  // the plane is behind the ray's start
+      const Eigen::Vector3d hit = x + t * d - plane.origin;
+      const double s = hit.dot(plane.u_axis) / plane.width_m, q = hit.dot(plane.v_axis) / plane.height_m;
+      if (s < 0 || s >= 1 || q < 0 || q >= 1) continue;
+      const int i = std::min(plane.nx - 1, static_cast<int>(s * plane.nx));
+      const int j = std::min(plane.ny - 1, static_cast<int>(q * plane.ny));
+      flux[static_cast<size_t>(j) * plane.nx + i] += ray[flux_column];
+    }
+  }
+  const double cell_area = plane.width_m / plane.nx * plane.height_m / plane.ny;
+  for (double& e : flux) e /= cell_area;
+  return flux;
+}
+
+}  // namespace nfp::photometry
