@@ -1,4 +1,5 @@
-// Illuminance maps from a .wlf against a dense-array baseline in the same run.
+// Illuminance maps from a .wlf against a dense-array baseline in the same
+// run, and TM-25 rays against a standard-library sampler.
 //
 // BM_IlluminanceTree is nfp::photometry::NearFieldIlluminance: the angular
 // image of each (u, v) cell from the tree's positional slices, then the
@@ -9,14 +10,27 @@
 // 16x16x32x32 grid of a smooth, non-Lambertian opening, receivers 0.6 m
 // below it; Arg is the receiver grid's side (256: the map); one
 // thread each.
+//
+// BM_RaysAlias is nfp::photometry::RaySampler::SampleChunk (Walker's alias
+// table over the cells, O(1) a ray) on the same field; BM_RaysDiscrete is
+// the baseline a user would write with the standard library:
+// std::discrete_distribution over the same cells' flux (a binary search of
+// its CDF a ray), then the same sampling inside the cell. Both fill one
+// chunk of 65536 rays in memory, one thread. BM_RayFile is the whole
+// nfp::photometry::ExportRayFile (header, chunks, atomic write to /tmp) on
+// one thread, so the file system's share shows.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
+#include <filesystem>
+#include <random>
+#include <unistd.h>
 
 #include "nfp/codec/codec.h"
 #include "nfp/core/grid.h"
 #include "nfp/core/patch.h"
 #include "nfp/photometry/illuminance.h"
+#include "nfp/photometry/rays.h"
 #include "nfp/render/render.h"
 
 namespace {
@@ -102,6 +116,76 @@ void BM_IlluminanceDense(benchmark::State& state) {
   state.counters["receivers_per_s"] = benchmark::Counter(static_cast<double>(points.size()), benchmark::Counter::kIsIterationInvariantRate);
 }
 
+const nfp::photometry::RaySampler& Sampler() {
+  static const nfp::codec::CompressedLightField* patches[] = {&Field()};
+  static const std::string names[] = {"bench.wlf"};
+  static const nfp::photometry::RaySampler sampler(patches, names);
+  return sampler;
+}
+
+void BM_RaysAlias(benchmark::State& state) {
+  const nfp::photometry::RaySampler& sampler = Sampler();
+  std::vector<float> out(nfp::photometry::kRaysPerChunk * sampler.columns());
+  uint64_t chunk = 0;
+  for (auto _ : state) {
+    sampler.SampleChunk(1, chunk++, nfp::photometry::kRaysPerChunk, 1e-6, out.data());
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["rays_per_s"] = benchmark::Counter(static_cast<double>(nfp::photometry::kRaysPerChunk),
+                                                    benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_RaysDiscrete(benchmark::State& state) {
+  const nfp::photometry::RaySampler& sampler = Sampler();
+  std::vector<double> flux(sampler.cells());
+  for (size_t i = 0; i < flux.size(); ++i) flux[i] = sampler.cell_flux_lm(i);
+  std::discrete_distribution<uint64_t> pick(flux.begin(), flux.end());
+  const nfp::Patch patch = Opening();
+  const int n = 16, m = 32;  // the field's Nu = Nv and Nk = Nl
+  std::vector<float> out(nfp::photometry::kRaysPerChunk * 7);
+  std::mt19937_64 engine(1);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  for (auto _ : state) {
+    for (size_t r = 0; r < nfp::photometry::kRaysPerChunk; ++r) {
+      const uint64_t cell = pick(engine);
+      const int u = static_cast<int>(cell % n), v = static_cast<int>(cell / n % n);
+      const int k = static_cast<int>(cell / (n * n) % m), l = static_cast<int>(cell / (n * n * m));
+      const Eigen::Vector3d p = patch.PointAt((u + uniform(engine)) / n, (v + uniform(engine)) / n);
+      double mx = 0, my = 0;
+      do {
+        mx = 2 * (k + uniform(engine)) / m - 1;
+        my = 2 * (l + uniform(engine)) / m - 1;
+      } while (mx * mx + my * my >= 1);
+      const Eigen::Vector3d d = mx * patch.tangent + my * patch.bitangent() + std::sqrt(1 - mx * mx - my * my) * patch.normal;
+      float* ray = &out[r * 7];
+      for (int i = 0; i < 3; ++i) {
+        ray[i] = static_cast<float>(1000 * p[i]);
+        ray[3 + i] = static_cast<float>(d[i]);
+      }
+      ray[6] = 1e-6f;
+    }
+    benchmark::DoNotOptimize(out.data());
+  }
+  state.counters["rays_per_s"] = benchmark::Counter(static_cast<double>(nfp::photometry::kRaysPerChunk),
+                                                    benchmark::Counter::kIsIterationInvariantRate);
+}
+
+void BM_RayFile(benchmark::State& state) {
+  const nfp::codec::CompressedLightField* patches[] = {&Field()};
+  const std::string names[] = {"bench.wlf"};
+  nfp::photometry::RayExportOptions options;
+  options.path = std::filesystem::temp_directory_path() / ("nfp_bench_" + std::to_string(::getpid()) + ".ray");
+  options.rays = static_cast<uint64_t>(state.range(0));
+  options.threads = 1;
+  for (auto _ : state) benchmark::DoNotOptimize(nfp::photometry::ExportRayFile(patches, names, options));
+  std::filesystem::remove(options.path);
+  state.counters["rays_per_s"] =
+      benchmark::Counter(static_cast<double>(options.rays), benchmark::Counter::kIsIterationInvariantRate);
+}
+
+BENCHMARK(BM_RaysAlias)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RaysDiscrete)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RayFile)->Arg(1'000'000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_IlluminanceTree)->Arg(64)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_IlluminanceDense)->Arg(64)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
 

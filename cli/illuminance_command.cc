@@ -1,7 +1,8 @@
 // nfp illuminance: illuminance on a plane of receivers from .wlf files
 // (nfp::photometry::NearFieldIlluminance), optionally beside the far-field
 // answer (inverse-square law from the patches' centre) and the simulator's
-// truth for the same receivers.
+// truth for the same receivers, and the same receivers from TM-25 ray files
+// (binned: nfp::photometry::RayFileIlluminance).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -21,6 +22,8 @@
 #include "nfp/io/image.h"
 #include "nfp/photometry/illuminance.h"
 #include "nfp/photometry/luminaire_files.h"
+#include "nfp/photometry/rays.h"
+#include "nfp/photometry/tm25.h"
 #include "nfp/photometry/truth.h"
 #include "nfp/pipeline/report.h"
 
@@ -28,7 +31,7 @@ namespace nfp::cli {
 namespace {
 
 struct IlluminanceArgs {
-  std::vector<std::string> inputs;
+  std::vector<std::string> inputs, tm25;
   std::string plane = "-0.5,-0.5,-1,1,0,0,0,1,0", size = "1x1", resolution = "64x64", output, truth_scene, ies, plot;
   int subsamples = 2, truth_strata = 32, truth_paths = 1, threads = 0;
   bool json = false;
@@ -180,6 +183,24 @@ int RunIlluminance(const IlluminanceArgs& a) {
     j["wlf_relative_rms"] = RelativeRms(lux, truth);
     j["inverse_square_relative_rms"] = RelativeRms(far, truth);
   }
+  // Ray files: the receivers binned as a ray tracer would, beside the rest.
+  nlohmann::json ray_files = nlohmann::json::array();
+  for (const std::string& path : a.tm25) {
+    const auto ray_start = std::chrono::steady_clock::now();
+    const std::vector<double> binned = photometry::RayFileIlluminance(path, plane);
+    nlohmann::json r;
+    r["file"] = path;
+    r["rays"] = photometry::Tm25Reader(path).header().rays;
+    r["bytes"] = std::filesystem::file_size(path);
+    r["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - ray_start).count();
+    double ray_mean = 0.0;
+    for (double e : binned) ray_mean += e / static_cast<double>(binned.size());
+    r["mean_lx"] = ray_mean;
+    if (!truth.empty()) r["relative_rms"] = RelativeRms(binned, truth);
+    r["wlf_relative_difference_rms"] = RelativeRms(binned, lux);
+    ray_files.push_back(r);
+  }
+  if (!a.tm25.empty()) j["tm25"] = ray_files;
   if (!a.output.empty()) {
     if (ext == ".csv") {
       std::string csv = truth.empty() ? "x_m,y_m,z_m,E_lx,E_inverse_square_lx\n"
@@ -216,6 +237,13 @@ int RunIlluminance(const IlluminanceArgs& a) {
     if (!truth.empty())
       std::printf("  against the tracer's truth: .wlf %.2f %% RMS, inverse-square law %.2f %% RMS\n",
                   100 * j["wlf_relative_rms"].get<double>(), 100 * j["inverse_square_relative_rms"].get<double>());
+    for (const auto& r : ray_files) {
+      std::printf("  %s (%llu rays, binned): mean %.4g lx, %.2f %% RMS from the .wlf's", r["file"].get<std::string>().c_str(),
+                  static_cast<unsigned long long>(r["rays"].get<uint64_t>()), r["mean_lx"].get<double>(),
+                  100 * r["wlf_relative_difference_rms"].get<double>());
+      if (r.contains("relative_rms")) std::printf(", %.2f %% RMS against the truth", 100 * r["relative_rms"].get<double>());
+      std::printf("\n");
+    }
     if (!a.output.empty()) std::printf("  wrote %s\n", a.output.c_str());
     if (!a.plot.empty()) std::printf("  wrote %s\n", a.plot.c_str());
   }
@@ -233,6 +261,7 @@ void SetupIlluminance(CLI::App& app, Run& run) {
   app.add_option("-o,--output", a->output, "E.csv (x, y, z, lx per receiver) or E.exr (one channel, lx)");
   app.add_option("--plot", a->plot, "E.svg: false-colour map with isolux lines and the luminaire's outline (gnuplot)");
   app.add_option("--ies", a->ies, "far-field comparison from this IES file (default: the .wlf's own far field)");
+  app.add_option("--tm25", a->tm25, "also bin the rays of these TM-25 files on the receivers (repeat for several)");
   app.add_option("--subsamples", a->subsamples, "quadrature points per (u, v) cell and axis (default 2)");
   app.add_option("--truth-scene", a->truth_scene, "also trace the scene's own illuminance (lamp, spheres, room, FILE.yaml)");
   app.add_option("--truth-strata", a->truth_strata, "truth: n^2 points per patch and receiver (default 32)");

@@ -23,5 +23,6 @@ nfp_add_test(photometry_test
 if(TARGET photometry_test)
   target_compile_definitions(photometry_test PRIVATE NFP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     NFP_PHOTOMETRY_REGRESSIONS_DIR="${PROJECT_SOURCE_DIR}/fuzz/regressions_luminaire_files"
-    NFP_TM25_REGRESSIONS_DIR="${PROJECT_SOURCE_DIR}/fuzz/regressions_tm25")
+    NFP_TM25_REGRESSIONS_DIR="${PROJECT_SOURCE_DIR}/fuzz/regressions_tm25"
+    NFP_TM25_CORPUS_DIR="${PROJECT_SOURCE_DIR}/fuzz/corpus_tm25")
 endif()

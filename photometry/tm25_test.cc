@@ -236,6 +236,23 @@ TEST(Tm25, DamageSweepEndsInErrorsOnly) {
   EXPECT_GE(errors, 500);  // a quarter of the trials cut the file: always an error
 }
 
+// The fuzzer's seeds were written by a separate writer (a few lines of
+// Python following the offsets in docs/photometry.md), one of them with a
+// spectral table, an additional column and text: all must parse, rays too.
+TEST(Tm25, FuzzSeedsParse) {
+  const std::filesystem::path dir = NFP_TM25_CORPUS_DIR;
+  int seeds = 0;
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string bytes = ReadFile(entry.path(), kTm25MaxHeaderBytes);
+    const Tm25Header h = ParseTm25Header(bytes, bytes.size(), entry.path().string());
+    std::vector<float> rays((bytes.size() - h.ray_offset) / 4);
+    std::memcpy(rays.data(), bytes.data() + h.ray_offset, rays.size() * 4);
+    CheckTm25Rays(h, rays.data(), h.rays, 0, entry.path().string());
+    ++seeds;
+  }
+  EXPECT_GE(seeds, 3);
+}
+
 TEST(Tm25, Regressions) {
   const std::filesystem::path dir = NFP_TM25_REGRESSIONS_DIR;
   ASSERT_TRUE(std::filesystem::exists(dir));
