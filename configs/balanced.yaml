@@ -30,6 +30,8 @@ export:                 # the luminaire's far-field tables beside the .wlf (docs
   ldt: true             # EULUMDAT
   angles: [5, 2.5]      # C-plane and gamma steps, degrees
   symmetry: auto        # auto (from the data), none, bilateral, quadrilateral, rotational
+  tm25: false           # TM-25-13 ray file P.ray (off: 10^6 rays are 28 MB beside a .wlf of tens of kB)
+  tm25_rays: 1000000    # rays in it, 1 to 10^9
 report:
   error_budget: true    # with truth/: measure every part against the true light field
   rate_distortion: [0.005, 0.01, 0.02, 0.05, 0.1, 0.2]

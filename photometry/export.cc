@@ -39,7 +39,6 @@ void ExportOptions::Validate() const {
   if (symmetry != "auto") ParseSymmetry(symmetry, "--symmetry");
   if (!(symmetry_tolerance >= 0.0 && symmetry_tolerance <= 1.0))
     Fail("--symmetry-tolerance", std::to_string(symmetry_tolerance), "must be in [0, 1]");
-  if (ies_path.empty() && ldt_path.empty()) Fail("--ies/--ldt", "", "name at least one output file");
 }
 
 ExportSummary ExportLuminaire(const std::vector<const codec::CompressedLightField*>& patches,

@@ -7,6 +7,7 @@
 #include "nfp/core/error.h"
 #include "nfp/io/yaml.h"
 #include "nfp/photometry/intensity.h"
+#include "nfp/photometry/rays.h"
 
 namespace nfp::pipeline {
 namespace {
@@ -156,6 +157,8 @@ PipelineConfig FromYaml(const io::YamlMap& m) {
       }
     }
     c.export_symmetry = ChoiceOr(s, "symmetry", "auto", {"auto", "none", "bilateral", "quadrilateral", "rotational"});
+    c.export_tm25 = s.Bool("tm25", c.export_tm25);
+    c.export_tm25_rays = s.Integer("tm25_rays", c.export_tm25_rays, 1, static_cast<int>(photometry::kMaxRays));
   }
   if (m.Has("report")) {
     const io::YamlMap s = m.Map("report");
@@ -248,7 +251,9 @@ nlohmann::json PipelineConfig::SectionJson(const std::string& stage) const {
             {"ldt", export_ldt},
             {"ies_version", ies_version},
             {"angles", {export_c_step_deg, export_gamma_step_deg}},
-            {"symmetry", export_symmetry}};
+            {"symmetry", export_symmetry},
+            {"tm25", export_tm25},
+            {"tm25_rays", export_tm25_rays}};
   }
   if (stage == "report") {
     return {{"error_budget", error_budget},

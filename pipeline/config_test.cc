@@ -89,6 +89,17 @@ TEST(Config, ExportKeys) {
   EXPECT_EQ(ParseError(kMinimal + "export: {angles: [7, 2.5]}\n").field, "export.angles");  // 7 does not divide 90
   EXPECT_EQ(ParseError(kMinimal + "export: {ies_version: 2010}\n").field, "export.ies_version");
   EXPECT_EQ(ParseError(kMinimal + "export: {symmetry: mirror}\n").field, "export.symmetry");
+  // The ray file: off unless asked, in the presets too (28 MB a file).
+  const PipelineConfig rays = ParsePipelineConfig(kMinimal + "export: {tm25: true, tm25_rays: 20000}\n", "r.yaml");
+  EXPECT_TRUE(rays.export_tm25);
+  EXPECT_EQ(rays.export_tm25_rays, 20000);
+  EXPECT_EQ(rays.SectionJson("export")["tm25_rays"], 20000);
+  EXPECT_FALSE(ParsePipelineConfig(kMinimal, "m.yaml").export_tm25);
+  for (const char* preset : {"fast.yaml", "balanced.yaml", "accurate.yaml"})
+    EXPECT_FALSE(ParsePipelineConfig(ReadFile(fs::path(NFP_CONFIGS_DIR) / preset, 1 << 20), preset).export_tm25) << preset;
+  EXPECT_EQ(ParseError(kMinimal + "export: {tm25_rays: 0}\n").field, "export.tm25_rays");
+  EXPECT_EQ(ParseError(kMinimal + "export: {tm25_rays: 2000000000}\n").field, "export.tm25_rays");
+  EXPECT_EQ(ParseError(kMinimal + "export: {tm25: maybe}\n").field, "export.tm25");
 }
 
 TEST(Config, DefaultsFromAMinimalFile) {

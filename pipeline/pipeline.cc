@@ -17,6 +17,7 @@
 #include "nfp/core/file_io.h"
 #include "nfp/io/npy.h"
 #include "nfp/photometry/export.h"
+#include "nfp/photometry/rays.h"
 #include "nfp/pipeline/error_budget.h"
 #include "nfp/pipeline/report.h"
 #include "nfp/pipeline/stage_cache.h"
@@ -492,10 +493,10 @@ class Runner {
   }
 
   // The far-field tables of the whole luminaire (every patch, each in its
-  // own frame) beside the .wlf files, as `nfp export` writes them; null when
-  // the configuration asks for neither.
+  // own frame) and its ray file beside the .wlf files, as `nfp export`
+  // writes them; null when the configuration asks for none.
   json ExportFarField(std::vector<std::string>* outputs) {
-    if (!config_.export_ies && !config_.export_ldt) return nullptr;
+    if (!config_.export_ies && !config_.export_ldt && !config_.export_tm25) return nullptr;
     photometry::ExportOptions ex;
     const std::string stem = patches_.size() == 1 ? patches_[0].patch.name : "luminaire";
     if (config_.export_ies) ex.ies_path = ws_.dir() / (stem + ".ies");
@@ -512,16 +513,45 @@ class Runner {
       fields.push_back(&p.compressed);
       names.push_back(p.patch.name + ".wlf");
     }
+    // The table is made for the summary and the report's polar curves even
+    // when no table file is asked for (then ExportLuminaire writes nothing).
     const photometry::ExportSummary s = photometry::ExportLuminaire(fields, names, ex);
     json files = json::array();
     for (const fs::path& f : s.written) {
       files.push_back(f.filename().string());
       outputs->push_back(f.filename().string());
     }
+    json rays = nullptr;
+    if (config_.export_tm25) {
+      photometry::RayExportOptions ro;
+      ro.path = ws_.dir() / (stem + ".ray");
+      ro.rays = static_cast<uint64_t>(config_.export_tm25_rays);
+      ro.seed = config_.seed;
+      ro.threads = config_.threads;
+      ro.simulated = has_truth_;
+      ro.source_name = stem;
+      const photometry::RayExportSummary r = photometry::ExportRayFile(fields, names, ro);
+      files.push_back(ro.path.filename().string());
+      outputs->push_back(ro.path.filename().string());
+      rays = {{"file", ro.path.filename().string()}, {"rays", r.rays},           {"bytes", r.file_bytes},
+              {"ray_flux_lm", r.ray_flux_lm},       {"dropped_lm", r.dropped_lm}, {"tristimulus", r.tristimulus}};
+      log_("  ray file: " + std::to_string(r.rays) + " rays, " + Fixed(r.ray_flux_lm, 1) + " lm; wrote " +
+           ro.path.filename().string() + " (" + std::to_string(r.file_bytes) + " bytes)");
+    }
     log_("  far field: " + std::string(photometry::SymmetryName(s.symmetry.symmetry)) + " symmetry, " +
          Fixed(s.table_flux_lm, 1) + " lm in the table, " + Fixed(s.wlf_flux_lm, 1) + " lm in the .wlf, peak " +
          Fixed(s.max_candela, 1) + " cd; wrote " + files.dump());
+    // The polar curves of report.html: the two main planes of the table as
+    // written (what a reader of the IES file sees), at its gamma angles.
+    json polar = {{"gamma_deg", s.table.gamma_deg}};
+    for (int c : {0, 90, 180, 270}) {
+      std::vector<double> cd;
+      for (double g : s.table.gamma_deg) cd.push_back(s.table.Interpolate(c, g));
+      polar["c" + std::to_string(c)] = cd;
+    }
     return {{"files", files},
+            {"tm25", rays},
+            {"polar_cd", polar},
             {"symmetry", photometry::SymmetryName(s.symmetry.symmetry)},
             {"angles_deg", {config_.export_c_step_deg, config_.export_gamma_step_deg}},
             {"table_flux_lm", s.table_flux_lm},

@@ -25,6 +25,7 @@
 #include "nfp/io/npy.h"
 #include "nfp/pipeline/error_budget.h"
 #include "nfp/photometry/luminaire_files.h"
+#include "nfp/photometry/tm25.h"
 #include "nfp/pipeline/report.h"
 #include "nfp/resample/grid_support.h"
 #include "tests/json_schema_check.h"
@@ -226,6 +227,48 @@ TEST_F(Runner, WritesTheFarFieldTablesWhenAsked) {
   const ProcessResult again = Process(*root_ / "capture", c, out, StandIns(&calibrations, &resamplings));
   EXPECT_EQ(again.report["photometry"]["files"], json({"opening.ies"}));
   EXPECT_FALSE(fs::exists(out / "opening.ldt"));
+  // report.html's polar curves are the table the IES file holds: C0 and C90
+  // read back from the file by the strict reader (7 significant digits).
+  const json& polar = ph["polar_cd"];
+  ASSERT_EQ(polar["gamma_deg"].size(), ies.table.gamma_deg.size());
+  for (size_t g = 0; g < ies.table.gamma_deg.size(); ++g)
+    for (int plane : {0, 90}) {
+      const double file = ies.table.Interpolate(plane, ies.table.gamma_deg[g]);
+      EXPECT_NEAR(polar["c" + std::to_string(plane)][g].get<double>(), file, 1e-6 * ies.table.MaxCandela())
+          << plane << " " << g;
+    }
+  const std::string html = ReadFile(out / "report.html", 64 << 20);
+  EXPECT_NE(html.find("id=\"polar\"><h3>Far-field intensity, polar curves"), std::string::npos);
+  EXPECT_EQ(html.find("nan"), std::string::npos);  // every coordinate of the curves is a number
+}
+
+// export: tm25 writes the luminaire's ray file beside the .wlf: declared
+// counts and sizes, its flux against the .wlf's, the report's summary.
+TEST_F(Runner, WritesTheRayFileWhenAsked) {
+  int calibrations = 0, resamplings = 0;
+  PipelineConfig c = Config();
+  c.export_tm25 = true;
+  c.export_tm25_rays = 20000;
+  const fs::path out = *root_ / "out_rays";
+  const ProcessResult r = Process(*root_ / "capture", c, out, StandIns(&calibrations, &resamplings));
+  const json& ph = r.report["photometry"];
+  EXPECT_EQ(ph["files"], json({"opening.ray"}));
+  photometry::Tm25Reader reader(out / "opening.ray");
+  const photometry::Tm25Header& h = reader.header();
+  EXPECT_EQ(h.rays, 20000u);
+  EXPECT_EQ(h.creation_method, 0);  // simulation: the capture has truth/
+  EXPECT_EQ(fs::file_size(out / "opening.ray"), h.ray_offset + 20000 * h.record_bytes());
+  EXPECT_EQ(ph["tm25"]["bytes"].get<uint64_t>(), fs::file_size(out / "opening.ray"));
+  // The rays carry the .wlf's flux but for its negative and out-of-disk cells.
+  const double rays = ph["tm25"]["ray_flux_lm"], dropped = ph["tm25"]["dropped_lm"], wlf = ph["wlf_flux_lm"];
+  EXPECT_NEAR(h.luminous_flux_lm, rays, 1e-6 * rays);
+  EXPECT_LE(rays - dropped, wlf * (1 + 1e-6));
+  EXPECT_GE(rays + dropped, wlf * (1 - 1e-6));
+  const json schema = json::parse(ReadFile(fs::path(NFP_SOURCE_DIR) / "docs/report-schema.json", 1 << 20));
+  const std::vector<std::string> errors = testing_support::JsonSchemaErrors(schema, r.report);
+  EXPECT_TRUE(errors.empty()) << errors.size() << " schema errors, first: " << errors.front();
+  EXPECT_NE(ReadFile(out / "report.html", 64 << 20).find("TM-25-13 ray file <code>opening.ray</code>: 20000 rays"),
+            std::string::npos);
 }
 
 TEST_F(Runner, ReusesUnchangedStagesAndRedoesChangedOnes) {

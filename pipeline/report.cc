@@ -4,8 +4,10 @@
 #include <spawn.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
@@ -212,6 +214,62 @@ std::string LinePlotSvg(const LinePlot& plot, const fs::path& workdir, const std
   return svg;
 }
 
+std::string PolarCurvesSvg(const nlohmann::json& polar) {
+  constexpr double kPi = 3.14159265358979323846;
+  constexpr double kCx = 200, kCy = 200, kRadius = 160;  // px; the picture is 400 x 420
+  const std::vector<double> gamma = polar.at("gamma_deg").get<std::vector<double>>();
+  double peak = 0.0;
+  for (const char* c : {"c0", "c90", "c180", "c270"})
+    for (const auto& v : polar.at(c)) peak = std::max(peak, v.get<double>());
+  if (!(peak > 0.0)) peak = 1.0;
+  // A round scale: the peak's ring is 1, 2 or 5 times a power of ten.
+  const double step = std::pow(10.0, std::floor(std::log10(peak)));
+  const double top = step * (peak <= step ? 1 : peak <= 2 * step ? 2 : peak <= 5 * step ? 5 : 10);
+  auto point = [&](double g_deg, double cd, double side) {
+    const double g = g_deg * kPi / 180.0, r = kRadius * cd / top;
+    char xy[64];
+    std::snprintf(xy, sizeof xy, "%.1f,%.1f", kCx + side * r * std::sin(g), kCy + r * std::cos(g));
+    return std::string(xy);
+  };
+  std::ostringstream s;
+  s << "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"400\" height=\"420\" viewBox=\"0 0 400 420\" "
+    << "font-family=\"Helvetica,Arial,sans-serif\" font-size=\"11\">\n<rect width=\"400\" height=\"420\" fill=\"white\"/>\n";
+  for (int ring = 1; ring <= 4; ++ring) {
+    const double r = kRadius * ring / 4;
+    s << "<circle cx=\"" << kCx << "\" cy=\"" << kCy << "\" r=\"" << r << "\" fill=\"none\" stroke=\"#ccc\"/>\n"
+      << "<text x=\"" << kCx + 3 << "\" y=\"" << kCy - r - 2 << "\" fill=\"#666\">" << Number(top * ring / 4, 3)
+      << " cd</text>\n";
+  }
+  for (int g = 0; g <= 180; g += 30)
+    for (double side : {-1.0, 1.0}) {
+      if (side < 0 && (g == 0 || g == 180)) continue;
+      s << "<line x1=\"" << kCx << "\" y1=\"" << kCy << "\" x2=\"" << kCx + side * kRadius * std::sin(g * kPi / 180)
+        << "\" y2=\"" << kCy + kRadius * std::cos(g * kPi / 180) << "\" stroke=\"#ddd\"/>\n<text x=\""
+        << kCx + side * (kRadius + 14) * std::sin(g * kPi / 180) - 8 << "\" y=\""
+        << kCy + (kRadius + 14) * std::cos(g * kPi / 180) + 4 << "\" fill=\"#666\">" << g << "&#176;</text>\n";
+    }
+  // One path per plane: the left half (C180 or C270) from gamma 180 down to
+  // 0, then the right half (C0 or C90) back up to 180.
+  auto curve = [&](const char* right, const char* left, const char* colour, const char* dash) {
+    std::string d;
+    const auto& l = polar.at(left);
+    const auto& r = polar.at(right);
+    for (size_t i = gamma.size(); i-- > 0;) d += (d.empty() ? "M" : " L") + point(gamma[i], l[i].get<double>(), -1);
+    for (size_t i = 0; i < gamma.size(); ++i) d += " L" + point(gamma[i], r[i].get<double>(), 1);
+    s << "<path d=\"" << d << "\" fill=\"none\" stroke=\"" << colour << "\" stroke-width=\"2\" stroke-dasharray=\""
+      << dash << "\"/>\n";
+  };
+  curve("c0", "c180", "#c0392b", "none");
+  curve("c90", "c270", "#2563eb", "6,4");
+  s << "<text x=\"8\" y=\"14\" fill=\"#666\">C180 / C270</text><text x=\"330\" y=\"14\" fill=\"#666\">C0 / C90</text>\n"
+    << "<line x1=\"20\" y1=\"404\" x2=\"50\" y2=\"404\" stroke=\"#c0392b\" stroke-width=\"2\"/>"
+    << "<text x=\"56\" y=\"408\">C0-C180</text>"
+    << "<line x1=\"140\" y1=\"404\" x2=\"170\" y2=\"404\" stroke=\"#2563eb\" stroke-width=\"2\" "
+    << "stroke-dasharray=\"6,4\"/><text x=\"176\" y=\"408\">C90-C270</text>"
+    << "<text x=\"262\" y=\"408\" fill=\"#666\">gamma 0 = nadir</text>\n</svg>";
+  return s.str();
+}
+
 void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const std::vector<Figure>& figures) {
   using nlohmann::json;
   std::ostringstream h;
@@ -324,6 +382,18 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
       << " lm in the .wlf; peak " << Number(ph.value("max_candela", 0.0)) << " cd. Files beside this report:";
     for (const json& f : ph["files"]) h << " <code>" << Html(f.get<std::string>()) << "</code>";
     h << " (docs/photometry.md).</p>\n";
+    if (ph.contains("tm25") && ph["tm25"].is_object()) {
+      const json& t = ph["tm25"];
+      h << "<p>TM-25-13 ray file <code>" << Html(t.value("file", "")) << "</code>: " << t.value("rays", 0)
+        << " rays of equal flux drawn from the light field, " << Number(t.value("ray_flux_lm", 0.0))
+        << " lm in all, " << t.value("bytes", 0) << " bytes.</p>\n";
+    }
+    if (ph.contains("polar_cd")) {
+      h << "<div class=\"fig\" id=\"polar\"><h3>Far-field intensity, polar curves</h3>\n" << PolarCurvesSvg(ph["polar_cd"])
+        << "\n<p>Luminous intensity in the C0-C180 (solid) and C90-C270 (dashed) planes of the exported table, as "
+        << "an IES reader interpolates it; gamma 0 is the nadir (down). A symmetric luminaire's two halves "
+        << "mirror each other.</p></div>\n";
+    }
   }
   h << "<p>To look around the luminaire interactively: <code>nfp view";
   for (const json& p : report["patches"]) h << " " << Html(p["encode"].value("file", ""));

@@ -16,7 +16,7 @@ namespace nfp::photometry {
 
 struct ExportOptions {
   std::filesystem::path ies_path;  // empty: no IES file
-  std::filesystem::path ldt_path;  // empty: no EULUMDAT file
+  std::filesystem::path ldt_path;  // empty: no EULUMDAT file (neither: the summary alone)
   IesVersion ies_version = IesVersion::k2019;
   AngleGrid angles;
   PhotometricFrame frame;

@@ -88,6 +88,10 @@ struct PipelineConfig {
   double export_c_step_deg = 5.0;     // C planes
   double export_gamma_step_deg = 2.5; // gamma angles
   std::string export_symmetry = "auto";
+  // A TM-25-13 ray file of the luminaire (photometry/rays.h): off unless
+  // asked, since 10^6 rays are 28 MB beside a .wlf of tens of kB.
+  bool export_tm25 = false;
+  int export_tm25_rays = 1'000'000;   // 1 to 10^9
 
   // report
   bool error_budget = true;  // compare with truth/ when the capture has it

@@ -32,8 +32,9 @@ namespace nfp::pipeline {
 // Part of every stage's cache key: bump it when a stage's output changes for
 // the same inputs, so that a rerun redoes it instead of reusing a stale one.
 // 2: poses predicted for unseen positions, angular triangulation, held-out
-// sampling in the predicted budget.
-inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 5";
+// sampling in the predicted budget. 6: the export's ray file and the
+// report's polar curves.
+inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 6";
 
 // The libraries a run calls: LibraryStages() gives the real ones
 // (calibration::CalibrateCapture, resample::Resample); tests may put in

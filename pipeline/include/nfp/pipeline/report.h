@@ -52,6 +52,14 @@ struct Figure {
   std::string file_name() const { return id + (svg.empty() ? ".png" : ".svg"); }
 };
 
+// The far-field polar diagram of a luminaire, as photometric reports draw
+// it: gamma 0 (the nadir) down, 180 up; the C0-C180 plane (C0 to the right,
+// solid) and the C90-C270 plane (C90 to the right, dashed), candela on
+// circles at quarters of the peak. `polar_cd` holds "gamma_deg" and
+// "c0", "c90", "c180", "c270" (cd at each gamma), as the pipeline's
+// report.json photometry.polar_cd does. Plain SVG, no gnuplot.
+std::string PolarCurvesSvg(const nlohmann::json& polar_cd);
+
 // RFC 4648 base64 of `bytes` (for data: URIs).
 std::string Base64(const std::string& bytes);
 
