@@ -148,8 +148,8 @@ int RunExport(const ExportArgs& a) {
                  {"wlf_flux_lm", r.wlf_flux_lm}, {"dropped_lm", r.dropped_lm},
                  {"tristimulus", r.tristimulus}, {"seed", a.seed}};
     if (!a.json)
-      std::printf("nfp export: %llu rays (%s), %.2f lm in the rays, %.2f lm in the .wlf (%.3f lm of negative or "
-                  "out-of-disk cells dropped)\n  wrote %s (%llu bytes)\n",
+      std::printf("nfp export: %llu rays (%s), %.2f lm in the rays, %.2f lm in the .wlf (%.3f lm in negative or "
+                  "out-of-disk cells, never drawn)\n  wrote %s (%llu bytes)\n",
                   static_cast<unsigned long long>(r.rays), r.tristimulus ? "luminous flux and tristimulus X, Z"
                                                                          : "luminous flux",
                   r.ray_flux_lm, r.wlf_flux_lm, r.dropped_lm, a.tm25.c_str(),

@@ -203,9 +203,11 @@ RayExportSummary ExportRayFile(std::span<const codec::CompressedLightField* cons
                                std::span<const std::string> names, const RayExportOptions& options) {
   options.Validate();
   const RaySampler sampler(patches, names);
-  // Each ray carries the float nearest flux / N; the header's total is
-  // what they sum to.
-  const double ray_flux = static_cast<float>(sampler.flux_lm() / static_cast<double>(options.rays));
+  // The rays carry the .wlf's own flux (the root coefficient's; negative
+  // cells subtract from it, as they do in the codec's flux): each the float
+  // nearest flux / N, the header's total what they sum to.
+  if (!(sampler.wlf_flux_lm() > 0.0)) Fail(names[0], "flux", std::to_string(sampler.wlf_flux_lm()), "the .wlf emits no light");
+  const double ray_flux = static_cast<float>(sampler.wlf_flux_lm() / static_cast<double>(options.rays));
   const double total_flux = ray_flux * static_cast<double>(options.rays);
   Tm25Header h;
   h.creation_method = options.simulated ? 0 : 1;

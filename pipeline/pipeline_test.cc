@@ -259,11 +259,10 @@ TEST_F(Runner, WritesTheRayFileWhenAsked) {
   EXPECT_EQ(h.creation_method, 0);  // simulation: the capture has truth/
   EXPECT_EQ(fs::file_size(out / "opening.ray"), h.ray_offset + 20000 * h.record_bytes());
   EXPECT_EQ(ph["tm25"]["bytes"].get<uint64_t>(), fs::file_size(out / "opening.ray"));
-  // The rays carry the .wlf's flux but for its negative and out-of-disk cells.
-  const double rays = ph["tm25"]["ray_flux_lm"], dropped = ph["tm25"]["dropped_lm"], wlf = ph["wlf_flux_lm"];
+  // The rays carry the .wlf's flux, to float rounding of each ray's share.
+  const double rays = ph["tm25"]["ray_flux_lm"], wlf = ph["wlf_flux_lm"];
   EXPECT_NEAR(h.luminous_flux_lm, rays, 1e-6 * rays);
-  EXPECT_LE(rays - dropped, wlf * (1 + 1e-6));
-  EXPECT_GE(rays + dropped, wlf * (1 - 1e-6));
+  EXPECT_NEAR(rays, wlf, 1e-6 * wlf);
   const json schema = json::parse(ReadFile(fs::path(NFP_SOURCE_DIR) / "docs/report-schema.json", 1 << 20));
   const std::vector<std::string> errors = testing_support::JsonSchemaErrors(schema, r.report);
   EXPECT_TRUE(errors.empty()) << errors.size() << " schema errors, first: " << errors.front();

@@ -114,7 +114,7 @@ def main():
             if n == TABLE_RAYS:
                 notes.append(f"{scene}: TM-25 file of {n} rays, {t['bytes']} bytes ({t['bytes'] / wlf.stat().st_size:.0f} "
                              f"times the .wlf), {t['ray_flux_lm']:.1f} lm in the rays against {t['wlf_flux_lm']:.1f} lm "
-                             f"in the .wlf ({t['dropped_lm']:.3f} lm of negative or out-of-disk cells dropped), "
+                             f"in the .wlf ({t['dropped_lm']:.3f} lm in negative or out-of-disk cells, never drawn), "
                              f"written in {seconds:.1f} s")
         origin, tangent, normal, width, height = patch_geometry(ROOT / f"configs/scenes/{scene}.yaml", PATCHES[scene])
         bitangent = cross(normal, tangent)

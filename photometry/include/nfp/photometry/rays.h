@@ -7,9 +7,10 @@
 // alias table (O(1) a ray); then a point uniform in the cell's (u, v)
 // rectangle and a direction uniform in the part of its (mu_x, mu_y) square
 // inside the direction disk, which is the Haar basis's piecewise-constant
-// radiance. Every ray carries the same flux, the total over N, so their sum
-// is the luminaire's flux. Negative cells (lossy coefficients) carry none,
-// and the summary says how much flux that drops.
+// radiance. Every ray carries the same flux, the .wlf's flux
+// (codec::TotalFlux) over N, so their sum is the luminaire's flux. Negative
+// cells (lossy coefficients) and cells outside the direction disk are never
+// drawn; the summary says how much flux they hold.
 //
 // Rays come in chunks of kRaysPerChunk, chunk c from a generator seeded by
 // (seed, c): the file is the same for a seed whatever the thread count, and
@@ -93,9 +94,9 @@ struct RayExportOptions {
 struct RayExportSummary {
   uint64_t rays = 0;
   uint64_t file_bytes = 0;
-  double ray_flux_lm = 0.0;  // N times each ray's flux (the header's total)
+  double ray_flux_lm = 0.0;  // N times each ray's flux (the header's total): the .wlf's flux
   double wlf_flux_lm = 0.0;
-  double dropped_lm = 0.0;
+  double dropped_lm = 0.0;   // |flux| of the cells never drawn (negative or outside the disk)
   bool tristimulus = false;
 };
 
