@@ -1,6 +1,7 @@
 #include "nfp/pipeline/pipeline.h"
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -17,6 +18,7 @@
 #include "nfp/core/file_io.h"
 #include "nfp/io/npy.h"
 #include "nfp/photometry/export.h"
+#include "nfp/photometry/illuminance.h"
 #include "nfp/photometry/rays.h"
 #include "nfp/pipeline/error_budget.h"
 #include "nfp/pipeline/report.h"
@@ -552,12 +554,63 @@ class Runner {
     return {{"files", files},
             {"tm25", rays},
             {"polar_cd", polar},
+            {"near_far", NearAgainstFarField(fields, names, s.table, ex.frame)},
             {"symmetry", photometry::SymmetryName(s.symmetry.symmetry)},
             {"angles_deg", {config_.export_c_step_deg, config_.export_gamma_step_deg}},
             {"table_flux_lm", s.table_flux_lm},
             {"wlf_flux_lm", s.wlf_flux_lm},
             {"quadrature_estimate_lm", std::abs(s.table_flux_lm - s.fine_table_flux_lm)},
             {"max_candela", s.max_candela}};
+  }
+
+  // Why near-field photometry exists, in the report: illuminance on planes
+  // in front of the luminaire (along its patches' mean normal, facing it; the
+  // nadir if they cancel) at 0.25 to 10 times its
+  // size (the patches' largest side), from the light field and from the
+  // table with the inverse-square law (a point source at the patches'
+  // centre), 16 x 16 receivers over (size + 2 distance)^2 as in
+  // docs/photometry.md. Against each other, not against truth: the tracer's
+  // truth costs minutes (scripts/photometry_table.py measures it).
+  json NearAgainstFarField(const std::vector<const codec::CompressedLightField*>& fields,
+                           const std::vector<std::string>& names, const photometry::IntensityTable& table,
+                           const photometry::PhotometricFrame& frame) const {
+    Eigen::Vector3d centre = Eigen::Vector3d::Zero(), normal = Eigen::Vector3d::Zero();
+    double size = 0.0;
+    for (const auto* f : fields) {
+      centre += f->patch().PointAt(0.5, 0.5) / static_cast<double>(fields.size());
+      normal += f->patch().area_m2() * f->patch().normal;
+      size = std::max({size, f->patch().width_m, f->patch().height_m});
+    }
+    normal = normal.norm() > 1e-9 ? normal.normalized() : frame.nadir;
+    photometry::IlluminanceOptions options;
+    options.threads = config_.threads;
+    const photometry::NearFieldIlluminance near_field(fields, names, options);
+    // Receivers face the luminaire: U x V = -normal.
+    const Eigen::Vector3d v_axis = normal.unitOrthogonal(), u_axis = normal.cross(v_axis);
+    json out = json::array();
+    for (double multiple : {0.25, 0.5, 1.0, 2.0, 5.0, 10.0}) {
+      const double d = multiple * size, side = size + 2 * d;
+      photometry::ReceiverPlane plane;
+      plane.u_axis = u_axis;
+      plane.v_axis = v_axis;
+      plane.origin = centre + d * normal - side / 2 * (u_axis + v_axis);
+      plane.width_m = plane.height_m = side;
+      plane.nx = plane.ny = 16;
+      const std::vector<Eigen::Vector3d> points = plane.Points();
+      const std::vector<double> near = near_field.At(points, plane.normal());
+      double sq = 0.0, diff = 0.0, mean = 0.0;
+      for (size_t i = 0; i < points.size(); ++i) {
+        const double far = photometry::InverseSquareIlluminance(table, frame, centre, points[i], plane.normal());
+        sq += near[i] * near[i];
+        diff += (far - near[i]) * (far - near[i]);
+        mean += near[i] / static_cast<double>(points.size());
+      }
+      out.push_back({{"multiple", multiple},
+                     {"distance_m", d},
+                     {"near_mean_lx", mean},
+                     {"far_relative_rms_difference", sq > 0.0 ? std::sqrt(diff / sq) : 0.0}});
+    }
+    return out;
   }
 
   calibration::Calibration TrueCalibration() const {

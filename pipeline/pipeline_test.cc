@@ -239,7 +239,19 @@ TEST_F(Runner, WritesTheFarFieldTablesWhenAsked) {
     }
   const std::string html = ReadFile(out / "report.html", 64 << 20);
   EXPECT_NE(html.find("id=\"polar\"><h3>Far-field intensity, polar curves"), std::string::npos);
-  EXPECT_EQ(html.find("nan"), std::string::npos);  // every coordinate of the curves is a number
+  const size_t svg = html.find("id=\"polar\"");
+  ASSERT_NE(svg, std::string::npos);
+  const std::string curves = html.substr(svg, html.find("</svg>", svg) - svg);
+  EXPECT_NE(curves.find("<path d=\"M"), std::string::npos);
+  EXPECT_EQ(curves.find("nan"), std::string::npos);  // every coordinate of the curves is a number
+  // The far field's inverse-square law converges on the near field with
+  // distance: its difference at 10x the size is below a fifth of that at
+  // 0.25x (a finite source; measured 1.5 % against 103 % on the stand-in).
+  const json& rows = ph["near_far"];
+  ASSERT_EQ(rows.size(), 6u);
+  const double near_diff = rows[0]["far_relative_rms_difference"], far_diff = rows[5]["far_relative_rms_difference"];
+  EXPECT_LT(far_diff, 0.2 * near_diff) << rows.dump();
+  EXPECT_NE(html.find("far field against near field"), std::string::npos);
 }
 
 // export: tm25 writes the luminaire's ray file beside the .wlf: declared

@@ -394,6 +394,19 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
         << "an IES reader interpolates it; gamma 0 is the nadir (down). A symmetric luminaire's two halves "
         << "mirror each other.</p></div>\n";
     }
+    if (ph.contains("near_far") && !ph["near_far"].empty()) {
+      h << "<p>Illuminance on planes in front of the luminaire (along its normal, 16 x 16 receivers over (size + 2 "
+        << "distance)<sup>2</sup>): from the light field, and the far-field table with the inverse-square law "
+        << "(a point source at the centre), which fails near the luminaire (docs/photometry.md measures both "
+        << "against the tracer).</p>\n<table><tr><th>distance</th><th>mean illuminance, near field</th>"
+        << "<th>far field against near field (relative RMS)</th></tr>\n";
+      for (const json& row : ph["near_far"]) {
+        h << "<tr><td>" << Number(row.value("multiple", 0.0), 3) << "x size (" << Number(row.value("distance_m", 0.0), 3)
+          << " m)</td><td>" << Number(row.value("near_mean_lx", 0.0)) << " lx</td><td>"
+          << Percent(row, "far_relative_rms_difference") << "</td></tr>\n";
+      }
+      h << "</table>\n";
+    }
   }
   h << "<p>To look around the luminaire interactively: <code>nfp view";
   for (const json& p : report["patches"]) h << " " << Html(p["encode"].value("file", ""));
