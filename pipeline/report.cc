@@ -236,9 +236,13 @@ std::string PolarCurvesSvg(const nlohmann::json& polar) {
     << "font-family=\"Helvetica,Arial,sans-serif\" font-size=\"11\">\n<rect width=\"400\" height=\"420\" fill=\"white\"/>\n";
   for (int ring = 1; ring <= 4; ++ring) {
     const double r = kRadius * ring / 4;
+    // Labelled at gamma 175 on the right, clear of the axis labels and of
+    // a downlight's curves.
+    char label[96];
+    std::snprintf(label, sizeof label, "<text x=\"%.1f\" y=\"%.1f\" fill=\"#666\">%.4g cd</text>\n",
+                  kCx + r * std::sin(5 * kPi / 180) + 2, kCy - r * std::cos(5 * kPi / 180), top * ring / 4);
     s << "<circle cx=\"" << kCx << "\" cy=\"" << kCy << "\" r=\"" << r << "\" fill=\"none\" stroke=\"#ccc\"/>\n"
-      << "<text x=\"" << kCx + 3 << "\" y=\"" << kCy - r - 2 << "\" fill=\"#666\">" << Number(top * ring / 4, 3)
-      << " cd</text>\n";
+      << label;
   }
   for (int g = 0; g <= 180; g += 30)
     for (double side : {-1.0, 1.0}) {
