@@ -140,11 +140,28 @@ TEST_F(Cli, ExportAndIlluminanceWriteTheirFilesOrNothing) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("--angles"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(Path("m.ies")));
+  // A TM-25 ray file alone; an absurd ray count is named and nothing is written.
+  r = Nfp("export " + Path("l.wlf") + " --tm25 " + Path("l.ray") + " --rays 5000 --seed 2 --json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json t = nlohmann::json::parse(r.output)["tm25"];
+  EXPECT_EQ(t["rays"].get<int>(), 5000);
+  EXPECT_EQ(fs::file_size(Path("l.ray")), t["bytes"].get<uint64_t>());
+  EXPECT_EQ(ReadFile(Path("l.ray"), 1 << 20).substr(0, 4), "TM25");
+  for (const char* rays : {"0", "2000000000"}) {
+    r = Nfp("export " + Path("l.wlf") + " --tm25 " + Path("n.ray") + " --rays " + rays);
+    EXPECT_EQ(r.status, 1) << rays;
+    EXPECT_NE(r.output.find("--rays"), std::string::npos) << r.output;
+    EXPECT_FALSE(fs::exists(Path("n.ray")));
+  }
+  r = Nfp("export " + Path("l.wlf"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("--ies/--ldt/--tm25"), std::string::npos) << r.output;
 
   r = Nfp("illuminance " + Path("l.wlf") + " --plane -1,-1,1,1,0,0,0,1,0 --size 2.6x2.3 --resolution 8x4 -o " +
-          Path("e.csv") + " --ies " + Path("l.ies") + " --json");
+          Path("e.csv") + " --ies " + Path("l.ies") + " --tm25 " + Path("l.ray") + " --json");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(nlohmann::json::parse(r.output)["receivers"].get<int>(), 32);
+  EXPECT_EQ(nlohmann::json::parse(r.output)["tm25"][0]["rays"].get<int>(), 5000);
   const std::string csv = ReadFile(Path("e.csv"), 1 << 20);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 33);
   r = Nfp("illuminance " + Path("l.wlf") + " --plane 0,0,1,1,0,0,1,0,0 -o " + Path("f.csv"));
