@@ -1,7 +1,6 @@
 #include "nfp/photometry/rays.h"
 
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <ctime>
 #include <random>

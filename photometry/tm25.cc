@@ -1,8 +1,8 @@
 #include "nfp/photometry/tm25.h"
 
+#include <algorithm>
 #include <bit>
 #include <cmath>
-#include <cstring>
 
 #include "fail.h"
 #include "nfp/core/error.h"
