@@ -18,6 +18,7 @@
 #include "nfp/core/file_io.h"
 #include "nfp/io/image.h"
 #include "nfp/io/npy.h"
+#include "nfp/io/yaml.h"
 
 namespace nfp::acquisition {
 namespace {
@@ -114,7 +115,8 @@ std::vector<float> ExposeFrameFloat(const RgbImage& radiance, bool rgb, const Ca
 }
 
 void EmitVector(YAML::Emitter& out, const char* key, const Eigen::Vector3d& v) {
-  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << v.x() << v.y() << v.z()
+  out << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq << io::Shortest{v.x()} << io::Shortest{v.y()}
+      << io::Shortest{v.z()}
       << YAML::EndSeq;
 }
 
@@ -129,11 +131,11 @@ void EmitBoard(YAML::Emitter& out, const RigSpec& rig) {
     out << YAML::Key << "type" << YAML::Value << "charuco";
     out << YAML::Key << "squares_x" << YAML::Value << b.squares_x();
     out << YAML::Key << "squares_y" << YAML::Value << b.squares_y();
-    out << YAML::Key << "marker_length_m" << YAML::Value << b.marker_length_m();
+    out << YAML::Key << "marker_length_m" << YAML::Value << io::Shortest{b.marker_length_m()};
     out << YAML::Key << "dictionary" << YAML::Value << b.dictionary();
   }
-  out << YAML::Key << "square_length_m" << YAML::Value << b.square_length_m();
-  out << YAML::Key << "margin_m" << YAML::Value << b.appearance().margin_m;
+  out << YAML::Key << "square_length_m" << YAML::Value << io::Shortest{b.square_length_m()};
+  out << YAML::Key << "margin_m" << YAML::Value << io::Shortest{b.appearance().margin_m};
   out << YAML::Key << "luminaire_from_board" << YAML::Value << YAML::BeginMap;
   EmitVector(out, "rvec", rig.luminaire_from_board.rvec());
   EmitVector(out, "tvec_m", rig.luminaire_from_board.tvec());
@@ -146,14 +148,14 @@ void EmitPatch(YAML::Emitter& out, const Patch& p) {
   EmitVector(out, "origin_m", p.origin);
   EmitVector(out, "tangent", p.tangent);
   EmitVector(out, "normal", p.normal);
-  out << YAML::Key << "width_m" << YAML::Value << p.width_m;
-  out << YAML::Key << "height_m" << YAML::Value << p.height_m;
+  out << YAML::Key << "width_m" << YAML::Value << io::Shortest{p.width_m};
+  out << YAML::Key << "height_m" << YAML::Value << io::Shortest{p.height_m};
   out << YAML::EndMap;
 }
 
 void EmitFrame(YAML::Emitter& out, const std::string& file, double exposure_s) {
   out << YAML::Flow << YAML::BeginMap << YAML::Key << "file" << YAML::Value << file << YAML::Key << "exposure_s"
-      << YAML::Value << exposure_s << YAML::EndMap;
+      << YAML::Value << io::Shortest{exposure_s} << YAML::EndMap;
 }
 
 }  // namespace
@@ -218,7 +220,6 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
   const int w = camera.width_px, h = camera.height_px;
 
   YAML::Emitter manifest;
-  manifest.SetDoublePrecision(17);
   manifest << YAML::BeginMap;
   manifest << YAML::Key << "format" << YAML::Value << "nearfield-capture";
   manifest << YAML::Key << "format_version" << YAML::Value << kCaptureFormatVersion;
@@ -226,7 +227,7 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
   manifest << YAML::Key << "rig" << YAML::Value << YAML::BeginMap;
   manifest << YAML::Key << "name" << YAML::Value << rig.name;
   manifest << YAML::Key << "type" << YAML::Value << "two_axis_gantry";
-  manifest << YAML::Key << "arm_length_m" << YAML::Value << rig.gantry.arm_length_m;
+  manifest << YAML::Key << "arm_length_m" << YAML::Value << io::Shortest{rig.gantry.arm_length_m};
   EmitVector(manifest, "center_in_luminaire_m", rig.gantry.center_in_luminaire_m);
   manifest << YAML::EndMap;
   manifest << YAML::Key << "camera" << YAML::Value << YAML::BeginMap;
@@ -300,8 +301,8 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
 
     manifest << YAML::BeginMap;
     manifest << YAML::Key << "index" << YAML::Value << i;
-    manifest << YAML::Key << "latitude_deg" << YAML::Value << real.angles[i].latitude_deg;
-    manifest << YAML::Key << "longitude_deg" << YAML::Value << real.angles[i].longitude_deg;
+    manifest << YAML::Key << "latitude_deg" << YAML::Value << io::Shortest{real.angles[i].latitude_deg};
+    manifest << YAML::Key << "longitude_deg" << YAML::Value << io::Shortest{real.angles[i].longitude_deg};
     manifest << YAML::Key << "target" << YAML::Value;
     EmitFrame(manifest, dir + "/target.png", rig.exposures.target_s);
     manifest << YAML::Key << "luminance" << YAML::Value << YAML::BeginSeq;
@@ -360,11 +361,11 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
       truth_yaml << YAML::BeginMap << YAML::Key << "name" << YAML::Value << name << YAML::Key << "grid"
                  << YAML::Value << options.truth_grid.ToString() << YAML::Key << "first_samples" << YAML::Value
                  << truth.first_samples << YAML::Key << "max_samples" << YAML::Value << truth.max_samples
-                 << YAML::Key << "target_relative_noise" << YAML::Value << truth.target_relative_noise
+                 << YAML::Key << "target_relative_noise" << YAML::Value << io::Shortest{truth.target_relative_noise}
                  << YAML::Key << "samples" << YAML::Value << s.samples << YAML::Key << "cells_refined"
                  << YAML::Value << s.cells_refined << YAML::Key << "cells_at_max" << YAML::Value << s.cells_at_max
-                 << YAML::Key << "seconds" << YAML::Value << s.seconds << YAML::Key << "noise_relative_rms"
-                 << YAML::Value << s.noise_relative_rms << YAML::EndMap;
+                 << YAML::Key << "seconds" << YAML::Value << io::Shortest{s.seconds} << YAML::Key << "noise_relative_rms"
+                 << YAML::Value << io::Shortest{s.noise_relative_rms} << YAML::EndMap;
       summary.truth_noise_relative_rms = std::max(summary.truth_noise_relative_rms, s.noise_relative_rms);
       summary.truth_seconds += s.seconds;
       rays += s.rays;

@@ -97,6 +97,35 @@ TEST_F(Capture, WritesTheLayoutAndAManifestThatDescribesIt) {
   EXPECT_EQ(entries, 1);
 }
 
+// Every number scalar of `node` (recursively) that is not an integer.
+void CollectReals(const YAML::Node& node, std::vector<std::string>& out) {
+  if (node.IsScalar()) {
+    const std::string& s = node.Scalar();
+    double x = 0;
+    if (s.find_first_of(".e") != std::string::npos && YAML::convert<double>::decode(node, x)) out.push_back(s);
+  } else if (node.IsSequence()) {
+    for (const YAML::Node& item : node) CollectReals(item, out);
+  } else if (node.IsMap()) {
+    for (auto it = node.begin(); it != node.end(); ++it) CollectReals(it->second, out);
+  }
+}
+
+// capture.yaml is read by people: numbers in their shortest exact form
+// (0.025, not 0.025000000000000001), and each still reads back exactly.
+TEST_F(Capture, ManifestNumbersAreInTheirShortestExactForm) {
+  const fs::path out = dir_ / "cap";
+  options_.write_truth_light_field = false;
+  Simulate(SmallRig(dir_, true), out);
+  const std::string text = ReadFile(out / "capture.yaml", 1 << 20);
+  std::vector<std::string> reals;
+  CollectReals(YAML::Load(text), reals);
+  ASSERT_GT(reals.size(), 20u);  // lengths, angles, exposures, sensor, lens
+  for (const std::string& s : reals) EXPECT_EQ(io::YamlNumber(std::stod(s)), s);
+  EXPECT_NE(text.find("square_length_m: 0.05\n"), std::string::npos) << text;
+  // The manifest written that way reads back to the same capture.
+  EXPECT_EQ(ReadCaptureManifest(out).board.square_length_m(), 0.05);
+}
+
 TEST_F(Capture, SameSeedSameBytes) {
   const fs::path rig = SmallRig(dir_, false);
   options_.write_truth_light_field = false;

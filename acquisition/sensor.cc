@@ -77,7 +77,7 @@ void Expose(std::span<const float> radiance, int width, int height, const Camera
 }
 
 void EmitDouble(YAML::Emitter& out, const char* key, double value) {
-  out << YAML::Key << key << YAML::Value << YAML::DoublePrecision(17) << value;
+  out << YAML::Key << key << YAML::Value << io::Shortest{value};
 }
 
 }  // namespace
@@ -221,7 +221,7 @@ void EmitCameraIntrinsics(YAML::Emitter& out, const CameraIntrinsics& camera) {
   EmitDouble(out, "cx", camera.cx);
   EmitDouble(out, "cy", camera.cy);
   out << YAML::Key << "distortion" << YAML::Value << YAML::Flow << YAML::BeginSeq;
-  for (double d : camera.distortion) out << YAML::DoublePrecision(17) << d;
+  for (double d : camera.distortion) out << io::Shortest{d};
   out << YAML::EndSeq;
 }
 

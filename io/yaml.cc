@@ -1,6 +1,6 @@
-#include <charconv>
 #include "nfp/io/yaml.h"
 
+#include <charconv>
 #include <cmath>
 
 #include "nfp/core/error.h"
@@ -266,6 +266,8 @@ std::string YamlNumber(double x) {
   if (e != std::string::npos && text.find('.') == std::string::npos) text.insert(e, ".0");
   return text;
 }
+
+YAML::Emitter& operator<<(YAML::Emitter& out, Shortest x) { return out << YamlNumber(x.value); }
 
 std::string YamlMatrix(int rows, int cols, const double* data) {
   std::string out = "{rows: " + std::to_string(rows) + ", cols: " + std::to_string(cols) + ", dt: d, data: [";

@@ -2,6 +2,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cstdio>
+#include <string>
+#include <vector>
+
 #include "nfp/core/error.h"
 
 namespace nfp::io {
@@ -15,6 +20,37 @@ ErrorInfo ErrorOf(const std::function<void()>& f) {
   }
   ADD_FAILURE() << "no error";
   return {};
+}
+
+// Numbers written for people: the shortest text that reads back as the same
+// double (the truth here is the round trip and the digit count, not a copy of
+// std::to_chars's output).
+TEST(YamlNumber, EmitterWritesTheShortestFormThatReadsBackExactly) {
+  const std::vector<double> values{0.05, 0.025, 1e-5, 0.1 + 0.2, -3.0, 1.0 / 3.0, 6.02214076e23, 5e-324, 0.0};
+  YAML::Emitter out;
+  out << YAML::Flow << YAML::BeginSeq;
+  for (double x : values) out << Shortest{x};
+  out << YAML::EndSeq;
+  const YAML::Node read = YAML::Load(out.c_str());
+  ASSERT_EQ(read.size(), values.size());
+  for (size_t i = 0; i < values.size(); ++i) {
+    const std::string text = read[i].Scalar();
+    EXPECT_EQ(read[i].as<double>(), values[i]) << text;  // exact, bit for bit
+    // Shortest: one significant digit fewer would not read back.
+    std::string digits;
+    for (char c : text.substr(0, text.find('e'))) {
+      if (c >= '0' && c <= '9') digits += c;
+    }
+    digits.erase(0, std::min(digits.find_first_not_of('0'), digits.size()));
+    while (!digits.empty() && digits.back() == '0') digits.pop_back();
+    if (digits.size() > 1) {
+      char shorter[400];
+      std::snprintf(shorter, sizeof shorter, "%.*g", static_cast<int>(digits.size()) - 1, values[i]);
+      EXPECT_NE(std::stod(shorter), values[i]) << text << " is not the shortest form";
+    }
+  }
+  EXPECT_EQ(read[0].Scalar(), "0.05");  // the case: not 0.050000000000000003
+  EXPECT_EQ(read[3].Scalar(), "0.30000000000000004");
 }
 
 TEST(YamlMap, ReadsTypedValuesAndNestedMaps) {

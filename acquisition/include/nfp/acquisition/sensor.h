@@ -116,8 +116,8 @@ CameraIntrinsics ParseCameraIntrinsics(const io::YamlMap& m);
 SensorModel ParseSensorModel(const io::YamlMap& m);
 
 // Writes the keys ParseCameraIntrinsics / ParseSensorModel read, as entries of
-// the mapping `out` is in (the caller opens and closes the map), doubles with
-// 17 significant digits so a round trip is exact. Distortion is written with
+// the mapping `out` is in (the caller opens and closes the map), doubles in
+// their shortest form that reads back exactly (io::Shortest). Distortion is written with
 // all 12 coefficients.
 void EmitCameraIntrinsics(YAML::Emitter& out, const CameraIntrinsics& camera);
 void EmitSensorModel(YAML::Emitter& out, const SensorModel& sensor);

@@ -81,6 +81,12 @@ class YamlMap {
 // Shortest text that reads back as the same double; an exponent form gets a
 // ".0" so YAML 1.1 readers (PyYAML) read a number, not a string. x must be finite.
 std::string YamlNumber(double x);
+// A double that a YAML::Emitter writes as YamlNumber does (`out << Shortest{x}`),
+// a plain scalar: 0.05, not the 0.050000000000000003 that 17 digits give.
+struct Shortest {
+  double value;
+};
+YAML::Emitter& operator<<(YAML::Emitter& out, Shortest x);
 // A row-major matrix as cv::FileStorage reads it without a tag (plain YAML
 // readers read it too): "{rows: R, cols: C, dt: d, data: [...]}".
 std::string YamlMatrix(int rows, int cols, const double* data);
