@@ -1,6 +1,7 @@
 #include "nfp/acquisition/capture_manifest.h"
 
 #include <cmath>
+#include <functional>
 #include <set>
 
 #include "nfp/acquisition/capture.h"
@@ -73,7 +74,9 @@ const Patch& CaptureManifest::FindPatch(const std::string& name) const {
                .rule = "no patch of that name (the capture has: " + names + ")"});
 }
 
-CaptureManifest ReadCaptureManifest(const fs::path& capture_dir) {
+CaptureManifest ReadCaptureManifest(const fs::path& capture_dir) { return ReadCaptureManifest(capture_dir, nullptr); }
+
+CaptureManifest ReadCaptureManifest(const fs::path& capture_dir, std::vector<Error>* problems) {
   if (!fs::is_directory(capture_dir)) {
     throw Error({.file = capture_dir.string(), .rule = "is not a capture directory (no such directory)"});
   }
@@ -81,76 +84,128 @@ CaptureManifest ReadCaptureManifest(const fs::path& capture_dir) {
   if (!fs::is_regular_file(file)) throw Error({.file = file.string(), .rule = "missing: not a capture directory"});
   const io::YamlMap top = io::YamlMap::LoadFile(file);
 
+  // Each section (and each list entry) is read on its own: without a problem
+  // list the first error is thrown; with one it is recorded and reading goes
+  // on with the next, so a check lists one problem per section at once.
+  auto section = [problems](const std::function<void()>& read) {
+    if (!problems) return read();
+    try {
+      read();
+    } catch (const Error& e) {
+      problems->push_back(e);
+    }
+  };
+
   CaptureManifest c;
   c.directory = fs::absolute(capture_dir);
-  if (top.String("format") != "nearfield-capture") top.Fail("format", "must be 'nearfield-capture'");
+  section([&] {
+    if (top.String("format") != "nearfield-capture") top.Fail("format", "must be 'nearfield-capture'");
+  });
+  // A newer file is refused as a whole: its keys may mean what this build cannot know.
   c.format_version = top.Integer("format_version", 1, 1000);
   if (c.format_version != kCaptureFormatVersion) {
-    top.Fail("format_version", "this build reads version " + std::to_string(kCaptureFormatVersion));
+    top.Fail("format_version", "this build reads version " + std::to_string(kCaptureFormatVersion) +
+                                   (c.format_version > kCaptureFormatVersion ? ": a newer nfp wrote it, use that one"
+                                                                             : ""));
   }
-  c.simulated = top.Bool("simulated", false);
+  section([&] { c.simulated = top.Bool("simulated", false); });
 
-  const io::YamlMap rig = top.Map("rig");
-  c.rig_name = rig.String("name", "");
-  c.rig_type = rig.Choice("type", {"two_axis_gantry"});
-  c.gantry.arm_length_m = rig.Number("arm_length_m", 1e-3, kMaxLength_m);
-  c.gantry.center_in_luminaire_m = rig.Vector3("center_in_luminaire_m");
-  if (c.gantry.center_in_luminaire_m.cwiseAbs().maxCoeff() > kMaxLength_m) {
-    rig.Fail("center_in_luminaire_m", "must be within 1 km");
-  }
-
-  c.nominal_camera = ParseCameraIntrinsics(top.Map("camera"));
-
-  const io::YamlMap sensor = top.Map("sensor");
-  c.sensor = ParseSensorModel(sensor);
-  c.png_sample_shift = sensor.Integer("png_sample_shift", 0, 8);
-  if (c.png_sample_shift != 16 - c.sensor.bit_depth) {
-    sensor.Fail("png_sample_shift", "must be 16 - bit_depth = " + std::to_string(16 - c.sensor.bit_depth));
-  }
-  const std::vector<std::string> mono{"Y"}, rgb{"R", "G", "B"};
-  c.channels = sensor.Strings("channels");
-  if (c.channels != mono && c.channels != rgb) sensor.Fail("channels", "must be [Y] or [R, G, B]");
-  const std::string frames = sensor.Choice("luminance_frames", {"png16_dn", "exr_float_dn"});
-  c.luminance_format = frames == "png16_dn" ? PixelFormat::kPng16 : PixelFormat::kExrFloat;
-
-  const io::YamlMap board = top.Map("board");
-  c.board = ParseBoard(board);
-  c.luminaire_from_board = ParsePose(board.Map("luminaire_from_board"));
-
-  for (const io::YamlMap& p : top.MapList("patches")) {
-    Patch patch = ReadManifestPatch(p);
-    for (const Patch& q : c.patches) {
-      if (q.name == patch.name) p.Fail("name", "duplicate patch name '" + patch.name + "'");
+  section([&] {
+    const io::YamlMap rig = top.Map("rig");
+    c.rig_name = rig.String("name", "");
+    c.rig_type = rig.Choice("type", {"two_axis_gantry"});
+    c.gantry.arm_length_m = rig.Number("arm_length_m", 1e-3, kMaxLength_m);
+    c.gantry.center_in_luminaire_m = rig.Vector3("center_in_luminaire_m");
+    if (c.gantry.center_in_luminaire_m.cwiseAbs().maxCoeff() > kMaxLength_m) {
+      rig.Fail("center_in_luminaire_m", "must be within 1 km");
     }
-    c.patches.push_back(std::move(patch));
+    rig.CheckAllKeysUsed();
+  });
+
+  section([&] {
+    const io::YamlMap camera = top.Map("camera");
+    c.nominal_camera = ParseCameraIntrinsics(camera);
+    camera.CheckAllKeysUsed();
+  });
+
+  section([&] {
+    const io::YamlMap sensor = top.Map("sensor");
+    c.sensor = ParseSensorModel(sensor);
+    c.png_sample_shift = sensor.Integer("png_sample_shift", 0, 8);
+    if (c.png_sample_shift != 16 - c.sensor.bit_depth) {
+      sensor.Fail("png_sample_shift", "must be 16 - bit_depth = " + std::to_string(16 - c.sensor.bit_depth));
+    }
+    const std::vector<std::string> mono{"Y"}, rgb{"R", "G", "B"};
+    c.channels = sensor.Strings("channels");
+    if (c.channels != mono && c.channels != rgb) sensor.Fail("channels", "must be [Y] or [R, G, B]");
+    const std::string frames = sensor.Choice("luminance_frames", {"png16_dn", "exr_float_dn"});
+    c.luminance_format = frames == "png16_dn" ? PixelFormat::kPng16 : PixelFormat::kExrFloat;
+    sensor.CheckAllKeysUsed();
+  });
+
+  section([&] {
+    const io::YamlMap board = top.Map("board");
+    c.board = ParseBoard(board);
+    c.luminaire_from_board = ParsePose(board.Map("luminaire_from_board"));
+    board.CheckAllKeysUsed();
+  });
+
+  std::vector<io::YamlMap> patches;
+  section([&] {
+    patches = top.MapList("patches");
+    if (patches.empty()) top.Fail("patches", "a capture needs at least one reference patch");
+  });
+  for (const io::YamlMap& p : patches) {
+    section([&] {
+      Patch patch = ReadManifestPatch(p);
+      for (const Patch& q : c.patches) {
+        if (q.name == patch.name) p.Fail("name", "duplicate patch name '" + patch.name + "'");
+      }
+      c.patches.push_back(std::move(patch));
+    });
   }
-  if (c.patches.empty()) top.Fail("patches", "a capture needs at least one reference patch");
 
-  for (const io::YamlMap& f : top.MapList("intrinsics")) c.intrinsics.push_back(ReadFrame(f, c.directory));
+  std::vector<io::YamlMap> intrinsics;
+  section([&] { intrinsics = top.MapList("intrinsics"); });
+  for (const io::YamlMap& f : intrinsics) section([&] { c.intrinsics.push_back(ReadFrame(f, c.directory)); });
 
-  const std::vector<io::YamlMap> positions = top.MapList("positions");
-  if (positions.empty()) top.Fail("positions", "a capture needs at least one gantry position");
-  if (positions.size() > kMaxPositions) top.Fail("positions", "more than 100000 positions");
+  std::vector<io::YamlMap> positions;
+  section([&] {
+    positions = top.MapList("positions");
+    if (positions.empty()) top.Fail("positions", "a capture needs at least one gantry position");
+    if (positions.size() > kMaxPositions) top.Fail("positions", "more than 100000 positions");
+  });
+  if (positions.size() > kMaxPositions) positions.clear();
   std::set<int> indices;
   for (const io::YamlMap& p : positions) {
+    const size_t problems_before = problems ? problems->size() : 0;
     CapturePosition pos;
-    pos.index = p.Integer("index", 0, kMaxPositions - 1);
-    if (!indices.insert(pos.index).second) p.Fail("index", "duplicate position index");
-    pos.nominal_angles.latitude_deg = p.Number("latitude_deg", -90, 90);
-    pos.nominal_angles.longitude_deg = p.Number("longitude_deg", -360, 720);
-    pos.target = ReadFrame(p.Map("target"), c.directory);
-    for (const io::YamlMap& f : p.MapList("luminance")) pos.luminance.push_back(ReadFrame(f, c.directory));
-    if (pos.luminance.empty()) p.Fail("luminance", "needs at least one lamp-on frame");
-    if (pos.luminance.size() > kMaxFramesPerPosition) p.Fail("luminance", "more than 32 frames");
-    for (size_t e = 1; e < pos.luminance.size(); ++e) {
-      if (!(pos.luminance[e].exposure_s > pos.luminance[e - 1].exposure_s)) {
-        p.Fail("luminance", "exposures must be strictly ascending (a bracket)");
+    section([&] {
+      pos.index = p.Integer("index", 0, kMaxPositions - 1);
+      if (!indices.insert(pos.index).second) p.Fail("index", "duplicate position index");
+      pos.nominal_angles.latitude_deg = p.Number("latitude_deg", -90, 90);
+      pos.nominal_angles.longitude_deg = p.Number("longitude_deg", -360, 720);
+    });
+    section([&] { pos.target = ReadFrame(p.Map("target"), c.directory); });
+    std::vector<io::YamlMap> luminance;
+    section([&] {
+      luminance = p.MapList("luminance");
+      if (luminance.empty()) p.Fail("luminance", "needs at least one lamp-on frame");
+      if (luminance.size() > kMaxFramesPerPosition) p.Fail("luminance", "more than 32 frames");
+    });
+    if (luminance.size() > kMaxFramesPerPosition) luminance.clear();
+    for (const io::YamlMap& f : luminance) section([&] { pos.luminance.push_back(ReadFrame(f, c.directory)); });
+    section([&] {
+      for (size_t e = 1; e < pos.luminance.size(); ++e) {
+        if (!(pos.luminance[e].exposure_s > pos.luminance[e - 1].exposure_s)) {
+          p.Fail("luminance", "exposures must be strictly ascending (a bracket)");
+        }
       }
-    }
-    p.CheckAllKeysUsed();
-    c.positions.push_back(std::move(pos));
+      p.CheckOwnKeysUsed();
+    });
+    if (!problems || problems->size() == problems_before) c.positions.push_back(std::move(pos));
   }
-  top.CheckAllKeysUsed();
+  section([&] { top.CheckOwnKeysUsed(); });
   return c;
 }
 

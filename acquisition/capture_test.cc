@@ -232,6 +232,38 @@ TEST_F(Capture, ManifestErrorsNameTheLineAndField) {
   EXPECT_THROW(ReadCaptureManifest(dir_ / "nothing"), Error);
 }
 
+// nfp check's reading: every broken section and entry at once, each with the
+// field and line the strict reader would name for it alone.
+TEST_F(Capture, ManifestProblemsAreListedAllAtOnce) {
+  options_.write_truth_light_field = false;
+  const fs::path out = dir_ / "cap";
+  Simulate(SmallRig(dir_, false), out);
+  const std::string good = ReadFile(out / "capture.yaml", 1 << 20);
+  std::vector<Error> none;
+  ReadCaptureManifest(out, &none);
+  EXPECT_TRUE(none.empty()) << none.front().what();
+
+  std::string bad = Replace(good, "arm_length_m: 1", "arm_length_m: -1");
+  bad = Replace(bad, "png_sample_shift: 4", "png_sample_shift: 3");
+  bad = Replace(bad, "positions/0001/target.png", "positions/0001/missing.png");
+  bad = Replace(bad, "positions/0002/luminance_0.png", "../outside.png");
+  bad = Replace(bad, "simulated: true", "simulated: true\nsimulatd: true");
+  WriteFileAtomic(out / "capture.yaml", bad);
+  std::vector<Error> problems;
+  const CaptureManifest partial = ReadCaptureManifest(out, &problems);
+  std::vector<std::string> fields;
+  for (const Error& e : problems) {
+    fields.push_back(e.info().field);
+    EXPECT_GT(e.info().line, 0) << e.what();
+    EXPECT_NE(std::string(e.what()).find("capture.yaml"), std::string::npos) << e.what();
+  }
+  const std::vector<std::string> expected{"rig.arm_length_m", "sensor.png_sample_shift", "positions[1].target.file",
+                                          "positions[2].luminance[0].file", "simulatd"};
+  EXPECT_EQ(fields, expected);
+  EXPECT_EQ(partial.positions.size(), 1u);  // the two broken positions are left out
+  EXPECT_THROW(ReadCaptureManifest(out), Error);  // and the strict reader refuses the file
+}
+
 TEST_F(Capture, RefusesToOverwriteACapture) {
   const fs::path rig = SmallRig(dir_, false);
   options_.write_truth_light_field = false;

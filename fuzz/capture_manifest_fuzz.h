@@ -16,6 +16,7 @@
 #include <stdexcept>
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "nfp/acquisition/capture_manifest.h"
 #include "nfp/core/error.h"
@@ -51,8 +52,9 @@ inline void MakeFuzzCaptureDir(const std::filesystem::path& dir) {
 
 // Writes `text` as `dir`/capture.yaml (dir made by MakeFuzzCaptureDir) and
 // reads it. Returns false if the reader threw nfp::Error (bad input, the
-// expected outcome), true if it parsed. Throws std::logic_error if what parsed
-// breaks the reader's promises: a frame outside `dir` or missing, a position
+// expected outcome), true if it parsed. Throws std::logic_error if the
+// collecting reader (nfp check's) and the strict one disagree on whether the
+// file is acceptable, or if what parsed breaks the reader's promises: a frame outside `dir` or missing, a position
 // without a pose, a patch FindPatch does not find. Anything else the reader
 // throws propagates (a bug).
 inline bool FuzzCaptureManifest(const std::filesystem::path& dir, std::string_view text) {
@@ -61,12 +63,22 @@ inline bool FuzzCaptureManifest(const std::filesystem::path& dir, std::string_vi
     out.write(text.data(), static_cast<std::streamsize>(text.size()));
     if (!out) throw std::runtime_error("cannot write " + (dir / "capture.yaml").string());
   }
+  // nfp check's reader (every problem) must accept exactly what the strict one does.
+  std::vector<Error> problems;
+  bool listed_none = false;
+  try {
+    acquisition::ReadCaptureManifest(dir, &problems);
+    listed_none = problems.empty();
+  } catch (const Error&) {
+  }
   acquisition::CaptureManifest m;
   try {
     m = acquisition::ReadCaptureManifest(dir);
-  } catch (const Error&) {
+  } catch (const Error& e) {
+    if (listed_none) throw std::logic_error("the check found no problem but the reader threw: " + std::string(e.what()));
     return false;
   }
+  if (!listed_none) throw std::logic_error("the reader accepted what the check found problems in");
   const std::filesystem::path root = std::filesystem::absolute(dir);
   auto check = [&](const acquisition::CaptureFrame& f) {
     auto p = f.path.begin();

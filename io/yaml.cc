@@ -236,7 +236,10 @@ std::vector<YamlMap> YamlMap::MapList(const std::string& key) const {
   return out;
 }
 
-void YamlMap::CheckAllKeysUsed() const {
+void YamlMap::CheckAllKeysUsed() const { CheckKeysUsed(true); }
+void YamlMap::CheckOwnKeysUsed() const { CheckKeysUsed(false); }
+
+void YamlMap::CheckKeysUsed(bool recursive) const {
   std::set<std::string> seen;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     // yaml-cpp takes any node as a key ("? [a, b]") and keeps duplicates, of
@@ -246,11 +249,12 @@ void YamlMap::CheckAllKeysUsed() const {
     if (!seen.insert(key).second) FailAt(it->first, key, "", "duplicate key");
     const std::string full = FieldPath(key);
     if (!state_->used.count(full)) FailAt(it->first, key, "", "unknown key");
+    if (!recursive) continue;
     if (it->second.IsMap()) {
-      YamlMap(it->second, state_, full).CheckAllKeysUsed();
+      YamlMap(it->second, state_, full).CheckKeysUsed(true);
     } else if (it->second.IsSequence()) {
       for (size_t i = 0; i < it->second.size(); ++i) {
-        if (it->second[i].IsMap()) YamlMap(it->second[i], state_, full + "[" + std::to_string(i) + "]").CheckAllKeysUsed();
+        if (it->second[i].IsMap()) YamlMap(it->second[i], state_, full + "[" + std::to_string(i) + "]").CheckKeysUsed(true);
       }
     }
   }

@@ -18,6 +18,7 @@
 #include "nfp/acquisition/camera.h"
 #include "nfp/acquisition/gantry.h"
 #include "nfp/acquisition/sensor.h"
+#include "nfp/core/error.h"
 #include "nfp/core/patch.h"
 
 namespace nfp::acquisition {
@@ -65,5 +66,12 @@ struct CaptureManifest {
 // Reads and validates `capture_dir`/capture.yaml (see the header comment).
 // Throws nfp::Error if the directory or manifest is missing or invalid.
 CaptureManifest ReadCaptureManifest(const std::filesystem::path& capture_dir);
+// The same, for `nfp check`: each section's and each list entry's first
+// problem is appended to `problems` and reading goes on, so one run lists
+// them all. Still throws for what stops reading altogether: no directory, no
+// capture.yaml, a YAML syntax error, a format_version this build does not
+// read. With problems, the manifest returned is incomplete (entries with a
+// problem are left out) and must not be processed.
+CaptureManifest ReadCaptureManifest(const std::filesystem::path& capture_dir, std::vector<Error>* problems);
 
 }  // namespace nfp::acquisition

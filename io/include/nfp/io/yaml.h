@@ -56,6 +56,9 @@ class YamlMap {
 
   // Throws nfp::Error naming the first key that was never read.
   void CheckAllKeysUsed() const;
+  // The same for this mapping's own keys only, not those of the mappings in
+  // it (a reader that checks each nested section itself).
+  void CheckOwnKeysUsed() const;
   // Throws nfp::Error about `key` (or this map, when empty) with `rule`.
   [[noreturn]] void Fail(const std::string& key, const std::string& rule) const;
 
@@ -70,6 +73,7 @@ class YamlMap {
   YamlMap(YAML::Node node, std::shared_ptr<State> state, std::string path);
   YAML::Node Get(const std::string& key) const;  // required, marks it used
   std::string FieldPath(const std::string& key) const;
+  void CheckKeysUsed(bool recursive) const;
   [[noreturn]] void FailAt(const YAML::Node& node, const std::string& key, const std::string& value,
                            const std::string& rule) const;
 
