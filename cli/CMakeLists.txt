@@ -2,6 +2,7 @@ add_executable(nfp
   main.cc
   calibrate_command.cc
   capture_args.cc
+  check_command.cc
   codec_commands.cc
   data_command.cc
   data_lookup.cc

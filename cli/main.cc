@@ -18,6 +18,8 @@ struct Command {
 constexpr Command kCommands[] = {
     {"calibrate", "Calibrate the camera and gantry poses from a capture (or a folder of board photos)",
      nfp::cli::SetupCalibrate},
+    {"check", "Validate a capture directory: every problem at once, exit 0 only when nfp process would accept it",
+     nfp::cli::SetupCheck},
     {"data", "Say where the presets, scenes and rigs are found, and list them by name", nfp::cli::SetupData},
     {"demo", "The whole job: simulate the default rig and the lamp, process it, write the .wlf and the report", nfp::cli::SetupDemo},
     {"export", "Far-field intensity from .wlf files as IES LM-63 and EULUMDAT tables", nfp::cli::SetupExport},

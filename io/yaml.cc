@@ -2,6 +2,7 @@
 
 #include <charconv>
 #include <cmath>
+#include <limits>
 
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
@@ -57,6 +58,16 @@ bool IsUtf8(const std::string& s) {
     i += static_cast<size_t>(extra) + 1;
   }
   return true;
+}
+
+// What a value out of [lo, hi] should be, in the numbers' shortest form; an
+// unbounded side (the type's limit) is left out.
+std::string RangeRule(double lo, double hi) {
+  const bool low = lo > -std::numeric_limits<double>::max() && lo != std::numeric_limits<int>::min();
+  const bool high = hi < std::numeric_limits<double>::max() && hi != std::numeric_limits<int>::max();
+  if (low && high) return "must be in [" + YamlNumber(lo) + ", " + YamlNumber(hi) + "]";
+  if (low) return "must be at least " + YamlNumber(lo);
+  return "must be at most " + YamlNumber(hi);
 }
 
 }  // namespace
@@ -123,9 +134,7 @@ double YamlMap::Number(const std::string& key, double lo, double hi) const {
     FailAt(node, key, node.IsScalar() ? node.Scalar() : "", "must be a number");
   }
   if (!std::isfinite(x)) FailAt(node, key, node.Scalar(), "must be finite");
-  if (x < lo || x > hi) {
-    FailAt(node, key, node.Scalar(), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  }
+  if (x < lo || x > hi) FailAt(node, key, node.Scalar(), RangeRule(lo, hi));
   return x;
 }
 
@@ -135,9 +144,7 @@ int YamlMap::Integer(const std::string& key, int lo, int hi) const {
   if (!node.IsScalar() || !YAML::convert<long long>::decode(node, x)) {
     FailAt(node, key, node.IsScalar() ? node.Scalar() : "", "must be a whole number");
   }
-  if (x < lo || x > hi) {
-    FailAt(node, key, node.Scalar(), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  }
+  if (x < lo || x > hi) FailAt(node, key, node.Scalar(), RangeRule(lo, hi));
   return static_cast<int>(x);
 }
 

@@ -223,6 +223,59 @@ TEST_F(Cli, ResampleWritesTheLightFieldItsVarianceAndCoverage) {
   EXPECT_NE(missing.output.find("none.yaml"), std::string::npos) << missing.output;
 }
 
+// The smallest pipeline configuration that runs every stage.
+constexpr const char* kTinyConfig =
+    "format_version: 1\nname: tiny\ngrid: {u: 4, v: 4, kappa: 4, lambda: 4}\n"
+    "calibrate: {lens: k1k2, rig: free_poses, holdout_folds: 2}\n"
+    "resample: {method: nearest, subsamples: 1, calibration_draws: 0}\n"
+    "report: {rate_distortion: [0.05, 0.2], held_out_positions: 0, view_size_px: 16}\n";
+
+// nfp check lists every problem of a capture at once and passes only what
+// nfp process accepts: a good capture passes; a manifest with three faults
+// gets three lines (file:line:column, field, the rule saying what is right);
+// a frame that is not an image fails the check and processing alike.
+TEST_F(Cli, CheckListsEveryProblemAndAgreesWithProcess) {
+  std::string rig = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
+  rig = test_support::Replace(rig, "count: 80", "count: 3");
+  rig = test_support::Replace(rig, "views: 12", "views: 6");  // enough for a usable calibration
+  rig = test_support::ShrinkDefaultCamera(rig, 2);
+  rig = test_support::Replace(rig, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004, 0.032]");
+  WriteFileAtomic(Path("rig.yaml"), rig);
+  ASSERT_EQ(Nfp("simulate --rig " + Path("rig.yaml") + " --scene lamp --no-truth --luminance-subsamples 1 -o " +
+                Path("cap")).status,
+            0);
+  Result r = Nfp("check " + Path("cap"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("ok"), std::string::npos) << r.output;
+
+  const std::string good = ReadFile(Path("cap/capture.yaml"), 1 << 20);
+  std::string bad = test_support::Replace(good, "bit_depth: 12", "bit_depth: 20");
+  bad = test_support::Replace(bad, "positions/0001/luminance_1.png", "positions/0001/luminance_7.png");
+  bad = test_support::Replace(bad, "longitude_deg: 0\n", "longitude_deg: 0\n    roll_deg: 3\n");
+  WriteFileAtomic(Path("cap/capture.yaml"), bad);
+  r = Nfp("check " + Path("cap"));
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("3 problems"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("sensor.bit_depth = 20: must be in [8, 16]"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("positions[1].luminance[1].file: no such file"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find(".roll_deg: unknown key"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("capture.yaml:"), std::string::npos) << r.output;
+
+  // The manifest is fine again; one frame is not an image.
+  WriteFileAtomic(Path("cap/capture.yaml"), good);
+  WriteFileAtomic(Path("cap/positions/0002/luminance_0.png"), std::string("not a PNG"));
+  r = Nfp("check " + Path("cap"));
+  EXPECT_EQ(r.status, 1) << r.output;
+  EXPECT_NE(r.output.find("1 problem"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("positions/0002/luminance_0.png"), std::string::npos) << r.output;
+  WriteFileAtomic(Path("tiny.yaml"), kTinyConfig);
+  r = Nfp("process " + Path("cap") + " -c " + Path("tiny.yaml") + " -o " + Path("out") + " -q --threads 1",
+          Path("process.stderr"));
+  EXPECT_EQ(r.status, 1) << r.output;
+  const std::string err = ReadFile(Path("process.stderr"), 1 << 20);
+  EXPECT_NE(err.find("positions/0002/luminance_0.png"), std::string::npos) << err;
+}
+
 // -q means quiet: no log lines and no progress bars on stderr (which is not a
 // terminal here, so a bar would be a line every 10 %), the summary still on
 // stdout. Without -q the same run does write bars, so the test can fail.
@@ -236,12 +289,7 @@ TEST_F(Cli, ProcessQuietWritesNothingOnStderr) {
   ASSERT_EQ(Nfp("simulate --rig " + Path("rig.yaml") + " --scene lamp --truth-size 4 --truth-first-samples 2 --truth-noise 0 "
                 "--luminance-subsamples 1 -o " + Path("cap")).status,
             0);
-  // The smallest configuration that runs every stage.
-  WriteFileAtomic(Path("tiny.yaml"),
-                  std::string("format_version: 1\nname: tiny\ngrid: {u: 4, v: 4, kappa: 4, lambda: 4}\n"
-                              "calibrate: {lens: k1k2, rig: free_poses, holdout_folds: 2}\n"
-                              "resample: {method: nearest, subsamples: 1, calibration_draws: 0}\n"
-                              "report: {rate_distortion: [0.05, 0.2], held_out_positions: 0, view_size_px: 16}\n"));
+  WriteFileAtomic(Path("tiny.yaml"), kTinyConfig);
   auto process = [&](const std::string& out, const std::string& flags) {
     const Result r = Nfp("process " + Path("cap") + " -c " + Path("tiny.yaml") + " -o " + Path(out) +
                              " --threads 1 " + flags,
