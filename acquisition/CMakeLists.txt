@@ -47,7 +47,7 @@ if(NFP_BUILD_TESTS)
   target_compile_definitions(acquisition_rig_test PRIVATE NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs")
   target_compile_definitions(acquisition_capture_test PRIVATE
     NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes" NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs"
-    NFP_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz")
+    NFP_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz" NFP_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
   # The manifest fuzzer's seeds and regressions, replayed through its harness.
   target_include_directories(acquisition_capture_test PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 endif()

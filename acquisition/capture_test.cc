@@ -264,6 +264,33 @@ TEST_F(Capture, ManifestProblemsAreListedAllAtOnce) {
   EXPECT_THROW(ReadCaptureManifest(out), Error);  // and the strict reader refuses the file
 }
 
+// docs/capture-format.md's hand-written example is a valid capture: the
+// block after its marker, with the frame files it names, reads back as written.
+TEST_F(Capture, DocumentedMinimalExampleReads) {
+  const std::string doc = ReadFile(fs::path(NFP_DOCS_DIR) / "capture-format.md", 1 << 20);
+  const size_t marker = doc.find("Capture.DocumentedMinimalExampleReads");
+  ASSERT_NE(marker, std::string::npos);
+  const size_t begin = doc.find("```yaml\n", marker);
+  ASSERT_NE(begin, std::string::npos);
+  const size_t end = doc.find("```", begin + 8);
+  ASSERT_NE(end, std::string::npos);
+  const fs::path cap = dir_ / "by_hand";
+  for (const char* file : {"intrinsics/view_01.png", "positions/0000/target.png", "positions/0000/lamp_1ms.png",
+                           "positions/0000/lamp_8ms.png"}) {
+    fs::create_directories((cap / file).parent_path());
+    WriteFileAtomic(cap / file, std::string());  // the manifest reader checks that frames exist
+  }
+  WriteFileAtomic(cap / "capture.yaml", doc.substr(begin + 8, end - begin - 8));
+  const CaptureManifest m = ReadCaptureManifest(cap);
+  EXPECT_EQ(m.nominal_camera.width_px, 1920);
+  EXPECT_EQ(m.board.type(), BoardType::kChessboard);
+  EXPECT_EQ(m.board.inner_corners_x(), 9);
+  ASSERT_EQ(m.positions.size(), 1u);
+  EXPECT_EQ(m.positions[0].luminance.size(), 2u);
+  EXPECT_EQ(m.positions[0].nominal_angles.latitude_deg, -60);
+  EXPECT_FALSE(m.simulated);
+}
+
 TEST_F(Capture, RefusesToOverwriteACapture) {
   const fs::path rig = SmallRig(dir_, false);
   options_.write_truth_light_field = false;
