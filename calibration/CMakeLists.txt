@@ -48,6 +48,17 @@ if(NFP_BUILD_TESTS)
     NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes" NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs")
 endif()
 
+# Real photographs (testdata/opencv_left, see its README) against OpenCV's
+# detectors and calibrateCamera.
+nfp_add_test(calibration_real_photos_test
+  SOURCES real_photos_test.cc
+  LIBS nfp::calibration nfp::acquisition opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d
+  LABELS calibration)
+if(NFP_BUILD_TESTS)
+  target_compile_definitions(calibration_real_photos_test PRIVATE
+    NFP_CALIBRATION_TESTDATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}/testdata")
+endif()
+
 # Detection accuracy against the simulator's truth and time per image, on a
 # capture directory (an evaluation tool: it reads truth/).
 add_executable(nfp_detect_eval detect_eval.cc)

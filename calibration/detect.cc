@@ -294,18 +294,84 @@ std::vector<cv::Point2f> OrientChessboard(const std::vector<cv::Point2f>& found,
   return candidates[0].pts;
 }
 
+cv::Point2f Apply(const cv::Mat& h, double x, double y) {
+  const double w = h.at<double>(2, 0) * x + h.at<double>(2, 1) * y + h.at<double>(2, 2);
+  return {static_cast<float>((h.at<double>(0, 0) * x + h.at<double>(0, 1) * y + h.at<double>(0, 2)) / w),
+          static_cast<float>((h.at<double>(1, 0) * x + h.at<double>(1, 1) * y + h.at<double>(1, 2)) / w)};
+}
+
+// How far each interior corner lies from where its eight neighbours put it
+// (a homography fitted to them, which lens distortion barely bends over two
+// squares): RMS over the corners, pixels. Detector noise in a corner shows
+// here; a smooth board image does not. NaN with no interior corner.
+double GridResidualRms(const std::vector<cv::Point2f>& pts, int cols, int rows) {
+  double sum = 0;
+  int n = 0;
+  for (int r = 1; r + 1 < rows; ++r) {
+    for (int c = 1; c + 1 < cols; ++c) {
+      std::vector<cv::Point2f> plane, image;
+      for (int dr = -1; dr <= 1; ++dr) {
+        for (int dc = -1; dc <= 1; ++dc) {
+          if (dr == 0 && dc == 0) continue;
+          plane.emplace_back(static_cast<float>(dc), static_cast<float>(dr));
+          image.push_back(pts[static_cast<size_t>((r + dr) * cols + c + dc)]);
+        }
+      }
+      const cv::Mat h = cv::findHomography(plane, image, 0);
+      if (h.empty()) continue;
+      const cv::Point2f predicted = Apply(h, 0, 0);
+      const cv::Point2f d = predicted - pts[static_cast<size_t>(r * cols + c)];
+      sum += d.x * d.x + d.y * d.y;
+      ++n;
+    }
+  }
+  return n ? std::sqrt(sum / n) : std::numeric_limits<double>::quiet_NaN();
+}
+
+// Two OpenCV detectors, and the more accurate corners of those that find the
+// board: findChessboardCornersSB (EXHAUSTIVE finds more grazing boards;
+// ACCURACY, upsampling, is left out: after RefineMasked it changes no corner
+// by more than 1e-4 px on the default rig and makes detection 4x slower,
+// measured with OpenCV 4.6) and the classic findChessboardCorners (adaptive
+// threshold, quad linking) with cornerSubPix, which finds boards in real
+// photos that SB misses (OpenCV's own left04.jpg and left05.jpg sample
+// photos). Both give every inner corner or nothing.
 void DetectChessboard(const cv::Mat& img8, const cv::Mat& grey, const Task& task, const Context& ctx,
                       std::vector<int>& ids, std::vector<cv::Point2f>& pixels, ViewDiagnostics& diag) {
   const CalibrationBoard& board = *ctx.board;
-  std::vector<cv::Point2f> found;
-  // EXHAUSTIVE finds more grazing boards; ACCURACY (upsampling) is left
-  // out: after RefineMasked it changes no corner by more than 1e-4 px on the
-  // default rig and makes detection 4x slower (measured, OpenCV 4.6).
-  if (!cv::findChessboardCornersSB(img8, cv::Size(board.inner_corners_x(), board.inner_corners_y()), found,
-                                   cv::CALIB_CB_EXHAUSTIVE)) {
-    return;
+  const cv::Size size(board.inner_corners_x(), board.inner_corners_y());
+  struct Found {
+    const char* detector;
+    std::vector<cv::Point2f> pts;
+  };
+  std::vector<Found> found;
+  std::vector<cv::Point2f> sb;
+  if (cv::findChessboardCornersSB(img8, size, sb, cv::CALIB_CB_EXHAUSTIVE)) found.push_back({"sb", sb});
+  std::vector<cv::Point2f> classic;
+  if (cv::findChessboardCorners(img8, size, classic, cv::CALIB_CB_ADAPTIVE_THRESH | cv::CALIB_CB_NORMALIZE_IMAGE)) {
+    // cornerSubPix's window: OpenCV's calibration sample's 11 x 11, shrunk
+    // to stay within the nearest neighbour's half-distance on small boards.
+    double spacing = std::numeric_limits<double>::infinity();
+    for (int r = 0; r < size.height; ++r) {
+      for (int c = 0; c + 1 < size.width; ++c) {
+        const size_t k = static_cast<size_t>(r * size.width + c);
+        spacing = std::min(spacing, static_cast<double>(cv::norm(classic[k + 1] - classic[k])));
+      }
+    }
+    const int win = std::clamp(static_cast<int>(std::floor(kChessboardWindowFraction * spacing)), kMinWindowPx, 5);
+    cv::cornerSubPix(img8, classic, cv::Size(win, win), cv::Size(-1, -1), kSubPixCriteria);
+    found.push_back({"classic", classic});
   }
-  pixels = OrientChessboard(found, board, grey, task, ctx, diag);
+  const Found* best = nullptr;
+  double best_rms = std::numeric_limits<double>::infinity();
+  for (const Found& f : found) {
+    const double rms = GridResidualRms(f.pts, size.width, size.height);
+    if (!best || rms < best_rms) best = &f, best_rms = rms;
+  }
+  if (!best) return;
+  diag.detector = best->detector;
+  diag.grid_residual_rms_px = best_rms;
+  pixels = OrientChessboard(best->pts, board, grey, task, ctx, diag);
   for (size_t k = 0; k < pixels.size(); ++k) ids.push_back(static_cast<int>(k));
 }
 
@@ -346,11 +412,6 @@ cv::Mat BoardHomography(const CalibrationBoard& board, const std::vector<int>& i
   return cv::findHomography(plane, pixels, 0);
 }
 
-cv::Point2f Apply(const cv::Mat& h, double x, double y) {
-  const double w = h.at<double>(2, 0) * x + h.at<double>(2, 1) * y + h.at<double>(2, 2);
-  return {static_cast<float>((h.at<double>(0, 0) * x + h.at<double>(0, 1) * y + h.at<double>(0, 2)) / w),
-          static_cast<float>((h.at<double>(1, 0) * x + h.at<double>(1, 1) * y + h.at<double>(1, 2)) / w)};
-}
 
 // The homography of the board plane near corner `i`: fitted to the found
 // corners within 1.5 squares (a 3 x 3 neighbourhood), so lens distortion,
@@ -514,6 +575,34 @@ void RefineCorners(const cv::Mat& grey, const cv::Mat& homography, const Context
   pixels = std::move(kept);
 }
 
+// Drops the corners whose own pixels (the 2 x 2 around the point) are all at
+// the top code: there the saddle between the squares is clipped, and with it
+// what locates the corner. Clipping elsewhere is harmless: a chessboard
+// corner's image is point-symmetric about the corner, so is any monotone
+// function of it (clipping is one), and Forstner's point with it.
+void DropClippedCorners(const Frame& frame, std::vector<int>& ids, std::vector<cv::Point2f>& pixels,
+                        ViewDiagnostics& diag) {
+  const cv::Mat& g = frame.grey;
+  const float top = static_cast<float>(frame.top_code);
+  std::vector<int> kept_ids;
+  std::vector<cv::Point2f> kept;
+  for (size_t i = 0; i < ids.size(); ++i) {
+    const int x0 = std::clamp(static_cast<int>(std::floor(pixels[i].x)), 0, g.cols - 1);
+    const int y0 = std::clamp(static_cast<int>(std::floor(pixels[i].y)), 0, g.rows - 1);
+    const int x1 = std::min(x0 + 1, g.cols - 1), y1 = std::min(y0 + 1, g.rows - 1);
+    const bool clipped = g.at<float>(y0, x0) >= top && g.at<float>(y0, x1) >= top && g.at<float>(y1, x0) >= top &&
+                         g.at<float>(y1, x1) >= top;
+    if (clipped) {
+      ++diag.saturated_corners;
+      continue;
+    }
+    kept_ids.push_back(ids[i]);
+    kept.push_back(pixels[i]);
+  }
+  ids = std::move(kept_ids);
+  pixels = std::move(kept);
+}
+
 // Variance of the Laplacian (8-bit scale) and the saturated share, over `mask`.
 // The board's edges per pixel fall as its squares grow, and the variance of
 // the Laplacian with them: it is scaled to squares of kReferenceSquarePx (the
@@ -597,6 +686,7 @@ ViewObservations DetectOne(const Task& task, const Frame& frame, const Context& 
     RefineCorners(frame.grey, homography, ctx, ids, pixels, d);
     homography = BoardHomography(board, ids, pixels);
   }
+  if (frame.top_code > 0) DropClippedCorners(frame, ids, pixels, d);
   d.corners_found = static_cast<int>(ids.size());
   // Mean square size in pixels: the pattern's area through the homography over its squares.
   double square_px = 0;
@@ -629,9 +719,10 @@ ViewObservations DetectOne(const Task& task, const Frame& frame, const Context& 
   } else if (d.corners_found < o.min_corners) {
     reasons.push_back(std::to_string(d.corners_found) + " corners < " + std::to_string(o.min_corners));
   }
-  if (d.saturated_fraction > o.max_saturated_fraction) {
-    reasons.push_back("saturated (" + Format(100 * d.saturated_fraction, 1) + " % of the board > " +
-                      Format(100 * o.max_saturated_fraction, 1) + " %)");
+  const int corners_seen = d.corners_found + d.saturated_corners;
+  if (corners_seen > 0 && d.saturated_corners > o.max_saturated_fraction * corners_seen) {
+    reasons.push_back("saturated (" + std::to_string(d.saturated_corners) + " of " + std::to_string(corners_seen) +
+                      " corners clipped > " + Format(100 * o.max_saturated_fraction, 1) + " %)");
   }
   if (!ids.empty() && d.sharpness < o.min_sharpness) {
     reasons.push_back("blurred (sharpness " + Format(d.sharpness, 1) + " < " + Format(o.min_sharpness, 1) + ")");

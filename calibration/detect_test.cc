@@ -254,16 +254,23 @@ TEST_F(DetectCaptureTest, BlurredSaturatedEdgeOnAndWrongSizeFrames) {
   const auto blurred = acquisition::ReadCaptureManifest(EditedCopy(source, dir_ / "blurred", 0, [&](cv::Mat& m) {
     cv::GaussianBlur(m, m, cv::Size(), kBlurSigma_px);
   }));
-  const auto saturated = acquisition::ReadCaptureManifest(EditedCopy(source, dir_ / "saturated", 0, [](cv::Mat& m) {
-    // Four times the exposure: the white squares clip at the top code (4095 << 4).
-    m.convertTo(m, CV_32F);
-    m = cv::min(m * 4, 4095.0 * 16);
-    m.convertTo(m, CV_16U);
-  }));
+  auto overexposed = [&](const char* name, double factor) {
+    return acquisition::ReadCaptureManifest(EditedCopy(source, dir_ / name, 0, [factor](cv::Mat& m) {
+      m.convertTo(m, CV_32F);
+      m = cv::min(m * factor, 4095.0 * 16);  // the top code, 4095 << 4
+      m.convertTo(m, CV_16U);
+    }));
+  };
+  // Four times the exposure: the white squares clip, the corners (mid-grey) do not.
+  const auto clipped_white = overexposed("clipped_white", 4);
+  // Twelve times: the corners clip too (mid-grey, about 800 DN as simulated),
+  // the black squares (about 130 DN) do not, so the board is still found.
+  const auto saturated = overexposed("saturated", 12);
   DetectOptions options;
   const auto sharp = DetectCapture(acquisition::ReadCaptureManifest(source), options);
   const auto b = DetectCapture(blurred, options);
   const auto s = DetectCapture(saturated, options);
+  const auto w = DetectCapture(clipped_white, options);
   const size_t pole = 3;
   ASSERT_TRUE(sharp[pole].usable) << sharp[pole].reason;
   EXPECT_EQ(sharp[pole].diagnostics.saturated_fraction, 0.0);
@@ -273,8 +280,29 @@ TEST_F(DetectCaptureTest, BlurredSaturatedEdgeOnAndWrongSizeFrames) {
   EXPECT_EQ(b[pole].reason.rfind("blurred (sharpness ", 0), 0u) << b[pole].reason;
   EXPECT_FALSE(s[pole].usable);
   EXPECT_EQ(s[pole].reason.rfind("saturated (", 0), 0u) << s[pole].reason;
+  EXPECT_GT(s[pole].diagnostics.saturated_corners, 0) << s[pole].reason << " " << s[pole].ids.size();
+  // Clipped white squares barely move a corner (a monotone response keeps an
+  // ideal corner's point symmetry; lens blur, noise and the markers break it
+  // a little): the view is used and its corners move by less than the
+  // detector's own error against the truth, 0.051 px RMS on the default rig
+  // (kMarkerMarginPx's measurement in detect.cc). Measured: 0.040 px.
+  constexpr double kClippedCornerShiftTolerance_px = 0.051;
+  ASSERT_TRUE(w[pole].usable) << w[pole].reason;
+  EXPECT_GT(w[pole].diagnostics.saturated_fraction, options.max_saturated_fraction);  // of the board: clipped
+  EXPECT_EQ(w[pole].diagnostics.saturated_corners, 0);
+  double shift2 = 0;
+  int common = 0;
+  for (size_t i = 0, j = 0; i < sharp[pole].ids.size() && j < w[pole].ids.size();) {
+    if (sharp[pole].ids[i] < w[pole].ids[j]) ++i;
+    else if (sharp[pole].ids[i] > w[pole].ids[j]) ++j;
+    else shift2 += (sharp[pole].pixels[i++] - w[pole].pixels[j++]).squaredNorm(), ++common;
+  }
+  ASSERT_GT(common, 0.9 * static_cast<double>(sharp[pole].ids.size()));
+  const double shift_rms = std::sqrt(shift2 / common);
+  std::printf("clipped white squares: %d corners, RMS shift %.4f px\n", common, shift_rms);
+  EXPECT_LT(shift_rms, kClippedCornerShiftTolerance_px);
   // The other views are untouched.
-  EXPECT_TRUE(b[pole + 1].usable && s[pole + 1].usable);
+  EXPECT_TRUE(b[pole + 1].usable && s[pole + 1].usable && w[pole + 1].usable);
   // Every simulated frame is far sharper than the threshold.
   for (const auto& v : sharp) {
     if (!v.ids.empty()) {

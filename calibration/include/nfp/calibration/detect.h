@@ -1,5 +1,6 @@
 // Finding the calibration board in images: chessboards with OpenCV's
-// findChessboardCornersSB, ChArUco boards with cv::aruco (markers, then the
+// findChessboardCornersSB and the classic findChessboardCorners (the more
+// accurate of those that find the board is kept), ChArUco boards with cv::aruco (markers, then the
 // interpolated chessboard corners), every corner refined to sub-pixel
 // accuracy. Each image gets diagnostics, and images with too few corners,
 // blur, saturation or the board edge-on are marked unusable with the reason;
@@ -23,7 +24,13 @@ struct DetectOptions {
   // stretched image) times square_px / 35 (see docs/calibration-detection.md):
   // simulated frames give 4000 to 21000, a 2-px Gaussian blur about 170.
   double min_sharpness = 300;
-  double max_saturated_fraction = 0.02;  // of the board's pixels at the top code
+  // Of the corners found, the share whose own value is at the top code
+  // (ViewDiagnostics::saturated_corners; such corners are dropped): more, and
+  // the view is unusable (overexposed). Clipped white squares alone never
+  // count: a monotone response, clipping included, keeps an ideal corner's
+  // point symmetry and so its refined position (measured: 4x overexposure
+  // moves corners by 0.04 px RMS, less than the detector's own error).
+  double max_saturated_fraction = 0.02;
   double max_board_tilt_deg = 75;     // steeper (more edge-on): unusable
   bool refine_corners = true;         // sub-pixel refinement after detection
   // The refinement: Forstner's criterion (cornerSubPix's) over the corner's

@@ -22,7 +22,22 @@ struct ViewDiagnostics {
   // Variance of the Laplacian of the stretched 8-bit image over the board
   // (the whole image if not found), times the mean square size / 35 px.
   double sharpness = std::numeric_limits<double>::quiet_NaN();
-  double saturated_fraction = 0;  // of the pixels at the top code
+  // Of the board's pixels at the top code (the whole image if not found):
+  // reported, not a reason to drop the view (clipped white squares do not
+  // move a corner; see saturated_corners).
+  double saturated_fraction = 0;
+  // Corners whose own value (the saddle between the squares, mid-grey)
+  // is at the top code: more than half the step there is clipped away, and
+  // the corner is dropped. A view loses as many corners, not itself, unless
+  // more than max_saturated_fraction of them clip.
+  int saturated_corners = 0;
+  // Chessboards: which OpenCV detector's corners were kept ("sb":
+  // findChessboardCornersSB, "classic": findChessboardCorners + cornerSubPix)
+  // and their grid residual before refinement: the RMS distance of each
+  // interior corner from where a homography of its 8 neighbours puts it. Of
+  // the detectors that find the board, the lower residual wins.
+  std::string detector;
+  double grid_residual_rms_px = std::numeric_limits<double>::quiet_NaN();
   // Angle between the camera's axis and the board normal, from a PnP with
   // the nominal camera (NaN when not computed): near 90 is edge-on.
   double board_tilt_deg = std::numeric_limits<double>::quiet_NaN();
