@@ -195,5 +195,32 @@ TEST_F(RealPhotos, CalibrationMatchesOpenCvsPipelineWithTheSameModel) {
   EXPECT_LT(rms, opencv.rms_px);
 }
 
+// The lens ladder on real data: scored as always; where it stops short of
+// OpenCV's default model, the comparison says so and what that default
+// would change in fx, cx, cy (its own calibration minus the chosen one).
+TEST_F(RealPhotos, LadderSaysWhenItsModelDiffersFromOpenCvsDefault) {
+  const auto board = acquisition::CalibrationBoard::Chessboard(9, 6, kSquare_m);
+  CalibrateOptions options;
+  CalibrateSummary summary;
+  const Calibration chosen = Calibrate(views_, nullptr, board, options, &summary);
+  ASSERT_TRUE(summary.usable) << summary.message;
+  const OpenCvDefaultComparison cmp = CompareWithOpenCvDefault(chosen, views_, nullptr, board, options);
+  std::printf("ladder: %s\n", cmp.differs ? cmp.text.c_str() : "chose OpenCV's default");
+  ASSERT_EQ(cmp.differs, chosen.lens_model != LensModel::kK1K2PK3);
+  if (cmp.differs) {
+    double rms = 0;
+    const std::vector<double> opencv_model = NfpWithOpenCvModel(views_, &rms);
+    EXPECT_NEAR(cmp.fx_change_px, opencv_model[0] - chosen.camera.fx, 1e-9);
+    EXPECT_NEAR(cmp.cx_change_px, opencv_model[2] - chosen.camera.cx, 1e-9);
+    EXPECT_NEAR(cmp.cy_change_px, opencv_model[3] - chosen.camera.cy, 1e-9);
+    EXPECT_NE(cmp.text.find(LensModelName(chosen.lens_model)), std::string::npos) << cmp.text;
+  }
+  // With OpenCV's default chosen there is nothing to say.
+  options.lens = LensModel::kK1K2PK3;
+  options.rig = RigModel::kFreePoses;
+  const Calibration fixed = Calibrate(views_, nullptr, board, options, &summary);
+  EXPECT_FALSE(CompareWithOpenCvDefault(fixed, views_, nullptr, board, options).differs);
+}
+
 }  // namespace
 }  // namespace nfp::calibration

@@ -42,7 +42,7 @@ double Sigma(const Calibration& c, const std::string& name) {
   return std::nan("");
 }
 
-void PrintSummary(const Calibration& c, const CalibrateSummary& s) {
+void PrintSummary(const Calibration& c, const CalibrateSummary& s, const calibration::OpenCvDefaultComparison& opencv) {
   std::printf("  views         %d used, %d dropped\n", s.views_used, s.views_dropped);
   for (const calibration::ViewOutcome& v : s.views) {
     if (!v.used) std::printf("    dropped     %s: %s\n", v.image.c_str(), v.reason.c_str());
@@ -57,6 +57,7 @@ void PrintSummary(const Calibration& c, const CalibrateSummary& s) {
   std::printf("  model         %s, %s\n", calibration::LensModelName(c.lens_model).c_str(),
               calibration::RigModelName(c.rig_model).c_str());
   std::printf("  why           %s\n", c.choice.c_str());
+  if (opencv.differs) std::printf("  vs OpenCV     %s\n", opencv.text.c_str());
   const acquisition::CameraIntrinsics& k = c.camera;
   std::printf("  intrinsics    fx %.3f ± %.3f  fy %.3f ± %.3f  cx %.3f ± %.3f  cy %.3f ± %.3f px\n", k.fx, Sigma(c, "fx"), k.fy,
               Sigma(c, "fy"), k.cx, Sigma(c, "cx"), k.cy, Sigma(c, "cy"));
@@ -92,6 +93,7 @@ int RunCalibrate(const CalibrateArgs& a) {
   StagedProgress progress;
   CalibrateSummary summary;
   Calibration c;
+  calibration::OpenCvDefaultComparison opencv;
   if (!a.images.empty()) {
     if (!a.capture.empty()) throw Error({.field = "--images", .rule = "give a capture directory or --images, not both"});
     if (a.board.empty()) throw Error({.field = "--board", .rule = "--images needs --board, e.g. chessboard:9x6:0.025"});
@@ -101,15 +103,21 @@ int RunCalibrate(const CalibrateArgs& a) {
         a.images, board, detect, [&](int done, int total) { progress("detect", done, total); });
     progress.Finish();
     c = calibration::Calibrate(views, nullptr, board, options, &summary);
+    if (summary.usable && !options.lens) opencv = calibration::CompareWithOpenCvDefault(c, views, nullptr, board, options);
   } else {
     if (a.capture.empty()) throw Error({.field = "CAPTURE_DIR", .rule = "give a capture directory or --images DIR"});
     const acquisition::CaptureManifest capture = acquisition::ReadCaptureManifest(a.capture);
     std::printf("calibrate  capture %s (%zu positions, %zu intrinsics views) -> %s\n", a.capture.c_str(),
                 capture.positions.size(), capture.intrinsics.size(), a.output.c_str());
-    c = calibration::CalibrateCapture(capture, detect, options, &summary, std::ref(progress));
+    const std::vector<calibration::ViewObservations> views = calibration::DetectCapture(
+        capture, detect, [&](int done, int total) { progress("detect", done, total); });
     progress.Finish();
+    c = calibration::Calibrate(views, &capture, capture.board, options, &summary);
+    if (summary.usable && !options.lens) {
+      opencv = calibration::CompareWithOpenCvDefault(c, views, &capture, capture.board, options);
+    }
   }
-  PrintSummary(c, summary);
+  PrintSummary(c, summary, opencv);
   if (!summary.usable) {
     throw Error({.field = "calibration", .value = a.output,
                  .rule = "not usable, nothing written: " + summary.message});

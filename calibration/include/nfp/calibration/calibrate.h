@@ -152,6 +152,23 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const acquisit
                       const acquisition::CalibrationBoard& board, const CalibrateOptions& options,
                       CalibrateSummary* summary = nullptr);
 
+// OpenCV's default lens model (k1, k2, p1, p2, k3: what cv::calibrateCamera
+// fits without flags) against the model the ladder chose: the same views
+// calibrated with that lens and the chosen rig model, no held-out folds.
+// Empty `changes` when the chosen model is OpenCV's default. Otherwise the
+// change in fx, cx, cy from the chosen model to the default, each in pixels
+// and in the chosen calibration's standard errors.
+struct OpenCvDefaultComparison {
+  bool differs = false;
+  acquisition::CameraIntrinsics opencv_default;  // the camera with OpenCV's default model
+  double fx_change_px = 0, cx_change_px = 0, cy_change_px = 0;  // default minus chosen
+  double fx_change_sigmas = 0, cx_change_sigmas = 0, cy_change_sigmas = 0;
+  std::string text;  // one line for people, "" when not `differs`
+};
+OpenCvDefaultComparison CompareWithOpenCvDefault(const Calibration& chosen, const std::vector<ViewObservations>& views,
+                                                 const acquisition::CaptureManifest* capture,
+                                                 const acquisition::CalibrationBoard& board, CalibrateOptions options);
+
 // Detection then calibration of a whole capture directory's manifest.
 using CalibrateProgress = std::function<void(const std::string& stage, int done, int total)>;
 Calibration CalibrateCapture(const acquisition::CaptureManifest& capture, const DetectOptions& detect,
