@@ -5,8 +5,10 @@ add_library(nfp_acquisition
   board.cc
   camera.cc
   capture.cc
+  capture_import.cc
   capture_manifest.cc
   gantry.cc
+  gantry_log.cc
   light_field.cc
   poses_yaml.cc
   positions_yaml.cc

@@ -10,6 +10,7 @@ add_executable(nfp
   plan_command.cc
   export_command.cc
   illuminance_command.cc
+  import_command.cc
   process_command.cc
   progress.cc
   render_command.cc

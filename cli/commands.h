@@ -21,6 +21,7 @@ void SetupTable1(CLI::App& app, Run& run);
 void SetupResample(CLI::App& app, Run& run);
 void SetupCalibrate(CLI::App& app, Run& run);
 void SetupCheck(CLI::App& app, Run& run);
+void SetupImport(CLI::App& app, Run& run);
 void SetupProcess(CLI::App& app, Run& run);
 void SetupPlan(CLI::App& app, Run& run);
 void SetupData(CLI::App& app, Run& run);

@@ -27,6 +27,7 @@ constexpr Command kCommands[] = {
     {"decode", "Expand a .wlf file into a dense light field (.npy or .exr atlas)", nfp::cli::SetupDecode},
     {"illuminance", "Illuminance on a plane of receivers from .wlf files (beside the far field and the truth)",
      nfp::cli::SetupIlluminance},
+    {"import", "Build a capture directory from a real rig's images, gantry log and header", nfp::cli::SetupImport},
     {"info", "Describe a .wlf file: grid, coefficients, bytes, error, flux", nfp::cli::SetupInfo},
     {"eval", "Evaluate a .wlf file at points (u, v, kappa, lambda) from a .npy", nfp::cli::SetupEval},
     {"plan", "Plan gantry positions where a first capture under-samples the light field (positions.yaml)",

@@ -121,4 +121,42 @@ Png16 ReadPng16(const std::filesystem::path& path) {
   return out;
 }
 
+StoredImage ReadStoredImage(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  auto in = OIIO::ImageInput::open(file);
+  if (!in) throw Error({.file = file, .rule = "cannot open image: " + OIIO::geterror()});
+  const OIIO::ImageSpec& spec = in->spec();
+  if (spec.width < 1 || spec.height < 1 || spec.width > (1 << 16) || spec.height > (1 << 16) ||
+      spec.nchannels < 1 || spec.nchannels > 4 || spec.depth != 1) {
+    throw Error({.file = file, .field = "size", .rule = "not a 2D image of 1 to 4 channels up to 65536 pixels a side"});
+  }
+  StoredImage out;
+  out.width = spec.width;
+  out.height = spec.height;
+  out.channels = spec.nchannels;
+  const size_t n = static_cast<size_t>(spec.width) * spec.height * spec.nchannels;
+  const OIIO::TypeDesc t = spec.format;
+  bool ok = false;
+  if (t == OIIO::TypeDesc::UINT8 || t == OIIO::TypeDesc::UINT16) {
+    out.type = t == OIIO::TypeDesc::UINT8 ? StoredImage::Type::kUint8 : StoredImage::Type::kUint16;
+    out.integers.resize(n);
+    if (t == OIIO::TypeDesc::UINT8) {
+      std::vector<uint8_t> bytes(n);
+      ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT8, bytes.data());
+      std::copy(bytes.begin(), bytes.end(), out.integers.begin());
+    } else {
+      ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT16, out.integers.data());
+    }
+  } else if (t == OIIO::TypeDesc::HALF || t == OIIO::TypeDesc::FLOAT) {
+    out.type = StoredImage::Type::kFloat;
+    out.floats.resize(n);
+    ok = in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, out.floats.data());
+  } else {
+    throw Error({.file = file, .value = t.c_str(), .rule = "samples must be 8- or 16-bit integers, or half or float"});
+  }
+  if (!ok) throw Error({.file = file, .rule = "cannot read image: " + in->geterror()});
+  in->close();
+  return out;
+}
+
 }  // namespace nfp::io

@@ -8,9 +8,11 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "nfp/acquisition/capture_manifest.h"
 #include "nfp/codec/wlf.h"
 #include "nfp/core/file_io.h"
 #include "nfp/core/synthetic.h"
+#include "nfp/io/image.h"
 #include "nfp/io/npy.h"
 #include "nfp/test_support/run_command.h"
 #include "nfp/test_support/rig_text.h"
@@ -274,6 +276,91 @@ TEST_F(Cli, CheckListsEveryProblemAndAgreesWithProcess) {
   EXPECT_EQ(r.status, 1) << r.output;
   const std::string err = ReadFile(Path("process.stderr"), 1 << 20);
   EXPECT_NE(err.find("positions/0002/luminance_0.png"), std::string::npos) << err;
+}
+
+// nfp import on a simulated capture exported to a real rig's generic layout
+// (a flat folder of images, a CSV log with columns in mixed case, a header
+// that is capture.yaml without its lists): the imported capture is the
+// original, frame for frame, and calibrates and resamples to the same bytes.
+TEST_F(Cli, ImportOfAnExportedCaptureProcessesToTheSameResult) {
+  std::string rig = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
+  rig = test_support::Replace(rig, "count: 80", "count: 4");
+  rig = test_support::Replace(rig, "views: 12", "views: 6");
+  rig = test_support::ShrinkDefaultCamera(rig, 2);
+  rig = test_support::Replace(rig, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004, 0.032]");
+  WriteFileAtomic(Path("rig.yaml"), rig);
+  ASSERT_EQ(Nfp("simulate --rig " + Path("rig.yaml") + " --scene lamp --no-truth --luminance-subsamples 1 -o " +
+                Path("cap")).status,
+            0);
+  // Export: the generic layout a real rig gives.
+  const acquisition::CaptureManifest m = acquisition::ReadCaptureManifest(Path("cap"));
+  fs::create_directories(Path("rig_out/images"));
+  fs::create_directories(Path("rig_out/intr"));
+  std::string csv = "# exported from a simulated capture\nFile, KIND, Position, Azimuth_Deg, ELEVATION_deg, exposure_S\n";
+  auto number = [](double x) { return io::YamlNumber(x); };
+  for (const acquisition::CapturePosition& p : m.positions) {
+    const std::string base = "pos" + std::to_string(p.index);
+    const std::string angles = number(p.nominal_angles.longitude_deg) + ", " + number(p.nominal_angles.latitude_deg);
+    // Luminance rows first and in descending exposure: the importer orders the bracket.
+    for (size_t e = p.luminance.size(); e-- > 0;) {
+      const std::string file = base + "_lamp" + std::to_string(e) + ".png";
+      fs::copy_file(p.luminance[e].path, Path("rig_out/images/" + file));
+      csv += file + ", luminance, " + std::to_string(p.index) + ", " + angles + ", " + number(p.luminance[e].exposure_s) + "\n";
+    }
+    fs::copy_file(p.target.path, Path("rig_out/images/" + base + "_board.png"));
+    csv += base + "_board.png, target, " + std::to_string(p.index) + ", " + angles + ", " + number(p.target.exposure_s) + "\n";
+  }
+  for (const acquisition::CaptureFrame& f : m.intrinsics) {
+    fs::copy_file(f.path, Path("rig_out/intr/" + f.path.filename().string()));
+  }
+  WriteFileAtomic(Path("rig_out/log.csv"), csv);
+  const std::string manifest = ReadFile(Path("cap/capture.yaml"), 1 << 20);
+  const std::string without_truth = test_support::Replace(manifest, "simulated: true\n", "");
+  WriteFileAtomic(Path("rig_out/header.yaml"), without_truth.substr(0, without_truth.find("intrinsics:")));
+
+  Result r = Nfp("import --images " + Path("rig_out/images") + " --log " + Path("rig_out/log.csv") + " --header " +
+                 Path("rig_out/header.yaml") + " --intrinsics " + Path("rig_out/intr") + " --intrinsics-exposure " +
+                 number(m.intrinsics[0].exposure_s) + " -o " + Path("imported"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(ReadFile(Path("imported/capture.yaml"), 1 << 20), without_truth);
+  EXPECT_EQ(Nfp("check -q " + Path("imported")).status, 0);
+  const acquisition::CaptureManifest back = acquisition::ReadCaptureManifest(Path("imported"));
+  ASSERT_EQ(back.positions.size(), m.positions.size());
+  auto same_samples = [](const fs::path& a, const fs::path& b) {
+    return io::ReadPng16(a).samples == io::ReadPng16(b).samples;
+  };
+  for (size_t i = 0; i < m.positions.size(); ++i) {
+    EXPECT_TRUE(same_samples(m.positions[i].target.path, back.positions[i].target.path)) << i;
+    for (size_t e = 0; e < m.positions[i].luminance.size(); ++e) {
+      EXPECT_TRUE(same_samples(m.positions[i].luminance[e].path, back.positions[i].luminance[e].path)) << i;
+    }
+  }
+  // Processing: calibration and the resampled light field, byte for byte.
+  for (const std::string cap : {"cap", "imported"}) {
+    r = Nfp("calibrate " + Path(cap) + " --lens k1k2 --rig free_poses --folds 0 --threads 1 -o " + Path(cap + "_cal.yaml"));
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = Nfp("resample " + Path(cap) + " --calibration " + Path(cap + "_cal.yaml") +
+            " --grid 4,4,8,8 --method splat --threads 1 -o " + Path(cap + "_lf.npy"));
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  auto without_times = [](std::string text) {  // the ladder's solve times are wall clock
+    for (size_t at = text.find("seconds: "); at != std::string::npos; at = text.find("seconds: ", at + 1)) {
+      text.erase(at + 9, text.find_first_of(",}\n", at) - (at + 9));
+    }
+    return text;
+  };
+  EXPECT_EQ(without_times(ReadFile(Path("cap_cal.yaml"), 1 << 24)),
+            without_times(ReadFile(Path("imported_cal.yaml"), 1 << 24)));
+  EXPECT_EQ(ReadFile(Path("cap_lf.npy"), 1 << 24), ReadFile(Path("imported_lf.npy"), 1 << 24));
+
+  // A log without the columns names every one that is missing, and nothing is written.
+  WriteFileAtomic(Path("rig_out/bad.csv"), std::string("file,kind,exposure_s\na.png,target,0.1\n"));
+  r = Nfp("import --images " + Path("rig_out/images") + " --log " + Path("rig_out/bad.csv") + " --header " +
+          Path("rig_out/header.yaml") + " -o " + Path("nothing"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("bad.csv:1"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("missing column(s): azimuth_deg, elevation_deg"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Path("nothing")));
 }
 
 // -q means quiet: no log lines and no progress bars on stderr (which is not a

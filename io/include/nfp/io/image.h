@@ -40,4 +40,18 @@ struct Png16 {
 // rule, x * 257). Throws nfp::Error naming the file for anything unreadable.
 Png16 ReadPng16(const std::filesystem::path& path);
 
+// Any image OpenImageIO reads (PNG, TIFF, JPEG, OpenEXR ...), with how its
+// samples are stored: 8- or 16-bit integers (in `integers`, as stored, not
+// rescaled), or floating point (half or float, in `floats`). Interleaved,
+// rows top to bottom. Throws nfp::Error naming the file for anything
+// unreadable, another sample type, or sizes beyond 65536 px or 4 channels.
+struct StoredImage {
+  enum class Type { kUint8, kUint16, kFloat };
+  int width = 0, height = 0, channels = 0;
+  Type type = Type::kUint8;
+  std::vector<uint16_t> integers;  // kUint8, kUint16
+  std::vector<float> floats;       // kFloat
+};
+StoredImage ReadStoredImage(const std::filesystem::path& path);
+
 }  // namespace nfp::io
