@@ -40,7 +40,7 @@ nfp_add_test(acquisition_rig_test
   LABELS acquisition)
 
 nfp_add_test(acquisition_capture_test
-  SOURCES capture_test.cc
+  SOURCES capture_test.cc gantry_log_test.cc
   LIBS nfp::acquisition opencv_core opencv_calib3d opencv_imgproc OpenImageIO::OpenImageIO
   LABELS acquisition)
 

@@ -31,6 +31,12 @@ target_link_libraries(calibration_yaml_fuzzer PRIVATE nfp::calibration)
 target_link_libraries(pipeline_config_fuzzer PRIVATE nfp::pipeline)
 target_link_libraries(positions_yaml_fuzzer PRIVATE nfp::acquisition)
 
+# nfp import's CSV gantry log reader.
+add_executable(gantry_log_fuzzer gantry_log_fuzzer.cc)
+target_compile_options(gantry_log_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(gantry_log_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(gantry_log_fuzzer PRIVATE nfp::acquisition nfp_warnings)
+
 # The luminaire-file readers of nfp::photometry: arbitrary text as IES LM-63
 # and as EULUMDAT.
 foreach(name ies_reader ldt_reader)
