@@ -5,8 +5,10 @@ add_library(nfp_acquisition
   board.cc
   camera.cc
   capture.cc
+  capture_import.cc
   capture_manifest.cc
   gantry.cc
+  gantry_log.cc
   light_field.cc
   poses_yaml.cc
   positions_yaml.cc
@@ -38,7 +40,7 @@ nfp_add_test(acquisition_rig_test
   LABELS acquisition)
 
 nfp_add_test(acquisition_capture_test
-  SOURCES capture_test.cc
+  SOURCES capture_test.cc gantry_log_test.cc
   LIBS nfp::acquisition opencv_core opencv_calib3d opencv_imgproc OpenImageIO::OpenImageIO
   LABELS acquisition)
 
@@ -47,7 +49,7 @@ if(NFP_BUILD_TESTS)
   target_compile_definitions(acquisition_rig_test PRIVATE NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs")
   target_compile_definitions(acquisition_capture_test PRIVATE
     NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes" NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs"
-    NFP_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz")
+    NFP_FUZZ_DIR="${PROJECT_SOURCE_DIR}/fuzz" NFP_DOCS_DIR="${PROJECT_SOURCE_DIR}/docs")
   # The manifest fuzzer's seeds and regressions, replayed through its harness.
   target_include_directories(acquisition_capture_test PRIVATE ${PROJECT_SOURCE_DIR}/fuzz)
 endif()

@@ -97,6 +97,35 @@ TEST_F(Capture, WritesTheLayoutAndAManifestThatDescribesIt) {
   EXPECT_EQ(entries, 1);
 }
 
+// Every number scalar of `node` (recursively) that is not an integer.
+void CollectReals(const YAML::Node& node, std::vector<std::string>& out) {
+  if (node.IsScalar()) {
+    const std::string& s = node.Scalar();
+    double x = 0;
+    if (s.find_first_of(".e") != std::string::npos && YAML::convert<double>::decode(node, x)) out.push_back(s);
+  } else if (node.IsSequence()) {
+    for (const YAML::Node& item : node) CollectReals(item, out);
+  } else if (node.IsMap()) {
+    for (auto it = node.begin(); it != node.end(); ++it) CollectReals(it->second, out);
+  }
+}
+
+// capture.yaml is read by people: numbers in their shortest exact form
+// (0.025, not 0.025000000000000001), and each still reads back exactly.
+TEST_F(Capture, ManifestNumbersAreInTheirShortestExactForm) {
+  const fs::path out = dir_ / "cap";
+  options_.write_truth_light_field = false;
+  Simulate(SmallRig(dir_, true), out);
+  const std::string text = ReadFile(out / "capture.yaml", 1 << 20);
+  std::vector<std::string> reals;
+  CollectReals(YAML::Load(text), reals);
+  ASSERT_GT(reals.size(), 20u);  // lengths, angles, exposures, sensor, lens
+  for (const std::string& s : reals) EXPECT_EQ(io::YamlNumber(std::stod(s)), s);
+  EXPECT_NE(text.find("square_length_m: 0.05\n"), std::string::npos) << text;
+  // The manifest written that way reads back to the same capture.
+  EXPECT_EQ(ReadCaptureManifest(out).board.square_length_m(), 0.05);
+}
+
 TEST_F(Capture, SameSeedSameBytes) {
   const fs::path rig = SmallRig(dir_, false);
   options_.write_truth_light_field = false;
@@ -201,6 +230,65 @@ TEST_F(Capture, ManifestErrorsNameTheLineAndField) {
     }
   }
   EXPECT_THROW(ReadCaptureManifest(dir_ / "nothing"), Error);
+}
+
+// nfp check's reading: every broken section and entry at once, each with the
+// field and line the strict reader would name for it alone.
+TEST_F(Capture, ManifestProblemsAreListedAllAtOnce) {
+  options_.write_truth_light_field = false;
+  const fs::path out = dir_ / "cap";
+  Simulate(SmallRig(dir_, false), out);
+  const std::string good = ReadFile(out / "capture.yaml", 1 << 20);
+  std::vector<Error> none;
+  ReadCaptureManifest(out, &none);
+  EXPECT_TRUE(none.empty()) << none.front().what();
+
+  std::string bad = Replace(good, "arm_length_m: 1", "arm_length_m: -1");
+  bad = Replace(bad, "png_sample_shift: 4", "png_sample_shift: 3");
+  bad = Replace(bad, "positions/0001/target.png", "positions/0001/missing.png");
+  bad = Replace(bad, "positions/0002/luminance_0.png", "../outside.png");
+  bad = Replace(bad, "simulated: true", "simulated: true\nsimulatd: true");
+  WriteFileAtomic(out / "capture.yaml", bad);
+  std::vector<Error> problems;
+  const CaptureManifest partial = ReadCaptureManifest(out, &problems);
+  std::vector<std::string> fields;
+  for (const Error& e : problems) {
+    fields.push_back(e.info().field);
+    EXPECT_GT(e.info().line, 0) << e.what();
+    EXPECT_NE(std::string(e.what()).find("capture.yaml"), std::string::npos) << e.what();
+  }
+  const std::vector<std::string> expected{"rig.arm_length_m", "sensor.png_sample_shift", "positions[1].target.file",
+                                          "positions[2].luminance[0].file", "simulatd"};
+  EXPECT_EQ(fields, expected);
+  EXPECT_EQ(partial.positions.size(), 1u);  // the two broken positions are left out
+  EXPECT_THROW(ReadCaptureManifest(out), Error);  // and the strict reader refuses the file
+}
+
+// docs/capture-format.md's hand-written example is a valid capture: the
+// block after its marker, with the frame files it names, reads back as written.
+TEST_F(Capture, DocumentedMinimalExampleReads) {
+  const std::string doc = ReadFile(fs::path(NFP_DOCS_DIR) / "capture-format.md", 1 << 20);
+  const size_t marker = doc.find("Capture.DocumentedMinimalExampleReads");
+  ASSERT_NE(marker, std::string::npos);
+  const size_t begin = doc.find("```yaml\n", marker);
+  ASSERT_NE(begin, std::string::npos);
+  const size_t end = doc.find("```", begin + 8);
+  ASSERT_NE(end, std::string::npos);
+  const fs::path cap = dir_ / "by_hand";
+  for (const char* file : {"intrinsics/view_01.png", "positions/0000/target.png", "positions/0000/lamp_1ms.png",
+                           "positions/0000/lamp_8ms.png"}) {
+    fs::create_directories((cap / file).parent_path());
+    WriteFileAtomic(cap / file, std::string());  // the manifest reader checks that frames exist
+  }
+  WriteFileAtomic(cap / "capture.yaml", doc.substr(begin + 8, end - begin - 8));
+  const CaptureManifest m = ReadCaptureManifest(cap);
+  EXPECT_EQ(m.nominal_camera.width_px, 1920);
+  EXPECT_EQ(m.board.type(), BoardType::kChessboard);
+  EXPECT_EQ(m.board.inner_corners_x(), 9);
+  ASSERT_EQ(m.positions.size(), 1u);
+  EXPECT_EQ(m.positions[0].luminance.size(), 2u);
+  EXPECT_EQ(m.positions[0].nominal_angles.latitude_deg, -60);
+  EXPECT_FALSE(m.simulated);
 }
 
 TEST_F(Capture, RefusesToOverwriteACapture) {

@@ -2,6 +2,7 @@ add_executable(nfp
   main.cc
   calibrate_command.cc
   capture_args.cc
+  check_command.cc
   codec_commands.cc
   data_command.cc
   data_lookup.cc
@@ -9,6 +10,7 @@ add_executable(nfp
   plan_command.cc
   export_command.cc
   illuminance_command.cc
+  import_command.cc
   process_command.cc
   progress.cc
   render_command.cc

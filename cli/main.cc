@@ -18,6 +18,8 @@ struct Command {
 constexpr Command kCommands[] = {
     {"calibrate", "Calibrate the camera and gantry poses from a capture (or a folder of board photos)",
      nfp::cli::SetupCalibrate},
+    {"check", "Validate a capture directory: every problem at once, exit 0 only when nfp process would accept it",
+     nfp::cli::SetupCheck},
     {"data", "Say where the presets, scenes and rigs are found, and list them by name", nfp::cli::SetupData},
     {"demo", "The whole job: simulate the default rig and the lamp, process it, write the .wlf and the report", nfp::cli::SetupDemo},
     {"export", "Far-field intensity from .wlf files as IES LM-63 and EULUMDAT tables", nfp::cli::SetupExport},
@@ -25,6 +27,7 @@ constexpr Command kCommands[] = {
     {"decode", "Expand a .wlf file into a dense light field (.npy or .exr atlas)", nfp::cli::SetupDecode},
     {"illuminance", "Illuminance on a plane of receivers from .wlf files (beside the far field and the truth)",
      nfp::cli::SetupIlluminance},
+    {"import", "Build a capture directory from a real rig's images, gantry log and header", nfp::cli::SetupImport},
     {"info", "Describe a .wlf file: grid, coefficients, bytes, error, flux", nfp::cli::SetupInfo},
     {"eval", "Evaluate a .wlf file at points (u, v, kappa, lambda) from a .npy", nfp::cli::SetupEval},
     {"plan", "Plan gantry positions where a first capture under-samples the light field (positions.yaml)",

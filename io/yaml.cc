@@ -1,7 +1,8 @@
-#include <charconv>
 #include "nfp/io/yaml.h"
 
+#include <charconv>
 #include <cmath>
+#include <limits>
 
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
@@ -57,6 +58,16 @@ bool IsUtf8(const std::string& s) {
     i += static_cast<size_t>(extra) + 1;
   }
   return true;
+}
+
+// What a value out of [lo, hi] should be, in the numbers' shortest form; an
+// unbounded side (the type's limit) is left out.
+std::string RangeRule(double lo, double hi) {
+  const bool low = lo > -std::numeric_limits<double>::max() && lo != std::numeric_limits<int>::min();
+  const bool high = hi < std::numeric_limits<double>::max() && hi != std::numeric_limits<int>::max();
+  if (low && high) return "must be in [" + YamlNumber(lo) + ", " + YamlNumber(hi) + "]";
+  if (low) return "must be at least " + YamlNumber(lo);
+  return "must be at most " + YamlNumber(hi);
 }
 
 }  // namespace
@@ -123,9 +134,7 @@ double YamlMap::Number(const std::string& key, double lo, double hi) const {
     FailAt(node, key, node.IsScalar() ? node.Scalar() : "", "must be a number");
   }
   if (!std::isfinite(x)) FailAt(node, key, node.Scalar(), "must be finite");
-  if (x < lo || x > hi) {
-    FailAt(node, key, node.Scalar(), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  }
+  if (x < lo || x > hi) FailAt(node, key, node.Scalar(), RangeRule(lo, hi));
   return x;
 }
 
@@ -135,9 +144,7 @@ int YamlMap::Integer(const std::string& key, int lo, int hi) const {
   if (!node.IsScalar() || !YAML::convert<long long>::decode(node, x)) {
     FailAt(node, key, node.IsScalar() ? node.Scalar() : "", "must be a whole number");
   }
-  if (x < lo || x > hi) {
-    FailAt(node, key, node.Scalar(), "must be in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
-  }
+  if (x < lo || x > hi) FailAt(node, key, node.Scalar(), RangeRule(lo, hi));
   return static_cast<int>(x);
 }
 
@@ -236,7 +243,10 @@ std::vector<YamlMap> YamlMap::MapList(const std::string& key) const {
   return out;
 }
 
-void YamlMap::CheckAllKeysUsed() const {
+void YamlMap::CheckAllKeysUsed() const { CheckKeysUsed(true); }
+void YamlMap::CheckOwnKeysUsed() const { CheckKeysUsed(false); }
+
+void YamlMap::CheckKeysUsed(bool recursive) const {
   std::set<std::string> seen;
   for (auto it = node_.begin(); it != node_.end(); ++it) {
     // yaml-cpp takes any node as a key ("? [a, b]") and keeps duplicates, of
@@ -246,11 +256,12 @@ void YamlMap::CheckAllKeysUsed() const {
     if (!seen.insert(key).second) FailAt(it->first, key, "", "duplicate key");
     const std::string full = FieldPath(key);
     if (!state_->used.count(full)) FailAt(it->first, key, "", "unknown key");
+    if (!recursive) continue;
     if (it->second.IsMap()) {
-      YamlMap(it->second, state_, full).CheckAllKeysUsed();
+      YamlMap(it->second, state_, full).CheckKeysUsed(true);
     } else if (it->second.IsSequence()) {
       for (size_t i = 0; i < it->second.size(); ++i) {
-        if (it->second[i].IsMap()) YamlMap(it->second[i], state_, full + "[" + std::to_string(i) + "]").CheckAllKeysUsed();
+        if (it->second[i].IsMap()) YamlMap(it->second[i], state_, full + "[" + std::to_string(i) + "]").CheckKeysUsed(true);
       }
     }
   }
@@ -266,6 +277,8 @@ std::string YamlNumber(double x) {
   if (e != std::string::npos && text.find('.') == std::string::npos) text.insert(e, ".0");
   return text;
 }
+
+YAML::Emitter& operator<<(YAML::Emitter& out, Shortest x) { return out << YamlNumber(x.value); }
 
 std::string YamlMatrix(int rows, int cols, const double* data) {
   std::string out = "{rows: " + std::to_string(rows) + ", cols: " + std::to_string(cols) + ", dt: d, data: [";

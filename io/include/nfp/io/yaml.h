@@ -56,6 +56,9 @@ class YamlMap {
 
   // Throws nfp::Error naming the first key that was never read.
   void CheckAllKeysUsed() const;
+  // The same for this mapping's own keys only, not those of the mappings in
+  // it (a reader that checks each nested section itself).
+  void CheckOwnKeysUsed() const;
   // Throws nfp::Error about `key` (or this map, when empty) with `rule`.
   [[noreturn]] void Fail(const std::string& key, const std::string& rule) const;
 
@@ -70,6 +73,7 @@ class YamlMap {
   YamlMap(YAML::Node node, std::shared_ptr<State> state, std::string path);
   YAML::Node Get(const std::string& key) const;  // required, marks it used
   std::string FieldPath(const std::string& key) const;
+  void CheckKeysUsed(bool recursive) const;
   [[noreturn]] void FailAt(const YAML::Node& node, const std::string& key, const std::string& value,
                            const std::string& rule) const;
 
@@ -81,6 +85,12 @@ class YamlMap {
 // Shortest text that reads back as the same double; an exponent form gets a
 // ".0" so YAML 1.1 readers (PyYAML) read a number, not a string. x must be finite.
 std::string YamlNumber(double x);
+// A double that a YAML::Emitter writes as YamlNumber does (`out << Shortest{x}`),
+// a plain scalar: 0.05, not the 0.050000000000000003 that 17 digits give.
+struct Shortest {
+  double value;
+};
+YAML::Emitter& operator<<(YAML::Emitter& out, Shortest x);
 // A row-major matrix as cv::FileStorage reads it without a tag (plain YAML
 // readers read it too): "{rows: R, cols: C, dt: d, data: [...]}".
 std::string YamlMatrix(int rows, int cols, const double* data);
