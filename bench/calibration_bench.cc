@@ -96,6 +96,32 @@ void BM_Auto(benchmark::State& state) {
 }
 BENCHMARK(BM_Auto)->Unit(benchmark::kMillisecond)->Iterations(1);
 
+// The whole automatic ladder against the number of positions (issue 16): the
+// default rig laid out with `n` equal-area positions, two threads. The
+// counters say how many Ceres solves it ran; the growth is read against the
+// n:80 row of the same run (scripts/scaling.py fits the exponent).
+const internal::Synthetic& Layout(int positions) {
+  static std::map<int, internal::Synthetic> cache;
+  auto it = cache.find(positions);
+  if (it != cache.end()) return it->second;
+  acquisition::RigSpec rig = acquisition::LoadRigSpec(std::filesystem::path(NFP_SIM_RIGS_DIR) / "default.yaml");
+  rig.positions.count = positions;
+  return cache[positions] = internal::MakeSynthetic(rig, kNoisePx, kSeed);
+}
+
+void BM_AutoPositions(benchmark::State& state) {
+  const internal::Synthetic& s = Layout(static_cast<int>(state.range(0)));
+  CalibrateOptions o;
+  o.threads = 2;
+  Calibration c;
+  CalibrateSummary summary;
+  for (auto _ : state) c = Calibrate(s.views, &s.capture, s.rig.board, o, &summary);
+  Report(state, s, c.camera, &c);
+  state.counters["solves"] = summary.solves;
+  state.counters["positions"] = static_cast<double>(s.capture.positions.size());
+}
+BENCHMARK(BM_AutoPositions)->ArgName("n")->Arg(80)->Arg(160)->Arg(320)->Arg(1280)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+
 // OpenCV's calibrateCamera alone (k1 k2 p1 p2, every usable view as an
 // independent board view), 80 positions: the starting point, without the
 // gantry's known board mount or Ceres.

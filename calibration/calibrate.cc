@@ -10,6 +10,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
 #include <sstream>
+#include <map>
 #include <memory>
 #include <optional>
 #include <thread>
@@ -158,7 +159,7 @@ double ViewSquaredResiduals(const Context& ctx, const Model& m, const Params& p,
 class Bundle {
  public:
   Bundle(Context& ctx, const Model& m, Params& params, const std::vector<int>& subset, bool global_fixed)
-      : ctx_(ctx), model_(m), params_(params), subset_(subset) {
+      : ctx_(ctx), model_(m), params_(params), subset_(subset), global_fixed_(global_fixed) {
     ceres::LossFunction* loss = new ceres::HuberLoss(ctx.options.robust_loss_scale_px);
     double* intr = params.intrinsics.data();
     double* dist = params.distortion.data();
@@ -167,8 +168,9 @@ class Bundle {
       const ViewData& view = ctx.views[static_cast<size_t>(v)];
       for (size_t k = 0; k < view.points.size(); ++k) {
         if (UsesPose(view, m)) {
-          problem_.AddResidualBlock(internal::PoseReprojection::Create(view.pixels[k], view.points[k]), loss, intr,
-                                    dist, params.pose[static_cast<size_t>(v)].data());
+          residuals_[v].push_back(problem_.AddResidualBlock(
+              internal::PoseReprojection::Create(view.pixels[k], view.points[k]), loss, intr, dist,
+              params.pose[static_cast<size_t>(v)].data()));
         } else {
           has_gantry_ = true;
           problem_.AddResidualBlock(internal::GantryReprojection::Create(view.pixels[k], view.points[k],
@@ -201,6 +203,9 @@ class Bundle {
     ceres::Solver::Options o;
     const bool poses = problem_.NumParameterBlocks() > 3;
     o.linear_solver_type = poses ? CeresSolver(ctx_.options.linear_solver) : ceres::DENSE_QR;
+    // Poses alone (the model held): the normal equations are block diagonal,
+    // which sparse Cholesky factors in time linear in the poses.
+    if (poses && global_fixed_) o.linear_solver_type = ceres::SPARSE_NORMAL_CHOLESKY;
     o.max_num_iterations = ctx_.options.max_iterations;
     o.function_tolerance = kFunctionTolerance;
     o.parameter_tolerance = kParameterTolerance;
@@ -230,7 +235,14 @@ class Bundle {
 
   double ViewSsr(int v) const { return ViewSquaredResiduals(ctx_, model_, params_, v); }
 
-  // The covariance (see calibration.h), scaled by sigma2.
+  // The covariance (see calibration.h), scaled by sigma2. Ceres computes the
+  // global blocks (its QR factors the whole Jacobian, so a rank deficiency
+  // anywhere still fails); each position's pose blocks then follow from the
+  // block inverse of the normal equations H = [V W; W^T U], V block diagonal
+  // over the poses: cov(p_i, g) = -V_i^-1 W_i cov(g, g) and cov(p_i, p_i) =
+  // V_i^-1 + V_i^-1 W_i cov(g, g) W_i^T V_i^-1. Asking Ceres for the pose
+  // blocks too costs one back-substitution per pose column: quadratic in the
+  // positions (issue 16).
   Covariance ComputeCovariance(double sigma2) {
     Covariance c;
     ceres::Covariance::Options o;
@@ -243,14 +255,6 @@ class Bundle {
     std::vector<std::pair<const double*, const double*>> pairs = {{intr, intr}, {intr, dist}, {dist, dist}};
     if (has_gantry_) {
       pairs.insert(pairs.end(), {{intr, gantry}, {dist, gantry}, {gantry, gantry}});
-    }
-    std::vector<int> pose_views;
-    for (int v : subset_) {
-      const ViewData& view = ctx_.views[static_cast<size_t>(v)];
-      if (!view.position || model_.rig != RigModel::kFreePoses) continue;
-      const double* pose = params_.pose[static_cast<size_t>(v)].data();
-      pairs.insert(pairs.end(), {{pose, pose}, {pose, intr}, {pose, dist}});
-      pose_views.push_back(v);
     }
     c.pose.assign(ctx_.views.size(), Eigen::Matrix<double, 6, 6>::Zero());
     c.pose_global.assign(ctx_.views.size(), Eigen::Matrix<double, 6, kGlobalAmbient>::Zero());
@@ -271,23 +275,68 @@ class Bundle {
       c.global.block(kGantryOffset, 0, 9, 16) = c.global.block(0, kGantryOffset, 16, 9).transpose();
       c.global.block(kGantryOffset, kGantryOffset, 9, 9) = block(gantry, 9, gantry, 9);
     }
+    if (!PoseCovariances(c)) return c;
     c.global *= sigma2;
-    for (int v : pose_views) {
-      const double* pose = params_.pose[static_cast<size_t>(v)].data();
-      c.pose[static_cast<size_t>(v)] = sigma2 * block(pose, 6, pose, 6);
-      c.pose_global[static_cast<size_t>(v)].block(0, 0, 6, 4) = sigma2 * block(pose, 6, intr, 4);
-      c.pose_global[static_cast<size_t>(v)].block(0, kDistortionOffset, 6, 12) = sigma2 * block(pose, 6, dist, 12);
-    }
+    for (auto& p : c.pose) p *= sigma2;
+    for (auto& p : c.pose_global) p *= sigma2;
     c.ok = c.global.allFinite();
     return c;
   }
 
  private:
+  // ComputeCovariance's pose blocks from the unscaled global ones in `c`
+  // (see there). False if a pose's own normal matrix is singular.
+  bool PoseCovariances(Covariance& c) const {
+    // The globals' tangent coordinates (SubsetManifold: the free entries in
+    // ascending order) as ambient indices.
+    std::vector<int> tangent = {0, 1};
+    if (!model_.fix_principal_point) tangent.insert(tangent.end(), {2, 3});
+    const int intrinsics_tangent = static_cast<int>(tangent.size());
+    std::vector<int> free = FreeDistortionCoefficients(model_.lens);
+    std::sort(free.begin(), free.end());
+    for (int i : free) tangent.push_back(kDistortionOffset + i);
+    const int nt = static_cast<int>(tangent.size());
+    const int distortion_tangent = nt - intrinsics_tangent;
+    Eigen::MatrixXd global(nt, nt);
+    for (int a = 0; a < nt; ++a) {
+      for (int b = 0; b < nt; ++b) global(a, b) = c.global(tangent[static_cast<size_t>(a)], tangent[static_cast<size_t>(b)]);
+    }
+    using RowMajor = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+    RowMajor j_intrinsics(2, intrinsics_tangent), j_distortion(2, std::max(distortion_tangent, 1));
+    Eigen::Matrix<double, 2, kPoseSize, Eigen::RowMajor> j_pose;
+    Eigen::MatrixXd j_global(2, nt);
+    for (const auto& [v, ids] : residuals_) {
+      if (!ctx_.views[static_cast<size_t>(v)].position || model_.rig != RigModel::kFreePoses) continue;
+      Eigen::Matrix<double, 6, 6> normal = Eigen::Matrix<double, 6, 6>::Zero();
+      Eigen::MatrixXd coupling = Eigen::MatrixXd::Zero(6, nt);
+      for (ceres::ResidualBlockId id : ids) {
+        double cost = 0, residual[2];
+        double* jacobians[3] = {j_intrinsics.data(), distortion_tangent > 0 ? j_distortion.data() : nullptr,
+                                j_pose.data()};
+        if (!problem_.EvaluateResidualBlock(id, true, &cost, residual, jacobians)) return false;
+        j_global.leftCols(intrinsics_tangent) = j_intrinsics;
+        if (distortion_tangent > 0) j_global.rightCols(distortion_tangent) = j_distortion.leftCols(distortion_tangent);
+        normal += j_pose.transpose() * j_pose;
+        coupling += j_pose.transpose() * j_global;
+      }
+      const Eigen::LLT<Eigen::Matrix<double, 6, 6>> llt(normal);
+      if (llt.info() != Eigen::Success) return false;
+      const Eigen::MatrixXd x = llt.solve(coupling);  // V_i^-1 W_i
+      const Eigen::Matrix<double, 6, 6> v_inv = llt.solve(Eigen::Matrix<double, 6, 6>::Identity());
+      c.pose[static_cast<size_t>(v)] = v_inv + x * global * x.transpose();
+      const Eigen::MatrixXd cross = -x * global;
+      for (int a = 0; a < nt; ++a) c.pose_global[static_cast<size_t>(v)].col(tangent[static_cast<size_t>(a)]) = cross.col(a);
+    }
+    return true;
+  }
+
   Context& ctx_;
   Model model_;
   Params& params_;
   std::vector<int> subset_;
+  bool global_fixed_ = false;
   ceres::Problem problem_;
+  std::map<int, std::vector<ceres::ResidualBlockId>> residuals_;  // per view with a pose
   bool has_gantry_ = false;
 };
 
@@ -316,11 +365,18 @@ double HoldoutRms(Context& ctx, const Model& m, const Params& start) {
       Bundle b(ctx, m, p, train, false);
       b.Solve();
     }
+    // The held-out views' own poses, refit with the fold's model held: the
+    // poses are independent given the model, so one joint solve finds each
+    // view's optimum, and the solve count stays independent of the views.
+    std::vector<int> refit;
     for (int v : test) {
-      if (UsesPose(ctx.views[static_cast<size_t>(v)], m)) {
-        Bundle b(ctx, m, p, {v}, true);
-        b.Solve();
-      }
+      if (UsesPose(ctx.views[static_cast<size_t>(v)], m)) refit.push_back(v);
+    }
+    if (!refit.empty()) {
+      Bundle b(ctx, m, p, refit, true);
+      b.Solve();
+    }
+    for (int v : test) {
       ssr += ViewSquaredResiduals(ctx, m, p, v);
       corners += static_cast<int>(ctx.views[static_cast<size_t>(v)].points.size());
     }
@@ -807,7 +863,38 @@ struct InitialCamera {
   bool guess = false;  // started from a guess (the nominal camera or, for one view, the image centre)
 };
 
-// Step 3: cv::calibrateCamera (k1 k2 p1 p2) on every usable view, from the
+// The views cv::calibrateCamera starts from: all of them up to
+// kMaxStartViews, else that many evenly spread, the intrinsics views (varied
+// tilts, made for it) up to half of them first. calibrateCamera's
+// Levenberg-Marquardt solves dense normal equations over every view's pose,
+// cubic in the views (issue 16: 75 % of calibrating 160 positions); a start
+// needs only enough views to fix the camera, and the bundle adjustment then
+// refines every view. 100 keeps the default rig's 92 views whole.
+constexpr size_t kMaxStartViews = 100;
+
+std::vector<size_t> StartSample(const std::vector<ViewData>& data) {
+  std::vector<size_t> all(data.size());
+  for (size_t j = 0; j < data.size(); ++j) all[j] = j;
+  if (data.size() <= kMaxStartViews) return all;
+  std::vector<size_t> intrinsics, positions;
+  for (size_t j = 0; j < data.size(); ++j) (data[j].position ? positions : intrinsics).push_back(j);
+  auto spread = [](const std::vector<size_t>& from, size_t count, std::vector<size_t>& to) {
+    count = std::min(count, from.size());
+    for (size_t i = 0; i < count; ++i) to.push_back(from[i * from.size() / count]);
+  };
+  std::vector<size_t> out;
+  spread(intrinsics, kMaxStartViews / 2, out);
+  spread(positions, kMaxStartViews - out.size(), out);
+  if (out.size() < kMaxStartViews) {  // few positions: more intrinsics views
+    out.clear();
+    spread(positions, kMaxStartViews / 2, out);
+    spread(intrinsics, kMaxStartViews - out.size(), out);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
+// Step 3: cv::calibrateCamera (k1 k2 p1 p2) on StartSample's views, from the
 // nominal camera when there is a capture; if it fails (or is not asked for)
 // with a capture, the nominal camera and solvePnP per view. Throws without a
 // capture if the views do not constrain the camera.
@@ -852,11 +939,36 @@ InitialCamera StartCamera(const std::vector<ViewData>& data, const CaptureManife
   if (options.use_calibrate_camera || !capture) {
     const int flags = cv::CALIB_FIX_K3 | (guess ? cv::CALIB_USE_INTRINSIC_GUESS : 0) |
                       (single ? cv::CALIB_FIX_PRINCIPAL_POINT : 0);
+    const std::vector<size_t> sample = StartSample(data);
+    std::vector<std::vector<cv::Point3f>> sample_object;
+    std::vector<std::vector<cv::Point2f>> sample_image;
+    for (size_t j : sample) {
+      sample_object.push_back(object[j]);
+      sample_image.push_back(image[j]);
+    }
     try {
-      const double rms = cv::calibrateCamera(object, image, cv::Size(width, height), k_cv, d_cv, rvecs, tvecs, flags,
-                                             cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
+      std::vector<cv::Mat> sample_rvecs, sample_tvecs;
+      const double rms =
+          cv::calibrateCamera(sample_object, sample_image, cv::Size(width, height), k_cv, d_cv, sample_rvecs,
+                              sample_tvecs, flags,
+                              cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 100, 1e-12));
       started = std::isfinite(rms) && cv::checkRange(k_cv) && cv::checkRange(d_cv) && k_cv.at<double>(0, 0) > 0 &&
                 k_cv.at<double>(1, 1) > 0;
+      if (started) {
+        // The views left out of the sample get their pose from the camera
+        // calibrateCamera found, one PnP each (linear in the views).
+        rvecs.assign(data.size(), cv::Mat());
+        tvecs.assign(data.size(), cv::Mat());
+        for (size_t i = 0; i < sample.size(); ++i) {
+          rvecs[sample[i]] = sample_rvecs[i];
+          tvecs[sample[i]] = sample_tvecs[i];
+        }
+        for (size_t j = 0; j < data.size(); ++j) {
+          if (!rvecs[j].empty()) continue;
+          cv::solvePnP(object[j], image[j], k_cv, d_cv, rvecs[j], tvecs[j], false, cv::SOLVEPNP_IPPE);
+          cv::solvePnPRefineLM(object[j], image[j], k_cv, d_cv, rvecs[j], tvecs[j]);
+        }
+      }
       for (size_t j = 0; started && j < rvecs.size(); ++j) started = cv::checkRange(rvecs[j]) && cv::checkRange(tvecs[j]);
       if (!started) start_failure = "cv::calibrateCamera gave a non-finite or negative camera";
     } catch (const cv::Exception& e) {
