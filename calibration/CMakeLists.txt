@@ -1,8 +1,13 @@
 # nfp::calibration: board detection (OpenCV), bundle adjustment with model
 # selection and covariance (Ceres), and calibration.yaml (issue 4).
 add_library(nfp_calibration
+  bundle.cc
   calibrate.cc
   calibrate_capture.cc
+  calibrate_ladder.cc
+  calibrate_model.cc
+  calibrate_result.cc
+  calibrate_views.cc
   calibration.cc
   detect.cc)
 add_library(nfp::calibration ALIAS nfp_calibration)
@@ -10,7 +15,7 @@ target_include_directories(nfp_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_link_libraries(nfp_calibration
   PUBLIC nfp::core nfp::acquisition
   PRIVATE nfp::io Threads::Threads nfp_warnings)
-# The solver (calibrate.cc): Ceres and calibrateCamera, private.
+# The solver (calibrate*.cc, bundle.cc): Ceres and calibrateCamera, private.
 target_link_libraries(nfp_calibration PRIVATE Ceres::ceres opencv_core opencv_calib3d)
 # Board detection (detect.cc): OpenCV, private.
 target_link_libraries(nfp_calibration
