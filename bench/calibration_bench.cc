@@ -117,6 +117,7 @@ void BM_AutoPositions(benchmark::State& state) {
   CalibrateSummary summary;
   for (auto _ : state) c = Calibrate(s.views, &s.capture, s.rig.board, o, &summary);
   Report(state, s, c.camera, &c);
+  state.SetLabel(LensModelName(c.lens_model) + " " + RigModelName(c.rig_model));
   state.counters["solves"] = summary.solves;
   state.counters["positions"] = static_cast<double>(s.capture.positions.size());
 }
