@@ -121,7 +121,7 @@ void BM_AutoPositions(benchmark::State& state) {
   state.counters["solves"] = summary.solves;
   state.counters["positions"] = static_cast<double>(s.capture.positions.size());
 }
-BENCHMARK(BM_AutoPositions)->ArgName("n")->Arg(80)->Arg(320)->Arg(1280)->Arg(5120)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
+BENCHMARK(BM_AutoPositions)->ArgName("n")->Arg(30)->Arg(80)->Arg(320)->Arg(1280)->Arg(5120)->Arg(10000)->Unit(benchmark::kMillisecond)->Iterations(1)->UseRealTime();
 
 // OpenCV's calibrateCamera alone (k1 k2 p1 p2, every usable view as an
 // independent board view), 80 positions: the starting point, without the
