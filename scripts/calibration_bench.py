@@ -78,7 +78,9 @@ def main():
     if not exe.exists():
         sys.exit(f"{exe} not found: build the calibration_bench target with NFP_BUILD_BENCH=ON")
     out = Path(a.build_dir) / "calibration_bench.json"
-    subprocess.run([str(exe), f"--benchmark_repetitions={REPETITIONS}", "--benchmark_report_aggregates_only=true",
+    # BM_AutoPositions (to 10^4 positions) is scripts/scaling.py's, once per count.
+    subprocess.run([str(exe), "--benchmark_filter=-BM_AutoPositions", f"--benchmark_repetitions={REPETITIONS}",
+                    "--benchmark_report_aggregates_only=true",
                     f"--benchmark_out={out}", "--benchmark_out_format=json"], check=True)
     data = json.loads(out.read_text())
     cpu = "unknown CPU"
