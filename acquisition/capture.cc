@@ -9,6 +9,7 @@
 #include <numbers>
 #include <system_error>
 
+#include "nfp/acquisition/capture_manifest.h"
 #include "nfp/acquisition/light_field.h"
 #include "nfp/acquisition/poses_yaml.h"
 #include "nfp/acquisition/render.h"
@@ -151,9 +152,48 @@ void EmitPatch(YAML::Emitter& out, const Patch& p) {
   out << YAML::EndMap;
 }
 
+// A shard's manifest is a capture.yaml: as large as the capture reader allows.
+constexpr uint64_t kMaxShardManifestBytes = uint64_t{256} << 20;
+
 void EmitFrame(YAML::Emitter& out, const std::string& file, double exposure_s) {
   out << YAML::Flow << YAML::BeginMap << YAML::Key << "file" << YAML::Value << file << YAML::Key << "exposure_s"
       << YAML::Value << exposure_s << YAML::EndMap;
+}
+
+std::string LuminanceFile(const std::string& dir, size_t exposure, bool float_frames) {
+  return dir + "/luminance_" + std::to_string(exposure) + (float_frames ? ".exr" : ".png");
+}
+
+// One position's manifest entry: what it names does not depend on rendering,
+// so every shard writes the same manifest.
+void EmitPosition(YAML::Emitter& manifest, size_t i, const GantryAngles& angles, const std::string& dir,
+                  const ExposureSpec& exposures, bool float_frames) {
+  manifest << YAML::BeginMap;
+  manifest << YAML::Key << "index" << YAML::Value << i;
+  manifest << YAML::Key << "latitude_deg" << YAML::Value << angles.latitude_deg;
+  manifest << YAML::Key << "longitude_deg" << YAML::Value << angles.longitude_deg;
+  manifest << YAML::Key << "target" << YAML::Value;
+  EmitFrame(manifest, dir + "/target.png", exposures.target_s);
+  manifest << YAML::Key << "luminance" << YAML::Value << YAML::BeginSeq;
+  for (size_t e = 0; e < exposures.luminance_s.size(); ++e) {
+    EmitFrame(manifest, LuminanceFile(dir, e, float_frames), exposures.luminance_s[e]);
+  }
+  manifest << YAML::EndSeq << YAML::EndMap;
+}
+
+// Moves the finished `partial` directory to `output` and completes the summary.
+SimulateSummary Finish(const fs::path& partial, const fs::path& output, bool& armed, uint64_t rays,
+                       double trace_seconds, std::chrono::steady_clock::time_point start, SimulateSummary summary) {
+  std::error_code ec;
+  fs::remove(output, ec);  // an empty directory, if it was there
+  fs::rename(partial, output, ec);
+  if (ec) throw Error({.file = output.string(), .rule = "cannot move the capture into place: " + ec.message()});
+  armed = false;
+  summary.rays = rays;
+  summary.trace_seconds = trace_seconds;
+  summary.rays_per_second = trace_seconds > 0 ? double(summary.rays) / trace_seconds : 0.0;
+  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return summary;
 }
 
 }  // namespace
@@ -180,6 +220,8 @@ void SimulateOptions::Validate() const {
   truth.target_relative_noise = truth_target_noise;
   truth.Validate();
   ValidateGridShape(truth_grid, "truth_grid");
+  if (shards < 1) bad("shards", shards, "must be >= 1");
+  if (shard < 0 || shard >= shards) bad("shard", shard, "must be in [0, shards)");
 }
 
 SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs::path& rig_file,
@@ -194,8 +236,12 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
   const fs::path absolute = fs::absolute(output);
   const fs::path partial = absolute.parent_path() / ("." + absolute.filename().string() + ".partial");
   fs::remove_all(partial, ec);
-  fs::create_directories(partial / "intrinsics");
-  fs::create_directories(partial / "truth");
+  // A shard renders positions shard, shard + shards, ...; shard 0 also the
+  // intrinsics views and truth/. Every shard writes the whole manifest.
+  const bool sharded = options.shards > 1, first_shard = options.shard == 0;
+  fs::create_directories(partial);
+  if (first_shard) fs::create_directories(partial / "intrinsics");
+  if (first_shard) fs::create_directories(partial / "truth");
   struct Cleanup {
     fs::path path;
     bool armed = true;
@@ -249,7 +295,10 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
   // Intrinsics views: the board alone, before it is mounted.
   const std::vector<Pose> views = IntrinsicsViewPoses(rig);
   manifest << YAML::Key << "intrinsics" << YAML::Value << YAML::BeginSeq;
-  for (size_t i = 0; i < views.size(); ++i) {
+  for (size_t i = 0; i < views.size() && !first_shard; ++i) {
+    EmitFrame(manifest, "intrinsics/view_" + Numbered(static_cast<int>(i)) + ".png", rig.exposures.target_s);
+  }
+  for (size_t i = 0; i < views.size() && first_shard; ++i) {
     const RgbImage img = RenderImage(
         target_rays, views[i],
         [&](const Ray& ray, Rng&) { return BoardRadiance(rig.board, ray, illuminance, background); },
@@ -272,6 +321,10 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
   const size_t n_positions = real.angles.size();
   for (size_t i = 0; i < n_positions; ++i) {
     const std::string dir = "positions/" + Numbered(static_cast<int>(i));
+    if (i % static_cast<size_t>(options.shards) != static_cast<size_t>(options.shard)) {
+      EmitPosition(manifest, i, real.angles[i], dir, rig.exposures, options.float_frames);
+      continue;
+    }
     fs::create_directories(partial / dir);
     const Pose& camera_from_luminaire = real.true_camera_from_luminaire[i];
     const RgbImage target = RenderImage(
@@ -298,18 +351,11 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
         Seed(rig.seed, kStreamLuminanceRender, i), options.threads);
     trace_seconds += std::chrono::duration<double>(std::chrono::steady_clock::now() - trace_start).count();
 
-    manifest << YAML::BeginMap;
-    manifest << YAML::Key << "index" << YAML::Value << i;
-    manifest << YAML::Key << "latitude_deg" << YAML::Value << real.angles[i].latitude_deg;
-    manifest << YAML::Key << "longitude_deg" << YAML::Value << real.angles[i].longitude_deg;
-    manifest << YAML::Key << "target" << YAML::Value;
-    EmitFrame(manifest, dir + "/target.png", rig.exposures.target_s);
-    manifest << YAML::Key << "luminance" << YAML::Value << YAML::BeginSeq;
+    EmitPosition(manifest, i, real.angles[i], dir, rig.exposures, options.float_frames);
     for (size_t e = 0; e < rig.exposures.luminance_s.size(); ++e) {
       const double exposure = rig.exposures.luminance_s[e];
       const uint64_t noise_seed = Seed(rig.seed, kStreamLuminanceNoise, i * 64 + e);
-      const std::string file =
-          dir + "/luminance_" + std::to_string(e) + (options.float_frames ? ".exr" : ".png");
+      const std::string file = LuminanceFile(dir, e, options.float_frames);
       if (options.float_frames) {
         const std::vector<float> px = ExposeFrameFloat(lamp, options.rgb_frames, camera, rig.sensor, exposure, noise_seed);
         io::WriteImage(partial / file, px.data(), w, h, options.rgb_frames ? 3 : 1, false);
@@ -317,15 +363,14 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
         const std::vector<uint16_t> px = ExposeFrame(lamp, options.rgb_frames, camera, rig.sensor, exposure, noise_seed);
         io::WritePng16(partial / file, px.data(), w, h, options.rgb_frames ? 3 : 1);
       }
-      EmitFrame(manifest, file, exposure);
       ++summary.frames;
     }
-    manifest << YAML::EndSeq << YAML::EndMap;
     if (progress) progress("positions", static_cast<int64_t>(i + 1), static_cast<int64_t>(n_positions));
   }
   manifest << YAML::EndSeq << YAML::EndMap;
   summary.positions = static_cast<int>(n_positions);
-  WriteFileAtomic(partial / "capture.yaml", std::string(manifest.c_str()) + "\n");
+  WriteFileAtomic(partial / (sharded ? kShardManifestFile : "capture.yaml"), std::string(manifest.c_str()) + "\n");
+  if (!first_shard) return Finish(partial, output, cleanup.armed, rays, trace_seconds, start, summary);
 
   // Truth: what a real rig never has.
   CameraPosesRecord record;
@@ -374,15 +419,63 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
     WriteFileAtomic(partial / "truth" / "truth.yaml", std::string(truth_yaml.c_str()) + "\n");
   }
 
+  return Finish(partial, output, cleanup.armed, rays, trace_seconds, start, summary);
+}
+
+}  // namespace nfp::acquisition
+
+namespace nfp::acquisition {
+
+void MergeCaptureShards(const std::vector<fs::path>& shards, const fs::path& output) {
+  if (shards.empty()) throw Error({.file = output.string(), .rule = "no shard directories to merge"});
+  if (fs::exists(output) && !(fs::is_directory(output) && fs::is_empty(output))) {
+    throw Error({.file = output.string(), .rule = "already exists and is not an empty directory"});
+  }
+  const std::string manifest = ReadFile(shards[0] / kShardManifestFile, kMaxShardManifestBytes);
+  for (size_t k = 1; k < shards.size(); ++k) {
+    if (ReadFile(shards[k] / kShardManifestFile, kMaxShardManifestBytes) != manifest) {
+      throw Error({.file = (shards[k] / kShardManifestFile).string(),
+                   .rule = "differs from " + (shards[0] / kShardManifestFile).string() +
+                           ": the shards are not of one simulation"});
+    }
+  }
+  const fs::path absolute = fs::absolute(output);
+  const fs::path partial = absolute.parent_path() / ("." + absolute.filename().string() + ".partial");
+  std::error_code ec;
+  fs::remove_all(partial, ec);
+  fs::create_directories(partial);
+  struct Cleanup {
+    fs::path path;
+    bool armed = true;
+    ~Cleanup() {
+      std::error_code e;
+      if (armed) fs::remove_all(path, e);
+    }
+  } cleanup{partial};
+  for (const fs::path& shard : shards) {
+    for (const fs::directory_entry& e : fs::recursive_directory_iterator(shard)) {
+      if (!e.is_regular_file()) continue;
+      const fs::path relative = fs::relative(e.path(), shard);
+      if (relative == kShardManifestFile) continue;
+      const fs::path to = partial / relative;
+      if (fs::exists(to)) {
+        throw Error({.file = e.path().string(), .rule = "is in two shards: the shards overlap (a shard given twice?)"});
+      }
+      fs::create_directories(to.parent_path());
+      fs::copy_file(e.path(), to);
+    }
+  }
+  WriteFileAtomic(partial / "capture.yaml", manifest);
+  try {
+    ReadCaptureManifest(partial);  // every frame it names is there
+  } catch (const Error& e) {
+    throw Error({.file = output.string(), .rule = "the " + std::to_string(shards.size()) +
+                                                  " shards do not make a whole capture (one missing?): " + e.what()});
+  }
   fs::remove(output, ec);  // an empty directory, if it was there
   fs::rename(partial, output, ec);
   if (ec) throw Error({.file = output.string(), .rule = "cannot move the capture into place: " + ec.message()});
   cleanup.armed = false;
-  summary.rays = rays;
-  summary.trace_seconds = trace_seconds;
-  summary.rays_per_second = trace_seconds > 0 ? double(summary.rays) / trace_seconds : 0.0;
-  summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  return summary;
 }
 
 }  // namespace nfp::acquisition

@@ -5,6 +5,8 @@
 #include "nfp/test_support/rig_text.h"
 
 #include <filesystem>
+#include <map>
+#include <thread>
 #include <OpenImageIO/imageio.h>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/core.hpp>
@@ -107,6 +109,78 @@ TEST_F(Capture, SameSeedSameBytes) {
                            "intrinsics/view_0001.png", "truth/camera_poses.yaml"}) {
     EXPECT_EQ(ReadFile(dir_ / "a" / file, 1 << 24), ReadFile(dir_ / "b" / file, 1 << 24)) << file;
   }
+}
+
+// Every regular file under `dir`, by path relative to it, with its bytes.
+std::map<std::string, std::string> Files(const fs::path& dir) {
+  std::map<std::string, std::string> out;
+  for (const auto& e : fs::recursive_directory_iterator(dir)) {
+    if (e.is_regular_file()) out[fs::relative(e.path(), dir).string()] = ReadFile(e.path(), 1 << 24);
+  }
+  return out;
+}
+
+TEST_F(Capture, ShardsMergeToTheOneProcessCaptureWhateverTheirNumber) {
+  const fs::path rig = SmallRig(dir_, false);
+  options_.write_truth_light_field = false;  // truth.yaml records seconds
+  Simulate(rig, dir_ / "one");
+  // Two workers at the same time, then three one after the other.
+  std::vector<std::thread> workers;
+  for (int k = 0; k < 2; ++k) {
+    workers.emplace_back([this, rig, k] {
+      SimulateOptions o = options_;
+      o.shard = k;
+      o.shards = 2;
+      o.threads = 1;
+      const fs::path scene_file = fs::path(NFP_SCENES_DIR) / "lamp.yaml";
+      SimulateCapture(LoadRigSpec(rig), LoadScene(scene_file), rig, scene_file, dir_ / ("two_" + std::to_string(k)), o);
+    });
+  }
+  for (std::thread& w : workers) w.join();
+  MergeCaptureShards({dir_ / "two_1", dir_ / "two_0"}, dir_ / "merged_two");
+  options_.shards = 3;
+  std::vector<fs::path> three;
+  for (int k = 0; k < 3; ++k) {
+    options_.shard = k;
+    three.push_back(dir_ / ("three_" + std::to_string(k)));
+    Simulate(rig, three.back());
+  }
+  EXPECT_FALSE(fs::exists(three[1] / "intrinsics"));  // shard 0's
+  EXPECT_TRUE(fs::exists(three[2] / "positions/0002/target.png"));
+  EXPECT_FALSE(fs::exists(three[2] / "positions/0001"));
+  MergeCaptureShards(three, dir_ / "merged_three");
+  const std::map<std::string, std::string> one = Files(dir_ / "one");
+  ASSERT_GT(one.size(), 8u);  // manifest, poses, rig and scene, 2 views, 3 positions' frames
+  EXPECT_TRUE(one == Files(dir_ / "merged_two"));
+  EXPECT_TRUE(one == Files(dir_ / "merged_three"));
+}
+
+TEST_F(Capture, MergeRefusesAMissingRepeatedOrForeignShard) {
+  const fs::path rig = SmallRig(dir_, false);
+  options_.write_truth_light_field = false;
+  options_.shards = 2;
+  for (int k = 0; k < 2; ++k) {
+    options_.shard = k;
+    Simulate(rig, dir_ / ("s" + std::to_string(k)));
+  }
+  auto refused = [&](const std::vector<fs::path>& shards, const std::string& says) {
+    const fs::path out = dir_ / "merged";
+    try {
+      MergeCaptureShards(shards, out);
+      ADD_FAILURE() << "merged, expected: " << says;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(says), std::string::npos) << e.what();
+    }
+    EXPECT_FALSE(fs::exists(out));
+  };
+  refused({dir_ / "s0"}, "do not make a whole capture");
+  refused({dir_ / "s0", dir_ / "s1", dir_ / "s1"}, "is in two shards");
+  // A shard of another simulation (another rig) disagrees on the manifest.
+  WriteFileAtomic(dir_ / "s1" / kShardManifestFile, ReadFile(dir_ / "s1" / kShardManifestFile, 1 << 24) + "# other\n");
+  refused({dir_ / "s0", dir_ / "s1"}, "not of one simulation");
+  refused({}, "no shard directories");
+  options_.shard = 2;
+  EXPECT_THROW(Simulate(rig, dir_ / "s2"), Error);  // shard >= shards
 }
 
 TEST_F(Capture, FloatFramesAreTheUnroundedDn) {

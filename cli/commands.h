@@ -16,6 +16,7 @@ void SetupEval(CLI::App& app, Run& run);
 void SetupSlice(CLI::App& app, Run& run);
 void SetupDemo(CLI::App& app, Run& run);
 void SetupSimulate(CLI::App& app, Run& run);
+void SetupMergeShards(CLI::App& app, Run& run);
 void SetupRender(CLI::App& app, Run& run);
 void SetupTable1(CLI::App& app, Run& run);
 void SetupResample(CLI::App& app, Run& run);

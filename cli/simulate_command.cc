@@ -3,6 +3,10 @@
 #include <filesystem>
 #include <memory>
 #include <functional>
+#include <sstream>
+#include <tuple>
+#include <utility>
+#include <vector>
 
 #include "cli/commands.h"
 #include "nfp/acquisition/positions_yaml.h"
@@ -31,7 +35,19 @@ struct SimulateArgs {
   bool no_truth = false;
   std::string positions;  // a positions.yaml replacing the rig's layout
   int threads = 0;
+  std::string shard;  // "K/N": this process's shard of N
 };
+
+// "K/N" with 0 <= K < N into (K, N); throws naming --shard.
+std::pair<int, int> ParseShard(const std::string& text) {
+  int k = -1, n = 0;
+  char slash = 0;
+  std::istringstream in(text);
+  if (!(in >> k >> slash >> n) || slash != '/' || !in.eof() || n < 1 || k < 0 || k >= n) {
+    throw Error({.field = "--shard", .value = text, .rule = "must be K/N with 0 <= K < N (e.g. 0/4)"});
+  }
+  return {k, n};
+}
 
 int RunSimulate(const SimulateArgs& a) {
   const fs::path scene_file = SceneFile(a.scene, "--scene");
@@ -54,6 +70,7 @@ int RunSimulate(const SimulateArgs& a) {
   options.float_frames = a.exr;
   options.write_truth_light_field = !a.no_truth;
   options.threads = a.threads;
+  if (!a.shard.empty()) std::tie(options.shard, options.shards) = ParseShard(a.shard);
   std::printf("simulate  rig %s (%s), scene %s -> %s\n", rig_file.string().c_str(), rig.name.c_str(), scene_file.string().c_str(),
               a.output.c_str());
   StagedProgress progress;
@@ -69,7 +86,23 @@ int RunSimulate(const SimulateArgs& a) {
                 options.truth_grid.ToString().c_str(), s.truth_seconds, 100 * s.truth_noise_relative_rms,
                 100 * a.truth_noise);
   }
+  if (options.shards > 1) {
+    std::printf("  shard         %d of %d: its positions' frames and %s; merge the %d shards with nfp merge-shards\n",
+                options.shard, options.shards, acquisition::kShardManifestFile, options.shards);
+  }
   std::printf("  total         %.1f s\n", s.seconds);
+  return 0;
+}
+
+struct MergeArgs {
+  std::vector<std::string> shards;
+  std::string output;
+};
+
+int RunMerge(const MergeArgs& a) {
+  std::vector<fs::path> shards(a.shards.begin(), a.shards.end());
+  acquisition::MergeCaptureShards(shards, a.output);
+  std::printf("merged    %zu shards -> %s\n", shards.size(), a.output.c_str());
   return 0;
 }
 
@@ -99,7 +132,18 @@ void SetupSimulate(CLI::App& app, Run& run) {
   app.add_flag("--no-truth", a->no_truth, "skip the true light field");
   app.add_option("--positions", a->positions, "positions.yaml (nfp plan's output): the gantry visits these instead of the rig's layout");
   app.add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--shard", a->shard,
+                 "K/N: only shard K of N (positions K, K+N, ...; shard 0 also the intrinsics views and truth) into a "
+                 "shard directory for nfp merge-shards");
   app.callback([&run, a] { run = [a] { return RunSimulate(*a); }; });
+}
+
+void SetupMergeShards(CLI::App& app, Run& run) {
+  auto a = std::make_shared<MergeArgs>();
+  app.add_option("shards", a->shards, "the shard directories of one nfp simulate --shard K/N run, any order")
+      ->required();
+  app.add_option("-o,--output", a->output, "capture directory to create")->required();
+  app.callback([&run, a] { run = [a] { return RunMerge(*a); }; });
 }
 
 }  // namespace nfp::cli

@@ -25,3 +25,10 @@ if(NFP_BUILD_TESTS)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/install_test.sh ${PROJECT_BINARY_DIR})
   set_tests_properties(CliInstall.FindsItsDataFromAnyDirectory PROPERTIES LABELS e2e)
 endif()
+
+# Sharded simulation on two local workers, merged byte-identical to one process (issue 16).
+if(NFP_BUILD_TESTS)
+  add_test(NAME CliShards.TwoWorkersMergeToTheOneProcessCapture
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shard_test.sh $<TARGET_FILE:nfp> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(CliShards.TwoWorkersMergeToTheOneProcessCapture PROPERTIES LABELS e2e)
+endif()

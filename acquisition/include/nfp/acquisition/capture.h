@@ -28,6 +28,7 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <vector>
 
 #include "nfp/acquisition/rig.h"
 #include "nfp/acquisition/scene.h"
@@ -55,9 +56,22 @@ struct SimulateOptions {
   double truth_target_noise = 0.02;
   bool write_truth_light_field = true;
   int threads = 0;  // 0: all cores
+  // Shard `shard` of `shards` (issue 16): renders positions shard, shard +
+  // shards, ... (shard 0 also the intrinsics views and truth/) into a shard
+  // directory holding those files and the whole manifest as
+  // kShardManifestFile; MergeCaptureShards makes the capture. Every frame's
+  // seeds depend only on the rig's seed and the frame's index, so the merged
+  // capture is byte-identical to the one process's (shards = 1) for the same
+  // seed, whatever the number of shards or threads (truth/truth.yaml records
+  // the truth's seconds, so it is identical up to those).
+  int shard = 0;
+  int shards = 1;
   // Throws nfp::Error naming the field out of range.
   void Validate() const;
 };
+
+// A shard directory's manifest: capture.yaml as the whole capture will have it.
+inline constexpr const char* kShardManifestFile = "capture.shard.yaml";
 
 struct SimulateSummary {
   int positions = 0;
@@ -83,5 +97,14 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene,
                                 const std::filesystem::path& scene_file,
                                 const std::filesystem::path& output, const SimulateOptions& options,
                                 const SimulateProgress& progress = {});
+
+// Merges the shard directories of one simulation (SimulateOptions::shards, in
+// any order) into the capture directory `output` (which must not exist, or be
+// empty): the manifest, which every shard must hold byte for byte, and each
+// file it names, which exactly one shard must hold; truth/ from the shard
+// that has it. Copies (the shards are left as they were); written under a
+// temporary name and renamed into place. Throws nfp::Error naming the shard
+// and file for a missing, duplicated or disagreeing shard.
+void MergeCaptureShards(const std::vector<std::filesystem::path>& shards, const std::filesystem::path& output);
 
 }  // namespace nfp::acquisition
