@@ -26,8 +26,8 @@ add_library(nfp_calibration_synthetic STATIC synthetic_views.cc)
 target_link_libraries(nfp_calibration_synthetic PUBLIC nfp::calibration nfp::acquisition PRIVATE nfp_warnings)
 
 nfp_add_test(calibration_solve_test
-  SOURCES solve_model_test.cc calibrate_test.cc calibrate_capture_test.cc
-  LIBS nfp::calibration nfp_calibration_synthetic Ceres::ceres
+  SOURCES solve_model_test.cc calibrate_test.cc calibrate_capture_test.cc bundle_test.cc
+  LIBS nfp::calibration nfp_calibration_synthetic Ceres::ceres opencv_core
   LABELS calibration)
 if(NFP_BUILD_TESTS)
   target_compile_definitions(calibration_solve_test PRIVATE
