@@ -149,6 +149,42 @@ TEST(Calibrate, DefaultRigMeetsTheIssueTolerancesAndPicksTheTrueLensModel) {
   EXPECT_EQ(SampleCalibrations(c, 4, 1).size(), 4u);  // resampling's draws accept this covariance
 }
 
+// Issue 16: the solve count does not grow with the positions, and past the
+// 100 views cv::calibrateCamera starts from (the rest by PnP) the result
+// still meets the default rig's tolerances.
+TEST(Calibrate, FiveTimesThePositionsSameSolvesAndStillWithinTolerance) {
+  constexpr double kNoisePx = 0.05;  // the noise the default rig's tolerances are for
+  CalibrateOptions o = Fixed(LensModel::kK1K2P, RigModel::kFreePoses);
+  o.rig.reset();  // chosen on 5 held-out folds, as by default
+  o.holdout_folds = 5;
+  constexpr double kNoWorseFactor = 1.2;  // two and a half times that scatter
+  int solves[2] = {0, 0};
+  double rotation_rms[2] = {0, 0};
+  const int counts[2] = {80, 400};  // 80: the default rig's, where its tolerances hold
+  for (int i = 0; i < 2; ++i) {
+    SCOPED_TRACE(std::to_string(counts[i]) + " positions");
+    acquisition::RigSpec rig = DefaultRig();
+    rig.positions.count = counts[i];
+    const Synthetic s = Make(rig, kNoisePx, 3);
+    CalibrateSummary summary;
+    const Calibration c = Calibrate(s.views, &s.capture, s.rig.board, o, &summary);
+    ASSERT_TRUE(summary.usable) << summary.message;
+    solves[i] = summary.solves;
+    ExpectIntrinsicsNear(c.camera, s.real.true_camera);
+    const PoseErrors e = ComparePoses(c, s);
+    std::printf("  %d positions: %s, %d solves, rotation RMS %.4f deg, translation worst %.3f mm\n", counts[i],
+                RigModelName(c.rig_model).c_str(), summary.solves, e.rotation_rms_deg, e.translation_worst_mm);
+    EXPECT_GT(e.used, counts[i] / 2);
+    EXPECT_LT(e.translation_worst_mm, kTranslationToleranceMm);
+    rotation_rms[i] = e.rotation_rms_deg;
+  }
+  EXPECT_GT(solves[0], 1);
+  EXPECT_EQ(solves[0], solves[1]);
+  // More positions must not make the poses worse (the RMS over 80 poses
+  // itself scatters by about 1 / sqrt(2 x 80) = 8 %).
+  EXPECT_LT(rotation_rms[1], kNoWorseFactor * rotation_rms[0]);
+}
+
 TEST(Calibrate, AtFourTimesTheNoiseErrorsStayWithinThePredictedSigma) {
   constexpr double kNoisePx = 0.2;
   const Synthetic s = Make(DefaultRig(), kNoisePx, 2);

@@ -171,21 +171,26 @@ def render(cal, pipe, grid, cpu, when):
         exp_all = slope([r["n"] for r in big], [r["seconds"] for r in big]) if len(big) > 1 else float("nan")
         cpu_exp = slope([r["n"] for r in big], [r["cpu"] for r in big]) if len(big) > 1 else float("nan")
         mem_exp = slope([r["n"] for r in big], [r["rss"] for r in big]) if len(big) > 1 else float("nan")
-        worst = None
-        for a in cal:
-            for b in cal:
-                if b["n"] == 4 * a["n"]:
-                    g = b["seconds"] / a["seconds"]
-                    worst = g if worst is None else max(worst, g)
-        at_10k = next((r["seconds"] for r in cal if r["n"] == 10000), None)
+        def worst_growth(key):
+            ratios = [b[key] / a[key] for a in cal for b in cal if b["n"] == 4 * a["n"]]
+            return max(ratios) if ratios else None
+
+        def verdict(value, target, unit):
+            if value is None:
+                return "not run"
+            return f"{value:.2f}{unit} ({'met' if value <= target else 'NOT met'})"
+
+        at_10k = next((r for r in cal if r["n"] == 10000), None)
         out += ["", f"Fitted exponent (80 positions and up): wall time ~ n^{fmt_exp(exp_all)}, CPU time ~ "
-                    f"n^{fmt_exp(cpu_exp)}, peak memory ~ "
-                    f"n^{fmt_exp(mem_exp)}. Worst growth over 4x positions: "
-                    + ("-" if worst is None else f"{worst:.2f}x (target: at most {TARGET_GROWTH_PER_4X:g}x, "
-                       + ("met" if worst <= TARGET_GROWTH_PER_4X else "NOT met") + ")")
-                    + ". 10^4 positions: "
-                    + ("not run" if at_10k is None else f"{at_10k:.0f} s (target: at most {TARGET_SECONDS_AT_10K:g} s, "
-                       + ("met" if at_10k <= TARGET_SECONDS_AT_10K else "NOT met") + ")") + "."]
+                    f"n^{fmt_exp(cpu_exp)}, peak memory ~ n^{fmt_exp(mem_exp)}. Targets: at most "
+                    f"{TARGET_GROWTH_PER_4X:g}x the time for 4x the positions, at most {TARGET_SECONDS_AT_10K:g} s for "
+                    "10^4 positions on 2 cores. Worst growth over 4x positions: wall "
+                    f"{verdict(worst_growth('seconds'), TARGET_GROWTH_PER_4X, 'x')}, CPU "
+                    f"{verdict(worst_growth('cpu'), TARGET_GROWTH_PER_4X, 'x')}. 10^4 positions: wall "
+                    f"{verdict(at_10k and at_10k['seconds'], TARGET_SECONDS_AT_10K, ' s')}, process CPU (both threads) "
+                    f"{verdict(at_10k and at_10k['cpu'], TARGET_SECONDS_AT_10K, ' s')}. On a machine shared with other "
+                    "jobs the wall time includes their load; the CPU time is the work itself, and on two idle cores "
+                    "the wall time is at most it."]
     if pipe:
         stages = list(pipe[0]["stages"])
         out += ["", "### Pipeline stages against positions", "",
@@ -247,6 +252,7 @@ def main():
         pass
     cpu += f", nproc {os.cpu_count()}"
     when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
+    (work / "scaling.json").write_text(json.dumps({"calibrate": cal, "pipeline": pipe, "grid": grid}, indent=1))
     block = render(cal, pipe, grid, cpu, when)
     doc = Path(a.doc)
     text = doc.read_text()
