@@ -1,8 +1,13 @@
 # nfp::calibration: board detection (OpenCV), bundle adjustment with model
 # selection and covariance (Ceres), and calibration.yaml (issue 4).
 add_library(nfp_calibration
+  bundle.cc
   calibrate.cc
   calibrate_capture.cc
+  calibrate_ladder.cc
+  calibrate_model.cc
+  calibrate_result.cc
+  calibrate_views.cc
   calibration.cc
   detect.cc)
 add_library(nfp::calibration ALIAS nfp_calibration)
@@ -10,7 +15,7 @@ target_include_directories(nfp_calibration PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/in
 target_link_libraries(nfp_calibration
   PUBLIC nfp::core nfp::acquisition
   PRIVATE nfp::io Threads::Threads nfp_warnings)
-# The solver (calibrate.cc): Ceres and calibrateCamera, private.
+# The solver (calibrate*.cc, bundle.cc): Ceres and calibrateCamera, private.
 target_link_libraries(nfp_calibration PRIVATE Ceres::ceres opencv_core opencv_calib3d)
 # Board detection (detect.cc): OpenCV, private.
 target_link_libraries(nfp_calibration
@@ -21,8 +26,8 @@ add_library(nfp_calibration_synthetic STATIC synthetic_views.cc)
 target_link_libraries(nfp_calibration_synthetic PUBLIC nfp::calibration nfp::acquisition PRIVATE nfp_warnings)
 
 nfp_add_test(calibration_solve_test
-  SOURCES solve_model_test.cc calibrate_test.cc calibrate_capture_test.cc
-  LIBS nfp::calibration nfp_calibration_synthetic Ceres::ceres
+  SOURCES solve_model_test.cc calibrate_test.cc calibrate_capture_test.cc bundle_test.cc
+  LIBS nfp::calibration nfp_calibration_synthetic Ceres::ceres opencv_core
   LABELS calibration)
 if(NFP_BUILD_TESTS)
   target_compile_definitions(calibration_solve_test PRIVATE
