@@ -3,11 +3,13 @@
 add_library(nfp_pipeline
   config.cc
   error_budget.cc
+  held_out.cc
   pipeline.cc
   report.cc
   stage_cache.cc)
 add_library(nfp::pipeline ALIAS nfp_pipeline)
 target_include_directories(nfp_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(nfp_pipeline PRIVATE ${PROJECT_SOURCE_DIR})  # pipeline/held_out.h
 target_link_libraries(nfp_pipeline
   PUBLIC nfp::core nfp::codec nfp::acquisition nfp::calibration nfp::resample nlohmann_json::nlohmann_json
   PRIVATE nfp::render nfp::photometry

@@ -21,6 +21,7 @@
 #include "nfp/photometry/illuminance.h"
 #include "nfp/photometry/rays.h"
 #include "nfp/pipeline/error_budget.h"
+#include "pipeline/held_out.h"
 #include "nfp/pipeline/report.h"
 #include "nfp/pipeline/stage_cache.h"
 #include "nfp/render/render.h"
@@ -41,9 +42,6 @@ constexpr int kFallbackQuantizationBits = 12;
 // (mu = sin 45 deg), the patch's diagonal filling this fraction of the width.
 constexpr double kObliqueMu = 0.7071067811865476;
 constexpr double kViewFill = 0.8;
-// A cell's mean in the held-out check needs this many pixels: with fewer, its
-// noise (read noise over a few pixels) would dominate the cell-level residual.
-constexpr int64_t kMinHeldOutCellPixels = 4;
 
 double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
 
@@ -967,326 +965,26 @@ class Runner {
                            work, n + "_rd")});
   }
 
-  // Per cell a held-out view sees: pixel count and sums of observed,
-  // predicted and variance (means over channels).
-  struct CellSums {
-    int64_t pixels = 0;
-    double observed = 0, predicted = 0, variance = 0;
-  };
-  struct ViewComparison {
-    render::View view, seen;  // predicted; observed where compared (0 elsewhere)
-    double d2 = 0, o2 = 0, var = 0;
-    int64_t pixels = 0;
-    std::vector<std::unordered_map<int64_t, CellSums>> cells;  // per patch
-  };
-  // Renders position i's view from `fields` (one per patch) and compares it
-  // with its radiance image wherever a patch is seen in a covered cell.
-  // With `kept`, the fields are the patches' own (all positions, before
-  // compression), with the held-out fields' coverage so that the same cells count.
-  ViewComparison CompareView(const std::vector<const codec::CompressedLightField*>& fields,
-                             const std::vector<const std::vector<uint8_t>*>& coverage, int i,
-                             const resample::RadianceImage& observed, bool kept = false) const {
-    std::vector<render::PatchField> pf;
-    for (size_t k = 0; k < patches_.size(); ++k) {
-      pf.push_back(kept ? render::PatchField{&patches_[k].patch, nullptr, &patches_[k].resampled.radiance}
-                        : render::PatchField{&patches_[k].patch, fields[k], nullptr});
-    }
-    render::RenderOptions ro;
-    ro.threads = config_.threads;
-    const acquisition::Pose& pose = calibration_.positions[i].camera_from_luminaire;
-    ViewComparison r;
-    r.view = render::RenderView(pf, calibration_.camera, pose, ro);
-    const render::View& view = r.view;
-    const Eigen::Vector3d centre = CameraCentre(pose);
-    r.cells.resize(patches_.size());
-    r.seen = view;
-    for (float& x : r.seen.radiance.data) x = 0;
-    for (int y = 0; y < view.height(); ++y) {
-      for (int x = 0; x < view.width(); ++x) {
-        if (view.coverage[size_t(y) * view.width() + x] < 1.0f) continue;
-        // The nearest patch front this pixel sees, and whether its cell is covered.
-        const Eigen::Vector3d ray = pose.rotation.transpose() * calibration_.camera.Unproject({double(x), double(y)});
-        double best = INFINITY;
-        bool covered = false;
-        size_t seen_patch = 0;
-        int64_t seen_cell = 0;
-        for (size_t k = 0; k < patches_.size(); ++k) {
-          const render::PatchHit hit = render::IntersectPatch(patches_[k].patch, centre, ray);
-          if (!hit.front || hit.distance_m >= best) continue;
-          best = hit.distance_m;
-          const GridShape& g = patches_[k].resampled.radiance.shape();
-          std::array<int, 4> cell{};
-          for (int a = 0; a < 4; ++a) cell[a] = std::min(g.size[a] - 1, static_cast<int>(hit.q[a] * g.size[a]));
-          seen_patch = k;
-          seen_cell = g.Index(cell[0], cell[1], cell[2], cell[3]);
-          covered = (*coverage[k])[static_cast<size_t>(seen_cell)] != 0;
-        }
-        bool valid = covered;
-        for (int c = 0; c < observed.channels && valid; ++c) valid = observed.Valid(c, x, y);
-        if (!valid) continue;
-        CellSums& sums = r.cells[seen_patch][seen_cell];
-        ++sums.pixels;
-        for (int c = 0; c < observed.channels; ++c) {
-          const double o = observed.radiance[observed.Offset(c, x, y)];
-          const double d = view.radiance.at(x, y, c) - o;
-          r.d2 += d * d;
-          r.o2 += o * o;
-          r.var += observed.variance[observed.Offset(c, x, y)];
-          const double per_channel = 1.0 / observed.channels;  // the cell sums hold the mean over channels
-          sums.observed += o * per_channel;
-          sums.predicted += view.radiance.at(x, y, c) * per_channel;
-          sums.variance += observed.variance[observed.Offset(c, x, y)] * per_channel * per_channel;
-          r.seen.radiance.data[(size_t(y) * view.width() + x) * view.channels() + c] = static_cast<float>(o);
-        }
-        ++r.pixels;
-      }
-    }
-    return r;
-  }
-
-  // The direction from the patch's centre to a position's camera.
-  Eigen::Vector3d CameraDirection(const Patch& patch, int position) const {
-    return (CameraCentre(calibration_.positions[position].camera_from_luminaire) - patch.PointAt(0.5, 0.5)).normalized();
-  }
-
-  // The angle (rad) from the patch's centre between `centre` and the nearest
-  // used camera other than position `except`.
-  double NearestCameraAngle(const Patch& patch, const Eigen::Vector3d& centre, const std::vector<int>& used,
-                            int except) const {
-    const Eigen::Vector3d d = (centre - patch.PointAt(0.5, 0.5)).normalized();
-    double best = M_PI;
-    for (int u : used) {
-      if (u != except) best = std::min(best, std::acos(std::clamp(d.dot(CameraDirection(patch, u)), -1.0, 1.0)));
-    }
-    return best;
-  }
-
-  // The mean over the covered direction cells of (delta / held_angle)^2,
-  // delta the angle from the cell's centre direction to the nearest used
-  // camera, weighted by the cell's light (its sum of squares over (u, v), as
-  // the relative RMS weighs cells): the held-out error's squared scale to
-  // the grid's, for an error growing in proportion to the distance.
-  double SpacingFactor2(const PatchData& p, const std::vector<int>& used, double held_angle) const {
-    const GridShape& g4 = p.resampled.radiance.shape();
-    const std::vector<float>& x = p.resampled.radiance.data();
-    const int64_t cells = g4.samples();
-    double sum = 0, weight = 0;
-    for (int l = 0; l < g4.nl(); ++l) {
-      for (int k = 0; k < g4.nk(); ++k) {
-        double w = 0;
-        bool covered = false;
-        for (int v = 0; v < g4.nv(); ++v) {
-          for (int u = 0; u < g4.nu(); ++u) {
-            const int64_t i = g4.Index(u, v, k, l);
-            covered = covered || p.resampled.coverage[size_t(i)] != 0;
-            for (int c = 0; c < p.resampled.radiance.channels(); ++c) {
-              const double y = x[size_t(c * cells + i)];
-              w += y * y;
-            }
-          }
-        }
-        if (!covered || !(w > 0)) continue;
-        const Eigen::Vector3d d = DirectionAt(p.patch, (k + 0.5) / g4.nk(), (l + 0.5) / g4.nl());
-        double best = M_PI;
-        for (int u : used) best = std::min(best, std::acos(std::clamp(d.dot(CameraDirection(p.patch, u)), -1.0, 1.0)));
-        sum += w * (best / held_angle) * (best / held_angle);
-        weight += w;
-      }
-    }
-    return weight > 0 ? sum / weight : 1.0;
-  }
-
-  // Cell level sums of one patch in a view: pixel-weighted squared residual
-  // of the cell means, their noise variance and the squared observed means,
-  // over cells seen by at least kMinHeldOutCellPixels pixels.
-  struct PatchCells {
-    double d2 = 0, var = 0, o2 = 0;
-    int64_t cells = 0;
-  };
-  static PatchCells SumCells(const std::unordered_map<int64_t, CellSums>& cells) {
-    PatchCells s;
-    for (const auto& [cell, c] : cells) {
-      if (c.pixels < kMinHeldOutCellPixels) continue;
-      const double w = static_cast<double>(c.pixels);
-      const double o = c.observed / w, d = c.predicted / w - o;
-      s.d2 += w * d * d;
-      s.o2 += w * o * o;
-      s.var += c.variance / w;  // w times the variance of the cell's mean
-      ++s.cells;
-    }
-    return s;
-  }
-
-  // Leave-one-position-out (issue 6, item 3, without truth): for a few used
-  // positions spread over the gantry, resample and encode without that
-  // position, render its view from the compressed field with its calibrated
-  // camera (nfp::render), and compare with its own radiance image, pixel by
-  // pixel where a patch is seen in a covered cell. The observed image has its
-  // own noise, reported beside the difference (noise_relative_rms); the part
-  // above it (excess) is the light field's error in that view.
-  json HeldOut(const fs::path& work) {
-    json positions = json::array();
-    std::vector<int> used, facing;
-    for (size_t i = 0; i < calibration_.positions.size(); ++i) {
-      if (!calibration_.positions[i].used) continue;
-      used.push_back(static_cast<int>(i));
-      // Only a camera in front of some patch can see it: a whole-sphere rig's
-      // other half would hold out views with nothing to compare.
-      const Eigen::Vector3d c = CameraCentre(calibration_.positions[i].camera_from_luminaire);
-      for (const PatchData& p : patches_) {
-        if ((c - p.patch.PointAt(0.5, 0.5)).dot(p.patch.normal) > 0) {
-          facing.push_back(static_cast<int>(i));
-          break;
-        }
-      }
-    }
-    const int count = std::min<int>(config_.held_out_positions, static_cast<int>(facing.size()) - 3);
-    if (count <= 0) {
-      return {{"positions", positions}, {"mean_relative_rms", nullptr}, {"patches", json::object()},
-              {"note", config_.held_out_positions ? "too few positions to hold one out" : "not asked for"}};
-    }
-    resample::ResampleOptions options = config_.MakeResampleOptions();
-    options.calibration_draws = 0;  // the check is on the radiance, not its spread
-    const resample::Photometry photometry(manifest_, calibration_.camera);
-    double sum_rel = 0;
-    // Per patch, pooled over the held-out positions: pixel-weighted sums of
-    // the cell-level squared residual, of the cell means' noise variance and
-    // of the squared observed cell means, for the predicted budget's sampling
-    // part: the ratio of the pooled sums, so that a camera that sees mostly
-    // dark cells weighs by its light rather than blowing up its own ratio.
-    const size_t np = patches_.size();
-    std::vector<double> pooled_d2(np, 0.0), pooled_var(np, 0.0), pooled_o2(np, 0.0);
-    std::vector<int> sampling_count(np, 0);
-    std::vector<double> kept_excess(np, 0.0);       // pooled d2 - var with the position kept
-    std::vector<double> held_out_angle2(np, 0.0);   // squared angle to the nearest other camera
-
-    // Resamples and encodes every patch without the positions in `out`.
-    auto fields_without = [&](const std::vector<int>& out, int i, const char* what) {
-      calibration::Calibration without = calibration_;
-      for (int o : out) {
-        without.positions[o].used = false;
-        without.positions[o].reason = "held out";
-      }
-      std::vector<codec::CompressedLightField> fields;
-      std::vector<std::vector<uint8_t>> coverage;
-      for (const PatchData& p : patches_) {
-        const resample::ResampledLightField r = options_.stages.resample(
-            manifest_, without, p.patch, options, [this, i, what](const std::string& stage, int64_t done, int64_t total) {
-              Progress(std::string(what) + " " + std::to_string(i) + ": " + stage, done, total);
-            });
-        json chosen;
-        const double m = Quadrature({RmsOfVariance(r.noise_variance), RmsOfVariance(r.calibration_variance)});
-        fields.push_back(codec::CompressedLightField::Encode(
-            r.radiance, EncodeOptionsFor(config_, config_.budget, p.patch, m, 0, &chosen)));
-        coverage.push_back(r.coverage);
-      }
-      return std::make_pair(std::move(fields), std::move(coverage));
-    };
-    auto pointers = [](const auto& fields, const auto& coverage) {
-      std::vector<const codec::CompressedLightField*> f;
-      std::vector<const std::vector<uint8_t>*> c;
-      for (size_t k = 0; k < fields.size(); ++k) {
-        f.push_back(&fields[k]);
-        c.push_back(&coverage[k]);
-      }
-      return std::make_pair(f, c);
-    };
-
-    for (int j = 0; j < count; ++j) {
-      const int i = facing[static_cast<size_t>((j + 0.5) * static_cast<double>(facing.size()) / count)];
-      const auto [fields, coverage] = fields_without({i}, i, "held out");
-      const auto [field_ptrs, coverage_ptrs] = pointers(fields, coverage);
-      const resample::RadianceImage observed = photometry.ReadPosition(manifest_.positions[i]);
-      const ViewComparison cmp_view = CompareView(field_ptrs, coverage_ptrs, i, observed);
-      const render::View& view = cmp_view.view;
-      const render::View& seen = cmp_view.seen;
-      const double d2 = cmp_view.d2, o2 = cmp_view.o2, var = cmp_view.var;
-      const int64_t pixels = cmp_view.pixels;
-      const auto& cells = cmp_view.cells;
-      // The same view predicted with the position kept: the residual left where
-      // a camera looks is the detail within a cell that one pixel's direction
-      // sees and a cell's box average (the truth's too) does not hold.
-      const acquisition::Pose& pose_i = calibration_.positions[i].camera_from_luminaire;
-      const ViewComparison kept = CompareView(field_ptrs, coverage_ptrs, i, observed, /*dense=*/true);
-      const double n = std::max<double>(1, double(pixels) * observed.channels);
-      const double obs_rms = std::sqrt(o2 / n);
-      const double rel = obs_rms > 0 ? std::sqrt(d2 / n) / obs_rms : 0;
-      const double noise = obs_rms > 0 ? std::sqrt(var / n) / obs_rms : 0;
-      // Cell level: each cell's mean observed radiance against its mean
-      // prediction, weighted by the pixels that saw it; cells seen by fewer
-      // than kMinHeldOutCellPixels pixels are too noisy to count.
-      json per_patch = json::object();
-      for (size_t k = 0; k < np; ++k) {
-        const PatchCells s = SumCells(cells[k]);
-        const double cd2 = s.d2, cvar = s.var, co2 = s.o2;
-        const int64_t used_cells = s.cells;
-        if (used_cells == 0 || !(co2 > 0)) continue;
-        const double cell_rel = std::sqrt(cd2 / co2), cell_noise = std::sqrt(cvar / co2);
-        json& pj = per_patch[patches_[k].patch.name];
-        pj = {{"cells", used_cells}, {"cell_relative_rms", cell_rel}, {"cell_noise_relative_rms", cell_noise},
-              {"cell_excess_relative_rms", std::sqrt(std::max(0.0, cell_rel * cell_rel - cell_noise * cell_noise))}};
-        const PatchCells sk = SumCells(kept.cells[k]);
-        pj["kept_cell_excess_relative_rms"] = std::sqrt(std::max(0.0, (sk.d2 - sk.var) / co2));
-        pooled_d2[k] += cd2;
-        pooled_var[k] += cvar;
-        pooled_o2[k] += co2;
-        kept_excess[k] += sk.d2 - sk.var;
-        const double angle = NearestCameraAngle(patches_[k].patch, CameraCentre(pose_i), used, i);
-        held_out_angle2[k] += angle * angle;
-        ++sampling_count[k];
-        pj["held_out_angle_deg"] = angle * 180 / M_PI;
-      }
-      positions.push_back({{"position", manifest_.positions[i].index}, {"pixels", pixels}, {"observed_rms", obs_rms},
-                           {"relative_rms", rel}, {"noise_relative_rms", noise},
-                           {"excess_relative_rms", std::sqrt(std::max(0.0, rel * rel - noise * noise))},
-                           {"patches", per_patch}});
-      sum_rel += rel;
-      log_("  held out position " + std::to_string(manifest_.positions[i].index) + ": its image predicted to " +
-           Pct(rel) + " relative RMS over " + std::to_string(pixels) + " px (image noise " + Pct(noise) + ")");
-      if (j == 0) {
-        const render::Comparison cmp = render::MakeComparison(seen, view);
-        const fs::path png = work / "held_out.png";
-        fs::create_directories(work);
-        render::WritePng8(png, cmp.picture);
-        held_out_figure_ = Figure{.id = "held_out_view",
-                   .title = "Held-out position " + std::to_string(manifest_.positions[i].index) +
-                            ": observed | predicted | difference",
-                   .caption = "The radiance image of a position left out of resampling, beside its view rendered "
-                              "from the light field compressed without it, and |dY| in false colour; compared "
-                              "where a patch is seen in a covered cell (black elsewhere in the first panel).",
-                   .png = ReadFile(png, 64 << 20)};
-      }
-    }
-    json sampling = json::object();
-    for (size_t k = 0; k < np; ++k) {
-      const bool known = sampling_count[k] > 0 && pooled_o2[k] > 0;
-      const double held2 = known ? std::max(0.0, (pooled_d2[k] - pooled_var[k]) / pooled_o2[k]) : 0.0;
-      const double kept2 = known ? std::max(0.0, kept_excess[k] / pooled_o2[k]) : 0.0;
-      const double excess1 = std::max(0.0, held2 - kept2);
-      const double held_angle = known ? std::sqrt(held_out_angle2[k] / sampling_count[k]) : 0.0;
-      // Spacing: the held-out directions lie a whole camera spacing from the
-      // nearest camera left, a cell of the grid on average much nearer; with
-      // the error growing in proportion to that distance (first order), the
-      // grid's error is the held-out one times the light-weighted RMS of
-      // (delta_cell / held angle) over the covered direction cells.
-      const double factor2 = held_angle > 0 ? SpacingFactor2(patches_[k], used, held_angle) : 1.0;
-      const double sampling2 = factor2 * excess1;
-      sampling[patches_[k].patch.name] = {
-          {"sampling_relative_rms", known ? json(std::sqrt(sampling2)) : json(nullptr)},
-          {"positions", sampling_count[k]},
-          {"held_out_relative_rms", known ? json(std::sqrt(held2)) : json(nullptr)},
-          {"kept_relative_rms", known ? json(std::sqrt(kept2)) : json(nullptr)},
-          {"held_out_angle_deg", held_angle * 180 / M_PI},
-          {"spacing_ratio", std::sqrt(factor2)}};
-    }
-    return {{"positions", positions}, {"mean_relative_rms", sum_rel / count}, {"patches", sampling},
-            {"note", "each position resampled out and predicted from the compressed light field"}};
-  }
-
   // The held-out check, computed once per run: by the encode stage where
   // `--budget auto` needs its sampling part, else by the report.
   const json& HeldOutJson() {
-    if (!held_out_) held_out_ = HeldOut(ws_.dir() / ".figures-work");
+    if (!held_out_) {
+      internal::HeldOutInputs in{
+          .manifest = manifest_,
+          .calibration = calibration_,
+          .patches = {},
+          .config = config_,
+          .resample = options_.stages.resample,
+          .encode_options = [this](const Patch& patch, double m, json* chosen) {
+            return EncodeOptionsFor(config_, config_.budget, patch, m, 0, chosen);
+          },
+          .log = [this](const std::string& line) { log_(line); },
+          .progress = options_.progress};
+      for (const PatchData& p : patches_) in.patches.push_back({p.patch, p.resampled});
+      internal::HeldOutResult r = internal::RunHeldOutCheck(in, ws_.dir() / ".figures-work");
+      held_out_ = std::move(r.report);
+      held_out_figure_ = std::move(r.figure);
+    }
     return *held_out_;
   }
 
