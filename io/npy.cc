@@ -357,7 +357,10 @@ NpyArray ParseNpy(std::string_view bytes, const std::string& name) {
   const Header header = ParseHeader(bytes, bytes.size(), name);
   NpyArray array{header.shape, std::vector<float>(static_cast<size_t>(header.elements))};
   const char* data = bytes.data() + header.data_offset;
-  if (header.dtype == Dtype::kFloat32) {
+  if (array.data.empty()) {
+    // A shape with a zero axis: nothing to copy (memcpy from or to the null
+    // pointer of an empty vector is undefined even for zero bytes).
+  } else if (header.dtype == Dtype::kFloat32) {
     std::memcpy(array.data.data(), data, array.data.size() * sizeof(float));
   } else {
     DecodeFloat64(data, array.data.size(), array.data.data());

@@ -341,6 +341,21 @@ TEST_F(NpyTest, EveryTruncationIsAnError) {
   EXPECT_THROW(ReadNpy(WriteBytes("long.npy", bytes + "x")), Error);
 }
 
+// The npy fuzzer's find (UBSan: memcpy to the null pointer of an empty
+// vector): a shape with a zero axis parses to an empty array.
+TEST_F(NpyTest, AShapeWithAZeroAxisIsAnEmptyArray) {
+  std::string header = "{'descr': '<f4', 'fortran_order': False, 'shape': (2, 0), }";
+  header.append(117 - header.size(), ' ');
+  header += '\n';  // 10 + 118 bytes: the data starts 64-byte aligned
+  std::string bytes = std::string("\x93NUMPY\x01\x00", 8) + char(header.size() & 0xff) + char(header.size() >> 8) + header;
+  const NpyArray array = ParseNpy(bytes, "empty");
+  EXPECT_TRUE(array.data.empty());
+  ASSERT_EQ(array.shape.size(), 2u);
+  EXPECT_EQ(array.shape[1], 0);
+  const NpyArray read = ReadNpy(WriteBytes("empty.npy", bytes));
+  EXPECT_TRUE(read.data.empty());
+}
+
 TEST_F(NpyTest, RandomHeaderByteFlipsGiveAnErrorOrAValidArray) {
   const fs::path full = Path("full.npy");
   WriteLightFieldNpy(full, MakeField(MakeGridShape(2, 2, 2, 2), 1));
