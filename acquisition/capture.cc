@@ -15,6 +15,7 @@
 #include "nfp/acquisition/render.h"
 #include "nfp/acquisition/sensor.h"
 #include "nfp/acquisition/tracer.h"
+#include "nfp/core/atomic_file.h"
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
 #include "nfp/io/image.h"
@@ -183,14 +184,10 @@ void EmitPosition(YAML::Emitter& manifest, size_t i, const GantryAngles& angles,
   manifest << YAML::EndSeq << YAML::EndMap;
 }
 
-// Moves the finished `partial` directory to `output` and completes the summary.
-SimulateSummary Finish(const fs::path& partial, const fs::path& output, bool& armed, uint64_t rays,
-                       double trace_seconds, std::chrono::steady_clock::time_point start, SimulateSummary summary) {
-  std::error_code ec;
-  fs::remove(output, ec);  // an empty directory, if it was there
-  fs::rename(partial, output, ec);
-  if (ec) throw Error({.file = output.string(), .rule = "cannot move the capture into place: " + ec.message()});
-  armed = false;
+// Moves the finished capture into place and completes the summary.
+SimulateSummary Finish(StagingDirectory& staging, uint64_t rays, double trace_seconds,
+                       std::chrono::steady_clock::time_point start, SimulateSummary summary) {
+  staging.Commit();
   summary.rays = rays;
   summary.trace_seconds = trace_seconds;
   summary.rays_per_second = trace_seconds > 0 ? double(summary.rays) / trace_seconds : 0.0;
@@ -231,27 +228,16 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
                                 const SimulateOptions& options, const SimulateProgress& progress) {
   options.Validate();
   const auto start = std::chrono::steady_clock::now();
-  std::error_code ec;
   if (fs::exists(output) && !(fs::is_directory(output) && fs::is_empty(output))) {
     throw Error({.file = output.string(), .rule = "already exists and is not an empty directory"});
   }
-  const fs::path absolute = fs::absolute(output);
-  const fs::path partial = absolute.parent_path() / ("." + absolute.filename().string() + ".partial");
-  fs::remove_all(partial, ec);
+  StagingDirectory staging(output, "the capture");
+  const fs::path& partial = staging.path();
   // A shard renders positions shard, shard + shards, ...; shard 0 also the
   // intrinsics views and truth/. Every shard writes the whole manifest.
   const bool sharded = options.shards > 1, first_shard = options.shard == 0;
-  fs::create_directories(partial);
   if (first_shard) fs::create_directories(partial / "intrinsics");
   if (first_shard) fs::create_directories(partial / "truth");
-  struct Cleanup {
-    fs::path path;
-    bool armed = true;
-    ~Cleanup() {
-      std::error_code e;
-      if (armed) fs::remove_all(path, e);
-    }
-  } cleanup{partial};
 
   SimulateSummary summary;
   const RigRealisation real = RealiseRig(rig);
@@ -371,7 +357,7 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
   manifest << YAML::EndSeq << YAML::EndMap;
   summary.positions = static_cast<int>(n_positions);
   WriteFileAtomic(partial / (sharded ? kShardManifestFile : "capture.yaml"), std::string(manifest.c_str()) + "\n");
-  if (!first_shard) return Finish(partial, output, cleanup.armed, rays, trace_seconds, start, summary);
+  if (!first_shard) return Finish(staging, rays, trace_seconds, start, summary);
 
   // Truth: what a real rig never has.
   CameraPosesRecord record;
@@ -420,7 +406,7 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
     WriteFileAtomic(partial / "truth" / "truth.yaml", std::string(truth_yaml.c_str()) + "\n");
   }
 
-  return Finish(partial, output, cleanup.armed, rays, trace_seconds, start, summary);
+  return Finish(staging, rays, trace_seconds, start, summary);
 }
 
 }  // namespace nfp::acquisition
@@ -440,19 +426,8 @@ void MergeCaptureShards(const std::vector<fs::path>& shards, const fs::path& out
                            ": the shards are not of one simulation"});
     }
   }
-  const fs::path absolute = fs::absolute(output);
-  const fs::path partial = absolute.parent_path() / ("." + absolute.filename().string() + ".partial");
-  std::error_code ec;
-  fs::remove_all(partial, ec);
-  fs::create_directories(partial);
-  struct Cleanup {
-    fs::path path;
-    bool armed = true;
-    ~Cleanup() {
-      std::error_code e;
-      if (armed) fs::remove_all(path, e);
-    }
-  } cleanup{partial};
+  StagingDirectory staging(output, "the capture");
+  const fs::path& partial = staging.path();
   for (const fs::path& shard : shards) {
     for (const fs::directory_entry& e : fs::recursive_directory_iterator(shard)) {
       if (!e.is_regular_file()) continue;
@@ -473,10 +448,7 @@ void MergeCaptureShards(const std::vector<fs::path>& shards, const fs::path& out
     throw Error({.file = output.string(), .rule = "the " + std::to_string(shards.size()) +
                                                   " shards do not make a whole capture (one missing?): " + e.what()});
   }
-  fs::remove(output, ec);  // an empty directory, if it was there
-  fs::rename(partial, output, ec);
-  if (ec) throw Error({.file = output.string(), .rule = "cannot move the capture into place: " + ec.message()});
-  cleanup.armed = false;
+  staging.Commit();
 }
 
 }  // namespace nfp::acquisition

@@ -7,6 +7,7 @@
 
 #include "nfp/acquisition/capture_manifest.h"
 #include "nfp/acquisition/gantry_log.h"
+#include "nfp/core/atomic_file.h"
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
 #include "nfp/io/image.h"
@@ -184,19 +185,9 @@ ImportSummary ImportCapture(const ImportOptions& o) {
   if (fs::exists(o.output) && !(fs::is_directory(o.output) && fs::is_empty(o.output))) {
     throw Error({.file = o.output.string(), .rule = "already exists and is not an empty directory"});
   }
-  const fs::path absolute = fs::absolute(o.output);
-  const fs::path partial = absolute.parent_path() / ("." + absolute.filename().string() + ".partial");
-  std::error_code ec;
-  fs::remove_all(partial, ec);
+  StagingDirectory staging(o.output, "the capture");
+  const fs::path& partial = staging.path();
   fs::create_directories(partial / "intrinsics");
-  struct Cleanup {
-    fs::path path;
-    bool armed = true;
-    ~Cleanup() {
-      std::error_code e;
-      if (armed) fs::remove_all(path, e);
-    }
-  } cleanup{partial};
 
   ImportSummary summary;
   std::ostringstream frames;
@@ -256,10 +247,7 @@ ImportSummary ImportCapture(const ImportOptions& o) {
     }
     throw Error(info);
   }
-  fs::remove(o.output, ec);
-  fs::rename(partial, o.output, ec);
-  if (ec) throw Error({.file = o.output.string(), .rule = "cannot move the capture into place: " + ec.message()});
-  cleanup.armed = false;
+  staging.Commit();
   return summary;
 }
 

@@ -109,4 +109,27 @@ std::string ReadFile(const std::filesystem::path& path, uint64_t max_bytes) {
   return bytes;
 }
 
+StagingDirectory::StagingDirectory(const std::filesystem::path& path, std::string what)
+    : target_(path), what_(std::move(what)) {
+  const std::filesystem::path absolute = std::filesystem::absolute(path);
+  staging_ = absolute.parent_path() / ("." + absolute.filename().string() + ".partial");
+  std::error_code ec;
+  std::filesystem::remove_all(staging_, ec);
+  std::filesystem::create_directories(staging_);
+}
+
+StagingDirectory::~StagingDirectory() {
+  if (committed_) return;
+  std::error_code ec;
+  std::filesystem::remove_all(staging_, ec);
+}
+
+void StagingDirectory::Commit() {
+  std::error_code ec;
+  std::filesystem::remove(target_, ec);  // an empty directory, if it was there
+  std::filesystem::rename(staging_, target_, ec);
+  if (ec) throw Error({.file = target_.string(), .rule = "cannot move " + what_ + " into place: " + ec.message()});
+  committed_ = true;
+}
+
 }  // namespace nfp

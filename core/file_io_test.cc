@@ -53,5 +53,29 @@ TEST(FileIo, StreamedWriteAppearsOnlyOnCommit) {
   std::filesystem::remove_all(dir);
 }
 
+TEST(FileIo, StagedDirectoryAppearsOnlyOnCommit) {
+  const auto dir = test_support::UniqueTempPath("nfp_file_io_staging_test");
+  std::filesystem::remove_all(dir);
+  std::filesystem::create_directories(dir / "out");  // an empty target is replaced
+  auto entries = [&] {
+    int n = 0;
+    for ([[maybe_unused]] const auto& e : std::filesystem::directory_iterator(dir)) ++n;
+    return n;
+  };
+  {
+    StagingDirectory staging(dir / "out", "the test directory");
+    WriteFileAtomic(staging.path() / "a.txt", std::string("a"));
+    EXPECT_TRUE(std::filesystem::is_empty(dir / "out"));  // not before Commit
+  }  // destroyed without Commit: the staging directory goes, the target stays
+  EXPECT_TRUE(std::filesystem::is_empty(dir / "out"));
+  EXPECT_EQ(entries(), 1);
+  StagingDirectory staging(dir / "out", "the test directory");
+  WriteFileAtomic(staging.path() / "a.txt", std::string("a"));
+  staging.Commit();
+  EXPECT_EQ(ReadFile(dir / "out" / "a.txt", 10), "a");
+  EXPECT_EQ(entries(), 1);
+  std::filesystem::remove_all(dir);
+}
+
 }  // namespace
 }  // namespace nfp

@@ -38,4 +38,27 @@ class AtomicFileWriter {
   uint64_t written_ = 0;
 };
 
+// A directory written in pieces that appears whole or not at all (a
+// capture): the files go into `.NAME.partial` beside `path` (cleared and
+// created here); Commit() removes an empty `path` and renames the staging
+// directory onto it. Destroyed without Commit(), the staging directory is
+// removed and `path` is left as it was.
+class StagingDirectory {
+ public:
+  // `what` names the directory in errors ("the capture").
+  StagingDirectory(const std::filesystem::path& path, std::string what);
+  ~StagingDirectory();
+  StagingDirectory(const StagingDirectory&) = delete;
+  StagingDirectory& operator=(const StagingDirectory&) = delete;
+
+  const std::filesystem::path& path() const { return staging_; }
+  // Throws nfp::Error naming the target if the rename fails.
+  void Commit();
+
+ private:
+  std::filesystem::path target_, staging_;
+  std::string what_;
+  bool committed_ = false;
+};
+
 }  // namespace nfp
