@@ -40,6 +40,7 @@ struct ResampleArgs {
   bool depth_open = false;
   bool depth_no_fill = false;
   int depth_layers = 32;
+  int depth_cameras = 0;
   int draws = 0;
   uint64_t seed = 1;
   int threads = 0;
@@ -74,6 +75,7 @@ int RunResample(const ResampleArgs& a) {
   options.depth_aperture = !a.depth_open;
   options.depth_fill = !a.depth_no_fill;
   options.depth_max_layers = a.depth_layers;
+  options.depth_sweep_cameras = a.depth_cameras;
   options.calibration_draws = a.draws;
   options.seed = a.seed;
   options.threads = a.threads;
@@ -102,9 +104,9 @@ int RunResample(const ResampleArgs& a) {
   std::printf("  saturated     %lld pixel-channels with no usable exposure\n", static_cast<long long>(s.saturated_px));
   if (s.calibration_draws > 0) std::printf("  calibration   %d draws from the covariance\n", s.calibration_draws);
   if (s.depth_layers > 0) {
-    std::printf("  depth         %d layers to %.3f m (%s, first step %.4f m); median chosen %.3f m, %.1f %% at the patch plane, %.1f %% at the deepest, %.1f %% undecided (%s); %s\n",
+    std::printf("  depth         %d layers to %.3f m (%s, first step %.4f m), %d cameras per sweep (cameras %.1f deg apart); median chosen %.3f m, %.1f %% at the patch plane, %.1f %% at the deepest, %.1f %% undecided (%s); %s\n",
                 s.depth_layers, s.depth_max_m, s.depth_range_from_data ? "range from the images" : "range given",
-                s.depth_step_m, s.depth_median_m, 100 * s.depth_at_patch_plane, 100 * s.depth_at_deepest,
+                s.depth_step_m, s.depth_sweep_cameras, s.camera_spacing_deg, s.depth_median_m, 100 * s.depth_at_patch_plane, 100 * s.depth_at_deepest,
                 100 * s.depth_undecided, options.depth_fill ? "filled from the nearest decided direction" : "at the patch plane",
                 s.depth_aperture ? "the patch an aperture (views from outside it left out)" : "an open patch (every view counts)");
   }
@@ -155,6 +157,9 @@ void SetupResample(CLI::App& app, Run& run) {
                "depth: a (point, direction) no two cameras decide keeps the patch plane instead of its nearest decided direction's depth");
   app.add_flag("--depth-open", a->depth_open,
                "depth: the patch is not an aperture (an open source above it): views of points behind it from outside it count");
+  app.add_option("--depth-cameras", a->depth_cameras,
+                 "depth: cameras whose agreement decides a depth, 3 to 8 (0: 6 where neighbouring cameras are over 12 degrees apart, else 3)")
+      ->capture_default_str()->check(CLI::Range(0, 8));
   app.add_option("--depth-layers", a->depth_layers, "depth: at most this many layers")
       ->capture_default_str()->check(CLI::Range(2, 256));
   app.add_option("--grid", a->grid, "N or Nu,Nv,Nk,Nl (powers of two)")->capture_default_str();

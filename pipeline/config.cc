@@ -111,6 +111,10 @@ PipelineConfig FromYaml(const io::YamlMap& m) {
     c.depth_max_m = s.Number("depth_max_m", c.depth_max_m, 0, 999);
     c.depth_max_layers = s.Integer("depth_layers", c.depth_max_layers, 2, 256);
     c.depth_aperture = s.Bool("depth_aperture", c.depth_aperture);
+    c.depth_sweep_cameras = s.Integer("depth_cameras", c.depth_sweep_cameras, 0, resample::kMaxDepthSweepCameras);
+    if (c.depth_sweep_cameras == 1 || c.depth_sweep_cameras == 2) {
+      s.Fail("depth_cameras", "must be 0 (from the camera spacing) or in [3, 8]");
+    }
     c.calibration_draws = s.Integer("calibration_draws", c.calibration_draws, 0, 1000);
     c.seed = static_cast<uint64_t>(s.Integer("seed", 1, 0, std::numeric_limits<int>::max()));
   }
@@ -228,6 +232,7 @@ nlohmann::json PipelineConfig::SectionJson(const std::string& stage) const {
             {"depth_max_m", depth_max_m},
             {"depth_layers", depth_max_layers},
             {"depth_aperture", depth_aperture},
+            {"depth_cameras", depth_sweep_cameras},
             {"calibration_draws", calibration_draws},
             {"seed", seed}};
   }
@@ -308,6 +313,7 @@ resample::ResampleOptions PipelineConfig::MakeResampleOptions() const {
   o.depth_max_m = depth_max_m;
   o.depth_max_layers = depth_max_layers;
   o.depth_aperture = depth_aperture;
+  o.depth_sweep_cameras = depth_sweep_cameras;
   o.calibration_draws = calibration_draws;
   o.seed = seed;
   o.threads = threads;

@@ -1144,7 +1144,9 @@ json DepthSummaryJson(const resample::ResampleSummary& s) {
           {"median_m", s.depth_median_m},
           {"at_patch_plane", s.depth_at_patch_plane},
           {"at_deepest", s.depth_at_deepest},
-          {"undecided", s.depth_undecided}};
+          {"undecided", s.depth_undecided},
+          {"sweep_cameras", s.depth_sweep_cameras},
+          {"camera_spacing_deg", s.camera_spacing_deg}};
 }
 
 }  // namespace nfp::pipeline

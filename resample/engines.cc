@@ -9,6 +9,7 @@
 #include <optional>
 
 #include "nfp/core/error.h"
+#include "nfp/resample/grid_support.h"
 #include "resample/internal.h"
 
 namespace nfp::resample::internal {
@@ -82,6 +83,7 @@ class InterpolationEngine : public Engine {
       depth_max_layers_ = options.depth_max_layers;
       depth_aperture_ = options.depth_aperture;
       fill_depths_ = options.depth_fill;
+      depth_options_ = options;
     }
   }
 
@@ -126,7 +128,12 @@ class InterpolationEngine : public Engine {
       cell_direction_ = CellDirections();
       double range = reuse_depth ? depth_->max_depth_m : depth_max_m_;
       if (range <= 0) range = pilot_depth_m = PilotDepthRange();
-      sweep_.emplace(camera_, cameras_, patch_, range, depth_max_layers_, kSweepCameras, 2, depth_aperture_);
+      const Eigen::Vector3d centre = patch_.PointAt(0.5, 0.5);
+      std::vector<Eigen::Vector3d> dirs;
+      for (const CameraView& c : cameras_) dirs.push_back((c.centre - centre).normalized());
+      camera_spacing_rad_ = MedianNearestAngle(dirs);
+      sweep_.emplace(camera_, cameras_, patch_, range, depth_max_layers_, DepthSweepCameras(depth_options_, camera_spacing_rad_),
+                     2, depth_aperture_);
       if (!reuse_depth) {
         depth_->depth_m.assign(static_cast<size_t>(points_) * nkl, 0.0f);
         depth_->max_depth_m = range;
@@ -304,6 +311,8 @@ class InterpolationEngine : public Engine {
       out.summary.depth_undecided = decided > 0 ? double(undecided_total) / double(decided) : 0.0;
       out.summary.depth_range_from_data = pilot_depth_m > 0;
       out.summary.depth_aperture = sweep_->aperture();
+      out.summary.depth_sweep_cameras = sweep_->cameras();
+      out.summary.camera_spacing_deg = camera_spacing_rad_ * 180.0 / M_PI;
     }
     return out;
   }
@@ -495,7 +504,6 @@ class InterpolationEngine : public Engine {
   // Depth-aware interpolation: the cameras whose agreement decides a depth
   // (the triangle's three; more did not help on the lamp: 12.6 % against
   // 12.9 % relative RMS with six, at twice the time), and the pilot's.
-  static constexpr int kSweepCameras = 3;
   static constexpr int kPilotCameras = 6;
   static constexpr int kPilotStride = 2;
   static constexpr double kPilotQuantile = 0.97;
@@ -504,6 +512,8 @@ class InterpolationEngine : public Engine {
   int depth_max_layers_ = 32;
   bool depth_aperture_ = true;
   bool fill_depths_ = true;
+  ResampleOptions depth_options_;
+  double camera_spacing_rad_ = 0;
   std::optional<DepthSweep> sweep_;  // made in Finish, once the range is known
   std::vector<Eigen::Vector2d> cell_direction_;  // per (k, l) cell: CellDirections()
   bool angular_;  // triangulate in angular coordinates

@@ -142,7 +142,7 @@ bool Bilinear(const RadianceImage& image, const Eigen::Vector2d& px, float* valu
 // three whose values are blended: cameras at several baselines do not all
 // alias at the same wrong depth on a periodic structure (louver blades),
 // as multiple-baseline stereo has it (Okutomi and Kanade, 1993).
-inline constexpr int kMaxSweepCameras = 8;
+inline constexpr int kMaxSweepCameras = kMaxDepthSweepCameras;
 struct SweepCameras {
   std::array<int, kMaxSweepCameras> ids{};
   int count = 0;

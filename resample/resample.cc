@@ -72,6 +72,15 @@ void ResampleOptions::Validate() const {
     throw Error({.field = "depth_max_layers", .value = std::to_string(depth_max_layers),
                  .rule = "must be in [2, " + std::to_string(kMaxDepthLayers) + "]"});
   }
+  if (depth_sweep_cameras != 0 && (depth_sweep_cameras < 3 || depth_sweep_cameras > kMaxDepthSweepCameras)) {
+    throw Error({.field = "depth_sweep_cameras", .value = std::to_string(depth_sweep_cameras),
+                 .rule = "must be 0 (from the camera spacing) or in [3, " + std::to_string(kMaxDepthSweepCameras) + "]"});
+  }
+}
+
+int DepthSweepCameras(const ResampleOptions& options, double camera_spacing_rad) {
+  if (options.depth_sweep_cameras > 0) return options.depth_sweep_cameras;
+  return camera_spacing_rad * 180.0 / M_PI > kSparseCameraSpacingDeg ? kSparseSweepCameras : 3;
 }
 
 namespace internal {

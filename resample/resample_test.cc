@@ -318,6 +318,28 @@ TEST(DepthSweep, FindsAPlaneBehindThePatchAndBeatsThePatchPlane) {
   EXPECT_LT(depth_rms, kMaxRatio * plane_rms);
 }
 
+// The sweep's cameras: as asked, or from the spacing (the rule's threshold
+// on either side), and what a resample reports it used.
+TEST(DepthSweep, CamerasPerSweepAsAskedOrFromTheSpacing) {
+  constexpr double kDeg = M_PI / 180;
+  ResampleOptions o;
+  EXPECT_EQ(DepthSweepCameras(o, (kSparseCameraSpacingDeg + 0.5) * kDeg), kSparseSweepCameras);
+  EXPECT_EQ(DepthSweepCameras(o, (kSparseCameraSpacingDeg - 0.5) * kDeg), 3);
+  o.depth_sweep_cameras = 4;
+  EXPECT_EQ(DepthSweepCameras(o, 30 * kDeg), 4);
+  EXPECT_EQ(DepthSweepCameras(o, 1 * kDeg), 4);
+
+  const fs::path dir = SimulatedCapture(UniformSpec(false), kPositions);
+  ResampleOptions options;
+  options.depth_sweep_cameras = 5;
+  const ResampledLightField r = ResampleCapture(dir, "opening", Method::kDepthInterpolation, options);
+  EXPECT_EQ(r.summary.depth_sweep_cameras, 5);
+  EXPECT_GT(r.summary.camera_spacing_deg, 0.0);
+  const ResampledLightField automatic = ResampleCapture(dir, "opening", Method::kDepthInterpolation);
+  EXPECT_EQ(automatic.summary.depth_sweep_cameras,
+            DepthSweepCameras(ResampleOptions{}, automatic.summary.camera_spacing_deg * kDeg));
+}
+
 // Grazing directions: no cell wholly beyond the outermost camera is covered.
 // For each (u, v) cell centre the largest |mu| of a camera that sees it
 // bounds the directions the hull can reach; the cameras' directions move by
@@ -672,6 +694,11 @@ TEST(Options, BadOptionsAndCalibrationsAreErrorsNamingTheField) {
   o = {};
   o.depth_max_layers = 1;
   EXPECT_EQ(field_of([&] { o.Validate(); }), "depth_max_layers");
+  for (int bad : {-1, 1, 2, kMaxDepthSweepCameras + 1}) {
+    o = {};
+    o.depth_sweep_cameras = bad;
+    EXPECT_EQ(field_of([&] { o.Validate(); }), "depth_sweep_cameras") << bad;
+  }
   o = {};
   o.spatial_subsamples_per_axis = 9;
   EXPECT_EQ(field_of([&] { o.Validate(); }), "spatial_subsamples_per_axis");

@@ -48,15 +48,17 @@ constexpr double kTotalVsPredicted = 0.20;
 constexpr double kHeldOutSamplingLow = 0.2, kHeldOutSamplingHigh = 2.0;
 constexpr double kFluxTolerance = 0.01;
 // Depth-aware resampling on the lamp's small rig (30 positions, 320 x 240,
-// 8x8x16x16), measured: 0.220 relative RMS against interpolate's 0.329
-// (0.67) in the same run; flux +1.04 %, just beyond the 1 % the other scenes
-// are held to (the demo's rig: -0.22 %), so held to 1.5 % here, a
-// regression bound; the held-out prediction 0.26 of the measured error: the
-// spacing correction, which comes within 3 % on the default rig, does not
-// carry to 30 positions (issue 11's 25 % not met here), a regression bound.
+// 8x8x16x16), measured: 0.208 relative RMS against interpolate's 0.329
+// (0.63) in the same run (0.220 with three cameras per depth sweep instead
+// of the six its 30 positions now get); flux +1.04 %, just beyond the 1 %
+// the other scenes are held to (the demo's rig: -0.22 %), so held to 1.5 %
+// here, a regression bound; the held-out prediction 0.146 of the measured
+// error (0.26 with three cameras: six agree better on a held-out camera's
+// view than on the grid's cells): the spacing correction does not carry to
+// 30 positions (issue 11's 25 % not met here), a regression bound.
 constexpr double kDepthOverPlane = 0.8;
 constexpr double kDepthFluxTolerance = 0.015;
-constexpr double kDepthHeldOutLow = 0.15, kDepthHeldOutHigh = 2.0;
+constexpr double kDepthHeldOutLow = 0.1, kDepthHeldOutHigh = 2.0;
 // The .wlf against the field it encodes: Haar details have zero mean, so only
 // the rounding of the root changes the flux, by at most half the root level's
 // quantization step (times the root's basis scale and 4 W H), which the test

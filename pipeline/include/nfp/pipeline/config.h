@@ -72,6 +72,7 @@ struct PipelineConfig {
   double depth_max_m = 0;               // method depth: the sweep's range (0: automatic)
   int depth_max_layers = 32;
   bool depth_aperture = true;           // method depth: the patch is a housing's opening
+  int depth_sweep_cameras = 0;          // method depth: cameras per sweep (0: from the spacing, ResampleOptions)
   int calibration_draws = 4;
   uint64_t seed = 1;
 

@@ -116,6 +116,17 @@ struct ResampleOptions {
   // spheres at 80 12.31 % against 12.33 %, the room at 160 37.57 % against
   // 37.80 %: a little, never worse.
   bool depth_fill = true;
+  // Cameras whose agreement decides a depth: the direction triangle's three
+  // and the next nearest, this many in all (3 to kMaxDepthSweepCameras), or 0:
+  // from the capture, kSparseSweepCameras where the median angle between
+  // neighbouring cameras exceeds kSparseCameraSpacingDeg, else 3. Measured
+  // (true calibration, 320 x 240, 4^2 spatial points, 256-sample truth): the
+  // lamp at 80 positions (16 degrees apart) 10.06 % with 3, 8.81 % with 6;
+  // the spheres at 80 12.31 % / 9.81 %; the lamp at 320 (8 degrees) 6.10 % /
+  // 6.57 %: three cameras 16 degrees apart let false depths agree, six
+  // reject them; where cameras are dense the farther three add views that
+  // see other things (near the rim) more than they reject.
+  int depth_sweep_cameras = 0;
   void Validate() const;           // throws nfp::Error naming the field
 };
 
@@ -123,6 +134,16 @@ struct ResampleOptions {
 // sub-samples inside the cameras' hull to count as covered: a cell mostly
 // beyond the outermost camera would otherwise be extrapolated from its edge.
 inline constexpr double kMinCoveredFraction = 0.5;
+
+// Depth sweeps (ResampleOptions::depth_sweep_cameras): the most cameras one
+// sweep compares, and the automatic choice's rule.
+inline constexpr int kMaxDepthSweepCameras = 8;
+inline constexpr int kSparseSweepCameras = 6;
+inline constexpr double kSparseCameraSpacingDeg = 12.0;  // between the 8 and 16 degrees measured
+
+// The cameras a depth sweep compares for `options` with cameras
+// `camera_spacing_rad` apart (median nearest-neighbour angle).
+int DepthSweepCameras(const ResampleOptions& options, double camera_spacing_rad);
 
 struct ResampleSummary {
   double seconds = 0;
@@ -145,6 +166,8 @@ struct ResampleSummary {
   double depth_at_patch_plane = 0;  // fraction choosing layer 0 (the patch plane)
   double depth_at_deepest = 0;      // fraction choosing the deepest layer: the range may be too short
   double depth_undecided = 0;       // fraction no two cameras decided: filled (depth_fill) or the patch plane
+  int depth_sweep_cameras = 0;      // cameras each sweep compared (ResampleOptions::depth_sweep_cameras, as used)
+  double camera_spacing_deg = 0;    // median angle between neighbouring cameras, from the patch centre
   bool depth_range_from_data = false;  // depth_max_m chosen by the pilot sweep (options.depth_max_m = 0)
   bool depth_aperture = false;      // ResampleOptions::depth_aperture, as used
 };
