@@ -16,6 +16,7 @@ add_library(nfp_acquisition
   rig.cc
   scene.cc
   sensor.cc
+  sensor_defects.cc
   sobol.cc
   tracer.cc)
 add_library(nfp::acquisition ALIAS nfp_acquisition)

@@ -37,6 +37,8 @@ enum : uint64_t {
   kStreamIntrinsicsRender = 106,
   kStreamIntrinsicsNoise = 107,
   kStreamTruth = 108,
+  kStreamDefectMaps = 109,
+  kStreamCalibrationNoise = 110,
 };
 
 uint64_t Seed(uint64_t rig_seed, uint64_t stream, uint64_t index) {
@@ -98,11 +100,21 @@ std::vector<Sample> ExposeChannels(const RgbImage& radiance, bool rgb, Expose&& 
   return out;
 }
 
+void EmitFrame(YAML::Emitter& out, const std::string& file, double exposure_s);
+
+// The camera's defects (sensor_defects.h) for luminance-type frames; null: none.
+struct Defects {
+  const SensorDefects* defects = nullptr;
+  const DefectMaps* maps = nullptr;
+};
+
 // Interleaved PNG samples: DN, left-justified.
 std::vector<uint16_t> ExposeFrame(const RgbImage& radiance, bool rgb, const CameraIntrinsics& camera,
-                                  const SensorModel& sensor, double exposure_s, uint64_t seed) {
+                                  const SensorModel& sensor, double exposure_s, uint64_t seed, Defects d = {}) {
   return ExposeChannels<uint16_t>(radiance, rgb, [&](const std::vector<float>& plane, size_t c) {
-    std::vector<uint16_t> dn = ExposeToDn(plane, radiance.width, radiance.height, camera, sensor, exposure_s, seed + 7919 * c);
+    std::vector<uint16_t> dn =
+        d.defects ? ExposeToDnWithDefects(plane, camera, sensor, *d.defects, *d.maps, exposure_s, seed + 7919 * c)
+                  : ExposeToDn(plane, radiance.width, radiance.height, camera, sensor, exposure_s, seed + 7919 * c);
     for (uint16_t& x : dn) x = ToPngSample(x, sensor.bit_depth);
     return dn;
   });
@@ -110,10 +122,141 @@ std::vector<uint16_t> ExposeFrame(const RgbImage& radiance, bool rgb, const Came
 
 // The same as real-valued DN, for EXR frames.
 std::vector<float> ExposeFrameFloat(const RgbImage& radiance, bool rgb, const CameraIntrinsics& camera,
-                                    const SensorModel& sensor, double exposure_s, uint64_t seed) {
+                                    const SensorModel& sensor, double exposure_s, uint64_t seed, Defects d = {}) {
   return ExposeChannels<float>(radiance, rgb, [&](const std::vector<float>& plane, size_t c) {
-    return ExposeToFloat(plane, radiance.width, radiance.height, camera, sensor, exposure_s, seed + 7919 * c);
+    return d.defects ? ExposeToFloatWithDefects(plane, camera, sensor, *d.defects, *d.maps, exposure_s, seed + 7919 * c)
+                     : ExposeToFloat(plane, radiance.width, radiance.height, camera, sensor, exposure_s, seed + 7919 * c);
   });
+}
+
+// Writes one luminance-type frame (lamp-on, dark, flat, reference) in the
+// capture's luminance format.
+void WriteLuminanceFrame(const fs::path& path, const RgbImage& radiance, const SimulateOptions& options,
+                         const CameraIntrinsics& camera, const SensorModel& sensor, double exposure_s, uint64_t seed,
+                         Defects d) {
+  const int channels = options.rgb_frames ? 3 : 1;
+  if (options.float_frames) {
+    const std::vector<float> px = ExposeFrameFloat(radiance, options.rgb_frames, camera, sensor, exposure_s, seed, d);
+    io::WriteImage(path, px.data(), radiance.width, radiance.height, channels, false);
+  } else {
+    const std::vector<uint16_t> px = ExposeFrame(radiance, options.rgb_frames, camera, sensor, exposure_s, seed, d);
+    io::WritePng16(path, px.data(), radiance.width, radiance.height, channels);
+  }
+}
+
+RgbImage UniformImage(int w, int h, double radiance) {
+  return RgbImage{w, h, std::vector<float>(static_cast<size_t>(w) * h * 3, static_cast<float>(radiance))};
+}
+
+// The photometric calibration frames (sensor_defects.h's calibration_frames)
+// and capture.yaml's photometric section naming them; the files only when
+// `write` (shard 0). Each frame's noise seed depends on its index alone.
+void EmitCalibrationFrames(YAML::Emitter& manifest, const RigSpec& rig, const SimulateOptions& options,
+                           const CameraIntrinsics& camera, Defects d, const fs::path& partial, bool write,
+                           int* frames_written) {
+  const CalibrationFrameSpec& spec = rig.calibration_frames;
+  const std::string ext = options.float_frames ? ".exr" : ".png";
+  const int w = camera.width_px, h = camera.height_px;
+  uint64_t frame = 0;
+  auto frame_file = [&](const std::string& file, const RgbImage& radiance, double exposure_s, int averaged) {
+    const uint64_t seed = Seed(rig.seed, kStreamCalibrationNoise, frame++);
+    if (!write) return;
+    fs::create_directories(partial / "calibration");
+    if (averaged == 1) {
+      WriteLuminanceFrame(partial / file, radiance, options, camera, rig.sensor, exposure_s, seed, d);
+    } else {
+      // The mean of `averaged` exposures, as a lab averages its flats (PNG: rounded to whole DN).
+      const int channels = options.rgb_frames ? 3 : 1;
+      std::vector<double> sum(static_cast<size_t>(w) * h * channels, 0.0);
+      for (int k = 0; k < averaged; ++k) {
+        const std::vector<float> px = ExposeFrameFloat(radiance, options.rgb_frames, camera, rig.sensor, exposure_s,
+                                                       seed + 104729 * static_cast<uint64_t>(k), d);
+        for (size_t i = 0; i < sum.size(); ++i) sum[i] += px[i];
+      }
+      const double top = std::ldexp(1.0, rig.sensor.bit_depth) - 1;
+      if (options.float_frames) {
+        std::vector<float> mean(sum.size());
+        for (size_t i = 0; i < sum.size(); ++i) mean[i] = static_cast<float>(sum[i] / averaged);
+        io::WriteImage(partial / file, mean.data(), w, h, channels, false);
+      } else {
+        std::vector<uint16_t> mean(sum.size());
+        for (size_t i = 0; i < sum.size(); ++i) {
+          mean[i] = ToPngSample(static_cast<uint16_t>(std::clamp(std::round(sum[i] / averaged), 0.0, top)),
+                                rig.sensor.bit_depth);
+        }
+        io::WritePng16(partial / file, mean.data(), w, h, channels);
+      }
+    }
+    ++*frames_written;
+  };
+  manifest << YAML::Key << "photometric" << YAML::Value << YAML::BeginMap;
+  if (spec.darks_per_exposure > 0) {
+    const std::vector<double>& exposures =
+        spec.dark_exposures_s.empty() ? rig.exposures.luminance_s : spec.dark_exposures_s;
+    manifest << YAML::Key << "darks" << YAML::Value << YAML::BeginSeq;
+    const RgbImage black = UniformImage(w, h, 0.0);
+    for (size_t e = 0; e < exposures.size(); ++e) {
+      for (int k = 0; k < spec.darks_per_exposure; ++k) {
+        const std::string file = "calibration/dark_" + std::to_string(e) + "_" + Numbered(k) + ext;
+        frame_file(file, black, exposures[e], 1);
+        EmitFrame(manifest, file, exposures[e]);
+      }
+    }
+    manifest << YAML::EndSeq;
+  }
+  if (spec.flat_luminance_cd_m2 > 0) {
+    const std::string file = "calibration/flat" + ext;
+    frame_file(file, UniformImage(w, h, spec.flat_luminance_cd_m2), spec.flat_exposure_s, spec.flat_frames_averaged);
+    manifest << YAML::Key << "flat" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "file"
+             << YAML::Value << file << YAML::Key << "exposure_s" << YAML::Value << io::Shortest{spec.flat_exposure_s}
+             << YAML::Key << "frames_averaged" << YAML::Value << spec.flat_frames_averaged << YAML::EndMap;
+  }
+  if (spec.response_curve) {
+    // The true response, inverted: 257 points up to 1.25 x the top code (float
+    // frames go beyond it); linear interpolation of this quadratic between
+    // points 20 DN apart is exact to nonlinearity x 20^2 / (4 x top) < 0.01 DN.
+    constexpr int kPoints = 257;
+    const double top = std::ldexp(1.0, rig.sensor.bit_depth) - 1;
+    manifest << YAML::Key << "response" << YAML::Value << YAML::BeginMap;
+    std::vector<double> raw, linear;
+    for (int k = 0; k < kPoints; ++k) {
+      linear.push_back(1.25 * top * k / (kPoints - 1));
+      raw.push_back(RawFromLinearDn(rig.defects, rig.sensor, linear.back()));
+    }
+    for (const auto& [key, values] : {std::pair{"raw_dn", &raw}, std::pair{"linear_dn", &linear}}) {
+      manifest << YAML::Key << key << YAML::Value << YAML::Flow << YAML::BeginSeq;
+      for (double v : *values) manifest << io::Shortest{v};
+      manifest << YAML::EndSeq;
+    }
+    manifest << YAML::EndMap;
+  }
+  if (spec.reference_luminance_cd_m2 > 0) {
+    const std::string file = "calibration/reference" + ext;
+    const int size = std::min({spec.reference_size_px, w, h});
+    const int x0 = (w - size) / 2, y0 = (h - size) / 2;
+    RgbImage ref = UniformImage(w, h, 0.0);
+    for (int c = 0; c < 3; ++c) {
+      for (int y = y0; y < y0 + size; ++y) {
+        for (int x = x0; x < x0 + size; ++x) ref.channel(c)[static_cast<size_t>(y) * w + x] = static_cast<float>(spec.reference_luminance_cd_m2);
+      }
+    }
+    frame_file(file, ref, spec.reference_exposure_s, 1);
+    // The region leaves out a 2 px rim: the patch's edge pixels see both sides of it.
+    constexpr int kRim_px = 2;
+    const int inner = std::max(1, size - 2 * kRim_px);
+    const int xi = x0 + (size - inner) / 2, yi = y0 + (size - inner) / 2;
+    manifest << YAML::Key << "reference" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key << "file"
+             << YAML::Value << file << YAML::Key << "exposure_s" << YAML::Value
+             << io::Shortest{spec.reference_exposure_s} << YAML::Key << "region_px" << YAML::Value << YAML::Flow
+             << YAML::BeginSeq << xi << yi << inner << inner << YAML::EndSeq << YAML::Key << "luminance_cd_m2"
+             << YAML::Value << io::Shortest{spec.reference_luminance_cd_m2} << YAML::Key << "uncertainty_rel"
+             << YAML::Value << io::Shortest{spec.reference_uncertainty_rel} << YAML::EndMap;
+  }
+  if (spec.responsivity_uncertainty_rel > 0) {
+    manifest << YAML::Key << "responsivity_uncertainty_rel" << YAML::Value
+             << io::Shortest{spec.responsivity_uncertainty_rel};
+  }
+  manifest << YAML::EndMap;
 }
 
 void EmitVector(YAML::Emitter& out, const char* key, const Eigen::Vector3d& v) {
@@ -250,11 +393,19 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
                                  Seed(rig.seed, kStreamPixelRays, 1));
   const Pose board_from_luminaire = rig.luminaire_from_board.Inverse();
   const int w = camera.width_px, h = camera.height_px;
+  DefectMaps defect_maps;
+  Defects defects;
+  if (rig.defects.any()) {
+    defect_maps = DrawDefectMaps(rig.defects, camera, rig.sensor, Seed(rig.seed, kStreamDefectMaps, 0));
+    defects = {&rig.defects, &defect_maps};
+  }
 
   YAML::Emitter manifest;
   manifest << YAML::BeginMap;
   manifest << YAML::Key << "format" << YAML::Value << "nearfield-capture";
-  manifest << YAML::Key << "format_version" << YAML::Value << kCaptureFormatVersion;
+  // Version 1 unless the photometric section (version 2) is written: older readers still read it.
+  const bool photometric = rig.calibration_frames.any();
+  manifest << YAML::Key << "format_version" << YAML::Value << (photometric ? kCaptureFormatVersion : 1);
   manifest << YAML::Key << "simulated" << YAML::Value << true;
   manifest << YAML::Key << "rig" << YAML::Value << YAML::BeginMap;
   manifest << YAML::Key << "name" << YAML::Value << rig.name;
@@ -343,18 +494,14 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
       const double exposure = rig.exposures.luminance_s[e];
       const uint64_t noise_seed = Seed(rig.seed, kStreamLuminanceNoise, i * 64 + e);
       const std::string file = LuminanceFile(dir, e, options.float_frames);
-      if (options.float_frames) {
-        const std::vector<float> px = ExposeFrameFloat(lamp, options.rgb_frames, camera, rig.sensor, exposure, noise_seed);
-        io::WriteImage(partial / file, px.data(), w, h, options.rgb_frames ? 3 : 1, false);
-      } else {
-        const std::vector<uint16_t> px = ExposeFrame(lamp, options.rgb_frames, camera, rig.sensor, exposure, noise_seed);
-        io::WritePng16(partial / file, px.data(), w, h, options.rgb_frames ? 3 : 1);
-      }
+      WriteLuminanceFrame(partial / file, lamp, options, camera, rig.sensor, exposure, noise_seed, defects);
       ++summary.frames;
     }
     if (progress) progress("positions", static_cast<int64_t>(i + 1), static_cast<int64_t>(n_positions));
   }
-  manifest << YAML::EndSeq << YAML::EndMap;
+  manifest << YAML::EndSeq;
+  if (photometric) EmitCalibrationFrames(manifest, rig, options, camera, defects, partial, first_shard, &summary.frames);
+  manifest << YAML::EndMap;
   summary.positions = static_cast<int>(n_positions);
   WriteFileAtomic(partial / (sharded ? kShardManifestFile : "capture.yaml"), std::string(manifest.c_str()) + "\n");
   if (!first_shard) return Finish(staging, rays, trace_seconds, start, summary);

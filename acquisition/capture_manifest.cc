@@ -19,8 +19,13 @@ constexpr double kMaxLength_m = 1e3;
 constexpr int kMaxFramesPerPosition = 32;  // ExposureBracket's limit
 constexpr int kMaxPositions = 100000;
 
+constexpr size_t kMaxDarkFrames = 4096;
+constexpr size_t kMaxResponsePoints = 65536;  // one per 16-bit code
+constexpr double kMaxImageSide = 16384;
+
+// A frame's file and exposure_s keys, the map's other keys left to the caller.
 // A frame path must stay inside the capture directory and name a regular file.
-CaptureFrame ReadFrame(const io::YamlMap& m, const fs::path& dir) {
+CaptureFrame ReadFrameKeys(const io::YamlMap& m, const fs::path& dir) {
   CaptureFrame f;
   f.file = m.String("file");
   const fs::path rel(f.file);
@@ -31,6 +36,11 @@ CaptureFrame ReadFrame(const io::YamlMap& m, const fs::path& dir) {
   f.path = dir / rel;
   if (!fs::is_regular_file(f.path)) m.Fail("file", "no such file: " + f.path.string());
   f.exposure_s = m.Number("exposure_s", 1e-9, kMaxExposure_s);
+  return f;
+}
+
+CaptureFrame ReadFrame(const io::YamlMap& m, const fs::path& dir) {
+  CaptureFrame f = ReadFrameKeys(m, dir);
   m.CheckAllKeysUsed();
   return f;
 }
@@ -54,6 +64,68 @@ Patch ReadManifestPatch(const io::YamlMap& m) {
   p.normal = (p.normal - p.normal.dot(p.tangent) * p.tangent).normalized();
   ValidatePatch(p, m.path());
   m.CheckAllKeysUsed();
+  return p;
+}
+
+// The photometric section (capture_manifest.h). `camera` bounds the
+// reference's pixel rectangle (the nominal size is every frame's size).
+PhotometricCalibrationFrames ReadPhotometric(const io::YamlMap& m, const fs::path& dir, const CameraIntrinsics& camera) {
+  PhotometricCalibrationFrames p;
+  if (m.Has("darks")) {
+    const std::vector<io::YamlMap> darks = m.MapList("darks");
+    if (darks.size() > kMaxDarkFrames) m.Fail("darks", "more than " + std::to_string(kMaxDarkFrames) + " frames");
+    for (const io::YamlMap& f : darks) p.darks.push_back(ReadFrame(f, dir));
+  }
+  if (m.Has("flat")) {
+    const io::YamlMap f = m.Map("flat");
+    FlatFieldFrame flat;
+    flat.frames_averaged = f.Integer("frames_averaged", 1, 1, 100000);
+    flat.frame = ReadFrameKeys(f, dir);
+    f.CheckAllKeysUsed();
+    p.flat = flat;
+  }
+  if (m.Has("response")) {
+    const io::YamlMap r = m.Map("response");
+    ResponseCurve curve;
+    curve.raw_dn = r.Numbers("raw_dn");
+    curve.linear_dn = r.Numbers("linear_dn");
+    if (curve.raw_dn.size() < 2 || curve.raw_dn.size() > kMaxResponsePoints) {
+      r.Fail("raw_dn", "needs 2 to " + std::to_string(kMaxResponsePoints) + " points");
+    }
+    if (curve.linear_dn.size() != curve.raw_dn.size()) {
+      r.Fail("linear_dn", "must have as many points as raw_dn (" + std::to_string(curve.raw_dn.size()) + ")");
+    }
+    for (size_t i = 1; i < curve.raw_dn.size(); ++i) {
+      if (!(curve.raw_dn[i] > curve.raw_dn[i - 1])) r.Fail("raw_dn", "must be strictly ascending");
+      if (!(curve.linear_dn[i] > curve.linear_dn[i - 1])) r.Fail("linear_dn", "must be strictly ascending (a response is monotonic)");
+    }
+    r.CheckAllKeysUsed();
+    p.response = curve;
+  }
+  if (m.Has("reference")) {
+    const io::YamlMap r = m.Map("reference");
+    LuminanceReference ref;
+    const std::vector<double> region = r.Numbers("region_px", 4);
+    for (double v : region) {
+      if (v != std::floor(v) || v < 0 || v > kMaxImageSide) r.Fail("region_px", "must be 4 whole numbers [x, y, width, height]");
+    }
+    ref.x_px = static_cast<int>(region[0]);
+    ref.y_px = static_cast<int>(region[1]);
+    ref.width_px = static_cast<int>(region[2]);
+    ref.height_px = static_cast<int>(region[3]);
+    if (ref.width_px < 1 || ref.height_px < 1 || ref.x_px + ref.width_px > camera.width_px ||
+        ref.y_px + ref.height_px > camera.height_px) {
+      r.Fail("region_px", "must be a non-empty rectangle inside the " + std::to_string(camera.width_px) + " x " +
+                              std::to_string(camera.height_px) + " image");
+    }
+    ref.luminance_cd_m2 = r.Number("luminance_cd_m2", 1e-9, 1e9);
+    ref.uncertainty_rel = r.Number("uncertainty_rel", 0, 1);
+    ref.frame = ReadFrameKeys(r, dir);
+    r.CheckAllKeysUsed();
+    p.reference = ref;
+  }
+  p.responsivity_uncertainty_rel = m.Number("responsivity_uncertainty_rel", 0, 0, 1);
+  m.CheckOwnKeysUsed();
   return p;
 }
 
@@ -103,8 +175,9 @@ CaptureManifest ReadCaptureManifest(const fs::path& capture_dir, std::vector<Err
   });
   // A newer file is refused as a whole: its keys may mean what this build cannot know.
   c.format_version = top.Integer("format_version", 1, 1000);
-  if (c.format_version != kCaptureFormatVersion) {
-    top.Fail("format_version", "this build reads version " + std::to_string(kCaptureFormatVersion) +
+  if (c.format_version < kOldestCaptureFormatVersion || c.format_version > kCaptureFormatVersion) {
+    top.Fail("format_version", "this build reads versions " + std::to_string(kOldestCaptureFormatVersion) + " to " +
+                                   std::to_string(kCaptureFormatVersion) +
                                    (c.format_version > kCaptureFormatVersion ? ": a newer nfp wrote it, use that one"
                                                                              : ""));
   }
@@ -204,6 +277,12 @@ CaptureManifest ReadCaptureManifest(const fs::path& capture_dir, std::vector<Err
       p.CheckOwnKeysUsed();
     });
     if (!problems || problems->size() == problems_before) c.positions.push_back(std::move(pos));
+  }
+  if (top.Has("photometric")) {
+    section([&] {
+      if (c.format_version < 2) top.Fail("photometric", "needs format_version 2 (version 1 has no such section)");
+      c.photometric = ReadPhotometric(top.Map("photometric"), c.directory, c.nominal_camera);
+    });
   }
   section([&] { top.CheckOwnKeysUsed(); });
   return c;

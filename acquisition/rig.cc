@@ -156,6 +156,8 @@ RigSpec ParseRigSpec(const io::YamlMap& root) {
     if (!(t >= 1e-7 && t <= 1e3)) ex.Fail("luminance_s", "each exposure must be in [1e-7, 1e3] s");
   }
 
+  if (root.Has("defects")) rig.defects = ParseSensorDefects(root.Map("defects"));
+  if (root.Has("calibration_frames")) rig.calibration_frames = ParseCalibrationFrameSpec(root.Map("calibration_frames"));
   root.CheckAllKeysUsed();
   return rig;
 }

@@ -316,6 +316,11 @@ class Runner {
     for (const acquisition::CapturePosition& p : manifest_.positions) {
       for (const acquisition::CaptureFrame& f : p.luminance) key.AddFile(f.file, f.path);
     }
+    // The photometric calibration's frames change every luminance value.
+    const acquisition::PhotometricCalibrationFrames& ph = manifest_.photometric;
+    for (const acquisition::CaptureFrame& f : ph.darks) key.AddFile(f.file, f.path);
+    if (ph.flat) key.AddFile(ph.flat->frame.file, ph.flat->frame.path);
+    if (ph.reference) key.AddFile(ph.reference->frame.file, ph.reference->frame.path);
   }
 
   void Calibrate() {

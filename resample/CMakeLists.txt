@@ -1,6 +1,7 @@
 # nfp::resample: calibrated camera pixels onto the light-field grid (issue 5).
 # OpenCV (Subdiv2D, imgproc) and OpenImageIO (EXR frames) are private.
 add_library(nfp_resample
+  camera_response.cc
   depth.cc
   grid_support.cc
   engines.cc

@@ -67,8 +67,12 @@ FrameDn ReadFrameDn(const acquisition::CaptureFrame& frame, acquisition::PixelFo
   return out;
 }
 
-Photometry::Photometry(const acquisition::CaptureManifest& capture, const acquisition::CameraIntrinsics& camera)
-    : capture_(&capture), camera_(camera), channels_(static_cast<int>(capture.channels.size())) {
+Photometry::Photometry(const acquisition::CaptureManifest& capture, const acquisition::CameraIntrinsics& camera,
+                       const ResponseCorrections& corrections)
+    : capture_(&capture),
+      camera_(camera),
+      channels_(static_cast<int>(capture.channels.size())),
+      response_(capture, camera, corrections) {
   if (channels_ != 1 && channels_ != 3) {
     throw Error({.file = (capture.directory / "capture.yaml").string(), .field = "sensor.channels",
                  .rule = "resampling needs 1 (Y) or 3 (R, G, B) channels"});
@@ -77,14 +81,20 @@ Photometry::Photometry(const acquisition::CaptureManifest& capture, const acquis
   const bool png = capture.luminance_format == acquisition::PixelFormat::kPng16;
   quantization_dn2_ = png ? 1.0 / 12.0 : 0.0;
   const double well_dn = s.black_level_dn + s.full_well_e / s.gain_e_per_dn;
-  const double clip_dn = png ? std::min(well_dn, std::ldexp(1.0, s.bit_depth) - 1.0) : well_dn;
+  // The ADC's top code clips raw DN: in linear DN it is where the response puts it.
+  const double clip_dn = png ? std::min(well_dn, response_.Linearize(std::ldexp(1.0, s.bit_depth) - 1.0)) : well_dn;
   saturation_dn_ = clip_dn - kSaturationSigmas * std::sqrt(s.full_well_e) / s.gain_e_per_dn;
   const int w = camera.width_px, h = camera.height_px;
-  radiance_s_per_dn_.resize(static_cast<size_t>(w) * h);
+  radiance_s_per_dn_.resize(static_cast<size_t>(w) * h * channels_);
   for (int y = 0; y < h; ++y) {
     for (int x = 0; x < w; ++x) {
-      radiance_s_per_dn_[static_cast<size_t>(y) * w + x] =
-          static_cast<float>(acquisition::DnToRadianceScale(camera, s, 1.0, x, y));
+      const size_t px = static_cast<size_t>(y) * w + x;
+      for (int c = 0; c < channels_; ++c) {
+        radiance_s_per_dn_[px * channels_ + c] =
+            response_.calibrated()
+                ? static_cast<float>(s.gain_e_per_dn / (response_.responsivity() * response_.RelativeIllumination(px, c)))
+                : static_cast<float>(acquisition::DnToRadianceScale(camera, s, 1.0, x, y));
+      }
     }
   }
 }
@@ -125,20 +135,24 @@ RadianceImage Photometry::Merge(const std::vector<FrameDn>& frames, const std::v
   const size_t plane = static_cast<size_t>(w) * h;
   out.radiance.assign(plane * nc, 0.0f);
   out.variance.assign(plane * nc, 0.0f);
-  const double black = capture_->sensor.black_level_dn;
   const size_t nf = frames.size();
   // The estimate the frames' variances are evaluated at: the longest
   // unsaturated exposure first (the best signal-to-noise ratio), then the
   // merged value once more.
   constexpr int kRefinements = 2;
+  std::vector<double> linear(nf);
+  std::vector<CameraResponse::Dark> dark(nf);
   for (size_t px = 0; px < plane; ++px) {
-    const double k = radiance_s_per_dn_[px];
     for (int c = 0; c < nc; ++c) {
+      const double k = radiance_s_per_dn_[px * nc + c];
+      for (size_t e = 0; e < nf; ++e) {
+        linear[e] = response_.Linearize(frames[e].dn[px * nc + c]);
+        dark[e] = response_.DarkAt(px, c, exposures_s[e]);
+      }
       double estimate = std::numeric_limits<double>::quiet_NaN();
       for (size_t e = nf; e-- > 0;) {
-        const double dn = frames[e].dn[px * nc + c];
-        if (dn < saturation_dn_) {
-          estimate = (dn - black) * k / exposures_s[e];
+        if (linear[e] < saturation_dn_) {
+          estimate = (linear[e] - dark[e].dn) * k / exposures_s[e];
           break;
         }
       }
@@ -154,21 +168,77 @@ RadianceImage Photometry::Merge(const std::vector<FrameDn>& frames, const std::v
         sum_w = 0;
         sum_wl = 0;
         for (size_t e = 0; e < nf; ++e) {
-          const double dn = frames[e].dn[px * nc + c];
-          if (dn >= saturation_dn_) continue;
+          if (linear[e] >= saturation_dn_) continue;
           const double scale = k / exposures_s[e];  // radiance per DN
-          const double var = VarianceDn2(estimate / scale) * scale * scale;
+          const double var = (VarianceDn2(estimate / scale) + dark[e].variance_dn2) * scale * scale;
           const double wt = 1.0 / var;
           sum_w += wt;
-          sum_wl += wt * (dn - black) * scale;
+          sum_wl += wt * (linear[e] - dark[e].dn) * scale;
         }
         estimate = sum_wl / sum_w;
       }
       out.radiance[o] = static_cast<float>(estimate);
-      out.variance[o] = static_cast<float>(1.0 / sum_w);
+      // The flat's error is common to the frames of the bracket: added once.
+      out.variance[o] = static_cast<float>(1.0 / sum_w + estimate * estimate * response_.RelativeIlluminationVariance(px, c));
     }
   }
   return out;
+}
+
+LinearityCheck CheckLinearity(const acquisition::CaptureManifest& capture, const Photometry& photometry,
+                              int max_positions) {
+  LinearityCheck check;
+  const CameraResponse& response = photometry.response();
+  const int w = capture.nominal_camera.width_px, h = capture.nominal_camera.height_px, nc = photometry.channels();
+  const size_t plane = static_cast<size_t>(w) * h;
+  std::vector<double> sum_long(kLinearityBins, 0.0), sum_short(kLinearityBins, 0.0);
+  constexpr double kLowest = 0.05, kHighest = 0.95;  // of the longer frame's range
+  for (int b = 0; b < kLinearityBins; ++b) {
+    check.level_fraction.push_back(kLowest + (kHighest - kLowest) * (b + 0.5) / kLinearityBins);
+  }
+  std::vector<size_t> chosen;
+  const size_t n = capture.positions.size();
+  const size_t take = std::min(n, static_cast<size_t>(std::max(max_positions, 1)));
+  for (size_t k = 0; k < take; ++k) {
+    const size_t i = k * n / take;  // spread over the capture
+    if (capture.positions[i].luminance.size() >= 2) chosen.push_back(i);
+  }
+  for (size_t i : chosen) {
+    const acquisition::CapturePosition& p = capture.positions[i];
+    ++check.positions;
+    std::vector<FrameDn> frames;
+    for (const acquisition::CaptureFrame& f : p.luminance) {
+      frames.push_back(ReadFrameDn(f, capture.luminance_format, capture.png_sample_shift, w, h, nc));
+    }
+    for (size_t e = 0; e + 1 < frames.size(); ++e) {
+      const double t_short = p.luminance[e].exposure_s, t_long = p.luminance[e + 1].exposure_s;
+      for (size_t px = 0; px < plane; ++px) {
+        for (int c = 0; c < nc; ++c) {
+          const double lin_long = response.Linearize(frames[e + 1].dn[px * nc + c]);
+          if (lin_long >= photometry.saturation_dn()) continue;
+          const CameraResponse::Dark d_long = response.DarkAt(px, c, t_long), d_short = response.DarkAt(px, c, t_short);
+          const double s_long = lin_long - d_long.dn;
+          const double s_short = response.Linearize(frames[e].dn[px * nc + c]) - d_short.dn;
+          const double level = s_long / (photometry.saturation_dn() - d_long.dn);
+          if (level < kLowest || level >= kHighest) continue;
+          if (s_short < kLinearityMinSnr * std::sqrt(photometry.VarianceDn2(s_short) + d_short.variance_dn2)) continue;
+          const int bin = std::min(kLinearityBins - 1, static_cast<int>((level - kLowest) / (kHighest - kLowest) * kLinearityBins));
+          sum_long[bin] += s_long / t_long;
+          sum_short[bin] += s_short / t_short;
+          ++check.pixels;
+        }
+      }
+    }
+  }
+  double first = std::numeric_limits<double>::quiet_NaN();
+  for (int b = 0; b < kLinearityBins; ++b) {
+    const double r = sum_short[b] > 0 ? sum_long[b] / sum_short[b] : std::numeric_limits<double>::quiet_NaN();
+    check.ratio.push_back(r);
+    if (std::isnan(first)) first = r;
+    if (!std::isnan(r) && !std::isnan(first)) check.max_departure = std::max(check.max_departure, std::abs(r / first - 1));
+  }
+  check.linear = check.max_departure <= kLinearityTolerance;
+  return check;
 }
 
 }  // namespace nfp::resample

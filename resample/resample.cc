@@ -280,7 +280,7 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
 
   // Photometry under the calibration's lens (the draws' lenses differ from it
   // in vignetting by far less than the noise).
-  const Photometry photometry(capture, calibration.camera);
+  const Photometry photometry(capture, calibration.camera, options.response_corrections);
   int64_t saturated = 0;
   {
     PositionStream stream(capture, photometry, cameras);

@@ -36,7 +36,10 @@
 
 namespace nfp::acquisition {
 
-inline constexpr int kCaptureFormatVersion = 1;
+// Version 2 added the optional `photometric` section; a capture without one
+// is written as version 1, so older readers still read it.
+inline constexpr int kCaptureFormatVersion = 2;
+inline constexpr int kOldestCaptureFormatVersion = 1;
 
 struct SimulateOptions {
   int luminance_subsamples_per_axis = 2;  // pixel area sampling of lamp-on frames

@@ -11,6 +11,7 @@
 
 #include <Eigen/Core>
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -38,6 +39,36 @@ struct CapturePosition {
   std::vector<CaptureFrame> luminance;  // lamp on, ascending exposure (a bracket)
 };
 
+// The camera's photometric calibration (capture.yaml's optional `photometric`
+// section, format version 2; docs/capture-format.md): what turns a frame's
+// DN into luminance beyond the sensor section's model. Every frame here is
+// in the luminance frames' format. Used by resample/camera_response.h.
+struct FlatFieldFrame {
+  CaptureFrame frame;      // a uniform source filling the view (lamp off)
+  int frames_averaged = 1; // the file is the mean of this many exposures
+};
+struct ResponseCurve {     // raw DN (as stored, black included) -> linear DN, piecewise linear
+  std::vector<double> raw_dn, linear_dn;  // both strictly ascending, same length >= 2
+};
+struct LuminanceReference {
+  CaptureFrame frame;      // a patch of known luminance in view (lamp off)
+  int x_px = 0, y_px = 0, width_px = 0, height_px = 0;  // the patch's pixels, inside the image
+  double luminance_cd_m2 = 0;
+  double uncertainty_rel = 0;  // standard uncertainty of luminance_cd_m2, relative
+};
+struct PhotometricCalibrationFrames {
+  std::vector<CaptureFrame> darks;  // lens capped; any exposures, any number of each
+  std::optional<FlatFieldFrame> flat;
+  std::optional<ResponseCurve> response;
+  std::optional<LuminanceReference> reference;
+  // Standard uncertainty of sensor.responsivity, relative: the absolute
+  // scale's when there is no reference (0: not stated).
+  double responsivity_uncertainty_rel = 0;
+  bool empty() const {
+    return darks.empty() && !flat && !response && !reference && responsivity_uncertainty_rel == 0;
+  }
+};
+
 struct CaptureManifest {
   std::filesystem::path directory;  // absolute
   int format_version = 0;
@@ -55,6 +86,7 @@ struct CaptureManifest {
   std::vector<Patch> patches;
   std::vector<CaptureFrame> intrinsics;  // board views for intrinsic calibration
   std::vector<CapturePosition> positions;
+  PhotometricCalibrationFrames photometric;  // empty in a version 1 file
 
   // The nominal pose of position `i` (0-based into `positions`): its encoder
   // angles on the nominal gantry geometry.

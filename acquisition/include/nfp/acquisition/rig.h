@@ -26,6 +26,9 @@
 //               {rvec: [...] (radians), tvec_m: [...]}.
 //   intrinsics: views, distance_min_m, distance_max_m, max_tilt_deg
 //   exposures:  target_s, luminance_s: [...] (an exposure bracket)
+//   defects, calibration_frames (optional): what the camera does that the
+//               sensor section does not say, and the photometric
+//               calibration frames the capture gets (sensor_defects.h)
 //
 // The target frame at every position is taken with the lamp off and the board
 // in place (a removable target plate on the luminaire mount); the default
@@ -42,6 +45,7 @@
 #include "nfp/acquisition/camera.h"
 #include "nfp/acquisition/gantry.h"
 #include "nfp/acquisition/sensor.h"
+#include "nfp/acquisition/sensor_defects.h"
 #include "nfp/io/yaml.h"
 
 namespace nfp::acquisition {
@@ -91,6 +95,8 @@ struct RigSpec {
   Pose luminaire_from_board;
   IntrinsicsSequenceSpec intrinsics;
   ExposureSpec exposures;
+  SensorDefects defects;
+  CalibrationFrameSpec calibration_frames;
 };
 
 // The board section (type, sizes, square_length_m, margin_m and optional

@@ -5,7 +5,10 @@
 // Per frame and pixel, DN = sample >> png_sample_shift (16-bit PNG) or the
 // float DN of an EXR frame; the radiance is (DN - black_level_dn) times
 // acquisition::DnToRadianceScale (gain, responsivity, exposure, vignetting of
-// the calibrated lens). Frames of a bracket are merged per pixel by inverse-
+// the calibrated lens). A capture with a photometric section goes through
+// its CameraResponse instead (camera_response.h): DN linearised, the dark
+// subtracted, divided by the flat, scaled by the measured responsivity; the
+// dark's and the flat's uncertainties join each pixel's variance. Frames of a bracket are merged per pixel by inverse-
 // variance weights: a frame whose DN is at or near the top of its range
 // (within kSaturationSigmas shot-noise sigmas of the clip level) gets no
 // weight; dark frames get the small weight their read noise and quantization
@@ -24,6 +27,7 @@
 
 #include "nfp/acquisition/camera.h"
 #include "nfp/acquisition/capture_manifest.h"
+#include "nfp/resample/camera_response.h"
 
 namespace nfp::resample {
 
@@ -69,7 +73,8 @@ class Photometry {
  public:
   // Throws nfp::Error if the lens's vignetting is not positive somewhere
   // (acquisition::Vignetting) or the manifest's channels are not 1 or 3.
-  Photometry(const acquisition::CaptureManifest& capture, const acquisition::CameraIntrinsics& camera);
+  Photometry(const acquisition::CaptureManifest& capture, const acquisition::CameraIntrinsics& camera,
+             const ResponseCorrections& corrections = {});
 
   // Reads and merges `position`'s luminance frames (see the header comment).
   // Throws as ReadFrameDn, and nfp::Error if the position has no frames.
@@ -83,16 +88,45 @@ class Photometry {
   // DN at and above which a frame's pixel counts as saturated.
   double saturation_dn() const { return saturation_dn_; }
   int channels() const { return channels_; }
+  const CameraResponse& response() const { return response_; }
 
  private:
   const acquisition::CaptureManifest* capture_;
   acquisition::CameraIntrinsics camera_;
   int channels_ = 1;
   double quantization_dn2_ = 0;
-  double saturation_dn_ = 0;
-  // Radiance times seconds per DN above black, per pixel (row-major):
-  // DnToRadianceScale(...) * exposure_s.
+  double saturation_dn_ = 0;  // linear DN
+  CameraResponse response_;
+  // Radiance times seconds per DN above dark, per pixel (row-major) and
+  // channel: DnToRadianceScale(...) * exposure_s without a calibration.
   std::vector<float> radiance_s_per_dn_;
 };
+// The bracket's linearity, from frames already corrected by a CameraResponse
+// (so with a response curve it checks the curve): for each pair of
+// consecutive exposures of a position, the pixels the longer frame holds in
+// [5, 95] % of its range and the shorter one above kLinearityMinSnr sigmas,
+// binned by the longer frame's level into kLinearityBins bins; per bin, the
+// ratio of the sums of their rates (signal / exposure), longer over shorter.
+// A linear camera gives the same ratio in every bin (1 when the exposure
+// times are right); `max_departure` is the largest |bin / first bin - 1|.
+inline constexpr int kLinearityBins = 4;
+inline constexpr double kLinearityMinSnr = 20;
+// Above this the report calls the response non-linear: twice what the
+// ratio-of-means estimator's selection bias reaches on a linear simulated
+// camera (the test Linearity.ALinearCameraPassesTheCheck measures it).
+inline constexpr double kLinearityTolerance = 0.004;
+struct LinearityCheck {
+  int positions = 0;       // positions with a bracket of two or more frames
+  int64_t pixels = 0;      // pixel pairs compared
+  std::vector<double> level_fraction;  // each bin's centre, fraction of the longer frame's range
+  std::vector<double> ratio;           // per bin (NaN: empty)
+  double max_departure = 0;
+  bool linear = true;      // max_departure <= kLinearityTolerance (true when nothing to compare)
+};
+// Reads up to `max_positions` positions spread over the capture.
+LinearityCheck CheckLinearity(const acquisition::CaptureManifest& capture, const Photometry& photometry,
+                              int max_positions = 8);
+
+
 
 }  // namespace nfp::resample

@@ -65,6 +65,7 @@
 #include "nfp/calibration/calibration.h"
 #include "nfp/core/grid.h"
 #include "nfp/core/patch.h"
+#include "nfp/resample/camera_response.h"
 
 namespace nfp::resample {
 
@@ -116,6 +117,9 @@ struct ResampleOptions {
   // spheres at 80 12.31 % against 12.33 %, the room at 160 37.57 % against
   // 37.80 %: a little, never worse.
   bool depth_fill = true;
+  // Which steps of the capture's photometric calibration to apply
+  // (camera_response.h): all; off only to measure what a defect costs.
+  ResponseCorrections response_corrections;
   void Validate() const;           // throws nfp::Error naming the field
 };
 
