@@ -21,6 +21,16 @@ nfp_add_test(resample_test
 if(NFP_BUILD_TESTS)
   target_include_directories(resample_test PRIVATE ${PROJECT_SOURCE_DIR})
 endif()
+nfp_add_test(camera_response_test
+  SOURCES camera_response_test.cc
+  LIBS nfp::resample nfp::io
+  LABELS resample photometric)
+if(NFP_BUILD_TESTS)
+  target_include_directories(camera_response_test PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(camera_response_test PRIVATE
+    NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes" NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs"
+    NFP_RESAMPLE_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/testdata")
+endif()
 if(NFP_BUILD_TESTS)
   target_compile_definitions(resample_test PRIVATE
     NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes" NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs"

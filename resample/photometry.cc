@@ -230,13 +230,14 @@ LinearityCheck CheckLinearity(const acquisition::CaptureManifest& capture, const
       }
     }
   }
-  double first = std::numeric_limits<double>::quiet_NaN();
+  double all_long = 0, all_short = 0;
   for (int b = 0; b < kLinearityBins; ++b) {
-    const double r = sum_short[b] > 0 ? sum_long[b] / sum_short[b] : std::numeric_limits<double>::quiet_NaN();
-    check.ratio.push_back(r);
-    if (std::isnan(first)) first = r;
-    if (!std::isnan(r) && !std::isnan(first)) check.max_departure = std::max(check.max_departure, std::abs(r / first - 1));
+    check.ratio.push_back(sum_short[b] > 0 ? sum_long[b] / sum_short[b] : std::numeric_limits<double>::quiet_NaN());
+    all_long += sum_long[b];
+    all_short += sum_short[b];
   }
+  check.overall_ratio = all_short > 0 ? all_long / all_short : std::numeric_limits<double>::quiet_NaN();
+  check.max_departure = all_short > 0 ? std::abs(check.overall_ratio - 1) : 0.0;
   check.linear = check.max_departure <= kLinearityTolerance;
   return check;
 }

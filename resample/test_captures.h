@@ -140,4 +140,44 @@ inline double RelativeRms(const LightField& a, const LightField& b, const std::v
   return b2 > 0 ? std::sqrt(d2 / b2) : 0.0;
 }
 
+// The area of the unit disk inside [0, x] x [0, y], x, y >= 0, in closed
+// form: the rectangle while its corner is inside, else the part left of
+// x0 = sqrt(1 - y^2) plus the circular segment from x0 to x, using
+// integral sqrt(1 - u^2) du = (u sqrt(1 - u^2) + asin u) / 2.
+inline double QuadrantDiskArea(double x, double y) {
+  x = std::min(x, 1.0);
+  y = std::min(y, 1.0);
+  if (x * x + y * y <= 1.0) return x * y;
+  const double x0 = std::sqrt(1.0 - y * y);
+  auto integral = [](double u) { return 0.5 * (u * std::sqrt(std::max(0.0, 1.0 - u * u)) + std::asin(u)); };
+  return x0 * y + integral(x) - integral(x0);
+}
+// Odd in each coordinate, so any rectangle is four quadrant areas.
+inline double SignedDiskArea(double x, double y) {
+  return (x < 0 ? -1.0 : 1.0) * (y < 0 ? -1.0 : 1.0) * QuadrantDiskArea(std::abs(x), std::abs(y));
+}
+// The inside fraction of the Nusselt cell [k0, k1] x [l0, l1] (mu = 2 kappa - 1).
+inline double ClosedFormDiskFraction(double k0, double k1, double l0, double l1) {
+  const double x0 = 2 * k0 - 1, x1 = 2 * k1 - 1, y0 = 2 * l0 - 1, y1 = 2 * l1 - 1;
+  const double area = SignedDiskArea(x1, y1) - SignedDiskArea(x0, y1) - SignedDiskArea(x1, y0) + SignedDiskArea(x0, y0);
+  return area / ((x1 - x0) * (y1 - y0));
+}
+
+// The closed form of the uniform scene: 1000 cd/m^2 times each direction
+// cell's inside fraction (ClosedFormDiskFraction, not the library's
+// DiskCoverage that the resampler itself uses).
+inline LightField UniformTruth(const GridShape& g) {
+  LightField f(g, 1);
+  for (int l = 0; l < g.nl(); ++l) {
+    for (int k = 0; k < g.nk(); ++k) {
+      const double fraction = ClosedFormDiskFraction(double(k) / g.nk(), double(k + 1) / g.nk(), double(l) / g.nl(),
+                                                     double(l + 1) / g.nl());
+      for (int v = 0; v < g.nv(); ++v) {
+        for (int u = 0; u < g.nu(); ++u) f.at(u, v, k, l) = static_cast<float>(1000.0 * fraction);
+      }
+    }
+  }
+  return f;
+}
+
 }  // namespace nfp::resample::testing

@@ -101,25 +101,32 @@ class Photometry {
   // channel: DnToRadianceScale(...) * exposure_s without a calibration.
   std::vector<float> radiance_s_per_dn_;
 };
-// The bracket's linearity, from frames already corrected by a CameraResponse
-// (so with a response curve it checks the curve): for each pair of
-// consecutive exposures of a position, the pixels the longer frame holds in
-// [5, 95] % of its range and the shorter one above kLinearityMinSnr sigmas,
-// binned by the longer frame's level into kLinearityBins bins; per bin, the
-// ratio of the sums of their rates (signal / exposure), longer over shorter.
-// A linear camera gives the same ratio in every bin (1 when the exposure
-// times are right); `max_departure` is the largest |bin / first bin - 1|.
+// The bracket's linearity, from frames already corrected by the
+// Photometry's CameraResponse (so with a response curve it checks the
+// curve): for each pair of consecutive exposures of a position, the pixels
+// the longer frame holds in [5, 95] % of its range (to saturation) and the
+// shorter one above kLinearityMinSnr sigmas; the ratio of the sums of their
+// rates (signal / exposure), longer over shorter. A linear camera with true
+// exposure times gives 1; a compressive response less (the longer frame is
+// higher up the curve); `max_departure` is |ratio - 1|. The same ratio per
+// level bin (kLinearityBins over [5, 95] %, by the longer frame's level) is
+// for the report: it shows where the curve bends, but selecting pixels by a
+// noisy level biases each bin by a fraction of the noise, so the verdict
+// uses the overall ratio.
 inline constexpr int kLinearityBins = 4;
 inline constexpr double kLinearityMinSnr = 20;
-// Above this the report calls the response non-linear: twice what the
-// ratio-of-means estimator's selection bias reaches on a linear simulated
-// camera (the test Linearity.ALinearCameraPassesTheCheck measures it).
+// Above this the report calls the response non-linear (or the exposure
+// times wrong): a 0.4 % rate error between the frames of a bracket, which
+// a merged value can inherit in full. A linear simulated camera measures
+// 7e-5, one with nonlinearity 0.1 measures 0.029 uncorrected and 7e-5
+// through its curve (the Linearity tests).
 inline constexpr double kLinearityTolerance = 0.004;
 struct LinearityCheck {
   int positions = 0;       // positions with a bracket of two or more frames
   int64_t pixels = 0;      // pixel pairs compared
   std::vector<double> level_fraction;  // each bin's centre, fraction of the longer frame's range
   std::vector<double> ratio;           // per bin (NaN: empty)
+  double overall_ratio = 1;            // NaN: nothing compared
   double max_departure = 0;
   bool linear = true;      // max_departure <= kLinearityTolerance (true when nothing to compare)
 };
