@@ -4,6 +4,7 @@ add_library(nfp_pipeline
   config.cc
   error_budget.cc
   held_out.cc
+  photometric_calibration.cc
   pipeline.cc
   report.cc
   stage_cache.cc)

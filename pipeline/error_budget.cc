@@ -133,6 +133,7 @@ nlohmann::json PredictedBudget::ToJson() const {
   return {{"data_rms", data_rms},       {"noise", noise}, {"calibration", calibration},
           {"measurement", measurement}, {"sampling", std::isfinite(sampling) ? nlohmann::json(sampling) : nlohmann::json(nullptr)},
           {"compression_equation5", compression_equation5},
+          {"absolute_scale", absolute_scale},
           {"total", total}};
 }
 

@@ -22,6 +22,7 @@
 #include "nfp/photometry/rays.h"
 #include "nfp/pipeline/error_budget.h"
 #include "pipeline/held_out.h"
+#include "pipeline/photometric_calibration.h"
 #include "nfp/pipeline/report.h"
 #include "nfp/pipeline/stage_cache.h"
 #include "nfp/render/render.h"
@@ -755,11 +756,16 @@ class Runner {
     // Held-out positions first: their cell-level residuals are the predicted
     // budget's sampling part.
     report_["held_out"] = HeldOutJson();
+    report_["photometric_calibration"] = internal::PhotometricCalibrationJson(manifest_, calibration_.camera);
+    absolute_scale_ = internal::AbsoluteScaleUncertainty(report_["photometric_calibration"]);
     if (held_out_figure_) AddFigure(*held_out_figure_);
     report_["patches"] = json::array();
     for (PatchData& p : patches_) report_["patches"].push_back(PatchReport(p, with_truth, work));
     PositionFigure(work);
-    if (!photometry_.is_null()) report_["photometry"] = photometry_;
+    if (!photometry_.is_null()) {
+      report_["photometry"] = photometry_;
+      internal::AddAbsoluteScaleToFarField(absolute_scale_, &report_["photometry"]);
+    }
     report_["figures"] = json::array();
     for (const Figure& f : figures_) report_["figures"].push_back("figures/" + f.file_name());
     fs::remove_all(work);
@@ -787,10 +793,13 @@ class Runner {
     if (held_patches.contains(n) && held_patches[n]["sampling_relative_rms"].is_number()) {
       pred.sampling = held_patches[n]["sampling_relative_rms"].get<double>();
     }
-    pred.total = Quadrature({pred.measurement, std::isfinite(pred.sampling) ? pred.sampling : 0.0, pred.compression_equation5});
+    pred.absolute_scale = absolute_scale_;
+    pred.total = Quadrature({pred.measurement, std::isfinite(pred.sampling) ? pred.sampling : 0.0,
+                             pred.compression_equation5, pred.absolute_scale});
     json budget = {{"predicted", pred.ToJson()}, {"truth", nullptr}};
     const codec::Flux flux = codec::TotalFlux(p.compressed);
     json flux_json = {{"compressed_lm", flux.luminous_lm}, {"measured_lm", LuminousFluxDense(measured, p.patch)},
+                      {"scale_uncertainty_lm", flux.luminous_lm * absolute_scale_},
                       {"truth_lm", nullptr}, {"relative_difference", nullptr}};
     json rd = json::array();
     std::vector<Series> rd_series;
@@ -1033,6 +1042,7 @@ class Runner {
 
   std::optional<json> held_out_;        // HeldOutJson's, once per run
   json photometry_;                     // the far-field export's summary (null: none asked for)
+  double absolute_scale_ = 0;           // the photometric calibration's absolute scale, relative standard uncertainty
   std::optional<Figure> held_out_figure_;
   PipelineConfig config_;
   ProcessOptions options_;

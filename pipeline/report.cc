@@ -1,5 +1,7 @@
 #include "nfp/pipeline/report.h"
 
+#include "pipeline/photometric_calibration.h"
+
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -356,17 +358,24 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
         << (t.contains("sampling") && t["sampling"].is_number() ? Percent(t, "sampling") : std::string("not measured"))
         << "</td></tr>"
         << "<tr><td>predicted: compression, equation 5</td><td>" << Percent(t, "compression_equation5") << "</td></tr>"
+        << "<tr><td>predicted: absolute scale (photometric calibration)</td><td>"
+        << (t.contains("absolute_scale") ? Percent(t, "absolute_scale") : std::string("not stated")) << "</td></tr>"
         << "<tr><th>predicted total</th><th>" << Percent(t, "total") << "</th></tr>\n";
     }
     h << "</table>\n";
     const json& flux = p.value("flux", json::object());
     h << "<p>Luminous flux from the .wlf: " << Number(Num(flux, "compressed_lm"), 6) << " lm";
+    if (flux.contains("scale_uncertainty_lm") && Num(flux, "scale_uncertainty_lm") > 0) {
+      h << " &plusmn; " << Number(Num(flux, "scale_uncertainty_lm"), 3) << " lm (absolute scale)";
+    }
     if (flux.contains("truth_lm") && flux["truth_lm"].is_number()) {
       h << "; true " << Number(flux["truth_lm"].get<double>(), 6) << " lm ("
         << Number(100 * Num(flux, "relative_difference"), 3) << " %)";
     }
     h << ".</p>\n";
   }
+
+  h << internal::PhotometricCalibrationHtml(report);
 
   const json& held = report.value("held_out", json::object());
   if (!held.value("positions", json::array()).empty()) {
@@ -383,7 +392,12 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
     const json& ph = report["photometry"];
     h << "<h2>Far field</h2>\n<p>" << Html(ph.value("symmetry", "")) << " symmetry (from the data); "
       << Number(ph.value("table_flux_lm", 0.0)) << " lm in the table against " << Number(ph.value("wlf_flux_lm", 0.0))
-      << " lm in the .wlf; peak " << Number(ph.value("max_candela", 0.0)) << " cd. Files beside this report:";
+      << " lm in the .wlf; peak " << Number(ph.value("max_candela", 0.0)) << " cd";
+    if (ph.value("scale_relative_uncertainty", 0.0) > 0) {
+      h << " (&plusmn; " << Number(ph.value("table_flux_scale_uncertainty_lm", 0.0), 3) << " lm, &plusmn; "
+        << Number(ph.value("max_candela_scale_uncertainty_cd", 0.0), 3) << " cd from the absolute scale)";
+    }
+    h << ". Files beside this report:";
     for (const json& f : ph["files"]) h << " <code>" << Html(f.get<std::string>()) << "</code>";
     h << " (docs/photometry.md).</p>\n";
     if (ph.contains("tm25") && ph["tm25"].is_object()) {

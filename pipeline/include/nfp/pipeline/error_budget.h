@@ -105,7 +105,11 @@ struct PredictedBudget {
   // to the held-out directions' (leaving a camera out doubles the spacing).
   double sampling = std::numeric_limits<double>::quiet_NaN();
   double compression_equation5 = 0;
-  double total = 0;                     // Quadrature(measurement, sampling if known, compression_equation5)
+  // The absolute scale's relative standard uncertainty (the luminance
+  // reference's, or the stated responsivity's; 0 when unstated): it moves
+  // every sample together, flux and intensity alike.
+  double absolute_scale = 0;
+  double total = 0;                     // Quadrature(measurement, sampling if known, compression_equation5, absolute_scale)
   nlohmann::json ToJson() const;
 };
 

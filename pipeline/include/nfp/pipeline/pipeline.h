@@ -36,7 +36,7 @@ namespace nfp::pipeline {
 // report's polar curves. 7: held-out positions among the cameras in front of
 // a patch, the light-weighted spacing ratio, depth fill, balanced's 4^2
 // spatial points.
-inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 7";
+inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 8";
 
 // The libraries a run calls: LibraryStages() gives the real ones
 // (calibration::CalibrateCapture, resample::Resample); tests may put in
