@@ -195,9 +195,10 @@ void EmitCalibrationFrames(YAML::Emitter& manifest, const RigSpec& rig, const Si
         spec.dark_exposures_s.empty() ? rig.exposures.luminance_s : spec.dark_exposures_s;
     manifest << YAML::Key << "darks" << YAML::Value << YAML::BeginSeq;
     const RgbImage black = UniformImage(w, h, 0.0);
+    int index = 0;  // numbered as nfp import numbers them
     for (size_t e = 0; e < exposures.size(); ++e) {
       for (int k = 0; k < spec.darks_per_exposure; ++k) {
-        const std::string file = "calibration/dark_" + std::to_string(e) + "_" + Numbered(k) + ext;
+        const std::string file = "calibration/dark_" + Numbered(index++) + ext;
         frame_file(file, black, exposures[e], 1);
         EmitFrame(manifest, file, exposures[e]);
       }

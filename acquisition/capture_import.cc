@@ -28,6 +28,8 @@ std::string Numbered(int i) {
 
 // What the header says that conversion needs.
 struct HeaderFacts {
+  int format_version = 1;
+  bool photometric = false;  // the header has its own photometric section
   bool float_frames = false;
   int bit_depth = 12;
   int channels = 1;
@@ -40,6 +42,8 @@ HeaderFacts ReadHeaderFacts(const fs::path& header) {
   }
   const io::YamlMap sensor = top.Map("sensor");
   HeaderFacts f;
+  f.format_version = top.Integer("format_version", 1, 1000);
+  f.photometric = top.Has("photometric");
   f.float_frames = sensor.Choice("luminance_frames", {"png16_dn", "exr_float_dn"}) == "exr_float_dn";
   f.bit_depth = sensor.Integer("bit_depth", 8, 16);
   f.channels = static_cast<int>(sensor.Strings("channels").size());
@@ -101,7 +105,12 @@ struct Position {
 
 // Rows into positions: by `position` when given (then in every row), else
 // runs of consecutive rows with the same angles.
-std::vector<Position> GroupPositions(const GantryLog& log) {
+std::vector<Position> GroupPositions(const GantryLog& all) {
+  GantryLog log{all.file, {}};
+  for (const GantryLogRow& r : all.rows) {
+    if (r.kind != LogFrameKind::kDark) log.rows.push_back(r);
+  }
+  if (log.rows.empty()) throw Error({.file = log.file, .field = "kind", .rule = "no target or luminance rows"});
   const bool numbered = log.rows.front().position >= 0;
   std::map<int, Position> by_number;
   std::vector<Position> runs;
@@ -168,7 +177,148 @@ bool IsImageFile(const fs::path& p) {
   return ext == ".png" || ext == ".jpg" || ext == ".jpeg" || ext == ".tif" || ext == ".tiff";
 }
 
+// The photometric section from the log's dark rows and the flat and
+// reference options (see the header comment).
+void ImportPhotometric(const ImportOptions& o, const GantryLog& log, const HeaderFacts& facts, const fs::path& partial,
+                       std::ostringstream* out, ImportSummary* summary) {
+  std::vector<const GantryLogRow*> darks;
+  for (const GantryLogRow& r : log.rows) {
+    if (r.kind == LogFrameKind::kDark) darks.push_back(&r);
+  }
+  if (!o.flat.empty() && !(o.flat_exposure_s > 0)) {
+    throw Error({.field = "--flat-exposure", .rule = "--flat needs the flat's exposure in seconds (> 0)"});
+  }
+  if (!o.reference.empty()) {
+    if (!(o.reference_exposure_s > 0)) {
+      throw Error({.field = "--reference-exposure", .rule = "--reference needs its exposure in seconds (> 0)"});
+    }
+    if (o.reference_region_px.size() != 4) {
+      throw Error({.field = "--reference-region", .rule = "--reference needs the patch's pixels: X,Y,WIDTH,HEIGHT"});
+    }
+    if (!(o.reference_luminance_cd_m2 > 0)) {
+      throw Error({.field = "--reference-luminance", .rule = "--reference needs the patch's luminance in cd/m^2 (> 0)"});
+    }
+  }
+  if (darks.empty() && o.flat.empty() && o.reference.empty()) {
+    if (!o.darks.empty()) throw Error({.field = "--darks", .rule = "the log has no dark rows (kind dark) to find there"});
+    return;
+  }
+  if (facts.format_version < 2) {
+    throw Error({.file = o.header.string(), .field = "format_version",
+                 .rule = "must be 2: dark frames, a flat or a reference go into the photometric section"});
+  }
+  if (facts.photometric) {
+    throw Error({.file = o.header.string(), .field = "photometric",
+                 .rule = "nfp import writes this section from the log's darks, --flat and --reference; give "
+                         "them there or the whole section in the header, not both"});
+  }
+  fs::create_directories(partial / "calibration");
+  const std::string ext = facts.float_frames ? ".exr" : ".png";
+  *out << "photometric:\n";
+  if (!darks.empty()) {
+    const fs::path folder = o.darks.empty() ? o.images : o.darks;
+    *out << "  darks:\n";
+    for (size_t i = 0; i < darks.size(); ++i) {
+      const std::string file = "calibration/dark_" + Numbered(static_cast<int>(i)) + ext;
+      ConvertLuminanceFrame(ImagePath(log, *darks[i], folder), partial / file, facts);
+      *out << "    - {file: " << file << ", exposure_s: " << io::YamlNumber(darks[i]->exposure_s) << "}\n";
+      ++summary->frames;
+      ++summary->dark_frames;
+    }
+  }
+  if (!o.flat.empty()) {
+    if (!fs::is_regular_file(o.flat)) throw Error({.file = o.flat.string(), .field = "--flat", .rule = "no such file"});
+    const std::string file = "calibration/flat" + ext;
+    ConvertLuminanceFrame(o.flat, partial / file, facts);
+    *out << "  flat: {file: " << file << ", exposure_s: " << io::YamlNumber(o.flat_exposure_s)
+         << ", frames_averaged: " << o.flat_frames_averaged << "}\n";
+    ++summary->frames;
+  }
+  if (!o.reference.empty()) {
+    if (!fs::is_regular_file(o.reference)) {
+      throw Error({.file = o.reference.string(), .field = "--reference", .rule = "no such file"});
+    }
+    const std::string file = "calibration/reference" + ext;
+    ConvertLuminanceFrame(o.reference, partial / file, facts);
+    const std::vector<int>& r = o.reference_region_px;
+    *out << "  reference: {file: " << file << ", exposure_s: " << io::YamlNumber(o.reference_exposure_s)
+         << ", region_px: [" << r[0] << ", " << r[1] << ", " << r[2] << ", " << r[3]
+         << "], luminance_cd_m2: " << io::YamlNumber(o.reference_luminance_cd_m2)
+         << ", uncertainty_rel: " << io::YamlNumber(o.reference_uncertainty_rel) << "}\n";
+    ++summary->frames;
+  }
+}
+
+std::string Plain(double x) { return io::YamlNumber(x); }
+
 }  // namespace
+
+void ExportGenericLayout(const fs::path& capture_dir, const fs::path& output) {
+  const CaptureManifest m = ReadCaptureManifest(capture_dir);
+  if (m.photometric.response || m.photometric.responsivity_uncertainty_rel > 0) {
+    throw Error({.file = (capture_dir / "capture.yaml").string(), .field = "photometric",
+                 .rule = "has a response curve or a stated responsivity uncertainty, which nfp import does not write"});
+  }
+  if (fs::exists(output) && !(fs::is_directory(output) && fs::is_empty(output))) {
+    throw Error({.file = output.string(), .rule = "already exists and is not an empty directory"});
+  }
+  StagingDirectory staging(output, "the generic layout");
+  const fs::path& out = staging.path();
+  for (const char* d : {"images", "intrinsics", "darks"}) fs::create_directories(out / d);
+  const std::string ext = m.luminance_format == PixelFormat::kExrFloat ? ".exr" : ".png";
+  std::ostringstream csv, args;
+  csv << "file,kind,position,azimuth_deg,elevation_deg,exposure_s\n";
+  for (const CapturePosition& p : m.positions) {
+    const std::string base = "p" + Numbered(p.index);
+    const std::string angles = Plain(p.nominal_angles.longitude_deg) + "," + Plain(p.nominal_angles.latitude_deg);
+    fs::copy_file(p.target.path, out / "images" / (base + "_target.png"));
+    csv << base << "_target.png,target," << p.index << "," << angles << "," << Plain(p.target.exposure_s) << "\n";
+    for (size_t e = 0; e < p.luminance.size(); ++e) {
+      const std::string file = base + "_lamp_" + std::to_string(e) + ext;
+      fs::copy_file(p.luminance[e].path, out / "images" / file);
+      csv << file << ",luminance," << p.index << "," << angles << "," << Plain(p.luminance[e].exposure_s) << "\n";
+    }
+  }
+  const PhotometricCalibrationFrames& ph = m.photometric;
+  for (size_t i = 0; i < ph.darks.size(); ++i) {
+    const std::string file = "dark_" + Numbered(static_cast<int>(i)) + ext;
+    fs::copy_file(ph.darks[i].path, out / "darks" / file);
+    csv << file << ",dark,0,0,0," << Plain(ph.darks[i].exposure_s) << "\n";
+  }
+  WriteFileAtomic(out / "positions.csv", csv.str());
+  args << "--images\nimages\n--log\npositions.csv\n--header\nheader.yaml\n";
+  if (!m.intrinsics.empty()) {
+    for (size_t i = 0; i < m.intrinsics.size(); ++i) {
+      fs::copy_file(m.intrinsics[i].path, out / "intrinsics" / ("view_" + Numbered(static_cast<int>(i)) + ".png"));
+    }
+    args << "--intrinsics\nintrinsics\n--intrinsics-exposure\n" << Plain(m.intrinsics[0].exposure_s) << "\n";
+  }
+  if (!ph.darks.empty()) args << "--darks\ndarks\n";
+  if (ph.flat) {
+    fs::copy_file(ph.flat->frame.path, out / ("flat" + ext));
+    args << "--flat\nflat" << ext << "\n--flat-exposure\n" << Plain(ph.flat->frame.exposure_s) << "\n--flat-frames\n"
+         << ph.flat->frames_averaged << "\n";
+  }
+  if (ph.reference) {
+    const LuminanceReference& r = *ph.reference;
+    fs::copy_file(r.frame.path, out / ("reference" + ext));
+    args << "--reference\nreference" << ext << "\n--reference-exposure\n" << Plain(r.frame.exposure_s)
+         << "\n--reference-region\n" << r.x_px << "," << r.y_px << "," << r.width_px << "," << r.height_px
+         << "\n--reference-luminance\n" << Plain(r.luminance_cd_m2) << "\n--reference-uncertainty\n"
+         << Plain(r.uncertainty_rel) << "\n";
+  }
+  WriteFileAtomic(out / "import_args.txt", args.str());
+  std::string manifest = ReadFile(capture_dir / "capture.yaml", uint64_t{256} << 20);
+  const size_t simulated = manifest.find("simulated: true\n");
+  if (simulated != std::string::npos) manifest.erase(simulated, 16);
+  const size_t lists = manifest.find("\nintrinsics:");
+  if (lists == std::string::npos) {
+    throw Error({.file = (capture_dir / "capture.yaml").string(), .field = "intrinsics",
+                 .rule = "the header ends at the intrinsics list, which must start a line"});
+  }
+  WriteFileAtomic(out / "header.yaml", manifest.substr(0, lists + 1));
+  staging.Commit();
+}
 
 ImportSummary ImportCapture(const ImportOptions& o) {
   if (!fs::is_directory(o.images)) throw Error({.file = o.images.string(), .field = "--images", .rule = "is not a directory"});
@@ -229,6 +379,7 @@ ImportSummary ImportCapture(const ImportOptions& o) {
     ++summary.frames;
   }
   summary.positions = static_cast<int>(positions.size());
+  ImportPhotometric(o, log, facts, partial, &frames, &summary);
   WriteFileAtomic(partial / "capture.yaml", header + frames.str());
 
   // What was written must be a capture nfp reads; a problem in the header's

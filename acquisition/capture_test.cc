@@ -78,7 +78,8 @@ TEST_F(Capture, WritesTheLayoutAndAManifestThatDescribesIt) {
   EXPECT_GT(s.rays, 0u);
   const io::YamlMap m = io::YamlMap::LoadFile(out / "capture.yaml");
   EXPECT_EQ(m.String("format"), "nearfield-capture");
-  EXPECT_EQ(m.Integer("format_version"), kCaptureFormatVersion);
+  // Without a photometric section the simulator writes version 1, which older readers read.
+  EXPECT_EQ(m.Integer("format_version"), 1);
   const auto positions = m.MapList("positions");
   ASSERT_EQ(positions.size(), 3u);
   for (const io::YamlMap& p : positions) {
@@ -363,6 +364,64 @@ TEST_F(Capture, DocumentedMinimalExampleReads) {
   EXPECT_EQ(m.positions[0].luminance.size(), 2u);
   EXPECT_EQ(m.positions[0].nominal_angles.latitude_deg, -60);
   EXPECT_FALSE(m.simulated);
+}
+
+// A rig with calibration_frames writes version 2 with the photometric
+// section naming the frames it wrote; the reader's rules on the section.
+TEST_F(Capture, PhotometricCalibrationFramesAndTheirSection) {
+  std::string rig = ReadFile(SmallRig(dir_, false), 1 << 20);
+  rig = Replace(rig, "exposures:",
+                "defects: {dark_current_e_per_s: 100, nonlinearity: 0.05}\n"
+                "calibration_frames: {darks_per_exposure: 3, dark_exposures_s: [0.004, 0.01], response_curve: true,"
+                " responsivity_uncertainty_rel: 0.03, flat: {luminance_cd_m2: 500, exposure_s: 0.02, frames_averaged: 4},"
+                " reference: {luminance_cd_m2: 200, uncertainty_rel: 0.01, exposure_s: 0.02, size_px: 20}}\n"
+                "exposures:");
+  WriteFileAtomic(dir_ / "rig_photometric.yaml", rig);
+  options_.write_truth_light_field = false;
+  const fs::path out = dir_ / "cap";
+  const SimulateSummary s = Simulate(dir_ / "rig_photometric.yaml", out);
+  EXPECT_EQ(s.frames, 2 + 3 * 2 + 6 + 2);  // views, positions, darks, flat and reference
+  const CaptureManifest m = ReadCaptureManifest(out);
+  EXPECT_EQ(m.format_version, 2);
+  const PhotometricCalibrationFrames& ph = m.photometric;
+  ASSERT_EQ(ph.darks.size(), 6u);
+  EXPECT_EQ(ph.darks[0].file, "calibration/dark_0000.png");
+  EXPECT_EQ(ph.darks[5].exposure_s, 0.01);
+  ASSERT_TRUE(ph.flat && ph.reference && ph.response);
+  EXPECT_EQ(ph.flat->frames_averaged, 4);
+  EXPECT_EQ(ph.flat->frame.exposure_s, 0.02);
+  // A 20 px square at the centre of 320 x 240, less a 2 px rim.
+  EXPECT_EQ(ph.reference->x_px, 152);
+  EXPECT_EQ(ph.reference->y_px, 112);
+  EXPECT_EQ(ph.reference->width_px, 16);
+  EXPECT_EQ(ph.reference->luminance_cd_m2, 200);
+  EXPECT_EQ(ph.response->raw_dn.size(), 257u);
+  EXPECT_EQ(ph.response->linear_dn.back(), 1.25 * 4095);
+  EXPECT_EQ(ph.responsivity_uncertainty_rel, 0.03);
+  const io::Png16 dark = io::ReadPng16(ph.darks[0].path);
+  EXPECT_EQ(dark.width, 320);
+
+  // What the reader refuses in the section, naming the field.
+  const std::string manifest = ReadFile(out / "capture.yaml", 1 << 24);
+  auto refuses = [&](const std::string& from, const std::string& to, const std::string& field) {
+    WriteFileAtomic(out / "capture.yaml", Replace(manifest, from, to));
+    try {
+      ReadCaptureManifest(out);
+      ADD_FAILURE() << "accepted " << to;
+    } catch (const Error& e) {
+      EXPECT_NE(std::string(e.what()).find(field), std::string::npos) << e.what();
+      EXPECT_NE(std::string(e.what()).find("capture.yaml:"), std::string::npos) << e.what();
+    }
+  };
+  refuses("format_version: 2", "format_version: 1", "photometric");
+  refuses("responsivity_uncertainty_rel: 0.03", "responsivity_uncertainty: 0.03", "responsivity_uncertainty");
+  refuses("region_px: [152, 112, 16, 16]", "region_px: [310, 112, 16, 16]", "region_px");
+  refuses("region_px: [152, 112, 16, 16]", "region_px: [152.5, 112, 16, 16]", "region_px");
+  refuses("linear_dn: [0, ", "linear_dn: [1e9, ", "linear_dn");
+  refuses("frames_averaged: 4", "frames_averaged: 0", "frames_averaged");
+  refuses("calibration/flat.png", "calibration/none.png", "no such file");
+  refuses("luminance_cd_m2: 200", "luminance_cd_m2: -1", "luminance_cd_m2");
+  WriteFileAtomic(out / "capture.yaml", manifest);
 }
 
 TEST_F(Capture, RefusesToOverwriteACapture) {

@@ -80,7 +80,8 @@ GantryLogRow ParseRow(const Fields& f) {
   const std::string kind = Lower(f.Required("kind"));
   if (kind == "target") row.kind = LogFrameKind::kTarget;
   else if (kind == "luminance") row.kind = LogFrameKind::kLuminance;
-  else f.Fail("kind", "must be target (the board, lamp off) or luminance (lamp on)");
+  else if (kind == "dark") row.kind = LogFrameKind::kDark;
+  else f.Fail("kind", "must be target (the board, lamp off), luminance (lamp on) or dark (lens capped)");
   row.azimuth_deg = f.Number("azimuth_deg", -360, 720);
   row.elevation_deg = f.Number("elevation_deg", -90, 90);
   row.exposure_s = f.Number("exposure_s", 0, kMaxExposure_s);

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "nfp/acquisition/sensor_defects.h"
 #include "nfp/core/error.h"
 
 namespace nfp::acquisition {
@@ -323,6 +324,63 @@ INSTANTIATE_TEST_SUITE_P(
                       BadYamlCase{"VignettingNotBool", "natural_vignetting: maybe", "natural_vignetting"},
                       BadYamlCase{"NegativeWell", "full_well_e: -5", "full_well_e"}),
     [](const ::testing::TestParamInfo<BadYamlCase>& param_info) { return param_info.param.name; });
+
+}  // namespace
+}  // namespace nfp::acquisition
+
+namespace nfp::acquisition {
+namespace {
+
+// The simulator's defects (sensor_defects.h) have the statistics their keys
+// state, over 65536 pixels (same kSigmas rule as above).
+TEST(SensorDefects, MapsAndDarkFramesHaveTheStatedStatistics) {
+  const CameraIntrinsics camera = Camera();
+  const SensorModel sensor = FlatSensor();
+  SensorDefects d;
+  d.dark_current_e_per_s = 5000;
+  d.dark_current_fpn_rel = 0.2;  // clamped at 0 only 5 sigma down: no visible bias
+  d.offset_fpn_dn = 4;
+  d.prnu_rel = 0.01;
+  const DefectMaps maps = DrawDefectMaps(d, camera, sensor, 7);
+  const double n = double(maps.response.size());
+  auto mean_sd = [n](const std::vector<float>& v) {
+    double s = 0, s2 = 0;
+    for (float x : v) s += x;
+    const double m = s / n;
+    for (float x : v) s2 += (x - m) * (x - m);
+    return std::pair{m, std::sqrt(s2 / (n - 1))};
+  };
+  const auto [dark_mean, dark_sd] = mean_sd(maps.dark_e_per_s);
+  EXPECT_NEAR(dark_mean, 5000, kSigmas * 1000 / std::sqrt(n));
+  EXPECT_NEAR(dark_sd, 1000, kSigmas * 1000 / std::sqrt(2 * n));
+  const auto [offset_mean, offset_sd] = mean_sd(maps.offset_dn);
+  EXPECT_NEAR(offset_mean, 0, kSigmas * 4 / std::sqrt(n));
+  EXPECT_NEAR(offset_sd, 4, kSigmas * 4 / std::sqrt(2 * n));
+  const auto [response_mean, response_sd] = mean_sd(maps.response);
+  EXPECT_NEAR(response_mean, 1, kSigmas * 0.01 / std::sqrt(n));
+  EXPECT_NEAR(response_sd, 0.01, kSigmas * 0.01 / std::sqrt(2 * n));
+  // The same seed, the same camera.
+  EXPECT_EQ(DrawDefectMaps(d, camera, sensor, 7).offset_dn, maps.offset_dn);
+  // A dark frame: black + dark current x t / gain on average (offsets average to 0).
+  const std::vector<float> black(maps.response.size(), 0.0f);
+  const double t = 0.02;
+  const std::vector<float> dn = ExposeToFloatWithDefects(black, camera, sensor, d, maps, t, 11);
+  double sum = 0;
+  for (float x : dn) sum += x;
+  const double expected = sensor.black_level_dn + 5000 * t / sensor.gain_e_per_dn;
+  // Per pixel: shot noise of 100 e, the dark FPN (20 e), the offset FPN (4 DN), read noise.
+  const double sd_dn = std::sqrt((100 + 400 + 9) / 6.25 + 16.0);
+  EXPECT_NEAR(sum / n, expected, kSigmas * sd_dn / std::sqrt(n));
+}
+
+TEST(SensorDefects, TheResponseCompressesAsStated) {
+  SensorDefects d;
+  const SensorModel sensor = FlatSensor();
+  EXPECT_EQ(RawFromLinearDn(d, sensor, 1234.5), 1234.5);  // no non-linearity: the identity
+  d.nonlinearity = 0.1;
+  EXPECT_EQ(RawFromLinearDn(d, sensor, 0), 0);
+  EXPECT_NEAR(RawFromLinearDn(d, sensor, 4095), 4095 * 0.9, 1e-9);
+}
 
 }  // namespace
 }  // namespace nfp::acquisition

@@ -62,6 +62,22 @@ int RunCheck(const std::string& dir, bool quiet) {
         });
       }
     }
+    // The photometric calibration's frames are luminance frames too.
+    std::vector<CaptureFrame> calibration_frames = c.photometric.darks;
+    if (c.photometric.flat) calibration_frames.push_back(c.photometric.flat->frame);
+    if (c.photometric.reference) calibration_frames.push_back(c.photometric.reference->frame);
+    for (const CaptureFrame& f : calibration_frames) {
+      check([&] {
+        resample::ReadFrameDn(f, c.luminance_format, c.png_sample_shift, c.nominal_camera.width_px,
+                              c.nominal_camera.height_px, static_cast<int>(c.channels.size()));
+      });
+    }
+    // What only the frames together can show (an exposure no dark serves, a
+    // flat not positive somewhere, a reference region off its patch), as
+    // processing applies them.
+    if (problems.empty() && !c.photometric.empty()) {
+      check([&] { resample::CameraResponse response(c, c.nominal_camera); });
+    }
   }
   if (problems.empty()) {
     if (!quiet) {

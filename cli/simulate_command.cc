@@ -13,6 +13,7 @@
 #include "cli/progress.h"
 #include "cli/data_lookup.h"
 #include "nfp/acquisition/capture.h"
+#include "nfp/acquisition/capture_import.h"
 #include "nfp/core/error.h"
 
 namespace nfp::cli {
@@ -36,6 +37,7 @@ struct SimulateArgs {
   std::string positions;  // a positions.yaml replacing the rig's layout
   int threads = 0;
   std::string shard;  // "K/N": this process's shard of N
+  std::string layout = "capture";  // or "generic": what a real rig leaves, for nfp import
 };
 
 // "K/N" with 0 <= K < N into (K, N); throws naming --shard.
@@ -74,9 +76,28 @@ int RunSimulate(const SimulateArgs& a) {
   std::printf("simulate  rig %s (%s), scene %s -> %s\n", rig_file.string().c_str(), rig.name.c_str(), scene_file.string().c_str(),
               a.output.c_str());
   StagedProgress progress;
+  const bool generic = a.layout == "generic";
+  if (generic && options.shards > 1) throw Error({.field = "--layout", .rule = "generic cannot be sharded"});
+  // The generic layout: the capture simulated beside the output, exported, removed.
+  const fs::path output(a.output);
+  const fs::path capture_dir = generic ? output.parent_path() / ("." + output.filename().string() + ".capture") : output;
+  if (generic) fs::remove_all(capture_dir);
+  struct RemoveOnExit {
+    fs::path path;
+    ~RemoveOnExit() {
+      std::error_code ec;
+      if (!path.empty()) fs::remove_all(path, ec);
+    }
+  } remove{generic ? capture_dir : fs::path()};
   const acquisition::SimulateSummary s =
-      acquisition::SimulateCapture(rig, scene, rig_file, scene_file, a.output, options, std::ref(progress));
+      acquisition::SimulateCapture(rig, scene, rig_file, scene_file, capture_dir, options, std::ref(progress));
   progress.Finish();
+  if (generic) {
+    acquisition::ExportGenericLayout(capture_dir, output);
+    std::printf("  layout        generic: images/, positions.csv, header.yaml (and darks/, flat, reference if any);\n"
+                "                nfp import $(cat %s/import_args.txt) -o CAPTURE_DIR, run in %s, rebuilds the capture\n",
+                a.output.c_str(), a.output.c_str());
+  }
   std::printf("  positions     %d (plus %d intrinsics views), %d frames, %dx%d px\n", s.positions,
               s.intrinsics_views, s.frames, rig.camera.width_px, rig.camera.height_px);
   std::printf("  rays          %.4g traced in %.1f s: %.3g rays/s\n", double(s.rays), s.trace_seconds,
@@ -132,6 +153,11 @@ void SetupSimulate(CLI::App& app, Run& run) {
   app.add_flag("--no-truth", a->no_truth, "skip the true light field");
   app.add_option("--positions", a->positions, "positions.yaml (nfp plan's output): the gantry visits these instead of the rig's layout");
   app.add_option("--threads", a->threads, "threads (0: all cores)")->check(CLI::NonNegativeNumber);
+  app.add_option("--layout", a->layout,
+                 "capture (a capture directory) or generic (images, positions.csv, darks, header.yaml: what a real "
+                 "rig leaves and nfp import reads; no truth)")
+      ->capture_default_str()
+      ->check(CLI::IsMember({"capture", "generic"}));
   app.add_option("--shard", a->shard,
                  "K/N: only shard K of N (positions K, K+N, ...; shard 0 also the intrinsics views and truth) into a "
                  "shard directory for nfp merge-shards");

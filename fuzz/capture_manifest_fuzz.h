@@ -7,8 +7,9 @@
 // names exist inside DIR, so the input is written as capture.yaml into a
 // directory that also holds empty frame files under the names the simulator
 // writes (intrinsics/view_NNNN.png, positions/NNNN/target.png,
-// luminance_E.png and .exr): more than the seeds name, so that mutated
-// numbers still find files.
+// luminance_E.png and .exr, and the photometric section's
+// calibration/dark_NNNN, flat and reference in both formats): more than the
+// seeds name, so that mutated numbers still find files.
 #pragma once
 
 #include <filesystem>
@@ -26,6 +27,7 @@ namespace nfp::fuzz {
 inline constexpr int kCaptureViews = 8;
 inline constexpr int kCapturePositions = 4;
 inline constexpr int kCaptureFramesPerPosition = 4;
+inline constexpr int kCaptureDarks = 8;
 
 // Creates the frame files under `dir` (which must exist). Throws
 // std::runtime_error if one cannot be written (a broken harness).
@@ -47,6 +49,11 @@ inline void MakeFuzzCaptureDir(const std::filesystem::path& dir) {
       touch(p / ("luminance_" + std::to_string(e) + ".png"));
       touch(p / ("luminance_" + std::to_string(e) + ".exr"));
     }
+  }
+  for (const char* ext : {".png", ".exr"}) {
+    for (int i = 0; i < kCaptureDarks; ++i) touch(dir / "calibration" / ("dark_" + numbered(i) + ext));
+    touch(dir / "calibration" / (std::string("flat") + ext));
+    touch(dir / "calibration" / (std::string("reference") + ext));
   }
 }
 
@@ -99,6 +106,27 @@ inline bool FuzzCaptureManifest(const std::filesystem::path& dir, std::string_vi
   for (const auto& p : m.patches) {
     if (&m.FindPatch(p.name) != &p) throw std::logic_error("FindPatch misses patch " + p.name);
   }
+  const acquisition::PhotometricCalibrationFrames& ph = m.photometric;
+  for (const auto& f : ph.darks) check(f);
+  if (ph.flat) check(ph.flat->frame);
+  if (ph.reference) {
+    check(ph.reference->frame);
+    const acquisition::LuminanceReference& r = *ph.reference;
+    if (r.width_px < 1 || r.height_px < 1 || r.x_px < 0 || r.y_px < 0 ||
+        r.x_px + r.width_px > m.nominal_camera.width_px || r.y_px + r.height_px > m.nominal_camera.height_px) {
+      throw std::logic_error("reference region outside the image");
+    }
+  }
+  if (ph.response) {
+    const auto& c = *ph.response;
+    if (c.raw_dn.size() < 2 || c.raw_dn.size() != c.linear_dn.size()) throw std::logic_error("response curve sizes");
+    for (size_t i = 1; i < c.raw_dn.size(); ++i) {
+      if (!(c.raw_dn[i] > c.raw_dn[i - 1] && c.linear_dn[i] > c.linear_dn[i - 1])) {
+        throw std::logic_error("response curve not ascending");
+      }
+    }
+  }
+  if (!ph.empty() && m.format_version < 2) throw std::logic_error("a photometric section in a version 1 file");
   return true;
 }
 

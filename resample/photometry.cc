@@ -142,12 +142,16 @@ RadianceImage Photometry::Merge(const std::vector<FrameDn>& frames, const std::v
   constexpr int kRefinements = 2;
   std::vector<double> linear(nf);
   std::vector<CameraResponse::Dark> dark(nf);
+  // Without a calibration: DN as read and the black level, without the calls.
+  const bool calibrated = response_.calibrated();
+  const CameraResponse::Dark black{capture_->sensor.black_level_dn, 0.0};
   for (size_t px = 0; px < plane; ++px) {
     for (int c = 0; c < nc; ++c) {
       const double k = radiance_s_per_dn_[px * nc + c];
       for (size_t e = 0; e < nf; ++e) {
-        linear[e] = response_.Linearize(frames[e].dn[px * nc + c]);
-        dark[e] = response_.DarkAt(px, c, exposures_s[e]);
+        const double raw = frames[e].dn[px * nc + c];
+        linear[e] = calibrated ? response_.Linearize(raw) : raw;
+        dark[e] = calibrated ? response_.DarkAt(px, c, exposures_s[e]) : black;
       }
       double estimate = std::numeric_limits<double>::quiet_NaN();
       for (size_t e = nf; e-- > 0;) {

@@ -380,6 +380,155 @@ TEST_F(Cli, ImportOfAnExportedCaptureProcessesToTheSameResult) {
   EXPECT_FALSE(fs::exists(Path("nothing")));
 }
 
+// The same round trip with the photometric calibration: dark frames as log
+// rows of kind dark in their own folder (--darks), the flat and the
+// luminance reference on the command line. The imported capture.yaml is the
+// simulator's, photometric section included, and every calibration frame
+// is the original.
+TEST_F(Cli, ImportOfAPhotometricCaptureKeepsItsCalibrationFrames) {
+  std::string rig = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
+  rig = test_support::Replace(rig, "count: 80", "count: 2");
+  rig = test_support::Replace(rig, "views: 12", "views: 1");
+  rig = test_support::ShrinkDefaultCamera(rig, 4);
+  rig = test_support::Replace(rig, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004, 0.032]");
+  rig = test_support::Replace(
+      rig, "exposures:",
+      "defects: {dark_current_e_per_s: 2000, offset_fpn_dn: 3, prnu_rel: 0.01}\n"
+      "calibration_frames: {darks_per_exposure: 2, flat: {luminance_cd_m2: 1000, exposure_s: 0.03, frames_averaged: 4},"
+      " reference: {luminance_cd_m2: 500, uncertainty_rel: 0.01, exposure_s: 0.03, size_px: 12}}\nexposures:");
+  WriteFileAtomic(Path("rig.yaml"), rig);
+  ASSERT_EQ(Nfp("simulate --rig " + Path("rig.yaml") + " --scene lamp --no-truth --luminance-subsamples 1 -o " +
+                Path("cap")).status,
+            0);
+  const acquisition::CaptureManifest m = acquisition::ReadCaptureManifest(Path("cap"));
+  ASSERT_EQ(m.format_version, 2);
+  ASSERT_EQ(m.photometric.darks.size(), 4u);
+  ASSERT_TRUE(m.photometric.flat && m.photometric.reference);
+  fs::create_directories(Path("lab/images"));
+  fs::create_directories(Path("lab/darks"));
+  auto number = [](double x) { return io::YamlNumber(x); };
+  std::string csv = "file,kind,azimuth_deg,elevation_deg,exposure_s\n";
+  for (const acquisition::CapturePosition& p : m.positions) {
+    const std::string base = "pos" + std::to_string(p.index);
+    const std::string angles = number(p.nominal_angles.longitude_deg) + "," + number(p.nominal_angles.latitude_deg);
+    fs::copy_file(p.target.path, Path("lab/images/" + base + "_board.png"));
+    csv += base + "_board.png,target," + angles + "," + number(p.target.exposure_s) + "\n";
+    for (size_t e = 0; e < p.luminance.size(); ++e) {
+      const std::string file = base + "_lamp" + std::to_string(e) + ".png";
+      fs::copy_file(p.luminance[e].path, Path("lab/images/" + file));
+      csv += file + ",luminance," + angles + "," + number(p.luminance[e].exposure_s) + "\n";
+    }
+  }
+  for (size_t i = 0; i < m.photometric.darks.size(); ++i) {
+    const std::string file = "capped_" + std::to_string(i) + ".png";
+    fs::copy_file(m.photometric.darks[i].path, Path("lab/darks/" + file));
+    csv += file + ",dark,0,0," + number(m.photometric.darks[i].exposure_s) + "\n";
+  }
+  WriteFileAtomic(Path("lab/log.csv"), csv);
+  const std::string manifest =
+      test_support::Replace(ReadFile(Path("cap/capture.yaml"), 1 << 20), "simulated: true\n", "");
+  WriteFileAtomic(Path("lab/header.yaml"), manifest.substr(0, manifest.find("intrinsics:")));
+  const acquisition::LuminanceReference& ref = *m.photometric.reference;
+  const std::string region = std::to_string(ref.x_px) + "," + std::to_string(ref.y_px) + "," +
+                             std::to_string(ref.width_px) + "," + std::to_string(ref.height_px);
+  const std::string import = "import --images " + Path("lab/images") + " --log " + Path("lab/log.csv") +
+                             " --header " + Path("lab/header.yaml") + " --intrinsics " + Path("cap/intrinsics") +
+                             " --intrinsics-exposure " + number(m.intrinsics[0].exposure_s) + " --darks " +
+                             Path("lab/darks") + " --flat " + m.photometric.flat->frame.path.string() +
+                             " --flat-exposure 0.03 --flat-frames 4 --reference " + ref.frame.path.string() +
+                             " --reference-exposure 0.03 --reference-region " + region +
+                             " --reference-luminance 500 --reference-uncertainty 0.01 -o ";
+  Result r = Nfp(import + Path("imported"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(ReadFile(Path("imported/capture.yaml"), 1 << 20), manifest);
+  r = Nfp("check " + Path("imported"));
+  EXPECT_EQ(r.status, 0) << r.output;
+  const acquisition::CaptureManifest back = acquisition::ReadCaptureManifest(Path("imported"));
+  auto same_samples = [](const fs::path& a, const fs::path& b) {
+    return io::ReadPng16(a).samples == io::ReadPng16(b).samples;
+  };
+  ASSERT_EQ(back.photometric.darks.size(), m.photometric.darks.size());
+  for (size_t i = 0; i < m.photometric.darks.size(); ++i) {
+    EXPECT_TRUE(same_samples(m.photometric.darks[i].path, back.photometric.darks[i].path)) << i;
+  }
+  EXPECT_TRUE(same_samples(m.photometric.flat->frame.path, back.photometric.flat->frame.path));
+  EXPECT_TRUE(same_samples(ref.frame.path, back.photometric.reference->frame.path));
+
+  // A header still at version 1 is refused, naming the key, and nothing is written.
+  WriteFileAtomic(Path("lab/header1.yaml"), test_support::Replace(manifest.substr(0, manifest.find("intrinsics:")),
+                                                                   "format_version: 2", "format_version: 1"));
+  r = Nfp(test_support::Replace(import, Path("lab/header.yaml"), Path("lab/header1.yaml")) + Path("nothing"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("format_version"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Path("nothing")));
+  // nfp check finds a luminance exposure no dark serves (darks of one exposure only).
+  const std::string one_exposure = test_support::Replace(
+      ReadFile(Path("imported/capture.yaml"), 1 << 20), "    - {file: calibration/dark_0000.png, exposure_s: 0.004}\n"
+                                                         "    - {file: calibration/dark_0001.png, exposure_s: 0.004}\n",
+      "");
+  WriteFileAtomic(Path("imported/capture.yaml"), one_exposure);
+  r = Nfp("check " + Path("imported"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("photometric.darks"), std::string::npos) << r.output;
+}
+
+// nfp simulate --layout generic writes what a real rig leaves (images,
+// positions.csv, darks, a flat and a reference, header.yaml); nfp import,
+// run as the simulator says, rebuilds the capture nfp simulate writes with
+// the same rig, manifest and frames byte for byte, and it calibrates and
+// resamples to the same bytes.
+TEST_F(Cli, SimulateGenericLayoutImportsToTheSameCapture) {
+  std::string rig = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
+  rig = test_support::Replace(rig, "count: 80", "count: 4");
+  rig = test_support::Replace(rig, "views: 12", "views: 6");
+  rig = test_support::ShrinkDefaultCamera(rig, 2);
+  rig = test_support::Replace(rig, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004, 0.032]");
+  rig = test_support::Replace(
+      rig, "exposures:",
+      "defects: {dark_current_e_per_s: 2000, offset_fpn_dn: 3, vignetting_v1: -0.1, responsivity_error_rel: 0.05}\n"
+      "calibration_frames: {darks_per_exposure: 2, flat: {luminance_cd_m2: 1000, exposure_s: 0.03},"
+      " reference: {luminance_cd_m2: 500, uncertainty_rel: 0.01, exposure_s: 0.03, size_px: 16}}\nexposures:");
+  WriteFileAtomic(Path("rig.yaml"), rig);
+  const std::string simulate = "simulate --rig " + Path("rig.yaml") + " --scene lamp --no-truth --luminance-subsamples 1 ";
+  Result r = Nfp(simulate + "-o " + Path("cap"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  r = Nfp(simulate + "--layout generic -o " + Path("gen"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("import_args.txt"), std::string::npos) << r.output;
+  EXPECT_TRUE(fs::exists(Path("gen/positions.csv")));
+  EXPECT_FALSE(fs::exists(Path("gen/truth")));
+  EXPECT_FALSE(fs::exists(Path(".gen.capture")));  // the intermediate capture is gone
+  r = test_support::RunCommand("cd " + Path("gen") + " && " + std::string(NFP_BINARY),
+                               "import $(cat import_args.txt) -o " + Path("imported"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  const std::string manifest = test_support::Replace(ReadFile(Path("cap/capture.yaml"), 1 << 20), "simulated: true\n", "");
+  EXPECT_EQ(ReadFile(Path("imported/capture.yaml"), 1 << 20), manifest);
+  const acquisition::CaptureManifest a = acquisition::ReadCaptureManifest(Path("cap"));
+  const acquisition::CaptureManifest b = acquisition::ReadCaptureManifest(Path("imported"));
+  std::vector<std::pair<fs::path, fs::path>> frames;
+  for (size_t i = 0; i < a.intrinsics.size(); ++i) frames.emplace_back(a.intrinsics[i].path, b.intrinsics[i].path);
+  for (size_t i = 0; i < a.positions.size(); ++i) {
+    frames.emplace_back(a.positions[i].target.path, b.positions[i].target.path);
+    for (size_t e = 0; e < a.positions[i].luminance.size(); ++e) {
+      frames.emplace_back(a.positions[i].luminance[e].path, b.positions[i].luminance[e].path);
+    }
+  }
+  for (size_t i = 0; i < a.photometric.darks.size(); ++i) frames.emplace_back(a.photometric.darks[i].path, b.photometric.darks[i].path);
+  frames.emplace_back(a.photometric.flat->frame.path, b.photometric.flat->frame.path);
+  frames.emplace_back(a.photometric.reference->frame.path, b.photometric.reference->frame.path);
+  for (const auto& [from, to] : frames) {
+    EXPECT_EQ(io::ReadPng16(from).samples, io::ReadPng16(to).samples) << from << " " << to;
+  }
+  for (const std::string cap : {"cap", "imported"}) {
+    r = Nfp("calibrate " + Path(cap) + " --lens k1k2 --rig free_poses --folds 0 --threads 1 -o " + Path(cap + "_cal.yaml"));
+    ASSERT_EQ(r.status, 0) << r.output;
+    r = Nfp("resample " + Path(cap) + " --calibration " + Path(cap + "_cal.yaml") +
+            " --grid 4,4,8,8 --method splat --threads 1 -o " + Path(cap + "_lf.npy"));
+    ASSERT_EQ(r.status, 0) << r.output;
+  }
+  EXPECT_EQ(ReadFile(Path("cap_lf.npy"), 1 << 24), ReadFile(Path("imported_lf.npy"), 1 << 24));
+}
+
 // -q means quiet: no log lines and no progress bars on stderr (which is not a
 // terminal here, so a bar would be a line every 10 %), the summary still on
 // stdout. Without -q the same run does write bars, so the test can fail.

@@ -14,9 +14,18 @@
 // for `luminance_frames: exr_float_dn`. The result is read back with
 // ReadCaptureManifest before it is moved into place, so a capture that
 // exists is one nfp reads; on any error nothing is left at the output.
+//
+// The photometric calibration (capture.yaml's photometric section, format
+// version 2): the log's `dark` rows (files in `darks`, default the images
+// folder), a flat field and a luminance reference are converted as
+// luminance frames into calibration/ and the section is written after the
+// positions; the header must then say format_version: 2 and hold no
+// photometric section of its own (one written by hand, with a response
+// curve say, is copied as it is when nothing is imported into it).
 #pragma once
 
 #include <filesystem>
+#include <vector>
 
 namespace nfp::acquisition {
 
@@ -27,15 +36,46 @@ struct ImportOptions {
   std::filesystem::path intrinsics;  // optional: a folder of board views (every image in it, by name)
   double intrinsics_exposure_s = 0;  // their exposure, required with `intrinsics`
   std::filesystem::path output;      // must not exist, or be an empty directory
+  std::filesystem::path darks;       // optional: the folder the log's dark rows name files in
+  std::filesystem::path flat;        // optional: a flat-field frame (a uniform source)
+  double flat_exposure_s = 0;        // required with `flat`
+  int flat_frames_averaged = 1;
+  std::filesystem::path reference;   // optional: a frame of a patch of known luminance
+  double reference_exposure_s = 0;   // required with `reference`
+  std::vector<int> reference_region_px;  // x, y, width, height
+  double reference_luminance_cd_m2 = 0;
+  double reference_uncertainty_rel = 0;
 };
 
 struct ImportSummary {
   int positions = 0;
   int intrinsics_views = 0;
   int frames = 0;  // image files written
+  int dark_frames = 0;
 };
 
 // Throws nfp::Error naming the file, line and field of the first problem.
 ImportSummary ImportCapture(const ImportOptions& options);
+
+// The inverse, for tests and demonstrations: writes the capture directory
+// `capture` (read from its manifest) in the generic layout a real rig leaves
+// and ImportCapture reads, into `output` (which must not exist, or be empty):
+//   images/pNNNN_target.png, images/pNNNN_lamp_E.png|.exr   the positions' frames
+//   intrinsics/view_NNNN.png     the board views
+//   darks/dark_NNNN.png|.exr     dark frames
+//   flat.png|.exr, reference.png|.exr   the flat field and luminance reference
+//   positions.csv                the gantry log: file, kind, position,
+//                                azimuth_deg, elevation_deg, exposure_s (darks
+//                                as rows of kind dark, angles 0)
+//   header.yaml                  capture.yaml up to its intrinsics list, less
+//                                `simulated: true`
+//   import_args.txt              the nfp import options that rebuild the
+//                                capture, one per line, paths relative to `output`
+// Frames are copied as they are (they already are what import converts to),
+// so an import gives the capture's manifest and frames back byte for byte
+// (the test Cli.SimulateGenericLayoutImportsToTheSameCapture). Throws
+// nfp::Error for a header ImportCapture could not take back (a response
+// curve: import writes no response) or a failed write.
+void ExportGenericLayout(const std::filesystem::path& capture, const std::filesystem::path& output);
 
 }  // namespace nfp::acquisition

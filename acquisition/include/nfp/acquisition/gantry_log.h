@@ -7,7 +7,9 @@
 // YAML: {frames: [{file: ..., kind: ..., ...}, ...]} with the same names as
 // keys. Names are matched without regard to case:
 //   file            the image, relative to the images folder (required)
-//   kind            target (board, lamp off) or luminance (lamp on) (required)
+//   kind            target (board, lamp off), luminance (lamp on) or dark
+//                   (lens capped: a dark frame, its angles and position
+//                   not used) (required)
 //   azimuth_deg     the azimuth encoder, capture.yaml's longitude_deg (required)
 //   elevation_deg   the elevation encoder, capture.yaml's latitude_deg (required)
 //   exposure_s      seconds (required)
@@ -30,7 +32,7 @@ namespace nfp::acquisition {
 inline constexpr uint64_t kMaxGantryLogBytes = 16 << 20;  // a million rows of 16 bytes
 inline constexpr int kMaxGantryLogRows = 1000000;
 
-enum class LogFrameKind { kTarget, kLuminance };
+enum class LogFrameKind { kTarget, kLuminance, kDark };
 
 struct GantryLogRow {
   int line = 0;  // 1-based line (CSV) of the row, for errors
