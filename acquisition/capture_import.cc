@@ -105,11 +105,9 @@ struct Position {
 
 // Rows into positions: by `position` when given (then in every row), else
 // runs of consecutive rows with the same angles.
-std::vector<Position> GroupPositions(const GantryLog& all) {
-  GantryLog log{all.file, {}};
-  for (const GantryLogRow& r : all.rows) {
-    if (r.kind != LogFrameKind::kDark) log.rows.push_back(r);
-  }
+// The positions point into `log`, which must outlive them; its dark rows
+// (LogWithoutDarks) must be gone.
+std::vector<Position> GroupPositions(const GantryLog& log) {
   if (log.rows.empty()) throw Error({.file = log.file, .field = "kind", .rule = "no target or luminance rows"});
   const bool numbered = log.rows.front().position >= 0;
   std::map<int, Position> by_number;
@@ -157,6 +155,14 @@ std::vector<Position> GroupPositions(const GantryLog& all) {
     }
   }
   return out;
+}
+
+GantryLog LogWithoutDarks(const GantryLog& all) {
+  GantryLog log{all.file, {}};
+  for (const GantryLogRow& r : all.rows) {
+    if (r.kind != LogFrameKind::kDark) log.rows.push_back(r);
+  }
+  return log;
 }
 
 // The log's file, inside the images folder.
@@ -330,7 +336,8 @@ ImportSummary ImportCapture(const ImportOptions& o) {
   if (!header.empty() && header.back() != '\n') header += '\n';
   const int header_lines = static_cast<int>(std::count(header.begin(), header.end(), '\n'));
   const GantryLog log = ReadGantryLog(o.log);
-  const std::vector<Position> positions = GroupPositions(log);
+  const GantryLog frames_log = LogWithoutDarks(log);
+  const std::vector<Position> positions = GroupPositions(frames_log);
 
   if (fs::exists(o.output) && !(fs::is_directory(o.output) && fs::is_empty(o.output))) {
     throw Error({.file = o.output.string(), .rule = "already exists and is not an empty directory"});

@@ -42,6 +42,16 @@ TEST(GantryLog, ColumnsInAnyCaseAndOrder) {
   EXPECT_EQ(log.rows[1].exposure_s, 0.004);
 }
 
+TEST(GantryLog, DarkRowsAndUnknownKinds) {
+  const GantryLog log = ParseGantryLogCsv("file,kind,azimuth_deg,elevation_deg,exposure_s\nd.png,DARK,0,0,0.032\n", "log.csv");
+  ASSERT_EQ(log.rows.size(), 1u);
+  EXPECT_EQ(log.rows[0].kind, LogFrameKind::kDark);
+  const ErrorInfo e = ErrorOf("file,kind,azimuth_deg,elevation_deg,exposure_s\nf.png,flatfield,0,0,0.03\n");
+  EXPECT_EQ(e.line, 2);
+  EXPECT_EQ(e.field, "kind");
+  EXPECT_NE(e.rule.find("dark (lens capped)"), std::string::npos) << e.rule;
+}
+
 TEST(GantryLog, ErrorsNameLineAndColumnAndListWhatIsMissing) {
   ErrorInfo e = ErrorOf("file,kind,exposure_s,timestamp\na.png,target,0.1,12:00\n");
   EXPECT_EQ(e.line, 1);
