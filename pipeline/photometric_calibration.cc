@@ -96,7 +96,7 @@ std::string PhotometricCalibrationHtml(const nlohmann::json& report) {
   if (!report.contains("photometric_calibration")) return "";
   const nlohmann::json& b = report["photometric_calibration"];
   const nlohmann::json &dark = b["dark"], &flat = b["flat"], &lin = b["response"]["linearity"], &scale = b["absolute_scale"];
-  std::string h = "<h2 id=\"photometric-calibration\">Photometric calibration of the camera</h2>\n<table>"
+  std::string h = "<h2 id=\"photometric-calibration\">Photometric calibration of the camera</h2>\n<table class=\"text\">"
                   "<tr><th>step</th><th>from</th><th>uncertainty</th><th>what it corrects</th></tr>\n";
   h += "<tr><td>dark</td><td>" + Escape(dark.value("source", "")) + " (" + std::to_string(dark.value("frames", 0)) +
        " frames)</td><td>" + Fmt(dark.value("rms_uncertainty_dn", 0.0)) + " DN RMS</td><td>" +

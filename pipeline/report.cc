@@ -286,7 +286,7 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
     << "table{border-collapse:collapse;margin:0.5em 0 1em}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}"
     << "th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}\n"
     << ".figs{display:flex;flex-wrap:wrap;gap:12px}.fig{border:1px solid #ddd;padding:6px;max-width:580px}"
-    << ".fig p{font-size:0.9em;color:#444;margin:4px}\n</style></head><body>\n";
+    << ".fig p{font-size:0.9em;color:#444;margin:4px}\ntable.text td{text-align:left}\n</style></head><body>\n";
   h << "<h1>Near-field photometry report</h1>\n<p>Capture <code>" << Html(capture.value("directory", ""))
     << "</code>, rig <b>" << Html(capture.value("rig", "")) << "</b>, " << capture.value("positions", 0)
     << " positions, channels " << Html(capture.value("channels", json::array()).dump()) << ", "
