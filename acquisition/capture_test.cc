@@ -424,6 +424,35 @@ TEST_F(Capture, PhotometricCalibrationFramesAndTheirSection) {
   WriteFileAtomic(out / "capture.yaml", manifest);
 }
 
+// The photometric example of docs/capture-format.md, on the minimal example.
+TEST_F(Capture, DocumentedPhotometricExampleReads) {
+  const std::string doc = ReadFile(fs::path(NFP_DOCS_DIR) / "capture-format.md", 1 << 20);
+  auto block_after = [&](const std::string& marker) {
+    const size_t at = doc.find(marker);
+    EXPECT_NE(at, std::string::npos) << marker;
+    const size_t begin = doc.find("```yaml\n", at) + 8;
+    return doc.substr(begin, doc.find("```", begin) - begin);
+  };
+  std::string minimal = block_after("Capture.DocumentedMinimalExampleReads");
+  const std::string photometric = block_after("Capture.DocumentedPhotometricExampleReads");
+  minimal = Replace(minimal, "format_version: 1\n", "");
+  const fs::path cap = dir_ / "by_hand";
+  for (const char* file : {"intrinsics/view_01.png", "positions/0000/target.png", "positions/0000/lamp_1ms.png",
+                           "positions/0000/lamp_8ms.png", "calibration/dark_0000.png", "calibration/dark_0001.png",
+                           "calibration/flat.png", "calibration/reference.png"}) {
+    fs::create_directories((cap / file).parent_path());
+    WriteFileAtomic(cap / file, std::string());
+  }
+  WriteFileAtomic(cap / "capture.yaml", minimal + photometric);
+  const CaptureManifest m = ReadCaptureManifest(cap);
+  EXPECT_EQ(m.format_version, 2);
+  EXPECT_EQ(m.photometric.darks.size(), 2u);
+  ASSERT_TRUE(m.photometric.flat && m.photometric.response && m.photometric.reference);
+  EXPECT_EQ(m.photometric.flat->frames_averaged, 16);
+  EXPECT_EQ(m.photometric.reference->width_px, 20);
+  EXPECT_EQ(m.photometric.response->linear_dn.back(), 4400);
+}
+
 TEST_F(Capture, RefusesToOverwriteACapture) {
   const fs::path rig = SmallRig(dir_, false);
   options_.write_truth_light_field = false;
