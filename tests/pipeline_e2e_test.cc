@@ -23,6 +23,7 @@
 #include "nfp/core/file_io.h"
 #include "nfp/io/image.h"
 #include "nfp/io/npy.h"
+#include "nfp/pipeline/error_budget.h"
 #include "nfp/pipeline/pipeline.h"
 #include "tests/json_schema_check.h"
 
@@ -347,6 +348,80 @@ TEST(PipelineReuse, RerunReusesAndAConfigChangeRedoesOnlyWhatItAffects) {
   EXPECT_FALSE(reused.at("report"));
   const json record = json::parse(ReadFile(out / ".stages/encode.json", 1 << 20));
   EXPECT_EQ(record["summary"]["opening"]["budget"]["kind"], "relative_rms");
+}
+
+// The camera's photometric calibration through nfp process (issue 14 part
+// 3): a lamp capture whose camera has dark current, unstated vignetting and
+// a responsivity 6 % above the stated one, with dark frames, a flat and a
+// luminance reference. The report says what each step used; the reference
+// finds the true responsivity within its noise; its uncertainty is the
+// predicted budget's absolute_scale (in the total) and goes into the flux
+// and the far field's flux and peak intensity in proportion.
+TEST(PipelinePhotometric, TheAbsoluteScaleReachesTheBudgetFluxAndIntensity) {
+  constexpr double kResponsivityError = 0.06, kReferenceUncertainty = 0.01;
+  std::string rig = ReadFile(fs::path(NFP_SOURCE_DIR) / "sim_rigs/default.yaml", 1 << 20);
+  rig = Replace(rig, "count: 80", "count: " + std::to_string(kPositions));
+  rig = Replace(rig, "views: 12", "views: 6");
+  rig = test_support::ShrinkDefaultCamera(rig, 2);
+  rig = Replace(rig, "exposures:",
+                "defects: {dark_current_e_per_s: 5000, offset_fpn_dn: 4, vignetting_v1: -0.2, "
+                "responsivity_error_rel: 0.06}\n"
+                "calibration_frames: {darks_per_exposure: 4, flat: {luminance_cd_m2: 1000, exposure_s: 0.03, "
+                "frames_averaged: 8}, reference: {luminance_cd_m2: 300, uncertainty_rel: 0.01, exposure_s: 0.03, "
+                "size_px: 24}}\nexposures:");
+  const fs::path rig_file = Root() / "photometric_rig.yaml";
+  WriteFileAtomic(rig_file, rig);
+  const fs::path scene_file = fs::path(NFP_SOURCE_DIR) / "configs/scenes/lamp.yaml";
+  acquisition::SimulateOptions options;
+  options.truth_grid = GridShape{{16, 16, 16, 16}};
+  options.truth_first_samples = 4;  // the budget's truth part is not under test here
+  options.truth_target_noise = 0;
+  options.luminance_subsamples_per_axis = 1;
+  options.target_subsamples_per_axis = 2;
+  const fs::path capture = Root() / "capture_photometric";
+  acquisition::SimulateCapture(acquisition::LoadRigSpec(rig_file), acquisition::LoadScene(scene_file), rig_file,
+                               scene_file, capture, options);
+  const pipeline::PipelineConfig config = pipeline::ParsePipelineConfig(
+      "format_version: 1\nname: e2e\ngrid: {u: 8, v: 8, kappa: 16, lambda: 16}\n"
+      "resample: {method: interpolate, subsamples: 2, calibration_draws: 0}\nencode: {budget: auto}\n"
+      "export: {ies: true, ldt: false}\nreport: {rate_distortion: [0.1], held_out_positions: 0, view_size_px: 32}\n",
+      "e2e_photometric.yaml");
+  const fs::path out = Root() / "out_photometric";
+  pipeline::Process(capture, config, out, Options());
+  const json report = json::parse(ReadFile(out / "report.json", 64 << 20));
+  const json schema = json::parse(ReadFile(fs::path(NFP_SOURCE_DIR) / "docs/report-schema.json", 1 << 20));
+  const std::vector<std::string> errors = testing_support::JsonSchemaErrors(schema, report);
+  EXPECT_TRUE(errors.empty()) << errors.size() << " schema errors; first: " << errors.front();
+
+  const json& pc = report["photometric_calibration"];
+  EXPECT_TRUE(pc["calibrated"].get<bool>());
+  EXPECT_EQ(pc["dark"]["frames"], 4 * 3);  // per exposure of the default bracket
+  EXPECT_EQ(pc["flat"]["source"], "flat frame");
+  EXPECT_TRUE(pc["response"]["linearity"]["linear"].get<bool>()) << pc["response"]["linearity"].dump();
+  const json& scale = pc["absolute_scale"];
+  EXPECT_EQ(scale["source"], "luminance reference");
+  const double statistical = scale["reference_statistical_rel"].get<double>();
+  EXPECT_NEAR(scale["responsivity"].get<double>() / (150 * (1 + kResponsivityError)), 1.0, 3 * statistical);
+  const double u = scale["relative_uncertainty"].get<double>();
+  EXPECT_NEAR(u, std::hypot(kReferenceUncertainty, statistical), 1e-12);
+
+  const json& patch = report["patches"][0];
+  const json& pred = patch["budget"]["predicted"];
+  EXPECT_EQ(pred["absolute_scale"].get<double>(), u);
+  const double sampling = pred["sampling"].is_number() ? pred["sampling"].get<double>() : 0.0;
+  EXPECT_NEAR(pred["total"].get<double>(),
+              pipeline::Quadrature({pred["measurement"].get<double>(), sampling,
+                                    pred["compression_equation5"].get<double>(), u}),
+              1e-12);
+  EXPECT_NEAR(patch["flux"]["scale_uncertainty_lm"].get<double>(), u * patch["flux"]["compressed_lm"].get<double>(),
+              1e-9 * patch["flux"]["compressed_lm"].get<double>());
+  ASSERT_TRUE(report.contains("photometry"));
+  const json& far = report["photometry"];
+  EXPECT_NEAR(far["table_flux_scale_uncertainty_lm"].get<double>(), u * far["table_flux_lm"].get<double>(), 1e-9);
+  EXPECT_NEAR(far["max_candela_scale_uncertainty_cd"].get<double>(), u * far["max_candela"].get<double>(), 1e-9);
+  const std::string html = ReadFile(out / "report.html", 64 << 20);
+  EXPECT_NE(html.find("Photometric calibration of the camera"), std::string::npos);
+  EXPECT_NE(html.find("predicted: absolute scale"), std::string::npos);
 }
 
 }  // namespace
