@@ -397,7 +397,7 @@ SimulateSummary SimulateCapture(const RigSpec& rig, const Scene& scene, const fs
   DefectMaps defect_maps;
   Defects defects;
   if (rig.defects.any()) {
-    defect_maps = DrawDefectMaps(rig.defects, camera, rig.sensor, Seed(rig.seed, kStreamDefectMaps, 0));
+    defect_maps = DrawDefectMaps(rig.defects, camera, Seed(rig.seed, kStreamDefectMaps, 0));
     defects = {&rig.defects, &defect_maps};
   }
 

@@ -86,8 +86,7 @@ CalibrationFrameSpec ParseCalibrationFrameSpec(const io::YamlMap& m) {
   return c;
 }
 
-DefectMaps DrawDefectMaps(const SensorDefects& d, const CameraIntrinsics& camera, const SensorModel& sensor,
-                          uint64_t seed) {
+DefectMaps DrawDefectMaps(const SensorDefects& d, const CameraIntrinsics& camera, uint64_t seed) {
   DefectMaps maps;
   maps.width = camera.width_px;
   maps.height = camera.height_px;
@@ -119,7 +118,6 @@ DefectMaps DrawDefectMaps(const SensorDefects& d, const CameraIntrinsics& camera
           static_cast<float>(std::max(0.0, d.dark_current_e_per_s * (1 + d.dark_current_fpn_rel * Normal(dark_rng))));
     }
   }
-  (void)sensor;
   return maps;
 }
 

@@ -341,7 +341,7 @@ TEST(SensorDefects, MapsAndDarkFramesHaveTheStatedStatistics) {
   d.dark_current_fpn_rel = 0.2;  // clamped at 0 only 5 sigma down: no visible bias
   d.offset_fpn_dn = 4;
   d.prnu_rel = 0.01;
-  const DefectMaps maps = DrawDefectMaps(d, camera, sensor, 7);
+  const DefectMaps maps = DrawDefectMaps(d, camera, 7);
   const double n = double(maps.response.size());
   auto mean_sd = [n](const std::vector<float>& v) {
     double s = 0, s2 = 0;
@@ -360,7 +360,7 @@ TEST(SensorDefects, MapsAndDarkFramesHaveTheStatedStatistics) {
   EXPECT_NEAR(response_mean, 1, kSigmas * 0.01 / std::sqrt(n));
   EXPECT_NEAR(response_sd, 0.01, kSigmas * 0.01 / std::sqrt(2 * n));
   // The same seed, the same camera.
-  EXPECT_EQ(DrawDefectMaps(d, camera, sensor, 7).offset_dn, maps.offset_dn);
+  EXPECT_EQ(DrawDefectMaps(d, camera, 7).offset_dn, maps.offset_dn);
   // A dark frame: black + dark current x t / gain on average (offsets average to 0).
   const std::vector<float> black(maps.response.size(), 0.0f);
   const double t = 0.02;

@@ -80,8 +80,7 @@ struct DefectMaps {
   std::vector<float> dark_e_per_s;   // dark current
 };
 // Draws the maps with Rng(seed, ...): the same seed gives the same camera.
-DefectMaps DrawDefectMaps(const SensorDefects& defects, const CameraIntrinsics& camera, const SensorModel& sensor,
-                          uint64_t seed);
+DefectMaps DrawDefectMaps(const SensorDefects& defects, const CameraIntrinsics& camera, uint64_t seed);
 
 // The camera's response: raw DN from linear DN (the DN a linear camera
 // would give, black included). Identity when nonlinearity is 0.
