@@ -1,5 +1,7 @@
 #include "nfp/pipeline/report.h"
 
+#include "pipeline/photometric_calibration.h"
+
 #include <fcntl.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -284,7 +286,7 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
     << "table{border-collapse:collapse;margin:0.5em 0 1em}td,th{border:1px solid #ccc;padding:3px 8px;text-align:right}"
     << "th{background:#f0f0f0}td:first-child,th:first-child{text-align:left}\n"
     << ".figs{display:flex;flex-wrap:wrap;gap:12px}.fig{border:1px solid #ddd;padding:6px;max-width:580px}"
-    << ".fig p{font-size:0.9em;color:#444;margin:4px}\n</style></head><body>\n";
+    << ".fig p{font-size:0.9em;color:#444;margin:4px}\ntable.text td{text-align:left}\n</style></head><body>\n";
   h << "<h1>Near-field photometry report</h1>\n<p>Capture <code>" << Html(capture.value("directory", ""))
     << "</code>, rig <b>" << Html(capture.value("rig", "")) << "</b>, " << capture.value("positions", 0)
     << " positions, channels " << Html(capture.value("channels", json::array()).dump()) << ", "
@@ -356,17 +358,24 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
         << (t.contains("sampling") && t["sampling"].is_number() ? Percent(t, "sampling") : std::string("not measured"))
         << "</td></tr>"
         << "<tr><td>predicted: compression, equation 5</td><td>" << Percent(t, "compression_equation5") << "</td></tr>"
+        << "<tr><td>predicted: absolute scale (photometric calibration)</td><td>"
+        << (t.contains("absolute_scale") ? Percent(t, "absolute_scale") : std::string("not stated")) << "</td></tr>"
         << "<tr><th>predicted total</th><th>" << Percent(t, "total") << "</th></tr>\n";
     }
     h << "</table>\n";
     const json& flux = p.value("flux", json::object());
     h << "<p>Luminous flux from the .wlf: " << Number(Num(flux, "compressed_lm"), 6) << " lm";
+    if (flux.contains("scale_uncertainty_lm") && Num(flux, "scale_uncertainty_lm") > 0) {
+      h << " &plusmn; " << Number(Num(flux, "scale_uncertainty_lm"), 3) << " lm (absolute scale)";
+    }
     if (flux.contains("truth_lm") && flux["truth_lm"].is_number()) {
       h << "; true " << Number(flux["truth_lm"].get<double>(), 6) << " lm ("
         << Number(100 * Num(flux, "relative_difference"), 3) << " %)";
     }
     h << ".</p>\n";
   }
+
+  h << internal::PhotometricCalibrationHtml(report);
 
   const json& held = report.value("held_out", json::object());
   if (!held.value("positions", json::array()).empty()) {
@@ -383,7 +392,12 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
     const json& ph = report["photometry"];
     h << "<h2>Far field</h2>\n<p>" << Html(ph.value("symmetry", "")) << " symmetry (from the data); "
       << Number(ph.value("table_flux_lm", 0.0)) << " lm in the table against " << Number(ph.value("wlf_flux_lm", 0.0))
-      << " lm in the .wlf; peak " << Number(ph.value("max_candela", 0.0)) << " cd. Files beside this report:";
+      << " lm in the .wlf; peak " << Number(ph.value("max_candela", 0.0)) << " cd";
+    if (ph.value("scale_relative_uncertainty", 0.0) > 0) {
+      h << " (&plusmn; " << Number(ph.value("table_flux_scale_uncertainty_lm", 0.0), 3) << " lm, &plusmn; "
+        << Number(ph.value("max_candela_scale_uncertainty_cd", 0.0), 3) << " cd from the absolute scale)";
+    }
+    h << ". Files beside this report:";
     for (const json& f : ph["files"]) h << " <code>" << Html(f.get<std::string>()) << "</code>";
     h << " (docs/photometry.md).</p>\n";
     if (ph.contains("tm25") && ph["tm25"].is_object()) {

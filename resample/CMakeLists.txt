@@ -1,6 +1,7 @@
 # nfp::resample: calibrated camera pixels onto the light-field grid (issue 5).
 # OpenCV (Subdiv2D, imgproc) and OpenImageIO (EXR frames) are private.
 add_library(nfp_resample
+  camera_response.cc
   depth.cc
   grid_support.cc
   engines.cc
@@ -19,6 +20,16 @@ nfp_add_test(resample_test
   LABELS resample)
 if(NFP_BUILD_TESTS)
   target_include_directories(resample_test PRIVATE ${PROJECT_SOURCE_DIR})
+endif()
+nfp_add_test(camera_response_test
+  SOURCES camera_response_test.cc
+  LIBS nfp::resample nfp::io
+  LABELS resample photometric)
+if(NFP_BUILD_TESTS)
+  target_include_directories(camera_response_test PRIVATE ${PROJECT_SOURCE_DIR})
+  target_compile_definitions(camera_response_test PRIVATE
+    NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes" NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs"
+    NFP_RESAMPLE_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/testdata")
 endif()
 if(NFP_BUILD_TESTS)
   target_compile_definitions(resample_test PRIVATE

@@ -65,6 +65,7 @@
 #include "nfp/calibration/calibration.h"
 #include "nfp/core/grid.h"
 #include "nfp/core/patch.h"
+#include "nfp/resample/camera_response.h"
 
 namespace nfp::resample {
 
@@ -127,6 +128,9 @@ struct ResampleOptions {
   // reject them; where cameras are dense the farther three add views that
   // see other things (near the rim) more than they reject.
   int depth_sweep_cameras = 0;
+  // Which steps of the capture's photometric calibration to apply
+  // (camera_response.h): all; off only to measure what a defect costs.
+  ResponseCorrections response_corrections;
   void Validate() const;           // throws nfp::Error naming the field
 };
 
