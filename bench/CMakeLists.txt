@@ -22,3 +22,7 @@ target_compile_definitions(truth_noise PRIVATE NFP_SCENES_DIR="${PROJECT_SOURCE_
 # Illuminance maps from the tree against a dense-array baseline (docs/photometry.md).
 add_executable(photometry_bench photometry_bench.cc)
 target_link_libraries(photometry_bench PRIVATE nfp::photometry nfp::render benchmark::benchmark_main nfp_warnings)
+
+# render::RenderView walking the tree against reading its dense decode (docs/viewer.md).
+add_executable(render_bench render_bench.cc)
+target_link_libraries(render_bench PRIVATE nfp::render benchmark::benchmark_main nfp_warnings)

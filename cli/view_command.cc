@@ -21,6 +21,7 @@ struct ViewArgs {
   std::vector<std::string> inputs;
   int port = viewer::ViewerOptions{}.port;
   double max_file_mb = 1024.0;
+  double max_decode_mb = 1024.0;
   int threads = 0;
   bool log_requests = false;
 };
@@ -29,6 +30,7 @@ int RunView(const ViewArgs& a) {
   viewer::ViewerOptions options;
   options.port = a.port;
   options.max_file_bytes = static_cast<uint64_t>(a.max_file_mb * 1024.0 * 1024.0);
+  options.max_decode_bytes = static_cast<uint64_t>(a.max_decode_mb * 1024.0 * 1024.0);
   options.threads = a.threads;
   options.log_requests = a.log_requests;
   std::vector<std::filesystem::path> files(a.inputs.begin(), a.inputs.end());
@@ -63,6 +65,10 @@ void SetupView(CLI::App& app, Run& run) {
   app.add_option("--port", a->port, "TCP port on 127.0.0.1 (0: any free port)")->capture_default_str()->check(CLI::Range(0, 65535));
   app.add_option("--max-file-mb", a->max_file_mb, "refuse .wlf files larger than this (MiB)")
       ->capture_default_str()->check(CLI::Range(0.001, 4096.0));
+  app.add_option("--max-decode-mb", a->max_decode_mb,
+                 "per file, memory for dense decodes of its levels (MiB; frames of levels that do not fit walk the "
+                 "tree, slower; 0: none)")
+      ->capture_default_str()->check(CLI::Range(0.0, 65536.0));
   app.add_option("--threads", a->threads, "rendering threads (0: all cores)")->check(CLI::NonNegativeNumber);
   app.add_flag("--log-requests", a->log_requests, "print one line per HTTP request");
   app.callback([&run, a] { run = [a] { return RunView(*a); }; });

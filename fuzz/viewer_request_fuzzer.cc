@@ -33,5 +33,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     nfp::viewer::ParseSliceRequest(params, "u", "v");
   } catch (const nfp::Error&) {
   }
+  try {
+    // An accepted plane must be one photometry can use.
+    nfp::viewer::ParseIlluminanceRequest(params).plane.Validate();
+  } catch (const nfp::Error&) {
+  }
   return 0;
 }

@@ -105,6 +105,14 @@ void RenderOptions::Validate() const {
   if (threads < 0) throw Error({.field = "threads", .value = std::to_string(threads), .rule = "must be >= 0"});
 }
 
+bool DecodePays(const codec::CompressedLightField& field, int64_t rays, const RenderOptions& options) {
+  const uint64_t bytes = static_cast<uint64_t>(field.shape().samples()) * field.channels() * sizeof(float);
+  // A quadrilinear ray reads 16 cells, a nearest one 1; a decode costs about
+  // as much per sample as one cell's walk (bench/render_bench.cc measures both).
+  const int64_t cells_per_ray = options.interpolation == codec::Interpolation::kQuadrilinear ? 16 : 1;
+  return bytes <= options.max_decode_bytes && field.shape().samples() <= cells_per_ray * rays;
+}
+
 PatchHit IntersectPatch(const Patch& patch, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) {
   PatchHit hit;
   const double along_normal = direction.dot(patch.normal);
@@ -163,6 +171,18 @@ View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& came
 
   const int width = camera.width_px, height = camera.height_px;
   const int s = options.samples_per_axis;
+  // Compressed fields small enough are decoded once and read as arrays.
+  const int64_t rays = int64_t{width} * height * s * s;
+  std::vector<LightField> decoded;
+  decoded.reserve(fields.size());  // `local` points into it
+  std::vector<PatchField> local(fields.begin(), fields.end());
+  for (PatchField& field : local) {
+    if (field.compressed && DecodePays(*field.compressed, rays, options)) {
+      decoded.push_back(field.compressed->Decode());
+      field = {.patch = field.patch, .dense = &decoded.back()};
+    }
+  }
+  fields = local;
   const double rays_per_pixel = s * s;  // dividing keeps a fully covered pixel's coverage exactly 1
   View view;
   view.radiance.width = width;
@@ -173,6 +193,14 @@ View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& came
 
   const Pose luminaire_from_camera = camera_from_luminaire.Inverse();
   const Eigen::Vector3d eye = luminaire_from_camera.translation;
+  // Without distortion, Unproject's Newton solve returns its starting point
+  // (the normalised pixel) unchanged: skip it, the ray is the same to the bit.
+  // It was a third of a pinhole view's time (perf, bench/render_bench).
+  const bool pinhole = std::all_of(camera.distortion.begin(), camera.distortion.end(), [](double d) { return d == 0.0; });
+  auto camera_ray = [&](const Eigen::Vector2d& pixel) -> Eigen::Vector3d {
+    if (!pinhole) return camera.Unproject(pixel);
+    return Eigen::Vector3d((pixel.x() - camera.cx) / camera.fx, (pixel.y() - camera.cy) / camera.fy, 1).normalized();
+  };
 
   std::atomic<int> next_row{0};
   std::exception_ptr failure;
@@ -193,7 +221,7 @@ View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& came
           for (int j = 0; j < s; ++j) {
             for (int i = 0; i < s; ++i) {
               const Eigen::Vector2d pixel(x + (i + 0.5) / s - 0.5, y + (j + 0.5) / s - 0.5);
-              const Eigen::Vector3d ray = (luminaire_from_camera.rotation * camera.Unproject(pixel)).normalized();
+              const Eigen::Vector3d ray = (luminaire_from_camera.rotation * camera_ray(pixel)).normalized();
               int best = -1;
               PatchHit best_hit;
               for (size_t f = 0; f < fields.size(); ++f) {

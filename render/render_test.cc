@@ -231,6 +231,54 @@ TEST(Render, DenseAndLosslessCompressedAgree) {
   }
 }
 
+// A compressed field is rendered from its decode when it is small against
+// the view (DecodePays), else by walking the tree; the two give the same
+// pixels within float rounding, on a lossy, quantized, opponent-colour
+// encoding as on a lossless one.
+TEST(Render, DecodedAndWalkedTreeAgree) {
+  const Patch patch = BaffledLampPatch();
+  codec::EncodeOptions encode;
+  encode.patch = patch;
+  encode.budget = codec::Budget::RelativeRms(0.05);
+  encode.quantization.kind = codec::Quantization::Kind::kBitsPerLevel;
+  encode.colour = codec::ColourMode::kLumaOpponent;
+  const CompressedLightField field =
+      CompressedLightField::Encode(BaffledLampLightField(MakeGridShape(16, 8, 16, 16), 3), encode);
+  const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
+  const LookAtCamera cam = MakeLookAtCamera(centre + 1.1 * patch.normal - 0.4 * patch.tangent, centre,
+                                            patch.bitangent(), 45.0, 48, 40);
+  for (Interpolation interpolation : {Interpolation::kNearest, Interpolation::kQuadrilinear}) {
+    RenderOptions walk;
+    walk.interpolation = interpolation;
+    walk.max_decode_bytes = 0;
+    RenderOptions decode = walk;
+    decode.max_decode_bytes = RenderOptions{}.max_decode_bytes;
+    decode.samples_per_axis = walk.samples_per_axis = 5;  // 48 * 40 * 25 rays: more than the 32768 samples
+    ASSERT_FALSE(DecodePays(field, int64_t{48} * 40 * 25, walk));
+    ASSERT_TRUE(DecodePays(field, int64_t{48} * 40 * 25, decode));
+    const View a = RenderLightFieldView(field, cam.intrinsics, cam.camera_from_luminaire, walk);
+    const View b = RenderLightFieldView(field, cam.intrinsics, cam.camera_from_luminaire, decode);
+    EXPECT_EQ(a.coverage, b.coverage);
+    const float top = *std::max_element(a.radiance.data.begin(), a.radiance.data.end());
+    ASSERT_GT(top, 0.0f);
+    // The decode's float Haar steps against the walk's double sums: both
+    // round a value of magnitude <= top a few times at float precision.
+    constexpr double kDecodeRelative = 1e-5;
+    for (size_t i = 0; i < a.radiance.data.size(); ++i)
+      ASSERT_NEAR(a.radiance.data[i], b.radiance.data[i], kDecodeRelative * top) << i;
+  }
+  // Too few rays to pay for a decode, or a decode over the memory limit: walk.
+  const int64_t samples = field.shape().samples();
+  EXPECT_FALSE(DecodePays(field, samples / 16 - 1, RenderOptions{}));
+  EXPECT_TRUE(DecodePays(field, samples / 16, RenderOptions{}));
+  RenderOptions nearest;
+  nearest.interpolation = Interpolation::kNearest;
+  EXPECT_FALSE(DecodePays(field, samples - 1, nearest));
+  RenderOptions small;
+  small.max_decode_bytes = static_cast<uint64_t>(samples) * 3 * sizeof(float) - 1;
+  EXPECT_FALSE(DecodePays(field, samples, small));
+}
+
 // Two patches, one in front of the other: the nearer front face is seen.
 TEST(Render, NearestFrontFaceWins) {
   Patch near_patch = LampLikePatch();

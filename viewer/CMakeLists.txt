@@ -19,7 +19,7 @@ add_library(nfp_viewer
 add_library(nfp::viewer ALIAS nfp_viewer)
 target_include_directories(nfp_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(nfp_viewer
-  PUBLIC nfp::render nfp::codec nfp::core
+  PUBLIC nfp::render nfp::photometry nfp::codec nfp::core
   PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json opencv_core opencv_imgproc Threads::Threads nfp_warnings)
 
 nfp_add_test(viewer_test

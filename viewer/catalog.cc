@@ -1,5 +1,6 @@
 #include "nfp/viewer/catalog.h"
 
+#include <algorithm>
 #include <system_error>
 
 #include "nfp/codec/wlf.h"
@@ -11,7 +12,12 @@ namespace nfp::viewer {
 
 namespace fs = std::filesystem;
 
-LoadedField LoadField(const fs::path& path, uint64_t max_file_bytes) {
+const LightField* LoadedField::decoded_level(int level) const {
+  const size_t n = static_cast<size_t>(level < 0 ? max_level() : std::min(level, max_level()));
+  return n < decoded.size() && !decoded[n].data().empty() ? &decoded[n] : nullptr;
+}
+
+LoadedField LoadField(const fs::path& path, uint64_t max_file_bytes, uint64_t max_decode_bytes) {
   std::error_code ec;
   const uintmax_t size = fs::file_size(path, ec);
   if (ec) throw Error({.file = path.string(), .rule = "cannot be read: " + ec.message()});
@@ -23,10 +29,17 @@ LoadedField LoadField(const fs::path& path, uint64_t max_file_bytes) {
   LoadedField loaded{.field = codec::ParseWlf(ReadFile(path, max_file_bytes), path.string()), .levels = {}};
   const int levels = loaded.field.trees().front().levels().levels();
   for (int level = 0; level <= levels; ++level) loaded.levels.push_back(TruncateToLevel(loaded.field, level));
+  loaded.decoded.resize(loaded.levels.size());
+  const uint64_t decode_bytes =
+      static_cast<uint64_t>(loaded.field.shape().samples()) * loaded.field.channels() * sizeof(float);
+  uint64_t used = 0;
+  for (int level = levels; level >= 0 && used + decode_bytes <= max_decode_bytes; --level, used += decode_bytes)
+    loaded.decoded[level] = loaded.levels[level].Decode();
   return loaded;
 }
 
-FileCatalog::FileCatalog(std::vector<fs::path> paths, uint64_t max_file_bytes) : max_file_bytes_(max_file_bytes) {
+FileCatalog::FileCatalog(std::vector<fs::path> paths, uint64_t max_file_bytes, uint64_t max_decode_bytes)
+    : max_file_bytes_(max_file_bytes), max_decode_bytes_(max_decode_bytes) {
   NFP_CHECK(max_file_bytes > 0);
   for (fs::path& path : paths) entries_.push_back({.path = std::move(path)});
 }
@@ -42,7 +55,7 @@ std::vector<std::string> FileCatalog::Refresh() {
     if (unchanged || (current.seen && (size_ec || time_ec) && !current.error.empty())) continue;
     CatalogEntry next{.path = current.path, .mtime = mtime, .size_bytes = size, .seen = true};
     try {
-      next.loaded = std::make_shared<const LoadedField>(LoadField(current.path, max_file_bytes_));
+      next.loaded = std::make_shared<const LoadedField>(LoadField(current.path, max_file_bytes_, max_decode_bytes_));
       const codec::CompressedLightField& f = next.loaded->field;
       lines.push_back("read " + current.path.string() + ": " + f.shape().ToString() + ", " +
                       std::to_string(f.channels()) + " channel(s), patch " + f.patch().name + ", " +

@@ -31,12 +31,19 @@ render::View RenderFrame(std::span<const std::shared_ptr<const LoadedField>> fie
   std::vector<render::PatchField> sources;
   for (const auto& field : fields) {
     const codec::CompressedLightField& f = AtLevel(*field, request.level);
-    sources.push_back({.patch = &f.patch(), .compressed = &f});
+    if (const LightField* decoded = field->decoded_level(request.level)) {
+      sources.push_back({.patch = &f.patch(), .dense = decoded});
+    } else {
+      sources.push_back({.patch = &f.patch(), .compressed = &f});
+    }
   }
   const render::LookAtCamera camera = MakeCamera(request.camera);
   render::RenderOptions options;
   options.interpolation = request.interpolation;
   options.threads = threads;
+  // A level without a decode did not fit the viewer's limit: walk its tree
+  // rather than decode it again for every frame.
+  options.max_decode_bytes = 0;
   return render::RenderView(sources, camera.intrinsics, camera.camera_from_luminaire, options);
 }
 
@@ -70,6 +77,29 @@ codec::Image SpatialSlice(const LoadedField& field, const SliceRequest& request)
   codec::SliceOptions options;
   options.level = request.level < 0 ? -1 : std::min(request.level, field.max_level());
   return codec::DirectionalSlice(field.field, request.a, request.b, options);
+}
+
+namespace {
+std::vector<const codec::CompressedLightField*> Patches(std::span<const std::shared_ptr<const LoadedField>> fields) {
+  if (fields.empty()) throw Error({.rule = "no file could be read: nothing to compute"});
+  std::vector<const codec::CompressedLightField*> patches;
+  for (const auto& f : fields) patches.push_back(&f->field);
+  return patches;
+}
+}  // namespace
+
+photometry::IntensityTable FarField(std::span<const std::shared_ptr<const LoadedField>> fields,
+                                    std::span<const std::string> names) {
+  return photometry::FarFieldTable(Patches(fields), names, photometry::AngleGrid{}, photometry::PhotometricFrame{});
+}
+
+std::vector<double> Illuminance(std::span<const std::shared_ptr<const LoadedField>> fields,
+                                std::span<const std::string> names, const photometry::ReceiverPlane& plane,
+                                int threads) {
+  photometry::IlluminanceOptions options;
+  options.threads = threads;
+  const photometry::NearFieldIlluminance near_field(Patches(fields), names, options);
+  return near_field.At(plane.Points(), plane.normal());
 }
 
 std::string ViewBytes(const render::View& view) {

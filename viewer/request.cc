@@ -132,6 +132,44 @@ SliceRequest ParseSliceRequest(const Params& params, const std::string& first, c
   return request;
 }
 
+IlluminanceRequest ParseIlluminanceRequest(const Params& params) {
+  CheckKeys(params, {"origin", "u", "v", "size", "resolution"});
+  IlluminanceRequest request;
+  photometry::ReceiverPlane& plane = request.plane;
+  plane.origin = render::ParseVector3(Required(params, "origin"), "origin");
+  plane.u_axis = render::ParseVector3(Required(params, "u"), "u");
+  plane.v_axis = render::ParseVector3(Required(params, "v"), "v");
+  const std::string& size = Required(params, "size");
+  const size_t x = size.find('x');
+  if (x == std::string::npos) Bad("size", size, "must be WxH metres");
+  plane.width_m = Number(size.substr(0, x), "size");
+  plane.height_m = Number(size.substr(x + 1), "size");
+  // Metres: a receiver plane a kilometre wide is a typo, not a room.
+  constexpr double kMaxPlaneSide_m = 1000.0;
+  if (!(plane.width_m > 0 && plane.height_m > 0 && plane.width_m <= kMaxPlaneSide_m && plane.height_m <= kMaxPlaneSide_m)) {
+    Bad("size", size, "each side must be in (0, 1000] metres");
+  }
+  const std::string& resolution = Required(params, "resolution");
+  const std::array<int, 2> n = render::ParseImageSize(resolution, "resolution");
+  if (n[0] > kMaxReceiverSide || n[1] > kMaxReceiverSide) {
+    Bad("resolution", resolution, "must be at most " + std::to_string(kMaxReceiverSide) + " receivers a side");
+  }
+  plane.nx = n[0];
+  plane.ny = n[1];
+  if (std::abs(plane.u_axis.norm() - 1) > 1e-9 || std::abs(plane.v_axis.norm() - 1) > 1e-9 ||
+      std::abs(plane.u_axis.dot(plane.v_axis)) > 1e-9) {
+    Bad("u", Required(params, "u"), "u and v must be orthogonal unit vectors");
+  }
+  plane.Validate("plane");
+  return request;
+}
+
+std::string IlluminanceArgs(const photometry::ReceiverPlane& plane) {
+  return "--plane " + Vector(plane.origin) + "," + Vector(plane.u_axis) + "," + Vector(plane.v_axis) + " --size " +
+         Shortest(plane.width_m) + "x" + Shortest(plane.height_m) + " --resolution " + std::to_string(plane.nx) + "x" +
+         std::to_string(plane.ny);
+}
+
 render::LookAtCamera MakeCamera(const CameraRequest& camera) {
   return render::MakeLookAtCamera(camera.from_m, camera.at_m, camera.up, camera.fov_deg, camera.width_px,
                                   camera.height_px);

@@ -98,5 +98,38 @@ TEST(Request, SlicesAndPicks) {
   EXPECT_THROW(ParsePickRequest(pick), Error) << "a pick has no level";
 }
 
+// A receiver plane reads as `nfp illuminance` takes it, and its arguments
+// read back to the same plane.
+TEST(Request, AReceiverPlaneReadsAsNfpIlluminanceTakesIt) {
+  const Params params = {{"origin", "-0.5,0.25,-1"}, {"u", "1,0,0"}, {"v", "0,1,0"},
+                         {"size", "2x1.5"}, {"resolution", "64x32"}};
+  const photometry::ReceiverPlane plane = ParseIlluminanceRequest(params).plane;
+  EXPECT_EQ(plane.origin, Eigen::Vector3d(-0.5, 0.25, -1));
+  EXPECT_EQ(plane.width_m, 2.0);
+  EXPECT_EQ(plane.height_m, 1.5);
+  EXPECT_EQ(plane.nx, 64);
+  EXPECT_EQ(plane.ny, 32);
+  EXPECT_EQ(IlluminanceArgs(plane), "--plane -0.5,0.25,-1,1,0,0,0,1,0 --size 2x1.5 --resolution 64x32");
+  auto field_of = [&](const std::string& key, const std::string& value) {
+    Params p = params;
+    p.erase(key);
+    if (!value.empty()) p.insert({key, value});
+    try {
+      ParseIlluminanceRequest(p);
+    } catch (const Error& e) {
+      return e.info().field;
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(field_of("resolution", "257x4"), "resolution");
+  EXPECT_EQ(field_of("resolution", ""), "resolution");
+  EXPECT_EQ(field_of("size", "2"), "size");
+  EXPECT_EQ(field_of("size", "-1x1"), "size");
+  EXPECT_EQ(field_of("v", "0,0.9,0"), "u") << "not unit";
+  EXPECT_EQ(field_of("v", "1,0,0"), "u") << "not orthogonal";
+  EXPECT_EQ(field_of("origin", "0,nan,0"), "origin");
+  EXPECT_EQ(field_of("level", "2"), "level") << "unknown here";
+}
+
 }  // namespace
 }  // namespace nfp::viewer

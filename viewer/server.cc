@@ -71,7 +71,7 @@ struct ViewerServer::State {
   std::atomic<bool> serving{false};
   std::atomic<bool> stop_requested{false};
 
-  State(std::vector<fs::path> files, const ViewerOptions& o) : options(o), catalog(std::move(files), o.max_file_bytes) {}
+  State(std::vector<fs::path> files, const ViewerOptions& o) : options(o), catalog(std::move(files), o.max_file_bytes, o.max_decode_bytes) {}
 
   void Log(const std::string& line) const {
     std::fprintf(stderr, "nfp view: %s\n", line.c_str());
@@ -184,6 +184,74 @@ struct ViewerServer::State {
     res.set_content(ImageBytes(image), "application/octet-stream");
   }
 
+  // The loaded fields and their paths (the names photometry's errors give).
+  std::vector<std::shared_ptr<const LoadedField>> LoadedWithNames(std::vector<std::string>& names) const {
+    std::vector<size_t> indices;
+    auto fields = Loaded(&indices);
+    for (size_t i : indices) names.push_back(catalog.entry(i).path.string());
+    return fields;
+  }
+
+  void FarFieldCurves(const httplib::Request& req, httplib::Response& res) {
+    CheckNoParams(req);
+    std::vector<std::string> names;
+    const auto fields = LoadedWithNames(names);
+    const auto start = std::chrono::steady_clock::now();
+    const photometry::IntensityTable table = FarField(fields, names);
+    json planes = json::object();
+    for (size_t c = 0; c < table.c_deg.size(); ++c) {
+      const double deg = table.c_deg[c];
+      if (deg != 0 && deg != 90 && deg != 180 && deg != 270) continue;
+      json values = json::array();
+      for (size_t g = 0; g < table.gamma_deg.size(); ++g) values.push_back(table.at(c, g));
+      planes[std::to_string(static_cast<int>(deg))] = values;
+    }
+    const photometry::PhotometricFrame frame;
+    res.set_content(json{{"gamma_deg", table.gamma_deg},
+                         {"planes", planes},
+                         {"max_candela", table.MaxCandela()},
+                         {"table_flux_lm", photometry::TableFlux(table)},
+                         {"nadir", VectorJson(frame.nadir)},
+                         {"c0", VectorJson(frame.c0)},
+                         {"ms", MillisecondsSince(start)}}
+                        .dump(),
+                    "application/json");
+  }
+
+  void IlluminanceMap(const httplib::Request& req, httplib::Response& res) {
+    const IlluminanceRequest request = ParseIlluminanceRequest(req.params);
+    std::vector<std::string> names;
+    const auto fields = LoadedWithNames(names);
+    std::lock_guard lock(render_mutex);  // it uses every core too
+    const auto start = std::chrono::steady_clock::now();
+    const std::vector<double> lux = Illuminance(fields, names, request.plane, options.threads);
+    double peak = 0.0, mean = 0.0;
+    for (double e : lux) {
+      peak = std::max(peak, e);
+      mean += e / static_cast<double>(lux.size());
+    }
+    codec::Image image;
+    image.width = request.plane.nx;
+    image.height = request.plane.ny;
+    image.channels = 1;
+    image.data.assign(lux.begin(), lux.end());
+    res.set_header("X-Nfp-Width", std::to_string(image.width));
+    res.set_header("X-Nfp-Height", std::to_string(image.height));
+    res.set_header("X-Nfp-Channels", "1");
+    res.set_header("X-Nfp-Max-Lx", std::to_string(peak));
+    res.set_header("X-Nfp-Mean-Lx", std::to_string(mean));
+    res.set_header("X-Nfp-Render-Ms", std::to_string(MillisecondsSince(start)));
+    res.set_header("X-Nfp-Illuminance-Args", IlluminanceArgs(request.plane));
+    res.set_content(ImageBytes(image), "application/octet-stream");
+  }
+
+  static void CheckNoParams(const httplib::Request& req) {
+    if (!req.params.empty()) {
+      throw Error({.field = req.params.begin()->first, .value = req.params.begin()->second,
+                   .rule = "unknown parameter (" + req.path + " takes none)"});
+    }
+  }
+
   // Wraps a handler: input errors become 400 with the message, in the page
   // and in the terminal; the server goes on.
   template <typename Fn>
@@ -224,6 +292,8 @@ struct ViewerServer::State {
     http.Get("/api/pick", Guard([this](const httplib::Request& q, httplib::Response& r) { Pick(q, r); }));
     http.Get("/api/angular", Guard([this](const httplib::Request& q, httplib::Response& r) { Slice(q, r, true); }));
     http.Get("/api/spatial", Guard([this](const httplib::Request& q, httplib::Response& r) { Slice(q, r, false); }));
+    http.Get("/api/farfield", Guard([this](const httplib::Request& q, httplib::Response& r) { FarFieldCurves(q, r); }));
+    http.Get("/api/illuminance", Guard([this](const httplib::Request& q, httplib::Response& r) { IlluminanceMap(q, r); }));
     http.Get("/api/colormap", [](const httplib::Request&, httplib::Response& res) {
       res.set_content(ColourMapJson().dump(), "application/json");
     });

@@ -16,6 +16,8 @@
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
 #include "nfp/core/synthetic.h"
+#include "nfp/photometry/illuminance.h"
+#include "nfp/photometry/intensity.h"
 #include "nfp/render/render.h"
 #include "nfp/viewer/frames.h"
 #include "nfp/viewer/levels.h"
@@ -63,12 +65,14 @@ class Server : public testing::Test {
   int port_ = 0;
 };
 
+std::string Vec3(const Eigen::Vector3d& x) {
+  char s[100];
+  std::snprintf(s, sizeof s, "%.17g,%.17g,%.17g", x.x(), x.y(), x.z());
+  return s;
+}
+
 std::string Query(const CameraRequest& c) {
-  auto v = [](const Eigen::Vector3d& x) {
-    char s[100];
-    std::snprintf(s, sizeof s, "%.17g,%.17g,%.17g", x.x(), x.y(), x.z());
-    return std::string(s);
-  };
+  const auto v = Vec3;
   return "from=" + v(c.from_m) + "&at=" + v(c.at_m) + "&up=" + v(c.up) + "&fov=" + std::to_string(c.fov_deg) +
          "&size=" + std::to_string(c.width_px) + "x" + std::to_string(c.height_px);
 }
@@ -98,6 +102,38 @@ TEST_F(Server, FramesAreRenderViewsAtEachLevel) {
       EXPECT_EQ(res->body, ViewBytes(direct));
     }
   }
+}
+
+// Without room for decodes (--max-decode-mb 0) frames walk the tree: the
+// same pixels as RenderView walking it, and the decoded frames' within float
+// rounding.
+TEST_F(Server, WithoutDecodesFramesWalkTheTree) {
+  ViewerOptions options;
+  options.max_decode_bytes = 0;
+  httplib::Client client = Start({dir_ / "lamp.wlf"}, options);
+  CameraRequest camera;
+  camera.from_m = BaffledLampPatch().PointAt(0.5, 0.5) + Eigen::Vector3d(-0.2, 0.3, -1.0);
+  camera.at_m = BaffledLampPatch().PointAt(0.5, 0.5);
+  camera.up = BaffledLampPatch().bitangent();
+  camera.width_px = 80;
+  camera.height_px = 60;
+  const render::LookAtCamera look = MakeCamera(camera);
+  const auto res = client.Get("/api/frame?" + Query(camera));
+  ASSERT_TRUE(res);
+  ASSERT_EQ(res->status, 200) << res->body;
+  render::RenderOptions walk;
+  walk.max_decode_bytes = 0;
+  const render::View walked = render::RenderLightFieldView(field_, look.intrinsics, look.camera_from_luminaire, walk);
+  EXPECT_EQ(res->body, ViewBytes(walked));
+  const render::View decoded = render::RenderLightFieldView(field_, look.intrinsics, look.camera_from_luminaire);
+  ASSERT_TRUE(render::DecodePays(field_, int64_t{80} * 60, render::RenderOptions{}));
+  const float top = *std::max_element(walked.radiance.data.begin(), walked.radiance.data.end());
+  ASSERT_GT(top, 0.0f);
+  // Float rounding of the decode's Haar steps against the walk's double sums:
+  // a few float epsilons of the largest value (tree depth 4, 16 terms each).
+  constexpr double kDecodeRelative = 1e-5;
+  for (size_t i = 0; i < walked.radiance.data.size(); ++i)
+    ASSERT_NEAR(walked.radiance.data[i], decoded.radiance.data[i], kDecodeRelative * top) << i;
 }
 
 TEST_F(Server, SeveralPatchesAreDrawnTogetherAndPickedApart) {
@@ -148,6 +184,82 @@ TEST_F(Server, SlicesAreTheCodecsSlices) {
   const auto spatial = client.Get("/api/spatial?file=0&kappa=0.5&lambda=0.45&level=2");
   ASSERT_TRUE(spatial);
   EXPECT_EQ(spatial->body, ImageBytes(codec::DirectionalSlice(field_, 0.5, 0.45, {.level = 2})));
+}
+
+// The far-field curves are photometry::FarFieldTable's C0, C90, C180 and
+// C270 planes (nfp export's table), to the last bit through JSON.
+TEST_F(Server, FarFieldIsThePhotometryLibrarysTable) {
+  httplib::Client client = Start({dir_ / "lamp.wlf"});
+  const auto res = client.Get("/api/farfield");
+  ASSERT_TRUE(res);
+  ASSERT_EQ(res->status, 200) << res->body;
+  const auto json = nlohmann::json::parse(res->body);
+  const codec::CompressedLightField* patches[] = {&field_};
+  const std::string names[] = {"lamp.wlf"};
+  const photometry::IntensityTable table =
+      photometry::FarFieldTable(patches, names, photometry::AngleGrid{}, photometry::PhotometricFrame{});
+  EXPECT_EQ(json["gamma_deg"].get<std::vector<double>>(), table.gamma_deg);
+  int planes = 0;
+  for (size_t c = 0; c < table.c_deg.size(); ++c) {
+    const std::string key = std::to_string(static_cast<int>(table.c_deg[c]));
+    if (table.c_deg[c] != 0 && table.c_deg[c] != 90 && table.c_deg[c] != 180 && table.c_deg[c] != 270) {
+      EXPECT_FALSE(json["planes"].contains(key)) << key;
+      continue;
+    }
+    ++planes;
+    const std::vector<double> got = json["planes"][key].get<std::vector<double>>();
+    ASSERT_EQ(got.size(), table.gamma_deg.size());
+    for (size_t g = 0; g < got.size(); ++g) EXPECT_EQ(got[g], table.at(c, g)) << "C" << key << " gamma " << g;
+  }
+  EXPECT_EQ(planes, 4);
+  EXPECT_EQ(json["max_candela"].get<double>(), table.MaxCandela());
+  EXPECT_GT(table.MaxCandela(), 0.0);
+  EXPECT_EQ(json["table_flux_lm"].get<double>(), photometry::TableFlux(table));
+  EXPECT_EQ(client.Get("/api/farfield?c=5")->status, 400);
+}
+
+// The illuminance map is photometry::NearFieldIlluminance's (nfp
+// illuminance's), receiver by receiver, as float32.
+TEST_F(Server, IlluminanceIsTheNearFieldMap) {
+  httplib::Client client = Start({dir_ / "lamp.wlf"});
+  photometry::ReceiverPlane plane;
+  plane.origin = BaffledLampPatch().PointAt(0.5, 0.5) + Eigen::Vector3d(-1.0, -0.75, -1.2);
+  plane.width_m = 2.0;
+  plane.height_m = 1.5;
+  plane.nx = 12;
+  plane.ny = 9;
+  const auto res =
+      client.Get("/api/illuminance?origin=" + Vec3(plane.origin) + "&u=1,0,0&v=0,1,0&size=2x1.5&resolution=12x9");
+  ASSERT_TRUE(res);
+  ASSERT_EQ(res->status, 200) << res->body;
+  EXPECT_EQ(res->get_header_value("X-Nfp-Width"), "12");
+  EXPECT_EQ(res->get_header_value("X-Nfp-Height"), "9");
+  const codec::CompressedLightField* patches[] = {&field_};
+  const std::string names[] = {"lamp.wlf"};
+  const std::vector<double> lux =
+      photometry::NearFieldIlluminance(patches, names).At(plane.Points(), plane.normal());
+  ASSERT_EQ(res->body.size(), lux.size() * sizeof(float));
+  std::vector<float> got(lux.size());
+  std::memcpy(got.data(), res->body.data(), res->body.size());
+  double peak = 0.0;
+  for (size_t i = 0; i < lux.size(); ++i) {
+    EXPECT_EQ(got[i], static_cast<float>(lux[i])) << i;
+    peak = std::max(peak, lux[i]);
+  }
+  EXPECT_GT(peak, 0.0) << "the receivers below the lamp are lit";
+  EXPECT_NE(res->get_header_value("X-Nfp-Illuminance-Args").find("--size 2x1.5 --resolution 12x9"), std::string::npos);
+  // Each bad value is named: {query, the parameter the error names}.
+  const std::pair<const char*, const char*> bad[] = {
+      {"origin=0,0,-1&u=1,0,0&v=0,1,0&size=1x1&resolution=1000x10", "resolution"},
+      {"origin=0,0,-1&u=1,0,0.5&v=0,1,0&size=1x1&resolution=8x8", "u"},
+      {"origin=0,0,-1&u=1,0,0&v=0,1,0&size=0x1&resolution=8x8", "size"},
+      {"origin=0,0,-1&u=1,0,0&v=0,1,0&size=1x1", "resolution"}};
+  for (const auto& [query, field] : bad) {
+    const auto r = client.Get(std::string("/api/illuminance?") + query);
+    ASSERT_TRUE(r);
+    EXPECT_EQ(r->status, 400) << query;
+    EXPECT_EQ(nlohmann::json::parse(r->body)["error"].get<std::string>().rfind(field, 0), 0u) << r->body;
+  }
 }
 
 TEST_F(Server, FilesListsErrorsAndRereadsAChangedFile) {

@@ -5,14 +5,40 @@
 import os from 'node:os';
 import path from 'node:path';
 import fs from 'node:fs';
+import { spawnSync } from 'node:child_process';
 import { fileURLToPath } from 'node:url';
-import { launchBrowser, makeWlf, nfp, openViewer, startViewer, stopViewer, tempDir, waitIdle } from './support.mjs';
+import { launchBrowser, makeWlf, nfp, nfpBinary, openViewer, startViewer, stopViewer, tempDir, waitIdle } from './support.mjs';
 
 const repo = path.join(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 const dir = tempDir('bench');
 const wlf = process.argv[2] ? path.resolve(process.argv[2]) : makeWlf(dir);
 const frames = Number(process.argv[3] || 30);
 const median = (xs) => { const s = [...xs].sort((a, b) => a - b); return s[Math.floor(s.length / 2)]; };
+
+// bench/render_bench beside the browser's numbers, same machine and load:
+// render::RenderView walking the tree against reading its decode (the
+// viewer's way), at the demo's grid, median of 5 repetitions.
+function renderBench(log) {
+  const binary = path.join(path.dirname(nfpBinary), '..', 'bench', 'render_bench');
+  if (!fs.existsSync(binary)) { log(`(${binary} not built: no render_bench rows)`); return; }
+  const r = spawnSync(binary, ['--benchmark_filter=/16/', '--benchmark_repetitions=5',
+    '--benchmark_report_aggregates_only=true', '--benchmark_format=json'], { encoding: 'utf8', maxBuffer: 1 << 24 });
+  if (r.status !== 0) throw new Error(`render_bench failed: ${r.stderr}`);
+  const ms = {};
+  for (const b of JSON.parse(r.stdout).benchmarks) {
+    if (b.aggregate_name !== 'median') continue;
+    const factor = { ns: 1e-6, us: 1e-3, ms: 1, s: 1e3 }[b.time_unit];
+    ms[b.run_name.replace('/real_time', '')] = (b.real_time * factor).toFixed(1);
+  }
+  log('');
+  log('render::RenderView, one 512x512 frame of the baffled lamp at 16x16x32x32 (bench/render_bench, median of 5, ms):');
+  log('threads  walk the tree  decode per call  from a kept decode (nfp view)');
+  for (const t of [1, 2]) {
+    log(`${String(t).padEnd(7)}  ${ms[`BM_RenderTree/16/${t}`].padStart(13)}  ${ms[`BM_RenderDecoded/16/${t}`].padStart(15)}  ` +
+      `${ms[`BM_RenderPreDecoded/16/${t}`].padStart(29)}`);
+  }
+  log(`the decode alone (CompressedLightField::Decode, 1 thread): ${ms['BM_Decode/16/1']} ms`);
+}
 
 const lines = [];
 const log = (line) => { console.log(line); lines.push(line); };
@@ -44,6 +70,7 @@ try {
       `${median(result.map((r) => r.totalMs)).toFixed(1).padStart(17)}  ${median(result.map((r) => r.renderMs)).toFixed(1).padStart(25)}  ${cli}`);
   }
   if (errors.length) log(`console errors: ${errors.join('; ')}`);
+  renderBench(log);
   if (process.env.NFP_BENCH_DOC) {
     const doc = path.join(repo, 'docs', 'viewer.md');
     const text = fs.readFileSync(doc, 'utf8');

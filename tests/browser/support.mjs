@@ -182,3 +182,28 @@ export function comparePictures(a, b) {
   }
   return { max, differingFraction: differing / a.rgb.length };
 }
+
+// The candela table of an IES LM-63 file as `nfp export` writes it
+// (photometric type C, TILT=NONE): {gamma, c, candela: {C: [values by gamma]}}.
+// Only what the tests compare; the strict reader is the C++ one.
+export function readIesCandela(text) {
+  const lines = text.split(/\r?\n/);
+  const tilt = lines.findIndex((l) => l.startsWith('TILT='));
+  if (tilt < 0 || lines[tilt] !== 'TILT=NONE') throw new Error('IES: no TILT=NONE line');
+  const t = lines.slice(tilt + 1).join(' ').trim().split(/\s+/).map(Number);
+  const multiplier = t[2], nv = t[3], nh = t[4];
+  let at = 13;  // 10 numbers of the lamp line, then ballast factor, file generation type, input watts
+  const gamma = t.slice(at, at += nv), c = t.slice(at, at += nh);
+  const candela = {};
+  for (const plane of c) candela[plane] = t.slice(at, at += nv).map((x) => x * multiplier);
+  if (at !== t.length || t.some((x) => !Number.isFinite(x))) throw new Error(`IES: ${t.length} numbers, expected ${at}`);
+  return { gamma, c, candela };
+}
+
+// The E_lx column of `nfp illuminance -o map.csv`, in receiver order.
+export function readIlluminanceCsv(text) {
+  const [header, ...rows] = text.trim().split('\n');
+  const column = header.split(',').indexOf('E_lx');
+  if (column < 0) throw new Error(`no E_lx column in ${header}`);
+  return rows.map((r) => Number(r.split(',')[column]));
+}

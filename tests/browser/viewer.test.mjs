@@ -7,7 +7,8 @@ import http from 'node:http';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import {
-  comparePictures, launchBrowser, makeWlf, nfp, openViewer, readPng, startViewer, stopViewer, tempDir, waitIdle,
+  comparePictures, launchBrowser, makeWlf, nfp, openViewer, readIesCandela, readIlluminanceCsv, readPng, startViewer,
+  stopViewer, tempDir, waitIdle,
 } from './support.mjs';
 
 // The page tone-maps the server's float frame in JavaScript with render.cc's
@@ -142,6 +143,84 @@ describe('nfp view', () => {
     // A click off the patch says so instead.
     await page.locator('#view').click({ position: { x: 5, y: 5 } });
     await page.waitForFunction(() => /shows no patch/.test(document.getElementById('angular-caption').textContent));
+    assert.deepEqual(errors, []);
+    });
+  });
+
+  test('the far-field curves are nfp export\'s table, the receiver map nfp illuminance\'s', async () => {
+    await withPage(server.url, async (page, errors) => {
+    await waitIdle(page);
+    await page.waitForFunction(() => window.nfpViewer.farField && window.nfpViewer.illuminance);
+    // The curves against the IES file `nfp export` writes for the same file (every plane: no symmetry).
+    const ies = path.join(dir, 'far.ies');
+    const r = nfp(['export', wlf, '--ies', ies, '--symmetry', 'none']);
+    assert.equal(r.status, 0, r.output);
+    const table = readIesCandela(fs.readFileSync(ies, 'latin1'));
+    const far = await page.evaluate(() => window.nfpViewer.farField);
+    assert.deepEqual(far.gamma_deg, table.gamma);
+    const peak = Math.max(...Object.values(table.candela).flat());
+    assert.ok(peak > 0, 'the luminaire shines');
+    // The IES file holds 7 significant digits (photometry/ies.cc).
+    const kIesRelative = 1e-6;
+    for (const plane of ['0', '90', '180', '270']) {
+      far.planes[plane].forEach((cd, g) => assert.ok(Math.abs(cd - table.candela[plane][g]) <= kIesRelative * peak,
+        `C${plane} gamma ${far.gamma_deg[g]}: page ${cd}, IES ${table.candela[plane][g]}`));
+    }
+    assert.match(await page.locator('#polar-caption').textContent(), /outer circle [\d.]+ cd \(the peak\), flux [\d.]+ lm/);
+    // Both curves are drawn: pixels of their colours (#f90 and #6cf) on the dark canvas.
+    const polar = readPng(await page.locator('#polar').screenshot());
+    const count = (rgb) => { let n = 0; for (let i = 0; i < polar.rgb.length; i += 3) n += rgb.every((x, c) => Math.abs(polar.rgb[i + c] - x) < 40); return n; };
+    assert.ok(count([255, 153, 0]) > 50, 'the C0-C180 curve is drawn');
+    assert.ok(count([102, 204, 255]) > 50, 'the C90-C270 curve is drawn');
+
+    // The map against `nfp illuminance` with the arguments the page shows.
+    const mapOf = async () => page.evaluate(() => ({ data: [...window.nfpViewer.illuminance.data],
+      args: document.getElementById('illuminance-args').textContent }));
+    const check = async (map) => {
+      const args = map.args.trim().split(/\s+/);
+      assert.equal(args[0], 'nfp');
+      const csv = path.join(dir, 'map.csv');
+      args[args.indexOf('-o') + 1] = csv;
+      const run = nfp(args.slice(1));
+      assert.equal(run.status, 0, run.output);
+      const expected = readIlluminanceCsv(fs.readFileSync(csv, 'utf8'));
+      assert.equal(map.data.length, expected.length);
+      const top = Math.max(...expected);
+      assert.ok(top > 0, 'the receivers are lit');
+      // The CSV holds 7 significant digits, the page float32 (6e-8).
+      const kCsvRelative = 1e-6;
+      map.data.forEach((e, i) => assert.ok(Math.abs(e - expected[i]) <= kCsvRelative * top, `receiver ${i}: ${e} vs ${expected[i]}`));
+    };
+    const first = await mapOf();
+    await check(first);
+    // Moving the receiver (closer, off to the C90 side) gives a new map, again nfp illuminance's.
+    await page.evaluate(() => {
+      for (const [id, f] of [['receiver-distance', 0.5], ['receiver-c90', 0.3]]) {
+        const e = document.getElementById(id);
+        e.value = String(+e.min + f * (+e.max - +e.min));
+        e.dispatchEvent(new Event('input'));
+      }
+    });
+    await page.waitForFunction((old) => document.getElementById('illuminance-args').textContent !== old
+      && !window.nfpViewer.illuminanceInFlight, first.args);
+    const moved = await mapOf();
+    assert.notDeepEqual(moved.data, first.data);
+    await check(moved);
+    assert.deepEqual(errors, []);
+    });
+  });
+
+  test('the frame tone mapping without pow gives the formula\'s codes', async () => {
+    await withPage(server.url, async (page, errors) => {
+    const differ = await page.evaluate(() => {
+      // Values spread over every code (uniform in the encoded value), each
+      // code's start and its float neighbours, and the ends.
+      const xs = [0, 1, -1, 2, NaN, 1e-12, 0.0031308];
+      for (let i = 0; i < 200000; ++i) { const e = Math.random(); xs.push(e <= 0.04045 ? e / 12.92 : Math.pow((e + 0.055) / 1.055, 2.4)); }
+      for (let c = 1; c < 256; ++c) for (const f of [1 - 1e-15, 1, 1 + 1e-15]) xs.push(kSrgbStart[c] * f);
+      return xs.filter((x) => srgb8Fast(x) !== (Number.isNaN(x) ? 0 : srgb8(x))).map(String);
+    });
+    assert.deepEqual(differ, []);
     assert.deepEqual(errors, []);
     });
   });

@@ -91,6 +91,32 @@ function srgb8(linear) {  // render.cc's Srgb8
   return Math.round(e * 255);
 }
 
+// srgb8 without a pow per value, for whole frames: kSrgbStart[code] is the
+// smallest linear value srgb8 maps to code (found from srgb8 itself by
+// bisection), and kSrgbBucket[b] the code of b / kSrgbBuckets, where the walk
+// up the starts begins (at most a step or two: a bucket is narrower than a
+// code everywhere but below 0.0003, where it spans a few).
+const kSrgbBuckets = 4096;
+const kSrgbStart = new Float64Array(257);
+const kSrgbBucket = new Uint8Array(kSrgbBuckets + 1);
+(() => {
+  kSrgbStart[0] = -Infinity;
+  kSrgbStart[256] = Infinity;
+  for (let code = 1; code < 256; ++code) {
+    let lo = 0, hi = 1;  // srgb8(lo) < code <= srgb8(hi)
+    for (let i = 0; i < 60; ++i) { const mid = 0.5 * (lo + hi); if (srgb8(mid) >= code) hi = mid; else lo = mid; }
+    kSrgbStart[code] = hi;
+  }
+  for (let b = 0; b <= kSrgbBuckets; ++b) kSrgbBucket[b] = srgb8(b / kSrgbBuckets);
+})();
+function srgb8Fast(linear) {
+  if (!(linear > 0)) return 0;
+  if (linear >= 1) return 255;
+  let code = kSrgbBucket[Math.floor(linear * kSrgbBuckets)];
+  while (linear >= kSrgbStart[code + 1]) ++code;
+  return code;
+}
+
 function luminance(data, i, channels) {
   return channels >= 3 ? kLuminance[0] * data[i] + kLuminance[1] * data[i + 1] + kLuminance[2] * data[i + 2] : data[i];
 }
@@ -108,8 +134,10 @@ function toPixels(image, exposureValue, mode) {
       const y = luminance(data, i, channels) * exposureValue;
       const c = covered ? state.colourMap[Math.round(255 * Math.min(Math.max(y, 0), 1))] : [0, 0, 0];
       px[4 * p] = c[0]; px[4 * p + 1] = c[1]; px[4 * p + 2] = c[2];
+    } else if (channels >= 3) {
+      for (let c = 0; c < 3; ++c) px[4 * p + c] = srgb8Fast(exposureValue * data[i + c]);
     } else {
-      for (let c = 0; c < 3; ++c) px[4 * p + c] = srgb8(exposureValue * data[i + (channels >= 3 ? c : 0)]);
+      px[4 * p] = px[4 * p + 1] = px[4 * p + 2] = srgb8Fast(exposureValue * data[i]);
     }
     px[4 * p + 3] = 255;
   }
@@ -281,6 +309,141 @@ async function pickAt(x, y) {
   }
 }
 
+// ------------------------------------------------- far field and receivers
+// The server computes both with the photometry library (`nfp export`'s far
+// field table, `nfp illuminance`'s near-field map); the page draws them.
+const kPolarPlanes = [['0', '180', '#f90', []], ['90', '270', '#6cf', [5, 4]]];  // right, left, colour, dash
+const kReceiverSide = 64;      // receivers a side of the map
+
+async function loadFarField() {
+  try {
+    state.farField = await getJson('/api/farfield');
+    drawPolar();
+  } catch (e) {
+    state.farField = null;
+    $('polar-caption').textContent = `far-field polar curves: ${e.message}`;
+    $('polar').getContext('2d').clearRect(0, 0, $('polar').width, $('polar').height);
+  }
+}
+
+// Photometric polar diagram: the luminaire at the centre, nadir (gamma 0)
+// down, the radius proportional to the intensity, the peak on the outer circle.
+function drawPolar() {
+  const f = state.farField, canvas = $('polar'), ctx = canvas.getContext('2d');
+  const cx = canvas.width / 2, cy = canvas.height / 2, radius = canvas.width / 2 - 8;
+  ctx.clearRect(0, 0, canvas.width, canvas.height);
+  ctx.strokeStyle = '#444';
+  ctx.lineWidth = 1;
+  ctx.setLineDash([]);
+  for (const r of [0.25, 0.5, 0.75, 1]) { ctx.beginPath(); ctx.arc(cx, cy, r * radius, 0, 2 * Math.PI); ctx.stroke(); }
+  for (let a = 0; a < 180; a += 30) {
+    const t = (a * Math.PI) / 180;
+    ctx.beginPath();
+    ctx.moveTo(cx - radius * Math.sin(t), cy - radius * Math.cos(t));
+    ctx.lineTo(cx + radius * Math.sin(t), cy + radius * Math.cos(t));
+    ctx.stroke();
+  }
+  const top = f.max_candela > 0 ? f.max_candela : 1;
+  ctx.lineWidth = 2;
+  for (const [right, left, colour, dash] of kPolarPlanes) {
+    ctx.strokeStyle = colour;
+    ctx.setLineDash(dash);
+    ctx.beginPath();
+    // Right half from nadir to zenith, then the left half back to nadir.
+    const points = [];
+    f.gamma_deg.forEach((g, i) => points.push([g, f.planes[right][i], 1]));
+    [...f.gamma_deg].reverse().forEach((g, i) => points.push([g, f.planes[left][f.gamma_deg.length - 1 - i], -1]));
+    points.forEach(([g, cd, side], i) => {
+      const t = (g * Math.PI) / 180, r = (radius * cd) / top;
+      const x = cx + side * r * Math.sin(t), y = cy + r * Math.cos(t);
+      if (i === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
+    });
+    ctx.stroke();
+  }
+  ctx.setLineDash([]);
+  $('polar-caption').textContent =
+    `far-field intensity (nfp export's table): C0-C180 solid, C90-C270 dashed, nadir down; ` +
+    `outer circle ${top.toPrecision(4)} cd (the peak), flux ${f.table_flux_lm.toPrecision(5)} lm`;
+}
+
+// The receiver plane, from the sliders: a square facing up at `distance`
+// below the patches' centre along the nadir, its sides along C0 and C90.
+function receiverPlane() {
+  const f = state.farField;
+  if (!f || !state.centre) return null;
+  const nadir = f.nadir, c0 = f.c0;
+  const c90 = [c0[1] * nadir[2] - c0[2] * nadir[1], c0[2] * nadir[0] - c0[0] * nadir[2], c0[0] * nadir[1] - c0[1] * nadir[0]];
+  const d = +$('receiver-distance').value, side = +$('receiver-side').value;
+  const a = +$('receiver-c0').value - side / 2, b = +$('receiver-c90').value - side / 2;
+  const origin = add(add(add(state.centre, scale(nadir, d)), scale(c0, a)), scale(c90, b));
+  return { origin, u: c0, v: c90, side };
+}
+
+async function loadIlluminance() {
+  const plane = receiverPlane();
+  for (const id of ['receiver-distance', 'receiver-side', 'receiver-c0', 'receiver-c90'])
+    $(`${id}-text`).textContent = `${(+$(id).value).toFixed(2)} m`;
+  if (!plane) return;
+  if (state.illuminanceInFlight) { state.illuminanceDirty = true; return; }
+  state.illuminanceInFlight = true;
+  state.illuminanceDirty = false;
+  try {
+    const q = `origin=${vec(plane.origin)}&u=${vec(plane.u)}&v=${vec(plane.v)}&size=${num(plane.side)}x${num(plane.side)}` +
+      `&resolution=${kReceiverSide}x${kReceiverSide}`;
+    const map = await getImage(`/api/illuminance?${q}`, false);
+    map.maxLx = +map.headers.get('X-Nfp-Max-Lx');
+    map.meanLx = +map.headers.get('X-Nfp-Mean-Lx');
+    map.args = map.headers.get('X-Nfp-Illuminance-Args');
+    map.ms = +map.headers.get('X-Nfp-Render-Ms');
+    state.illuminance = map;
+    drawIlluminance();
+  } catch (e) {
+    state.illuminance = null;
+    $('illuminance-caption').textContent = `illuminance: ${e.message}`;
+    $('illuminance-args').textContent = '';
+  } finally {
+    state.illuminanceInFlight = false;
+  }
+  if (state.illuminanceDirty) loadIlluminance();
+}
+
+// False colour from 0 to the map's peak; receiver row j = ny - 1 at the top,
+// as `nfp illuminance -o map.exr` writes it.
+function drawIlluminance() {
+  const m = state.illuminance;
+  const flipped = { width: m.width, height: m.height, channels: 1, data: new Float32Array(m.width * m.height) };
+  for (let j = 0; j < m.height; ++j)
+    flipped.data.set(m.data.subarray(j * m.width, (j + 1) * m.width), (m.height - 1 - j) * m.width);
+  drawScaled($('illuminance'), flipped, m.maxLx > 0 ? 1 / m.maxLx : 1, 'false', false);
+  $('illuminance-caption').textContent =
+    `near-field illuminance (nfp illuminance): mean ${m.meanLx.toPrecision(4)} lx, peak ${m.maxLx.toPrecision(4)} lx ` +
+    `(white end of the colours), ${m.width}x${m.height} receivers, ${m.ms.toFixed(0)} ms; C0 right, C90 up`;
+  $('illuminance-args').textContent =
+    `nfp illuminance ${state.files.filter((f) => f.ok).map((f) => f.path).join(' ')} ${m.args} -o map.csv`;
+}
+
+// Slider ranges in units of the luminaire's size, so any luminaire starts
+// with a sensible plane: three sizes below, six wide.
+function setupReceiver() {
+  const points = [];
+  for (const f of state.loaded) {
+    const p = f.patch;
+    for (const [a, b] of [[0, 0], [1, 0], [0, 1], [1, 1]])
+      points.push(add(p.origin, add(scale(p.tangent, a * p.width_m), scale(p.bitangent, b * p.height_m))));
+  }
+  state.centre = scale(points.reduce((s, x) => add(s, x), [0, 0, 0]), 1 / points.length);
+  let size = 0;
+  for (const x of points) for (const y of points) size = Math.max(size, norm(sub(x, y)));
+  const set = (id, min, max, value) => {
+    const e = $(id);
+    e.min = num(min); e.max = num(max); e.step = num(size / 100); e.value = num(value);
+  };
+  set('receiver-distance', 0.25 * size, 20 * size, 3 * size);
+  set('receiver-side', 0.5 * size, 40 * size, 6 * size);
+  set('receiver-c0', -10 * size, 10 * size, 0);
+  set('receiver-c90', -10 * size, 10 * size, 0);
+}
+
 // ------------------------------------------------------------------- input
 function canvasPoint(canvas, event) {
   const r = canvas.getBoundingClientRect();
@@ -354,6 +517,8 @@ function setupInput() {
   $('exposure').addEventListener('input', (e) => { state.exposureStops = +e.target.value; redraw(); updateArgs(); });
   $('mode').addEventListener('change', (e) => { state.mode = e.target.value; redraw(); });
   $('reset').addEventListener('click', resetCamera);
+  for (const id of ['receiver-distance', 'receiver-side', 'receiver-c0', 'receiver-c90'])
+    $(id).addEventListener('input', loadIlluminance);
 }
 
 function updateArgs() {
@@ -400,6 +565,9 @@ async function loadFiles() {
                  basis: { t: p.tangent, b: list.camera.up, n: p.normal } };
   if (state.channels < 3) $('mode').options[0].textContent = 'radiance (grey, sRGB)';
   resetCamera();
+  setupReceiver();
+  await loadFarField();
+  await loadIlluminance();
 }
 
 async function main() {

@@ -44,13 +44,28 @@ struct RenderOptions {
   // Radiance of rays that meet no patch front, per channel.
   std::array<float, kMaxChannels> background = {0.0f, 0.0f, 0.0f, 0.0f};
   int threads = 0;  // 0: std::thread::hardware_concurrency()
+  // A compressed field is evaluated through its dense decode
+  // (CompressedLightField::Decode, once per call), 16 array loads a
+  // quadrilinear ray instead of 16 tree walks, when the decode takes at most
+  // this many bytes and has no more samples than the view has ray
+  // evaluations (DecodePays). The values are the tree's within float
+  // rounding. 0: always walk the tree. 256 MiB: a 64^4 RGB grid's decode is
+  // 192 MiB, larger grids are walked.
+  uint64_t max_decode_bytes = uint64_t{256} << 20;
 
   // Throws nfp::Error naming the field out of range.
   void Validate() const;
 };
 
+// Whether RenderView with `options` decodes `field` for a view of `rays`
+// rays (pixels times samples_per_axis^2): its decode fits
+// options.max_decode_bytes and costs no more than the walks it replaces.
+bool DecodePays(const codec::CompressedLightField& field, int64_t rays, const RenderOptions& options);
+
 // One patch and its light field: exactly one of `compressed` and `dense` is
-// set. The pointers are not owned and must outlive the render.
+// set. The pointers are not owned and must outlive the render. A caller that
+// renders one compressed field many times (the viewer) decodes it once and
+// passes the decode as `dense`: the same pixels as RenderView's own decode.
 struct PatchField {
   const Patch* patch = nullptr;
   const codec::CompressedLightField* compressed = nullptr;

@@ -20,7 +20,14 @@ struct LoadedField {
   // levels[n]: the tree cut to level n (TruncateToLevel), n in [0, levels()];
   // the last one is the full tree.
   std::vector<codec::CompressedLightField> levels;
+  // decoded[n]: levels[n].Decode(), where it fits the decode limit (the full
+  // level first, then the finer levels): frames of that level read the array
+  // (16 loads a quadrilinear ray) instead of walking the tree (16 walks).
+  // Empty (no data) where not decoded.
+  std::vector<LightField> decoded;
   int max_level() const { return static_cast<int>(levels.size()) - 1; }
+  // The decode of level n (clamped as frames are), or null.
+  const LightField* decoded_level(int level) const;
 };
 
 struct CatalogEntry {
@@ -35,8 +42,9 @@ struct CatalogEntry {
 
 class FileCatalog {
  public:
-  // Reads nothing yet: Refresh does. max_file_bytes > 0.
-  FileCatalog(std::vector<std::filesystem::path> paths, uint64_t max_file_bytes);
+  // Reads nothing yet: Refresh does. max_file_bytes > 0; max_decode_bytes
+  // as LoadField.
+  FileCatalog(std::vector<std::filesystem::path> paths, uint64_t max_file_bytes, uint64_t max_decode_bytes);
 
   // Reads each file that is new, or whose size or modification time changed.
   // Returns one line per file read, for the terminal ("read PATH: ..." or
@@ -49,12 +57,15 @@ class FileCatalog {
 
  private:
   uint64_t max_file_bytes_;
+  uint64_t max_decode_bytes_;
   mutable std::mutex mutex_;
   std::vector<CatalogEntry> entries_;
 };
 
 // Reads and parses one .wlf: nfp::Error (naming the file) if it is larger
-// than max_file_bytes, unreadable or invalid.
-LoadedField LoadField(const std::filesystem::path& path, uint64_t max_file_bytes);
+// than max_file_bytes, unreadable or invalid. Decodes its levels, the full
+// one first, then from the finest down, while their decodes take at most
+// max_decode_bytes together (0: none).
+LoadedField LoadField(const std::filesystem::path& path, uint64_t max_file_bytes, uint64_t max_decode_bytes);
 
 }  // namespace nfp::viewer

@@ -13,6 +13,8 @@
 #include <string>
 
 #include "nfp/codec/slice.h"
+#include "nfp/photometry/illuminance.h"
+#include "nfp/photometry/intensity.h"
 #include "nfp/render/render.h"
 #include "nfp/viewer/catalog.h"
 #include "nfp/viewer/request.h"
@@ -21,7 +23,9 @@ namespace nfp::viewer {
 
 // Renders every field together (render::RenderView, as `nfp render` with
 // several inputs), each cut to request.level (clamped to the field's own
-// depth; -1: full). The fields must have one channel count (else nfp::Error).
+// depth; -1: full), from the level's decode where the field has one
+// (LoadedField::decoded), else by walking its tree. The fields must have one
+// channel count (else nfp::Error).
 render::View RenderFrame(std::span<const std::shared_ptr<const LoadedField>> fields, const FrameRequest& request,
                          int threads);
 
@@ -36,6 +40,21 @@ std::optional<Pick> PickPatch(std::span<const std::shared_ptr<const LoadedField>
 // level (-1: full; else clamped to the field's depth), codec::SliceFilter::kMipmap.
 codec::Image AngularSlice(const LoadedField& field, const SliceRequest& request);
 codec::Image SpatialSlice(const LoadedField& field, const SliceRequest& request);
+
+// The far-field intensity of the luminaire made of `fields` (all together,
+// as `nfp export` takes them): photometry::FarFieldTable on nfp export's
+// default angle steps (5 degree C planes, 2.5 degree gamma) and photometric
+// frame (nadir -z, C0 +x), every C plane (no symmetry). Throws nfp::Error
+// (naming the file) for a field not in cd/m^2 or not 1 or 3 channels.
+photometry::IntensityTable FarField(std::span<const std::shared_ptr<const LoadedField>> fields,
+                                    std::span<const std::string> names);
+
+// The near-field illuminance on `plane` (photometry::NearFieldIlluminance of
+// every field, as `nfp illuminance` computes it), lx per receiver, row-major
+// with j (along v) outer. Throws as FarField.
+std::vector<double> Illuminance(std::span<const std::shared_ptr<const LoadedField>> fields,
+                                std::span<const std::string> names, const photometry::ReceiverPlane& plane,
+                                int threads);
 
 std::string ViewBytes(const render::View& view);
 std::string ImageBytes(const codec::Image& image);

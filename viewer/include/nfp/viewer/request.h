@@ -11,6 +11,7 @@
 #include <string>
 
 #include "nfp/codec/point_eval.h"
+#include "nfp/photometry/illuminance.h"
 #include "nfp/render/render.h"
 
 namespace nfp::viewer {
@@ -54,12 +55,27 @@ struct SliceRequest {
   int level = -1;
 };
 
+// GET /api/illuminance: the illuminance on a receiver plane, as `nfp
+// illuminance` takes it: origin (a corner), unit axes u and v (receivers face
+// u x v), size WxH metres, resolution NxM receivers (at most
+// kMaxReceiverSide a side).
+inline constexpr int kMaxReceiverSide = 256;
+struct IlluminanceRequest {
+  photometry::ReceiverPlane plane;
+};
+
 // Each throws nfp::Error naming the parameter (field "from", "size", ...)
 // for a missing, malformed, out-of-range, repeated or unknown one.
 FrameRequest ParseFrameRequest(const Params& params);
 PickRequest ParsePickRequest(const Params& params);
 // `first` and `second` name the slice's coordinates ("u", "v" or "kappa", "lambda").
 SliceRequest ParseSliceRequest(const Params& params, const std::string& first, const std::string& second);
+
+IlluminanceRequest ParseIlluminanceRequest(const Params& params);
+
+// The `nfp illuminance` arguments for the same receivers: "--plane
+// OX,OY,OZ,UX,UY,UZ,VX,VY,VZ --size WxH --resolution NxM", numbers as CameraArgs writes them.
+std::string IlluminanceArgs(const photometry::ReceiverPlane& plane);
 
 // The camera as render::MakeLookAtCamera builds it (throws as it does).
 render::LookAtCamera MakeCamera(const CameraRequest& camera);

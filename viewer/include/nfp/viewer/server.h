@@ -3,8 +3,9 @@
 //
 // Routes (GET): / and its two assets (viewer/web/, compiled in), /api/files
 // (the files given, read again when changed, as JSON), /api/frame,
-// /api/pick, /api/angular, /api/spatial (request.h), /api/colormap (the
-// false-colour table). Nothing else: no file system path is ever served, and
+// /api/pick, /api/angular, /api/spatial, /api/illuminance (request.h),
+// /api/farfield (the far-field C0, C90, C180, C270 planes, frames.h's
+// FarField, as JSON), /api/colormap (the false-colour table). Nothing else: no file system path is ever served, and
 // a request whose Host is not the loopback address it listens on is refused
 // (a page elsewhere cannot reach it through a DNS name that resolves here).
 // Bad requests get status 400 and {"error": message}; the server stays up.
@@ -21,6 +22,10 @@ namespace nfp::viewer {
 struct ViewerOptions {
   int port = 8765;                            // 0: any free port
   uint64_t max_file_bytes = uint64_t{1} << 30;  // larger .wlf files are refused
+  // Per file, the most bytes its levels' dense decodes may take (the full
+  // level first; LoadField). 1 GiB: every level of a 32^4 RGB grid
+  // (6 x 12 MiB), the full level of a 64^4 RGB one (192 MiB).
+  uint64_t max_decode_bytes = uint64_t{1} << 30;
   int threads = 0;                            // rendering threads (0: all cores)
   bool log_requests = false;                  // one terminal line per request
   // Throws nfp::Error naming the field out of range.
