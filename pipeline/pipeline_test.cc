@@ -164,6 +164,8 @@ TEST_F(Runner, WritesEveryOutputAndTheBudgetAddsUp) {
   EXPECT_NE(html.find("<svg"), std::string::npos);
   EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);  // nothing to fetch, nothing to run
+  // The interactive view is a command away: `nfp view` with the report's own .wlf files.
+  EXPECT_NE(html.find("<code>nfp view opening.wlf</code> in this folder"), std::string::npos);
   EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org"));  // only SVG namespaces
 }
 

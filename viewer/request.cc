@@ -101,7 +101,7 @@ std::string Vector(const Eigen::Vector3d& v) { return Shortest(v.x()) + "," + Sh
 }  // namespace
 
 FrameRequest ParseFrameRequest(const Params& params) {
-  CheckKeys(params, With(kCameraKeys, {"level", "interp"}));
+  CheckKeys(params, With(kCameraKeys, {"level", "interp", "auto_exposure"}));
   FrameRequest request;
   request.camera = ParseCamera(params);
   request.level = Level(params);
@@ -109,6 +109,10 @@ FrameRequest ParseFrameRequest(const Params& params) {
     if (*interp == "nearest") request.interpolation = codec::Interpolation::kNearest;
     else if (*interp == "quadrilinear") request.interpolation = codec::Interpolation::kQuadrilinear;
     else Bad("interp", *interp, "must be nearest or quadrilinear");
+  }
+  if (const std::string* a = Find(params, "auto_exposure")) {
+    if (*a != "0" && *a != "1") Bad("auto_exposure", *a, "must be 0 or 1");
+    request.auto_exposure = *a == "1";
   }
   return request;
 }

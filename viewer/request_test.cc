@@ -33,6 +33,12 @@ TEST(Request, AFrameReadsAsNfpRenderWouldTakeIt) {
   EXPECT_EQ(r.level, 3);
   EXPECT_EQ(r.interpolation, codec::Interpolation::kNearest);
   EXPECT_EQ(ParseFrameRequest(FrameParams()).level, -1) << "full by default";
+  EXPECT_FALSE(r.auto_exposure) << "not asked for";
+  Params with_exposure = FrameParams();
+  with_exposure.insert({"auto_exposure", "1"});
+  EXPECT_TRUE(ParseFrameRequest(with_exposure).auto_exposure);
+  with_exposure.find("auto_exposure")->second = "yes";
+  EXPECT_EQ(FrameErrorField(with_exposure), "auto_exposure");
 }
 
 TEST(Request, CameraArgsReadBackToTheSameDoubles) {

@@ -145,7 +145,7 @@ struct ViewerServer::State {
     res.set_header("X-Nfp-Level", std::to_string(request.level < 0 ? max_level : request.level));
     res.set_header("X-Nfp-Max-Level", std::to_string(max_level));
     res.set_header("X-Nfp-Render-Ms", std::to_string(render_ms));
-    res.set_header("X-Nfp-Auto-Exposure", std::to_string(render::AutoExposure(view)));
+    if (request.auto_exposure) res.set_header("X-Nfp-Auto-Exposure", std::to_string(render::AutoExposure(view)));
     res.set_header("X-Nfp-Render-Args", CameraArgs(request.camera));
     res.set_content(ViewBytes(view), "application/octet-stream");
   }
@@ -197,7 +197,15 @@ struct ViewerServer::State {
     std::vector<std::string> names;
     const auto fields = LoadedWithNames(names);
     const auto start = std::chrono::steady_clock::now();
-    const photometry::IntensityTable table = FarField(fields, names);
+    photometry::IntensityTable table;
+    try {
+      table = FarField(fields, names);
+    } catch (const Error& e) {
+      // Files without photometric units have no far field: a fact about
+      // them for the page to show (status 200), not a bad request.
+      res.set_content(json{{"available", false}, {"error", e.what()}}.dump(), "application/json");
+      return;
+    }
     json planes = json::object();
     for (size_t c = 0; c < table.c_deg.size(); ++c) {
       const double deg = table.c_deg[c];
@@ -207,7 +215,8 @@ struct ViewerServer::State {
       planes[std::to_string(static_cast<int>(deg))] = values;
     }
     const photometry::PhotometricFrame frame;
-    res.set_content(json{{"gamma_deg", table.gamma_deg},
+    res.set_content(json{{"available", true},
+                         {"gamma_deg", table.gamma_deg},
                          {"planes", planes},
                          {"max_candela", table.MaxCandela()},
                          {"table_flux_lm", photometry::TableFlux(table)},

@@ -194,6 +194,7 @@ TEST_F(Server, FarFieldIsThePhotometryLibrarysTable) {
   ASSERT_TRUE(res);
   ASSERT_EQ(res->status, 200) << res->body;
   const auto json = nlohmann::json::parse(res->body);
+  EXPECT_TRUE(json["available"].get<bool>());
   const codec::CompressedLightField* patches[] = {&field_};
   const std::string names[] = {"lamp.wlf"};
   const photometry::IntensityTable table =
@@ -216,6 +217,28 @@ TEST_F(Server, FarFieldIsThePhotometryLibrarysTable) {
   EXPECT_GT(table.MaxCandela(), 0.0);
   EXPECT_EQ(json["table_flux_lm"].get<double>(), photometry::TableFlux(table));
   EXPECT_EQ(client.Get("/api/farfield?c=5")->status, 400);
+}
+
+// Files in other units have no far field: the page is told why, with the
+// photometry library's message naming the file and the field.
+TEST_F(Server, NoFarFieldForFilesNotInCandelaPerSquareMetre) {
+  codec::EncodeOptions options;
+  options.patch = BaffledLampPatch();
+  options.units = "W/(m^2 sr)";
+  codec::WriteWlf(dir_ / "radiometric.wlf",
+                  codec::CompressedLightField::Encode(RandomLightField(MakeGridShape(4, 4, 8, 8), 1, 3), options));
+  httplib::Client client = Start({dir_ / "radiometric.wlf"});
+  const auto res = client.Get("/api/farfield");
+  ASSERT_TRUE(res);
+  EXPECT_EQ(res->status, 200);
+  const auto json = nlohmann::json::parse(res->body);
+  EXPECT_FALSE(json["available"].get<bool>());
+  const std::string error = json["error"];
+  EXPECT_NE(error.find("radiometric.wlf"), std::string::npos) << error;
+  EXPECT_NE(error.find("units"), std::string::npos) << error;
+  // The map says so too, as a bad request: the server goes on.
+  EXPECT_EQ(client.Get("/api/illuminance?origin=0,0,-1&u=1,0,0&v=0,1,0&size=1x1&resolution=4x4")->status, 400);
+  EXPECT_EQ(client.Get("/api/files")->status, 200);
 }
 
 // The illuminance map is photometry::NearFieldIlluminance's (nfp

@@ -89,8 +89,9 @@ describe('nfp view', () => {
     assert.match(await page.locator('#files').textContent(), /field\.wlf: patch patch, 16x16x16x16, 4 levels/);
     const before = await viewShot(page);
 
-    // Levels drawn while the mouse moves: coarse ones first, the full one last.
-    await page.evaluate(() => {
+    // Levels drawn while the mouse moves, under a frame budget no level
+    // meets: coarser and coarser ones, then the full one once still.
+    const watchLevels = () => page.evaluate(() => {
       window.levelsSeen = [];
       const drawn = window.nfpViewer;
       let last = drawn.frames;
@@ -98,11 +99,21 @@ describe('nfp view', () => {
         if (drawn.frames !== last) { last = drawn.frames; window.levelsSeen.push(drawn.frame.level); }
       }, 5);
     });
+    const levelsSeen = () => page.evaluate(() => { clearInterval(window.levelWatch); return window.levelsSeen; });
+    await page.evaluate(() => { window.nfpViewer.frameBudgetMs = 0; });
+    await watchLevels();
     await drag(page, 60, -40);
     await waitIdle(page);
-    const levels = await page.evaluate(() => { clearInterval(window.levelWatch); return window.levelsSeen; });
+    const levels = await levelsSeen();
     assert.ok(levels.some((l) => l < 4), `a coarse level was shown while moving: ${levels}`);
     assert.equal(levels.at(-1), 4, `the full level when still: ${levels}`);
+    // Under a budget every level meets, the full level all along.
+    await page.evaluate(() => { window.nfpViewer.frameBudgetMs = 1e9; });
+    await watchLevels();
+    await drag(page, -20, 10);
+    await waitIdle(page);
+    const full = await levelsSeen();
+    assert.ok(full.length > 0 && full.every((l) => l === 4), `the full level while moving: ${full}`);
     assert.match(await page.locator('#level').textContent(), /level 4 of 4 \(512x512 px\)/);
     assert.match(await page.locator('#timing').textContent(), /render [\d.]+ ms, frame [\d.]+ ms/);
 

@@ -6,7 +6,6 @@
 'use strict';
 
 const kViewSide = 512;         // canvas pixels
-const kFrameBudgetMs = 33;     // a moving frame should fit 30 frames per second
 const kStillAfterMs = 120;     // no input for this long: the camera is still
 const kPollFilesMs = 2000;     // re-read the file list (the server re-reads changed files)
 const kLuminance = [0.2126, 0.7152, 0.0722];  // Rec. 709, as render::DisplayLuminance
@@ -20,6 +19,7 @@ const state = {
   levelMs: {},                 // measured total frame time per level, for choosing while moving
   frame: null,                 // the last frame drawn: {level, width, height, channels, data, coverage, args}
   frames: 0, filesKey: '',
+  frameBudgetMs: 33,           // a moving frame should fit 30 frames per second
 };
 window.nfpViewer = state;      // for tests and the benchmark script
 
@@ -190,10 +190,11 @@ function sideForLevel(level) {
 }
 
 function levelWhileMoving() {
-  // The finest level below the full one whose last frame fit the budget.
-  for (let level = state.maxLevel - 1; level > 0; --level) {
+  // The finest level whose last frame fit the budget (the full one, if it
+  // does), or one not tried yet; else the mean alone.
+  for (let level = state.maxLevel; level > 0; --level) {
     const ms = state.levelMs[level];
-    if (ms === undefined || ms <= kFrameBudgetMs) return level;
+    if (ms === undefined || ms <= state.frameBudgetMs) return level;
   }
   return 0;
 }
@@ -222,12 +223,14 @@ async function pump() {
   document.body.dataset.state = 'rendering';
   const start = performance.now();
   try {
-    const frame = await getImage(`/api/frame?${cameraQuery(state.camera, side)}&level=${level}`, true);
+    const needExposure = state.baseExposure === null || state.exposureProvisional;
+    const frame = await getImage(`/api/frame?${cameraQuery(state.camera, side)}&level=${level}` +
+      `${needExposure ? '&auto_exposure=1' : ''}`, true);
     frame.level = +frame.headers.get('X-Nfp-Level');
     frame.renderMs = +frame.headers.get('X-Nfp-Render-Ms');
     frame.args = frame.headers.get('X-Nfp-Render-Args');
     // The automatic exposure of the first full frame (a coarse frame's until then).
-    if (state.baseExposure === null || state.exposureProvisional) {
+    if (needExposure) {
       state.baseExposure = +frame.headers.get('X-Nfp-Auto-Exposure') || 1;
       state.exposureProvisional = frame.level < state.maxLevel;
     }
@@ -317,11 +320,15 @@ const kReceiverSide = 64;      // receivers a side of the map
 
 async function loadFarField() {
   try {
-    state.farField = await getJson('/api/farfield');
+    const f = await getJson('/api/farfield');
+    if (!f.available) throw new Error(f.error);
+    state.farField = f;
     drawPolar();
   } catch (e) {
+    // No far field (e.g. files not in cd/m^2): no receiver map either.
     state.farField = null;
     $('polar-caption').textContent = `far-field polar curves: ${e.message}`;
+    $('illuminance-caption').textContent = `illuminance: ${e.message}`;
     $('polar').getContext('2d').clearRect(0, 0, $('polar').width, $('polar').height);
   }
 }

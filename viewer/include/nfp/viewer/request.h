@@ -36,6 +36,9 @@ struct FrameRequest {
   CameraRequest camera;
   int level = -1;
   codec::Interpolation interpolation = codec::Interpolation::kQuadrilinear;
+  // auto_exposure=1: the frame's render::AutoExposure in a header (a few ms
+  // of a 512 x 512 frame: only the frames that set the page's exposure ask).
+  bool auto_exposure = false;
 };
 
 // GET /api/pick: which patch, and where on it, pixel (x, y) of a view shows
