@@ -204,9 +204,9 @@ describe('nfp view', () => {
     };
     const first = await mapOf();
     await check(first);
-    // Moving the receiver (closer, off to the C90 side) gives a new map, again nfp illuminance's.
+    // Moving the receiver (further, off to one side) gives a new map, again nfp illuminance's.
     await page.evaluate(() => {
-      for (const [id, f] of [['receiver-distance', 0.5], ['receiver-c90', 0.3]]) {
+      for (const [id, f] of [['receiver-distance', 0.5], ['receiver-v', 0.3]]) {
         const e = document.getElementById(id);
         e.value = String(+e.min + f * (+e.max - +e.min));
         e.dispatchEvent(new Event('input'));

@@ -93,7 +93,7 @@ function srgb8(linear) {  // render.cc's Srgb8
 
 // srgb8 without a pow per value, for whole frames: kSrgbStart[code] is the
 // smallest linear value srgb8 maps to code (found from srgb8 itself by
-// bisection), and kSrgbBucket[b] the code of b / kSrgbBuckets, where the walk
+// bisection, exactly), and kSrgbBucket[b] the code of b / kSrgbBuckets, where the walk
 // up the starts begins (at most a step or two: a bucket is narrower than a
 // code everywhere but below 0.0003, where it spans a few).
 const kSrgbBuckets = 4096;
@@ -102,10 +102,14 @@ const kSrgbBucket = new Uint8Array(kSrgbBuckets + 1);
 (() => {
   kSrgbStart[0] = -Infinity;
   kSrgbStart[256] = Infinity;
+  // Positive doubles order as their bit patterns: bisect those, to adjacent doubles.
+  const f64 = new Float64Array(1), u64 = new BigUint64Array(f64.buffer);
+  const bits = (x) => { f64[0] = x; return u64[0]; };
+  const value = (b) => { u64[0] = b; return f64[0]; };
   for (let code = 1; code < 256; ++code) {
-    let lo = 0, hi = 1;  // srgb8(lo) < code <= srgb8(hi)
-    for (let i = 0; i < 60; ++i) { const mid = 0.5 * (lo + hi); if (srgb8(mid) >= code) hi = mid; else lo = mid; }
-    kSrgbStart[code] = hi;
+    let lo = bits(0), hi = bits(1);  // srgb8(value(lo)) < code <= srgb8(value(hi))
+    while (hi - lo > 1n) { const mid = (lo + hi) >> 1n; if (srgb8(value(mid)) >= code) hi = mid; else lo = mid; }
+    kSrgbStart[code] = value(hi);
   }
   for (let b = 0; b <= kSrgbBuckets; ++b) kSrgbBucket[b] = srgb8(b / kSrgbBuckets);
 })();
@@ -317,6 +321,7 @@ async function pickAt(x, y) {
 // field table, `nfp illuminance`'s near-field map); the page draws them.
 const kPolarPlanes = [['0', '180', '#f90', []], ['90', '270', '#6cf', [5, 4]]];  // right, left, colour, dash
 const kReceiverSide = 64;      // receivers a side of the map
+const kReceiverSliders = ['receiver-distance', 'receiver-side', 'receiver-u', 'receiver-v'];
 
 async function loadFarField() {
   try {
@@ -373,23 +378,23 @@ function drawPolar() {
     `outer circle ${top.toPrecision(4)} cd (the peak), flux ${f.table_flux_lm.toPrecision(5)} lm`;
 }
 
-// The receiver plane, from the sliders: a square facing up at `distance`
-// below the patches' centre along the nadir, its sides along C0 and C90.
+// The receiver plane, from the sliders: a square facing the patches at
+// `distance` in front of their centre along their mean normal N, its sides
+// along u (the first patch's T, made normal to N) and v = u x N, so that the
+// receivers face back along -N, towards the luminaire. (For a downlight
+// with T along C0, u and v are the C0 and C90 directions.)
 function receiverPlane() {
-  const f = state.farField;
-  if (!f || !state.centre) return null;
-  const nadir = f.nadir, c0 = f.c0;
-  const c90 = [c0[1] * nadir[2] - c0[2] * nadir[1], c0[2] * nadir[0] - c0[0] * nadir[2], c0[0] * nadir[1] - c0[1] * nadir[0]];
+  const r = state.receiver;
+  if (!state.farField || !r) return null;
   const d = +$('receiver-distance').value, side = +$('receiver-side').value;
-  const a = +$('receiver-c0').value - side / 2, b = +$('receiver-c90').value - side / 2;
-  const origin = add(add(add(state.centre, scale(nadir, d)), scale(c0, a)), scale(c90, b));
-  return { origin, u: c0, v: c90, side };
+  const a = +$('receiver-u').value - side / 2, b = +$('receiver-v').value - side / 2;
+  const origin = add(add(add(state.centre, scale(r.n, d)), scale(r.u, a)), scale(r.v, b));
+  return { origin, u: r.u, v: r.v, side };
 }
 
 async function loadIlluminance() {
   const plane = receiverPlane();
-  for (const id of ['receiver-distance', 'receiver-side', 'receiver-c0', 'receiver-c90'])
-    $(`${id}-text`).textContent = `${(+$(id).value).toFixed(2)} m`;
+  for (const id of kReceiverSliders) $(`${id}-text`).textContent = `${(+$(id).value).toFixed(2)} m`;
   if (!plane) return;
   if (state.illuminanceInFlight) { state.illuminanceDirty = true; return; }
   state.illuminanceInFlight = true;
@@ -424,7 +429,7 @@ function drawIlluminance() {
   drawScaled($('illuminance'), flipped, m.maxLx > 0 ? 1 / m.maxLx : 1, 'false', false);
   $('illuminance-caption').textContent =
     `near-field illuminance (nfp illuminance): mean ${m.meanLx.toPrecision(4)} lx, peak ${m.maxLx.toPrecision(4)} lx ` +
-    `(white end of the colours), ${m.width}x${m.height} receivers, ${m.ms.toFixed(0)} ms; C0 right, C90 up`;
+    `(white end of the colours), ${m.width}x${m.height} receivers, ${m.ms.toFixed(0)} ms; u right, v up`;
   $('illuminance-args').textContent =
     `nfp illuminance ${state.files.filter((f) => f.ok).map((f) => f.path).join(' ')} ${m.args} -o map.csv`;
 }
@@ -439,6 +444,15 @@ function setupReceiver() {
       points.push(add(p.origin, add(scale(p.tangent, a * p.width_m), scale(p.bitangent, b * p.height_m))));
   }
   state.centre = scale(points.reduce((s, x) => add(s, x), [0, 0, 0]), 1 / points.length);
+  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+  const unit = (a) => scale(a, 1 / norm(a));
+  const summed = state.loaded.reduce((s, f) => add(s, f.patch.normal), [0, 0, 0]);
+  const n = norm(summed) > 1e-6 ? unit(summed) : state.loaded[0].patch.normal;  // opposed patches: the first's
+  let t = state.loaded[0].patch.tangent;
+  t = sub(t, scale(n, t[0] * n[0] + t[1] * n[1] + t[2] * n[2]));
+  if (norm(t) < 1e-6) t = state.loaded[0].patch.bitangent;
+  const u = unit(t);
+  state.receiver = { n, u, v: cross(u, n) };
   let size = 0;
   for (const x of points) for (const y of points) size = Math.max(size, norm(sub(x, y)));
   const set = (id, min, max, value) => {
@@ -447,8 +461,8 @@ function setupReceiver() {
   };
   set('receiver-distance', 0.25 * size, 20 * size, 3 * size);
   set('receiver-side', 0.5 * size, 40 * size, 6 * size);
-  set('receiver-c0', -10 * size, 10 * size, 0);
-  set('receiver-c90', -10 * size, 10 * size, 0);
+  set('receiver-u', -10 * size, 10 * size, 0);
+  set('receiver-v', -10 * size, 10 * size, 0);
 }
 
 // ------------------------------------------------------------------- input
@@ -524,8 +538,7 @@ function setupInput() {
   $('exposure').addEventListener('input', (e) => { state.exposureStops = +e.target.value; redraw(); updateArgs(); });
   $('mode').addEventListener('change', (e) => { state.mode = e.target.value; redraw(); });
   $('reset').addEventListener('click', resetCamera);
-  for (const id of ['receiver-distance', 'receiver-side', 'receiver-c0', 'receiver-c90'])
-    $(id).addEventListener('input', loadIlluminance);
+  for (const id of kReceiverSliders) $(id).addEventListener('input', loadIlluminance);
 }
 
 function updateArgs() {
