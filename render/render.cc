@@ -193,13 +193,24 @@ View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& came
 
   const Pose luminaire_from_camera = camera_from_luminaire.Inverse();
   const Eigen::Vector3d eye = luminaire_from_camera.translation;
-  // Without distortion, Unproject's Newton solve returns its starting point
-  // (the normalised pixel) unchanged: skip it, the ray is the same to the bit.
-  // It was a third of a pinhole view's time (perf, bench/render_bench).
+  // Without distortion, Unproject's Newton solve returns its starting point,
+  // the normalised pixel (a, b, 1): skip it, and rotate and normalise that
+  // once, from a per column and b per row. The undistortion was a third of
+  // a pinhole view's time and the two normalisations another (perf,
+  // bench/render_bench).
   const bool pinhole = std::all_of(camera.distortion.begin(), camera.distortion.end(), [](double d) { return d == 0.0; });
-  auto camera_ray = [&](const Eigen::Vector2d& pixel) -> Eigen::Vector3d {
-    if (!pinhole) return camera.Unproject(pixel);
-    return Eigen::Vector3d((pixel.x() - camera.cx) / camera.fx, (pixel.y() - camera.cy) / camera.fy, 1).normalized();
+  const Eigen::Matrix3d& rotation = luminaire_from_camera.rotation;
+  std::vector<double> column_a(static_cast<size_t>(width) * s);
+  for (int x = 0; x < width; ++x)
+    for (int i = 0; i < s; ++i) column_a[static_cast<size_t>(x) * s + i] = (x + (i + 0.5) / s - 0.5 - camera.cx) / camera.fx;
+  auto ray_at = [&](int x, int y, int i, int j) -> Eigen::Vector3d {
+    if (!pinhole) {
+      const Eigen::Vector2d pixel(x + (i + 0.5) / s - 0.5, y + (j + 0.5) / s - 0.5);
+      return (rotation * camera.Unproject(pixel)).normalized();
+    }
+    const double a = column_a[static_cast<size_t>(x) * s + i];
+    const double b = (y + (j + 0.5) / s - 0.5 - camera.cy) / camera.fy;
+    return (a * rotation.col(0) + b * rotation.col(1) + rotation.col(2)) * (1.0 / std::sqrt(a * a + b * b + 1.0));
   };
 
   std::atomic<int> next_row{0};
@@ -220,8 +231,7 @@ View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& came
         for (int x = 0; x < width; ++x) {
           for (int j = 0; j < s; ++j) {
             for (int i = 0; i < s; ++i) {
-              const Eigen::Vector2d pixel(x + (i + 0.5) / s - 0.5, y + (j + 0.5) / s - 0.5);
-              const Eigen::Vector3d ray = (luminaire_from_camera.rotation * camera_ray(pixel)).normalized();
+              const Eigen::Vector3d ray = ray_at(x, y, i, j);
               int best = -1;
               PatchHit best_hit;
               for (size_t f = 0; f < fields.size(); ++f) {
