@@ -93,12 +93,15 @@ photometry::IntensityTable FarField(std::span<const std::shared_ptr<const Loaded
   return photometry::FarFieldTable(Patches(fields), names, photometry::AngleGrid{}, photometry::PhotometricFrame{});
 }
 
-std::vector<double> Illuminance(std::span<const std::shared_ptr<const LoadedField>> fields,
-                                std::span<const std::string> names, const photometry::ReceiverPlane& plane,
-                                int threads) {
+std::shared_ptr<const photometry::NearFieldIlluminance> NearField(
+    std::span<const std::shared_ptr<const LoadedField>> fields, std::span<const std::string> names, int threads) {
   photometry::IlluminanceOptions options;
   options.threads = threads;
-  const photometry::NearFieldIlluminance near_field(Patches(fields), names, options);
+  return std::make_shared<const photometry::NearFieldIlluminance>(Patches(fields), names, options);
+}
+
+std::vector<double> Illuminance(const photometry::NearFieldIlluminance& near_field,
+                                const photometry::ReceiverPlane& plane) {
   return near_field.At(plane.Points(), plane.normal());
 }
 

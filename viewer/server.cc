@@ -68,6 +68,9 @@ struct ViewerServer::State {
   httplib::Server http;
   int port = 0;
   std::mutex render_mutex;  // one render at a time: each already uses every core
+  // The illuminance of the files last asked for (under render_mutex).
+  std::vector<std::shared_ptr<const LoadedField>> near_field_fields;
+  std::shared_ptr<const photometry::NearFieldIlluminance> near_field;
   std::atomic<bool> serving{false};
   std::atomic<bool> stop_requested{false};
 
@@ -233,7 +236,12 @@ struct ViewerServer::State {
     const auto fields = LoadedWithNames(names);
     std::lock_guard lock(render_mutex);  // it uses every core too
     const auto start = std::chrono::steady_clock::now();
-    const std::vector<double> lux = Illuminance(fields, names, request.plane, options.threads);
+    // The angular images once per set of files read (a file read again is a new set).
+    if (near_field_fields != fields) {
+      near_field = NearField(fields, names, options.threads);
+      near_field_fields = fields;
+    }
+    const std::vector<double> lux = Illuminance(*near_field, request.plane);
     double peak = 0.0, mean = 0.0;
     for (double e : lux) {
       peak = std::max(peak, e);

@@ -49,12 +49,15 @@ codec::Image SpatialSlice(const LoadedField& field, const SliceRequest& request)
 photometry::IntensityTable FarField(std::span<const std::shared_ptr<const LoadedField>> fields,
                                     std::span<const std::string> names);
 
-// The near-field illuminance on `plane` (photometry::NearFieldIlluminance of
-// every field, as `nfp illuminance` computes it), lx per receiver, row-major
-// with j (along v) outer. Throws as FarField.
-std::vector<double> Illuminance(std::span<const std::shared_ptr<const LoadedField>> fields,
-                                std::span<const std::string> names, const photometry::ReceiverPlane& plane,
-                                int threads);
+// The near-field illuminance of every field together, as `nfp illuminance`
+// computes it (its angular images are made here, once per set of files).
+// Throws as FarField.
+std::shared_ptr<const photometry::NearFieldIlluminance> NearField(
+    std::span<const std::shared_ptr<const LoadedField>> fields, std::span<const std::string> names, int threads);
+
+// lx per receiver of `plane`, row-major with j (along v) outer.
+std::vector<double> Illuminance(const photometry::NearFieldIlluminance& near_field,
+                                const photometry::ReceiverPlane& plane);
 
 std::string ViewBytes(const render::View& view);
 std::string ImageBytes(const codec::Image& image);
