@@ -6,6 +6,8 @@
 #include <limits>
 #include <vector>
 
+#include <opencv2/imgproc.hpp>
+
 #include "nfp/core/error.h"
 
 namespace nfp::viewer {
@@ -110,6 +112,49 @@ std::string ViewBytes(const render::View& view) {
   out.reserve(view.radiance.data.size() * sizeof(float) + view.coverage.size());
   AppendFloats(out, view.radiance.data);
   for (float c : view.coverage) out.push_back(static_cast<char>(std::lround(255.0f * std::clamp(c, 0.0f, 1.0f))));
+  return out;
+}
+
+const std::array<std::array<uint8_t, 3>, 256>& InfernoTable() {
+  static const std::array<std::array<uint8_t, 3>, 256> table = [] {
+    cv::Mat ramp(1, 256, CV_8UC1);
+    for (int i = 0; i < 256; ++i) ramp.at<uint8_t>(0, i) = static_cast<uint8_t>(i);
+    cv::Mat bgr;
+    cv::applyColorMap(ramp, bgr, cv::COLORMAP_INFERNO);
+    std::array<std::array<uint8_t, 3>, 256> out{};
+    for (int i = 0; i < 256; ++i) {
+      const cv::Vec3b c = bgr.at<cv::Vec3b>(0, i);
+      out[i] = {c[2], c[1], c[0]};
+    }
+    return out;
+  }();
+  return table;
+}
+
+int CodeBytesPerPixel(const render::View& view, FrameRequest::Codes codes) {
+  return codes == FrameRequest::Codes::kSrgb && view.channels() < 3 ? 1 : 3;
+}
+
+std::string CodeBytes(const render::View& view, FrameRequest::Codes codes, double exposure) {
+  NFP_CHECK(codes != FrameRequest::Codes::kFloat);
+  const size_t pixels = static_cast<size_t>(view.width()) * view.height();
+  std::string out;
+  if (codes == FrameRequest::Codes::kSrgb) {
+    const render::Rgb8Image rgb = render::ToneMap(view, exposure);
+    if (CodeBytesPerPixel(view, codes) == 3) return std::string(rgb.rgb.begin(), rgb.rgb.end());
+    out.resize(pixels);
+    for (size_t p = 0; p < pixels; ++p) out[p] = static_cast<char>(rgb.rgb[3 * p]);  // grey: R = G = B
+    return out;
+  }
+  const auto& table = InfernoTable();
+  const int channels = view.channels();
+  out.assign(3 * pixels, '\0');
+  for (size_t p = 0; p < pixels; ++p) {
+    if (!(view.coverage[p] > 0.0f)) continue;
+    const double y = render::DisplayLuminance(&view.radiance.data[p * channels], channels) * exposure;
+    const auto& c = table[static_cast<size_t>(std::lround(255.0 * std::clamp(y, 0.0, 1.0)))];
+    for (int k = 0; k < 3; ++k) out[3 * p + k] = static_cast<char>(c[k]);
+  }
   return out;
 }
 

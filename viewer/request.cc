@@ -101,7 +101,7 @@ std::string Vector(const Eigen::Vector3d& v) { return Shortest(v.x()) + "," + Sh
 }  // namespace
 
 FrameRequest ParseFrameRequest(const Params& params) {
-  CheckKeys(params, With(kCameraKeys, {"level", "interp", "auto_exposure"}));
+  CheckKeys(params, With(kCameraKeys, {"level", "interp", "codes", "exposure"}));
   FrameRequest request;
   request.camera = ParseCamera(params);
   request.level = Level(params);
@@ -110,9 +110,19 @@ FrameRequest ParseFrameRequest(const Params& params) {
     else if (*interp == "quadrilinear") request.interpolation = codec::Interpolation::kQuadrilinear;
     else Bad("interp", *interp, "must be nearest or quadrilinear");
   }
-  if (const std::string* a = Find(params, "auto_exposure")) {
-    if (*a != "0" && *a != "1") Bad("auto_exposure", *a, "must be 0 or 1");
-    request.auto_exposure = *a == "1";
+  if (const std::string* codes = Find(params, "codes")) {
+    if (*codes == "srgb") request.codes = FrameRequest::Codes::kSrgb;
+    else if (*codes == "false") request.codes = FrameRequest::Codes::kFalseColour;
+    else Bad("codes", *codes, "must be srgb or false");
+  }
+  if (const std::string* e = Find(params, "exposure")) {
+    request.auto_exposure = *e == "auto";
+    if (!request.auto_exposure) {
+      request.exposure = Number(*e, "exposure");
+      if (!(request.exposure > 0.0)) Bad("exposure", *e, "must be auto or a positive number");
+    }
+  } else if (request.codes != FrameRequest::Codes::kFloat) {
+    Bad("exposure", "", "is required with codes (auto or a positive number)");
   }
   return request;
 }

@@ -34,11 +34,24 @@ TEST(Request, AFrameReadsAsNfpRenderWouldTakeIt) {
   EXPECT_EQ(r.interpolation, codec::Interpolation::kNearest);
   EXPECT_EQ(ParseFrameRequest(FrameParams()).level, -1) << "full by default";
   EXPECT_FALSE(r.auto_exposure) << "not asked for";
-  Params with_exposure = FrameParams();
-  with_exposure.insert({"auto_exposure", "1"});
-  EXPECT_TRUE(ParseFrameRequest(with_exposure).auto_exposure);
-  with_exposure.find("auto_exposure")->second = "yes";
-  EXPECT_EQ(FrameErrorField(with_exposure), "auto_exposure");
+  EXPECT_EQ(r.codes, FrameRequest::Codes::kFloat);
+  Params codes = FrameParams();
+  codes.insert({"codes", "false"});
+  codes.insert({"exposure", "auto"});
+  EXPECT_TRUE(ParseFrameRequest(codes).auto_exposure);
+  EXPECT_EQ(ParseFrameRequest(codes).codes, FrameRequest::Codes::kFalseColour);
+  codes.find("exposure")->second = "0.25";
+  EXPECT_EQ(ParseFrameRequest(codes).exposure, 0.25);
+  EXPECT_FALSE(ParseFrameRequest(codes).auto_exposure);
+  for (const char* bad : {"0", "-1", "yes"}) {
+    codes.find("exposure")->second = bad;
+    EXPECT_EQ(FrameErrorField(codes), "exposure") << bad;
+  }
+  codes.erase("exposure");
+  EXPECT_EQ(FrameErrorField(codes), "exposure") << "codes need an exposure";
+  codes.insert({"exposure", "1"});
+  codes.find("codes")->second = "png";
+  EXPECT_EQ(FrameErrorField(codes), "codes");
 }
 
 TEST(Request, CameraArgsReadBackToTheSameDoubles) {

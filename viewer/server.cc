@@ -9,7 +9,6 @@
 #include <mutex>
 #include <thread>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "nfp/core/error.h"
 #include "nfp/viewer/assets.h"
@@ -40,17 +39,9 @@ void SendError(httplib::Response& res, int status, const std::string& message) {
   res.set_content(json{{"error", message}}.dump(), "application/json");
 }
 
-// OpenCV's COLORMAP_INFERNO as 256 RGB triples, the table `nfp render` uses.
 json ColourMapJson() {
-  cv::Mat ramp(1, 256, CV_8UC1);
-  for (int i = 0; i < 256; ++i) ramp.at<uint8_t>(0, i) = static_cast<uint8_t>(i);
-  cv::Mat bgr;
-  cv::applyColorMap(ramp, bgr, cv::COLORMAP_INFERNO);
   json table = json::array();
-  for (int i = 0; i < 256; ++i) {
-    const cv::Vec3b c = bgr.at<cv::Vec3b>(0, i);
-    table.push_back(json::array({c[2], c[1], c[0]}));
-  }
+  for (const auto& c : InfernoTable()) table.push_back(json::array({c[0], c[1], c[2]}));
   return table;
 }
 
@@ -148,9 +139,21 @@ struct ViewerServer::State {
     res.set_header("X-Nfp-Level", std::to_string(request.level < 0 ? max_level : request.level));
     res.set_header("X-Nfp-Max-Level", std::to_string(max_level));
     res.set_header("X-Nfp-Render-Ms", std::to_string(render_ms));
-    if (request.auto_exposure) res.set_header("X-Nfp-Auto-Exposure", std::to_string(render::AutoExposure(view)));
+    double exposure = request.exposure;
+    if (request.auto_exposure) {
+      exposure = render::AutoExposure(view);
+      // Every digit, so that the page's `nfp render --exposure` is this one.
+      char text[40];
+      std::snprintf(text, sizeof text, "%.17g", exposure);
+      res.set_header("X-Nfp-Auto-Exposure", text);
+    }
     res.set_header("X-Nfp-Render-Args", CameraArgs(request.camera));
-    res.set_content(ViewBytes(view), "application/octet-stream");
+    if (request.codes == FrameRequest::Codes::kFloat) {
+      res.set_content(ViewBytes(view), "application/octet-stream");
+      return;
+    }
+    res.set_header("X-Nfp-Bytes-Per-Pixel", std::to_string(CodeBytesPerPixel(view, request.codes)));
+    res.set_content(CodeBytes(view, request.codes, exposure), "application/octet-stream");
   }
 
   void Pick(const httplib::Request& req, httplib::Response& res) {

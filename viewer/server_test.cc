@@ -104,6 +104,41 @@ TEST_F(Server, FramesAreRenderViewsAtEachLevel) {
   }
 }
 
+// Frames as codes are render::ToneMap's (what `nfp render` writes to its
+// PNG) at the automatic exposure the header gives, or false colour: black
+// where no patch was seen.
+TEST_F(Server, FramesAsCodesAreToneMapped) {
+  httplib::Client client = Start({dir_ / "lamp.wlf"});
+  CameraRequest camera;
+  camera.from_m = BaffledLampPatch().PointAt(0.5, 0.5) + Eigen::Vector3d(0.2, -0.1, -1.0);
+  camera.at_m = BaffledLampPatch().PointAt(0.5, 0.5);
+  camera.up = BaffledLampPatch().bitangent();
+  camera.width_px = 64;
+  camera.height_px = 48;
+  const render::LookAtCamera look = MakeCamera(camera);
+  const render::View view = render::RenderLightFieldView(field_, look.intrinsics, look.camera_from_luminaire);
+  const auto srgb = client.Get("/api/frame?" + Query(camera) + "&codes=srgb&exposure=auto");
+  ASSERT_TRUE(srgb);
+  ASSERT_EQ(srgb->status, 200) << srgb->body;
+  const double exposure = std::stod(srgb->get_header_value("X-Nfp-Auto-Exposure"));
+  EXPECT_EQ(exposure, render::AutoExposure(view)) << "every digit";
+  EXPECT_EQ(srgb->get_header_value("X-Nfp-Bytes-Per-Pixel"), "3");
+  const render::Rgb8Image expected = render::ToneMap(view, exposure);
+  EXPECT_EQ(srgb->body, std::string(expected.rgb.begin(), expected.rgb.end()));
+  const auto false_colour = client.Get("/api/frame?" + Query(camera) + "&codes=false&exposure=0.01");
+  ASSERT_TRUE(false_colour);
+  ASSERT_EQ(false_colour->body.size(), 3 * view.coverage.size());
+  int background = 0;
+  for (size_t p = 0; p < view.coverage.size(); ++p) {
+    if (view.coverage[p] > 0.0f) continue;
+    ++background;
+    EXPECT_EQ(false_colour->body.substr(3 * p, 3), std::string(3, '\0')) << p;
+  }
+  EXPECT_GT(background, 100) << "the view shows background";
+  EXPECT_NE(false_colour->body, std::string(false_colour->body.size(), '\0'));
+  EXPECT_EQ(client.Get("/api/frame?" + Query(camera) + "&codes=srgb")->status, 400) << "no exposure";
+}
+
 // Without room for decodes (--max-decode-mb 0) frames walk the tree: the
 // same pixels as RenderView walking it, and the decoded frames' within float
 // rounding.

@@ -49,7 +49,7 @@ try {
   await waitIdle(page);
   const maxLevel = await page.evaluate(() => window.nfpViewer.maxLevel);
   log(`nfp view benchmark: ${process.argv[2] ? path.relative(repo, wlf) : 'the browser tests\' 16^4 RGB field'}, ${frames} frames per level along an orbit, ${os.cpus().length} cores, load ${os.loadavg()[0].toFixed(2)}`);
-  log('level  size     browser fps  frame ms (median)  server render ms (median)  nfp render ms (median, same frames)');
+  log('level  size     browser fps  frame ms  fetch ms  draw ms  server render ms  nfp render ms (same frames)');
   for (let level = 0; level <= maxLevel; ++level) {
     const result = await page.evaluate(([l, n]) => window.nfpViewer.benchmark(l, n, 0.02), [level, frames]);
     const total = result.reduce((a, r) => a + r.totalMs, 0);
@@ -63,11 +63,12 @@ try {
         if (out.status !== 0 || !m) throw new Error(out.output);
         times.push(1000 * Number(m[1]));
       }
-      cli = `${median(times).toFixed(1)} (${times.length} frames)`;
+      cli = `${median(times).toFixed(1).padStart(13)} (${times.length})`;
     }
     const side = result[0].side;
+    const m = (key, width) => median(result.map((r) => r[key])).toFixed(1).padStart(width);
     log(`${String(level).padEnd(6)} ${`${side}x${side}`.padEnd(8)} ${(1000 * result.length / total).toFixed(1).padStart(11)}  ` +
-      `${median(result.map((r) => r.totalMs)).toFixed(1).padStart(17)}  ${median(result.map((r) => r.renderMs)).toFixed(1).padStart(25)}  ${cli}`);
+      `${m('totalMs', 8)}  ${m('fetchMs', 8)}  ${m('drawMs', 7)}  ${m('renderMs', 16)}  ${cli}`);
   }
   if (errors.length) log(`console errors: ${errors.join('; ')}`);
   renderBench(log);

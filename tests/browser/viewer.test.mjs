@@ -11,9 +11,9 @@ import {
   stopViewer, tempDir, waitIdle,
 } from './support.mjs';
 
-// The page tone-maps the server's float frame in JavaScript with render.cc's
-// formula; Math.pow and std::pow may differ in the last bit, which moves a
-// value across a rounding boundary of the 8-bit code: at most 1 code, rarely.
+// The server tone-maps the page's frames with render::ToneMap, as nfp render
+// does for its PNG: the codes are the same. The tolerance is for the canvas:
+// a browser may colour-manage or dither what it draws (this one does not).
 const kMaxCodeDifference = 1;
 const kMaxDifferingFraction = 1e-3;
 // An orbit of 0.3 rad changes most of the patch's pixels; a tenth of the
@@ -221,17 +221,33 @@ describe('nfp view', () => {
     });
   });
 
-  test('the frame tone mapping without pow gives the formula\'s codes', async () => {
+  test('the exposure and display controls: new frames, still nfp render\'s', async () => {
     await withPage(server.url, async (page, errors) => {
-    const differ = await page.evaluate(() => {
-      // Values spread over every code (uniform in the encoded value), each
-      // code's start and its float neighbours, and the ends.
-      const xs = [0, 1, -1, 2, NaN, 1e-12, 0.0031308];
-      for (let i = 0; i < 200000; ++i) { const e = Math.random(); xs.push(e <= 0.04045 ? e / 12.92 : Math.pow((e + 0.055) / 1.055, 2.4)); }
-      for (let c = 1; c < 256; ++c) for (const f of [1 - 1e-15, 1, 1 + 1e-15]) xs.push(kSrgbStart[c] * f);
-      return xs.filter((x) => srgb8Fast(x) !== (Number.isNaN(x) ? 0 : srgb8(x))).map(String);
-    });
-    assert.deepEqual(differ, []);
+    await waitIdle(page);
+    const frames = await page.evaluate(() => window.nfpViewer.frames);
+    await page.locator('#exposure').fill('1.5');  // stops
+    await page.waitForFunction((n) => window.nfpViewer.frames > n, frames);
+    await waitIdle(page);
+    assert.match(await page.locator('#exposure-text').textContent(), /\+1\.5 stops/);
+    const args = (await page.locator('#render-args').textContent()).trim().split(/\s+/);
+    const exposure = Number(args[args.indexOf('--exposure') + 1]);
+    const base = await page.evaluate(() => window.nfpViewer.baseExposure);
+    assert.ok(Math.abs(exposure / base - 2 ** 1.5) < 1e-12, `--exposure ${exposure} is 1.5 stops over ${base}`);
+    const out = path.join(dir, 'bright.png');
+    args[args.indexOf('-o') + 1] = out;
+    const r = nfp(args.slice(1));
+    assert.equal(r.status, 0, r.output);
+    const match = comparePictures(await viewShot(page), readPng(fs.readFileSync(out)));
+    assert.equal(match.max, 0, 'the server tone-maps with render::ToneMap: the same codes');
+    // False colour: the patch in inferno's colours (not grey), the background black.
+    await page.locator('#mode').selectOption('false');
+    await page.waitForFunction(() => window.nfpViewer.frame && window.nfpViewer.frame.bytesPerPixel === 3);
+    await waitIdle(page);
+    const shot = await viewShot(page);
+    let coloured = 0;
+    for (let i = 0; i < shot.rgb.length; i += 3) coloured += Math.max(shot.rgb[i], shot.rgb[i + 1], shot.rgb[i + 2]) - Math.min(shot.rgb[i], shot.rgb[i + 1], shot.rgb[i + 2]) > 30;
+    assert.ok(coloured > 1000, `${coloured} coloured pixels in false colour`);
+    assert.deepEqual([...shot.rgb.slice(0, 3)], [0, 0, 0], 'the corner shows no patch: black');
     assert.deepEqual(errors, []);
     });
   });

@@ -42,8 +42,8 @@ async function getJson(url) {
   return body;
 }
 
-// A float image from the server: {width, height, channels, data, coverage?, headers}.
-async function getImage(url, withCoverage) {
+// A float image from the server (a slice, a receiver map): {width, height, channels, data, headers}.
+async function getImage(url) {
   const res = await fetch(url);
   if (!res.ok) {
     const body = await res.json().catch(() => ({}));
@@ -54,9 +54,7 @@ async function getImage(url, withCoverage) {
   const channels = +res.headers.get('X-Nfp-Channels');
   const bytes = await res.arrayBuffer();
   const count = width * height * channels;
-  const image = { width, height, channels, headers: res.headers, data: new Float32Array(bytes, 0, count) };
-  if (withCoverage) image.coverage = new Uint8Array(bytes, 4 * count, width * height);
-  return image;
+  return { width, height, channels, headers: res.headers, data: new Float32Array(bytes, 0, count) };
 }
 
 // ------------------------------------------------------------------ camera
@@ -91,73 +89,54 @@ function srgb8(linear) {  // render.cc's Srgb8
   return Math.round(e * 255);
 }
 
-// srgb8 without a pow per value, for whole frames: kSrgbStart[code] is the
-// smallest linear value srgb8 maps to code (found from srgb8 itself by
-// bisection, exactly), and kSrgbBucket[b] the code of b / kSrgbBuckets, where the walk
-// up the starts begins (at most a step or two: a bucket is narrower than a
-// code everywhere but below 0.0003, where it spans a few).
-const kSrgbBuckets = 4096;
-const kSrgbStart = new Float64Array(257);
-const kSrgbBucket = new Uint8Array(kSrgbBuckets + 1);
-(() => {
-  kSrgbStart[0] = -Infinity;
-  kSrgbStart[256] = Infinity;
-  // Positive doubles order as their bit patterns: bisect those, to adjacent doubles.
-  const f64 = new Float64Array(1), u64 = new BigUint64Array(f64.buffer);
-  const bits = (x) => { f64[0] = x; return u64[0]; };
-  const value = (b) => { u64[0] = b; return f64[0]; };
-  for (let code = 1; code < 256; ++code) {
-    let lo = bits(0), hi = bits(1);  // srgb8(value(lo)) < code <= srgb8(value(hi))
-    while (hi - lo > 1n) { const mid = (lo + hi) >> 1n; if (srgb8(value(mid)) >= code) hi = mid; else lo = mid; }
-    kSrgbStart[code] = value(hi);
-  }
-  for (let b = 0; b <= kSrgbBuckets; ++b) kSrgbBucket[b] = srgb8(b / kSrgbBuckets);
-})();
-function srgb8Fast(linear) {
-  if (!(linear > 0)) return 0;
-  if (linear >= 1) return 255;
-  let code = kSrgbBucket[Math.floor(linear * kSrgbBuckets)];
-  while (linear >= kSrgbStart[code + 1]) ++code;
-  return code;
-}
-
 function luminance(data, i, channels) {
   return channels >= 3 ? kLuminance[0] * data[i] + kLuminance[1] * data[i + 1] + kLuminance[2] * data[i + 2] : data[i];
 }
 
-// Float image -> RGBA pixels: sRGB through the exposure (render::ToneMap), or
-// luminance in false colour (OpenCV's inferno, 0 to 1 / exposure).
-function toPixels(image, exposureValue, mode) {
-  const { width, height, channels, data, coverage } = image;
+// Float image (slices, receiver maps) -> RGBA pixels: luminance in false
+// colour (OpenCV's inferno, 0 to 1 / exposure).
+function toPixels(image, exposureValue) {
+  const { width, height, channels, data } = image;
   const out = new ImageData(width, height);
   const px = out.data;
   for (let p = 0; p < width * height; ++p) {
-    const i = p * channels;
-    if (mode === 'false') {
-      const covered = !coverage || coverage[p] > 0;
-      const y = luminance(data, i, channels) * exposureValue;
-      const c = covered ? state.colourMap[Math.round(255 * Math.min(Math.max(y, 0), 1))] : [0, 0, 0];
-      px[4 * p] = c[0]; px[4 * p + 1] = c[1]; px[4 * p + 2] = c[2];
-    } else if (channels >= 3) {
-      for (let c = 0; c < 3; ++c) px[4 * p + c] = srgb8Fast(exposureValue * data[i + c]);
+    const y = luminance(data, p * channels, channels) * exposureValue;
+    const c = state.colourMap[Math.round(255 * Math.min(Math.max(y, 0), 1))];
+    px[4 * p] = c[0]; px[4 * p + 1] = c[1]; px[4 * p + 2] = c[2]; px[4 * p + 3] = 255;
+  }
+  return out;
+}
+
+// A view frame's 8-bit codes (the server tone-maps it: render::ToneMap, or
+// false colour) -> RGBA pixels; one byte a pixel is grey.
+function codesToPixels(frame) {
+  const { width, height, codes, bytesPerPixel } = frame;
+  const out = new ImageData(width, height);
+  const px = out.data;
+  for (let p = 0; p < width * height; ++p) {
+    if (bytesPerPixel === 1) {
+      px[4 * p] = px[4 * p + 1] = px[4 * p + 2] = codes[p];
     } else {
-      px[4 * p] = px[4 * p + 1] = px[4 * p + 2] = srgb8Fast(exposureValue * data[i]);
+      px[4 * p] = codes[3 * p]; px[4 * p + 1] = codes[3 * p + 1]; px[4 * p + 2] = codes[3 * p + 2];
     }
     px[4 * p + 3] = 255;
   }
   return out;
 }
 
-function drawScaled(canvas, image, exposureValue, mode, smooth) {
+function drawScaled(canvas, image, exposureValue, smooth) {
+  blit(canvas, toPixels(image, exposureValue), smooth);
+}
+
+function blit(canvas, pixels, smooth) {
   const ctx = canvas.getContext('2d');
-  const pixels = toPixels(image, exposureValue, mode);
-  if (image.width === canvas.width && image.height === canvas.height) {
+  if (pixels.width === canvas.width && pixels.height === canvas.height) {
     ctx.putImageData(pixels, 0, 0);  // 1:1, exactly the tone-mapped values
     return;
   }
   const small = document.createElement('canvas');
-  small.width = image.width;
-  small.height = image.height;
+  small.width = pixels.width;
+  small.height = pixels.height;
   small.getContext('2d').putImageData(pixels, 0, 0);
   ctx.imageSmoothingEnabled = smooth;
   ctx.drawImage(small, 0, 0, canvas.width, canvas.height);
@@ -180,10 +159,30 @@ function drawScaleBar() {
 
 function redraw() {
   if (!state.frame) return;
-  drawScaled($('view'), state.frame, exposure(), state.mode, true);
+  blit($('view'), codesToPixels(state.frame), true);
   drawScaleBar();
-  if (state.angular) drawScaled($('angular'), state.angular, state.angular.exposure, 'false', false);
-  if (state.spatial) drawScaled($('spatial'), state.spatial, state.spatial.exposure, 'false', false);
+  if (state.angular) drawScaled($('angular'), state.angular, state.angular.exposure, false);
+  if (state.spatial) drawScaled($('spatial'), state.spatial, state.spatial.exposure, false);
+}
+
+// A view frame as codes: {width, height, channels, codes, bytesPerPixel, headers}.
+async function getFrame(url) {
+  const res = await fetch(url);
+  if (!res.ok) {
+    const body = await res.json().catch(() => ({}));
+    throw new Error(body.error || res.statusText);
+  }
+  const frame = { width: +res.headers.get('X-Nfp-Width'), height: +res.headers.get('X-Nfp-Height'),
+                  channels: +res.headers.get('X-Nfp-Channels'), bytesPerPixel: +res.headers.get('X-Nfp-Bytes-Per-Pixel'),
+                  headers: res.headers };
+  frame.codes = new Uint8Array(await res.arrayBuffer());
+  return frame;
+}
+
+// The frame query's tone mapping: the display mode and the exposure, or the
+// frame's automatic one while the page has none yet.
+function codesQuery(auto) {
+  return `&codes=${state.mode === 'false' ? 'false' : 'srgb'}&exposure=${auto ? 'auto' : num(exposure())}`;
 }
 
 // ----------------------------------------------------------------- frames
@@ -228,8 +227,7 @@ async function pump() {
   const start = performance.now();
   try {
     const needExposure = state.baseExposure === null || state.exposureProvisional;
-    const frame = await getImage(`/api/frame?${cameraQuery(state.camera, side)}&level=${level}` +
-      `${needExposure ? '&auto_exposure=1' : ''}`, true);
+    const frame = await getFrame(`/api/frame?${cameraQuery(state.camera, side)}&level=${level}${codesQuery(needExposure)}`);
     frame.level = +frame.headers.get('X-Nfp-Level');
     frame.renderMs = +frame.headers.get('X-Nfp-Render-Ms');
     frame.args = frame.headers.get('X-Nfp-Render-Args');
@@ -237,6 +235,7 @@ async function pump() {
     if (needExposure) {
       state.baseExposure = +frame.headers.get('X-Nfp-Auto-Exposure') || 1;
       state.exposureProvisional = frame.level < state.maxLevel;
+      if (state.exposureStops !== 0) state.dirty = true;  // drawn at the automatic exposure alone
     }
     state.frame = frame;
     redraw();
@@ -260,7 +259,8 @@ async function pump() {
 
 // Frames one after another along an orbit, as while dragging but at a fixed
 // level, through the same fetch and draw: for scripts/viewer_bench.sh.
-// Returns per frame {totalMs, renderMs, args}.
+// Returns per frame {totalMs, fetchMs (request to bytes), drawMs (tone
+// mapping and canvas), renderMs (the server's), args}.
 state.benchmark = async (level, frames, yawStep) => {
   const side = sideForLevel(level);
   const camera = { ...state.camera };
@@ -268,18 +268,20 @@ state.benchmark = async (level, frames, yawStep) => {
   for (let i = 0; i < frames; ++i) {
     camera.yaw = state.camera.yaw + i * yawStep;
     const start = performance.now();
-    const frame = await getImage(`/api/frame?${cameraQuery(camera, side)}&level=${level}`, true);
-    drawScaled($('view'), frame, exposure(), state.mode, true);
+    const frame = await getFrame(`/api/frame?${cameraQuery(camera, side)}&level=${level}${codesQuery(false)}`);
+    const fetched = performance.now();
+    blit($('view'), codesToPixels(frame), true);
+    const drawn = performance.now();
     await new Promise((resolve) => requestAnimationFrame(resolve));  // until it is on screen
-    out.push({ totalMs: performance.now() - start, renderMs: +frame.headers.get('X-Nfp-Render-Ms'),
-               args: frame.headers.get('X-Nfp-Render-Args'), side });
+    out.push({ totalMs: performance.now() - start, fetchMs: fetched - start, drawMs: drawn - fetched,
+               renderMs: +frame.headers.get('X-Nfp-Render-Ms'), args: frame.headers.get('X-Nfp-Render-Args'), side });
   }
   return out;
 };
 
 // ------------------------------------------------------------------ slices
 async function showAngular(pick) {
-  const image = await getImage(`/api/angular?file=${pick.file}&u=${num(pick.u)}&v=${num(pick.v)}`, false);
+  const image = await getImage(`/api/angular?file=${pick.file}&u=${num(pick.u)}&v=${num(pick.v)}`);
   image.exposure = 1 / Math.max(1e-30, maxLuminance(image));
   image.file = pick.file;
   state.angular = image;
@@ -291,7 +293,7 @@ async function showAngular(pick) {
 }
 
 async function showSpatial(file, kappa, lambda) {
-  const image = await getImage(`/api/spatial?file=${file}&kappa=${num(kappa)}&lambda=${num(lambda)}`, false);
+  const image = await getImage(`/api/spatial?file=${file}&kappa=${num(kappa)}&lambda=${num(lambda)}`);
   image.exposure = 1 / Math.max(1e-30, maxLuminance(image));
   state.spatial = image;
   $('spatial-caption').textContent =
@@ -402,7 +404,7 @@ async function loadIlluminance() {
   try {
     const q = `origin=${vec(plane.origin)}&u=${vec(plane.u)}&v=${vec(plane.v)}&size=${num(plane.side)}x${num(plane.side)}` +
       `&resolution=${kReceiverSide}x${kReceiverSide}`;
-    const map = await getImage(`/api/illuminance?${q}`, false);
+    const map = await getImage(`/api/illuminance?${q}`);
     map.maxLx = +map.headers.get('X-Nfp-Max-Lx');
     map.meanLx = +map.headers.get('X-Nfp-Mean-Lx');
     map.args = map.headers.get('X-Nfp-Illuminance-Args');
@@ -426,7 +428,7 @@ function drawIlluminance() {
   const flipped = { width: m.width, height: m.height, channels: 1, data: new Float32Array(m.width * m.height) };
   for (let j = 0; j < m.height; ++j)
     flipped.data.set(m.data.subarray(j * m.width, (j + 1) * m.width), (m.height - 1 - j) * m.width);
-  drawScaled($('illuminance'), flipped, m.maxLx > 0 ? 1 / m.maxLx : 1, 'false', false);
+  drawScaled($('illuminance'), flipped, m.maxLx > 0 ? 1 / m.maxLx : 1, false);
   $('illuminance-caption').textContent =
     `near-field illuminance (nfp illuminance): mean ${m.meanLx.toPrecision(4)} lx, peak ${m.maxLx.toPrecision(4)} lx ` +
     `(white end of the colours), ${m.width}x${m.height} receivers, ${m.ms.toFixed(0)} ms; u right, v up`;
@@ -535,16 +537,14 @@ function setupInput() {
     const lambda = Math.min(1, Math.max(0, (y + 0.5) / $('angular').height));
     showSpatial(state.angular.file, kappa, lambda).catch((err) => showMessage(`spatial image: ${err.message}`));
   });
-  $('exposure').addEventListener('input', (e) => { state.exposureStops = +e.target.value; redraw(); updateArgs(); });
-  $('mode').addEventListener('change', (e) => { state.mode = e.target.value; redraw(); });
+  // The server tone-maps: a new exposure or display is a new frame (the camera is still: the full level).
+  const retone = () => { state.dirty = true; drawScaleBar(); pump(); };
+  $('exposure').addEventListener('input', (e) => { state.exposureStops = +e.target.value; retone(); });
+  $('mode').addEventListener('change', (e) => { state.mode = e.target.value; retone(); });
   $('reset').addEventListener('click', resetCamera);
   for (const id of kReceiverSliders) $(id).addEventListener('input', loadIlluminance);
 }
 
-function updateArgs() {
-  const text = $('render-args').textContent;
-  if (text) $('render-args').textContent = text.replace(/--exposure \S+$/, `--exposure ${num(exposure())}`);
-}
 
 // ------------------------------------------------------------------- files
 async function loadFiles() {

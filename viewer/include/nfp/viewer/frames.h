@@ -7,6 +7,8 @@
 // coverage (round(255 * coverage)). Sizes and timings travel in headers.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
@@ -60,6 +62,18 @@ std::vector<double> Illuminance(const photometry::NearFieldIlluminance& near_fie
                                 const photometry::ReceiverPlane& plane);
 
 std::string ViewBytes(const render::View& view);
+
+// OpenCV's COLORMAP_INFERNO as 256 RGB triples, the table `nfp render` uses.
+const std::array<std::array<uint8_t, 3>, 256>& InfernoTable();
+
+// A view as the 8-bit codes the page shows, at `exposure` (> 0): kSrgb is
+// render::ToneMap (one byte a pixel for 1 or 2 channels, which it shows grey;
+// RGB for 3 or 4), kFalseColour the inferno colour of
+// round(255 * clamp(DisplayLuminance * exposure, 0, 1)), black where the view
+// saw no patch (3 bytes a pixel). Rows top to bottom.
+std::string CodeBytes(const render::View& view, FrameRequest::Codes codes, double exposure);
+// Bytes a pixel of CodeBytes.
+int CodeBytesPerPixel(const render::View& view, FrameRequest::Codes codes);
 std::string ImageBytes(const codec::Image& image);
 
 }  // namespace nfp::viewer

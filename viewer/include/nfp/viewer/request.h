@@ -36,9 +36,15 @@ struct FrameRequest {
   CameraRequest camera;
   int level = -1;
   codec::Interpolation interpolation = codec::Interpolation::kQuadrilinear;
-  // auto_exposure=1: the frame's render::AutoExposure in a header (a few ms
-  // of a 512 x 512 frame: only the frames that set the page's exposure ask).
+  // codes=srgb: the frame as the 8-bit codes of render::ToneMap (what `nfp
+  // render` writes to a PNG), codes=false: its luminance in false colour;
+  // both at `exposure` (a frame a fifth the bytes of float radiance, which is
+  // the default). exposure=auto: render::AutoExposure of this frame (a few ms
+  // of a 512 x 512 one, so only frames that ask pay), sent in a header.
+  enum class Codes { kFloat, kSrgb, kFalseColour };
+  Codes codes = Codes::kFloat;
   bool auto_exposure = false;
+  double exposure = 0.0;  // > 0 unless auto_exposure; needed with codes
 };
 
 // GET /api/pick: which patch, and where on it, pixel (x, y) of a view shows
