@@ -49,10 +49,13 @@ try {
   await waitIdle(page);
   const maxLevel = await page.evaluate(() => window.nfpViewer.maxLevel);
   log(`nfp view benchmark: ${process.argv[2] ? path.relative(repo, wlf) : 'the browser tests\' 16^4 RGB field'}, ${frames} frames per level along an orbit, ${os.cpus().length} cores, load ${os.loadavg()[0].toFixed(2)}`);
-  log('level  size     browser fps  frame ms  fetch ms  draw ms  server render ms  nfp render ms (same frames)');
+  log('level  size     fps (page: 2 in flight)  fps (1 at a time)  frame ms  fetch ms  draw ms  server render ms  nfp render ms (same frames)');
   for (let level = 0; level <= maxLevel; ++level) {
-    const result = await page.evaluate(([l, n]) => window.nfpViewer.benchmark(l, n, 0.02), [level, frames]);
-    const total = result.reduce((a, r) => a + r.totalMs, 0);
+    // One request at a time (its time split into fetch and draw), then as the
+    // page asks while the camera moves: the next request out before the frame in hand is drawn.
+    const result = await page.evaluate(([l, n]) => window.nfpViewer.benchmark(l, n, 0.02, 0), [level, frames]);
+    const ahead = await page.evaluate(([l, n]) => window.nfpViewer.benchmark(l, n, 0.02, 1), [level, frames]);
+    const fps = (r) => (1000 * r.length / r.reduce((a, x) => a + x.totalMs, 0)).toFixed(1);
     let cli = '';
     if (level === maxLevel) {
       // nfp render renders the full tree only: the same cameras, one process each.
@@ -67,7 +70,7 @@ try {
     }
     const side = result[0].side;
     const m = (key, width) => median(result.map((r) => r[key])).toFixed(1).padStart(width);
-    log(`${String(level).padEnd(6)} ${`${side}x${side}`.padEnd(8)} ${(1000 * result.length / total).toFixed(1).padStart(11)}  ` +
+    log(`${String(level).padEnd(6)} ${`${side}x${side}`.padEnd(8)} ${fps(ahead).padStart(23)}  ${fps(result).padStart(17)}  ` +
       `${m('totalMs', 8)}  ${m('fetchMs', 8)}  ${m('drawMs', 7)}  ${m('renderMs', 16)}  ${cli}`);
   }
   if (errors.length) log(`console errors: ${errors.join('; ')}`);

@@ -8,6 +8,7 @@
 const kViewSide = 512;         // canvas pixels
 const kStillAfterMs = 120;     // no input for this long: the camera is still
 const kPollFilesMs = 2000;     // re-read the file list (the server re-reads changed files)
+const kMaxInFlight = 2;        // frame requests at a time
 const kLuminance = [0.2126, 0.7152, 0.0722];  // Rec. 709, as render::DisplayLuminance
 
 const $ = (id) => document.getElementById(id);
@@ -15,7 +16,8 @@ const state = {
   files: [], loaded: [], maxLevel: 0, channels: 1, units: '',
   home: null, camera: null,    // camera: {at, distance, yaw, pitch, fov, basis: {t, b, n}}
   exposureStops: 0, baseExposure: null, exposureProvisional: false, mode: 'colour', colourMap: null,
-  moving: false, lastInput: 0, inFlight: false, dirty: false,
+  moving: false, lastInput: 0, inFlight: 0,
+  version: 0, requested: null, sequence: 0, drawnSequence: 0,  // changes, requests and frames (pump)
   levelMs: {},                 // measured total frame time per level, for choosing while moving
   frame: null,                 // the last frame drawn: {level, width, height, channels, data, coverage, args}
   frames: 0, filesKey: '',
@@ -202,40 +204,63 @@ function levelWhileMoving() {
   return 0;
 }
 
-function requestFrame() {
-  state.dirty = true;
-  state.lastInput = performance.now();
+// A change of camera or display: a new frame is due.
+function changed() {
+  state.version += 1;
   pump();
 }
 
-async function pump() {
-  if (state.inFlight || !state.camera || state.loaded.length === 0) return;
+function requestFrame() {
+  state.lastInput = performance.now();
+  changed();
+}
+
+// Asks for frames: at the moving level while the input changes, the full
+// level once it has been quiet. Up to kMaxInFlight requests at a time: the
+// next one goes out while the last is on its way back (on a loaded machine
+// the round trip, not the render, is most of a frame: docs/viewer.md), and
+// a frame older than the one on screen is dropped.
+function pump() {
+  if (!state.camera || state.loaded.length === 0) return;
   const quietMs = performance.now() - state.lastInput;
   const still = quietMs >= kStillAfterMs;
-  const done = state.frame && state.frame.level === state.maxLevel && !state.dirty;
-  if (done) { document.body.dataset.state = 'idle'; return; }
-  if (!still && !state.dirty) {
+  const last = state.requested;  // {version, level} of the newest request
+  const changeDue = !last || last.version !== state.version;
+  const refineDue = still && !(last && last.version === state.version && last.level === state.maxLevel);
+  if (!changeDue && !refineDue) {
     // A timer may fire a little early: look again when the input has been quiet long enough.
-    setTimeout(pump, kStillAfterMs - quietMs + 1);
+    if (!still) setTimeout(pump, kStillAfterMs - quietMs + 1);
+    else if (state.inFlight === 0) document.body.dataset.state = 'idle';
     return;
   }
+  if (state.inFlight >= kMaxInFlight) return;  // an arrival pumps again
   const level = still ? state.maxLevel : levelWhileMoving();
+  state.requested = { version: state.version, level };
+  fetchFrame(level, ++state.sequence);
+  pump();  // a second request, if one is due
+}
+
+async function fetchFrame(level, sequence) {
   const side = sideForLevel(level);
-  state.inFlight = true;
-  state.dirty = false;
+  state.inFlight += 1;
   document.body.dataset.state = 'rendering';
   const start = performance.now();
   try {
     const needExposure = state.baseExposure === null || state.exposureProvisional;
+    const used = exposure();
     const frame = await getFrame(`/api/frame?${cameraQuery(state.camera, side)}&level=${level}${codesQuery(needExposure)}`);
+    if (sequence < state.drawnSequence) return;  // a newer frame is on screen
+    state.drawnSequence = sequence;
     frame.level = +frame.headers.get('X-Nfp-Level');
     frame.renderMs = +frame.headers.get('X-Nfp-Render-Ms');
     frame.args = frame.headers.get('X-Nfp-Render-Args');
+    frame.exposure = used;
     // The automatic exposure of the first full frame (a coarse frame's until then).
     if (needExposure) {
       state.baseExposure = +frame.headers.get('X-Nfp-Auto-Exposure') || 1;
       state.exposureProvisional = frame.level < state.maxLevel;
-      if (state.exposureStops !== 0) state.dirty = true;  // drawn at the automatic exposure alone
+      frame.exposure = state.baseExposure;
+      if (exposure() !== frame.exposure) state.version += 1;  // drawn at the automatic exposure alone
     }
     state.frame = frame;
     redraw();
@@ -245,36 +270,44 @@ async function pump() {
     $('level').textContent = `level ${frame.level} of ${state.maxLevel} (${frame.width}x${frame.height} px)`;
     $('timing').textContent = `render ${frame.renderMs.toFixed(1)} ms, frame ${totalMs.toFixed(1)} ms`;
     $('render-args').textContent = frame.level === state.maxLevel && frame.width === kViewSide
-      ? `nfp render ${state.files.filter((f) => f.ok).map((f) => f.path).join(' ')} -o view.png ${frame.args} --exposure ${num(exposure())}`
+      ? `nfp render ${state.files.filter((f) => f.ok).map((f) => f.path).join(' ')} -o view.png ${frame.args} --exposure ${num(frame.exposure)}`
       : '';
     showMessage('');
   } catch (e) {
     showMessage(`frame: ${e.message}`);
   } finally {
-    state.inFlight = false;
+    state.inFlight -= 1;
+    setTimeout(pump, 0);  // the next frame: the camera's latest, or the full level once quiet
   }
-  // Refine once the input stops, or follow the camera while it moves.
-  setTimeout(pump, state.dirty ? 0 : Math.max(0, kStillAfterMs - (performance.now() - state.lastInput)));
 }
 
 // Frames one after another along an orbit, as while dragging but at a fixed
 // level, through the same fetch and draw: for scripts/viewer_bench.sh.
 // Returns per frame {totalMs, fetchMs (request to bytes), drawMs (tone
 // mapping and canvas), renderMs (the server's), args}.
-state.benchmark = async (level, frames, yawStep) => {
+state.benchmark = async (level, frames, yawStep, ahead = 0) => {
   const side = sideForLevel(level);
   const camera = { ...state.camera };
-  const out = [];
-  for (let i = 0; i < frames; ++i) {
+  const request = (i) => {
     camera.yaw = state.camera.yaw + i * yawStep;
-    const start = performance.now();
-    const frame = await getFrame(`/api/frame?${cameraQuery(camera, side)}&level=${level}${codesQuery(false)}`);
+    return getFrame(`/api/frame?${cameraQuery(camera, side)}&level=${level}${codesQuery(false)}`);
+  };
+  // `ahead` requests go out before the frame in hand is drawn (0: one at a time).
+  const pending = [];
+  for (let i = 0; i <= ahead && i < frames; ++i) pending.push(request(i));
+  const out = [];
+  let start = performance.now();
+  for (let i = 0; i < frames; ++i) {
+    const frame = await pending.shift();
+    if (i + ahead + 1 < frames) pending.push(request(i + ahead + 1));
     const fetched = performance.now();
     blit($('view'), codesToPixels(frame), true);
     const drawn = performance.now();
     await new Promise((resolve) => requestAnimationFrame(resolve));  // until it is on screen
-    out.push({ totalMs: performance.now() - start, fetchMs: fetched - start, drawMs: drawn - fetched,
+    const end = performance.now();
+    out.push({ totalMs: end - start, fetchMs: fetched - start, drawMs: drawn - fetched,
                renderMs: +frame.headers.get('X-Nfp-Render-Ms'), args: frame.headers.get('X-Nfp-Render-Args'), side });
+    start = end;
   }
   return out;
 };
@@ -538,7 +571,7 @@ function setupInput() {
     showSpatial(state.angular.file, kappa, lambda).catch((err) => showMessage(`spatial image: ${err.message}`));
   });
   // The server tone-maps: a new exposure or display is a new frame (the camera is still: the full level).
-  const retone = () => { state.dirty = true; drawScaleBar(); pump(); };
+  const retone = () => { drawScaleBar(); changed(); };
   $('exposure').addEventListener('input', (e) => { state.exposureStops = +e.target.value; retone(); });
   $('mode').addEventListener('change', (e) => { state.mode = e.target.value; retone(); });
   $('reset').addEventListener('click', resetCamera);
