@@ -24,18 +24,21 @@ function renderBench(log) {
   const r = spawnSync(binary, ['--benchmark_filter=/16/', '--benchmark_repetitions=5',
     '--benchmark_report_aggregates_only=true', '--benchmark_format=json'], { encoding: 'utf8', maxBuffer: 1 << 24 });
   if (r.status !== 0) throw new Error(`render_bench failed: ${r.stderr}`);
-  const ms = {};
+  const ms = {}, cpu = {};
   for (const b of JSON.parse(r.stdout).benchmarks) {
     if (b.aggregate_name !== 'median') continue;
     const factor = { ns: 1e-6, us: 1e-3, ms: 1, s: 1e3 }[b.time_unit];
-    ms[b.run_name.replace('/real_time', '')] = (b.real_time * factor).toFixed(1);
+    const name = b.run_name.replace('/real_time', '');
+    ms[name] = (b.real_time * factor).toFixed(1);
+    cpu[name] = (b.cpu_time * factor).toFixed(1);
   }
+  const row = (label, key) => `${label.padEnd(31)}  ${ms[key].padStart(8)}`;
   log('');
   log('render::RenderView, one 512x512 frame of the baffled lamp at 16x16x32x32 (bench/render_bench, median of 5, ms):');
-  log('threads  walk the tree  decode per call  from a kept decode (nfp view)');
-  for (const t of [1, 2]) {
-    log(`${String(t).padEnd(7)}  ${ms[`BM_RenderTree/16/${t}`].padStart(13)}  ${ms[`BM_RenderDecoded/16/${t}`].padStart(15)}  ` +
-      `${ms[`BM_RenderPreDecoded/16/${t}`].padStart(29)}`);
+  log('                                 1 thread (its CPU time)  2 threads');
+  for (const [label, name] of [['walk the tree', 'BM_RenderTree'], ['decode per call (nfp render)', 'BM_RenderDecoded'],
+    ['from a kept decode (nfp view)', 'BM_RenderPreDecoded']]) {
+    log(`${row(label, `${name}/16/1`)} (${cpu[`${name}/16/1`].padStart(5)})  ${ms[`${name}/16/2`].padStart(9)}`);
   }
   log(`the decode alone (CompressedLightField::Decode, 1 thread): ${ms['BM_Decode/16/1']} ms`);
 }

@@ -12,10 +12,8 @@ import {
 } from './support.mjs';
 
 // The server tone-maps the page's frames with render::ToneMap, as nfp render
-// does for its PNG: the codes are the same. The tolerance is for the canvas:
-// a browser may colour-manage or dither what it draws (this one does not).
-const kMaxCodeDifference = 1;
-const kMaxDifferingFraction = 1e-3;
+// does for its PNG, and the page puts the codes on the canvas 1:1: the
+// screenshot must be nfp render's PNG exactly.
 // An orbit of 0.3 rad changes most of the patch's pixels; a tenth of the
 // image is far below that and far above rounding noise (none: same frame).
 const kMinChangedFraction = 0.02;
@@ -132,8 +130,7 @@ describe('nfp view', () => {
     const rendered = readPng(fs.readFileSync(out));
     const match = comparePictures(after, rendered);
     t.diagnostic(`screenshot vs nfp render: largest difference ${match.max} codes, ${match.differingFraction} of the values differ; levels drawn ${levels}`);
-    assert.ok(match.max <= kMaxCodeDifference, `largest difference ${match.max} codes`);
-    assert.ok(match.differingFraction <= kMaxDifferingFraction, `${match.differingFraction} of the values differ`);
+    assert.equal(match.max, 0, `largest difference ${match.max} codes`);
     assert.deepEqual(errors, []);
     });
   });
