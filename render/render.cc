@@ -105,6 +105,14 @@ void RenderOptions::Validate() const {
   if (threads < 0) throw Error({.field = "threads", .value = std::to_string(threads), .rule = "must be >= 0"});
 }
 
+bool DecodePays(const codec::CompressedLightField& field, int64_t rays, const RenderOptions& options) {
+  const uint64_t bytes = static_cast<uint64_t>(field.shape().samples()) * field.channels() * sizeof(float);
+  // A quadrilinear ray reads 16 cells, a nearest one 1; a decode costs about
+  // as much per sample as one cell's walk (bench/render_bench.cc measures both).
+  const int64_t cells_per_ray = options.interpolation == codec::Interpolation::kQuadrilinear ? 16 : 1;
+  return bytes <= options.max_decode_bytes && field.shape().samples() <= cells_per_ray * rays;
+}
+
 PatchHit IntersectPatch(const Patch& patch, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) {
   PatchHit hit;
   const double along_normal = direction.dot(patch.normal);
@@ -163,6 +171,18 @@ View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& came
 
   const int width = camera.width_px, height = camera.height_px;
   const int s = options.samples_per_axis;
+  // Compressed fields small enough are decoded once and read as arrays.
+  const int64_t rays = int64_t{width} * height * s * s;
+  std::vector<LightField> decoded;
+  decoded.reserve(fields.size());  // `local` points into it
+  std::vector<PatchField> local(fields.begin(), fields.end());
+  for (PatchField& field : local) {
+    if (field.compressed && DecodePays(*field.compressed, rays, options)) {
+      decoded.push_back(field.compressed->Decode());
+      field = {.patch = field.patch, .dense = &decoded.back()};
+    }
+  }
+  fields = local;
   const double rays_per_pixel = s * s;  // dividing keeps a fully covered pixel's coverage exactly 1
   View view;
   view.radiance.width = width;
@@ -173,6 +193,25 @@ View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& came
 
   const Pose luminaire_from_camera = camera_from_luminaire.Inverse();
   const Eigen::Vector3d eye = luminaire_from_camera.translation;
+  // Without distortion, Unproject's Newton solve returns its starting point,
+  // the normalised pixel (a, b, 1): skip it, and rotate and normalise that
+  // once, from a per column and b per row. The undistortion was a third of
+  // a pinhole view's time and the two normalisations another (perf,
+  // bench/render_bench).
+  const bool pinhole = std::all_of(camera.distortion.begin(), camera.distortion.end(), [](double d) { return d == 0.0; });
+  const Eigen::Matrix3d& rotation = luminaire_from_camera.rotation;
+  std::vector<double> column_a(static_cast<size_t>(width) * s);
+  for (int x = 0; x < width; ++x)
+    for (int i = 0; i < s; ++i) column_a[static_cast<size_t>(x) * s + i] = (x + (i + 0.5) / s - 0.5 - camera.cx) / camera.fx;
+  auto ray_at = [&](int x, int y, int i, int j) -> Eigen::Vector3d {
+    if (!pinhole) {
+      const Eigen::Vector2d pixel(x + (i + 0.5) / s - 0.5, y + (j + 0.5) / s - 0.5);
+      return (rotation * camera.Unproject(pixel)).normalized();
+    }
+    const double a = column_a[static_cast<size_t>(x) * s + i];
+    const double b = (y + (j + 0.5) / s - 0.5 - camera.cy) / camera.fy;
+    return (a * rotation.col(0) + b * rotation.col(1) + rotation.col(2)) * (1.0 / std::sqrt(a * a + b * b + 1.0));
+  };
 
   std::atomic<int> next_row{0};
   std::exception_ptr failure;
@@ -192,8 +231,7 @@ View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& came
         for (int x = 0; x < width; ++x) {
           for (int j = 0; j < s; ++j) {
             for (int i = 0; i < s; ++i) {
-              const Eigen::Vector2d pixel(x + (i + 0.5) / s - 0.5, y + (j + 0.5) / s - 0.5);
-              const Eigen::Vector3d ray = (luminaire_from_camera.rotation * camera.Unproject(pixel)).normalized();
+              const Eigen::Vector3d ray = ray_at(x, y, i, j);
               int best = -1;
               PatchHit best_hit;
               for (size_t f = 0; f < fields.size(); ++f) {

@@ -33,6 +33,25 @@ TEST(Request, AFrameReadsAsNfpRenderWouldTakeIt) {
   EXPECT_EQ(r.level, 3);
   EXPECT_EQ(r.interpolation, codec::Interpolation::kNearest);
   EXPECT_EQ(ParseFrameRequest(FrameParams()).level, -1) << "full by default";
+  EXPECT_FALSE(r.auto_exposure) << "not asked for";
+  EXPECT_EQ(r.codes, FrameRequest::Codes::kFloat);
+  Params codes = FrameParams();
+  codes.insert({"codes", "false"});
+  codes.insert({"exposure", "auto"});
+  EXPECT_TRUE(ParseFrameRequest(codes).auto_exposure);
+  EXPECT_EQ(ParseFrameRequest(codes).codes, FrameRequest::Codes::kFalseColour);
+  codes.find("exposure")->second = "0.25";
+  EXPECT_EQ(ParseFrameRequest(codes).exposure, 0.25);
+  EXPECT_FALSE(ParseFrameRequest(codes).auto_exposure);
+  for (const char* bad : {"0", "-1", "yes"}) {
+    codes.find("exposure")->second = bad;
+    EXPECT_EQ(FrameErrorField(codes), "exposure") << bad;
+  }
+  codes.erase("exposure");
+  EXPECT_EQ(FrameErrorField(codes), "exposure") << "codes need an exposure";
+  codes.insert({"exposure", "1"});
+  codes.find("codes")->second = "png";
+  EXPECT_EQ(FrameErrorField(codes), "codes");
 }
 
 TEST(Request, CameraArgsReadBackToTheSameDoubles) {
@@ -96,6 +115,39 @@ TEST(Request, SlicesAndPicks) {
   EXPECT_EQ(ParsePickRequest(pick).x_px, 10.5);
   pick.insert({"level", "2"});
   EXPECT_THROW(ParsePickRequest(pick), Error) << "a pick has no level";
+}
+
+// A receiver plane reads as `nfp illuminance` takes it, and its arguments
+// read back to the same plane.
+TEST(Request, AReceiverPlaneReadsAsNfpIlluminanceTakesIt) {
+  const Params params = {{"origin", "-0.5,0.25,-1"}, {"u", "1,0,0"}, {"v", "0,1,0"},
+                         {"size", "2x1.5"}, {"resolution", "64x32"}};
+  const photometry::ReceiverPlane plane = ParseIlluminanceRequest(params).plane;
+  EXPECT_EQ(plane.origin, Eigen::Vector3d(-0.5, 0.25, -1));
+  EXPECT_EQ(plane.width_m, 2.0);
+  EXPECT_EQ(plane.height_m, 1.5);
+  EXPECT_EQ(plane.nx, 64);
+  EXPECT_EQ(plane.ny, 32);
+  EXPECT_EQ(IlluminanceArgs(plane), "--plane -0.5,0.25,-1,1,0,0,0,1,0 --size 2x1.5 --resolution 64x32");
+  auto field_of = [&](const std::string& key, const std::string& value) {
+    Params p = params;
+    p.erase(key);
+    if (!value.empty()) p.insert({key, value});
+    try {
+      ParseIlluminanceRequest(p);
+    } catch (const Error& e) {
+      return e.info().field;
+    }
+    return std::string("(accepted)");
+  };
+  EXPECT_EQ(field_of("resolution", "257x4"), "resolution");
+  EXPECT_EQ(field_of("resolution", ""), "resolution");
+  EXPECT_EQ(field_of("size", "2"), "size");
+  EXPECT_EQ(field_of("size", "-1x1"), "size");
+  EXPECT_EQ(field_of("v", "0,0.9,0"), "u") << "not unit";
+  EXPECT_EQ(field_of("v", "1,0,0"), "u") << "not orthogonal";
+  EXPECT_EQ(field_of("origin", "0,nan,0"), "origin");
+  EXPECT_EQ(field_of("level", "2"), "level") << "unknown here";
 }
 
 }  // namespace

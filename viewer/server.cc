@@ -9,7 +9,6 @@
 #include <mutex>
 #include <thread>
 #include <nlohmann/json.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "nfp/core/error.h"
 #include "nfp/viewer/assets.h"
@@ -40,17 +39,9 @@ void SendError(httplib::Response& res, int status, const std::string& message) {
   res.set_content(json{{"error", message}}.dump(), "application/json");
 }
 
-// OpenCV's COLORMAP_INFERNO as 256 RGB triples, the table `nfp render` uses.
 json ColourMapJson() {
-  cv::Mat ramp(1, 256, CV_8UC1);
-  for (int i = 0; i < 256; ++i) ramp.at<uint8_t>(0, i) = static_cast<uint8_t>(i);
-  cv::Mat bgr;
-  cv::applyColorMap(ramp, bgr, cv::COLORMAP_INFERNO);
   json table = json::array();
-  for (int i = 0; i < 256; ++i) {
-    const cv::Vec3b c = bgr.at<cv::Vec3b>(0, i);
-    table.push_back(json::array({c[2], c[1], c[0]}));
-  }
+  for (const auto& c : InfernoTable()) table.push_back(json::array({c[0], c[1], c[2]}));
   return table;
 }
 
@@ -68,10 +59,13 @@ struct ViewerServer::State {
   httplib::Server http;
   int port = 0;
   std::mutex render_mutex;  // one render at a time: each already uses every core
+  // The illuminance of the files last asked for (under render_mutex).
+  std::vector<std::shared_ptr<const LoadedField>> near_field_fields;
+  std::shared_ptr<const photometry::NearFieldIlluminance> near_field;
   std::atomic<bool> serving{false};
   std::atomic<bool> stop_requested{false};
 
-  State(std::vector<fs::path> files, const ViewerOptions& o) : options(o), catalog(std::move(files), o.max_file_bytes) {}
+  State(std::vector<fs::path> files, const ViewerOptions& o) : options(o), catalog(std::move(files), o.max_file_bytes, o.max_decode_bytes) {}
 
   void Log(const std::string& line) const {
     std::fprintf(stderr, "nfp view: %s\n", line.c_str());
@@ -145,9 +139,21 @@ struct ViewerServer::State {
     res.set_header("X-Nfp-Level", std::to_string(request.level < 0 ? max_level : request.level));
     res.set_header("X-Nfp-Max-Level", std::to_string(max_level));
     res.set_header("X-Nfp-Render-Ms", std::to_string(render_ms));
-    res.set_header("X-Nfp-Auto-Exposure", std::to_string(render::AutoExposure(view)));
+    double exposure = request.exposure;
+    if (request.auto_exposure) {
+      exposure = render::AutoExposure(view);
+      // Every digit, so that the page's `nfp render --exposure` is this one.
+      char text[40];
+      std::snprintf(text, sizeof text, "%.17g", exposure);
+      res.set_header("X-Nfp-Auto-Exposure", text);
+    }
     res.set_header("X-Nfp-Render-Args", CameraArgs(request.camera));
-    res.set_content(ViewBytes(view), "application/octet-stream");
+    if (request.codes == FrameRequest::Codes::kFloat) {
+      res.set_content(ViewBytes(view), "application/octet-stream");
+      return;
+    }
+    res.set_header("X-Nfp-Bytes-Per-Pixel", std::to_string(CodeBytesPerPixel(view, request.codes)));
+    res.set_content(CodeBytes(view, request.codes, exposure), "application/octet-stream");
   }
 
   void Pick(const httplib::Request& req, httplib::Response& res) {
@@ -182,6 +188,88 @@ struct ViewerServer::State {
     res.set_header("X-Nfp-Channels", std::to_string(image.channels));
     res.set_header("X-Nfp-Render-Ms", std::to_string(MillisecondsSince(start)));
     res.set_content(ImageBytes(image), "application/octet-stream");
+  }
+
+  // The loaded fields and their paths (the names photometry's errors give).
+  std::vector<std::shared_ptr<const LoadedField>> LoadedWithNames(std::vector<std::string>& names) const {
+    std::vector<size_t> indices;
+    auto fields = Loaded(&indices);
+    for (size_t i : indices) names.push_back(catalog.entry(i).path.string());
+    return fields;
+  }
+
+  void FarFieldCurves(const httplib::Request& req, httplib::Response& res) {
+    CheckNoParams(req);
+    std::vector<std::string> names;
+    const auto fields = LoadedWithNames(names);
+    const auto start = std::chrono::steady_clock::now();
+    photometry::IntensityTable table;
+    try {
+      table = FarField(fields, names);
+    } catch (const Error& e) {
+      // Files without photometric units have no far field: a fact about
+      // them for the page to show (status 200), not a bad request.
+      res.set_content(json{{"available", false}, {"error", e.what()}}.dump(), "application/json");
+      return;
+    }
+    json planes = json::object();
+    for (size_t c = 0; c < table.c_deg.size(); ++c) {
+      const double deg = table.c_deg[c];
+      if (deg != 0 && deg != 90 && deg != 180 && deg != 270) continue;
+      json values = json::array();
+      for (size_t g = 0; g < table.gamma_deg.size(); ++g) values.push_back(table.at(c, g));
+      planes[std::to_string(static_cast<int>(deg))] = values;
+    }
+    const photometry::PhotometricFrame frame;
+    res.set_content(json{{"available", true},
+                         {"gamma_deg", table.gamma_deg},
+                         {"planes", planes},
+                         {"max_candela", table.MaxCandela()},
+                         {"table_flux_lm", photometry::TableFlux(table)},
+                         {"nadir", VectorJson(frame.nadir)},
+                         {"c0", VectorJson(frame.c0)},
+                         {"ms", MillisecondsSince(start)}}
+                        .dump(),
+                    "application/json");
+  }
+
+  void IlluminanceMap(const httplib::Request& req, httplib::Response& res) {
+    const IlluminanceRequest request = ParseIlluminanceRequest(req.params);
+    std::vector<std::string> names;
+    const auto fields = LoadedWithNames(names);
+    std::lock_guard lock(render_mutex);  // it uses every core too
+    const auto start = std::chrono::steady_clock::now();
+    // The angular images once per set of files read (a file read again is a new set).
+    if (near_field_fields != fields) {
+      near_field = NearField(fields, names, options.threads);
+      near_field_fields = fields;
+    }
+    const std::vector<double> lux = Illuminance(*near_field, request.plane);
+    double peak = 0.0, mean = 0.0;
+    for (double e : lux) {
+      peak = std::max(peak, e);
+      mean += e / static_cast<double>(lux.size());
+    }
+    codec::Image image;
+    image.width = request.plane.nx;
+    image.height = request.plane.ny;
+    image.channels = 1;
+    image.data.assign(lux.begin(), lux.end());
+    res.set_header("X-Nfp-Width", std::to_string(image.width));
+    res.set_header("X-Nfp-Height", std::to_string(image.height));
+    res.set_header("X-Nfp-Channels", "1");
+    res.set_header("X-Nfp-Max-Lx", std::to_string(peak));
+    res.set_header("X-Nfp-Mean-Lx", std::to_string(mean));
+    res.set_header("X-Nfp-Render-Ms", std::to_string(MillisecondsSince(start)));
+    res.set_header("X-Nfp-Illuminance-Args", IlluminanceArgs(request.plane));
+    res.set_content(ImageBytes(image), "application/octet-stream");
+  }
+
+  static void CheckNoParams(const httplib::Request& req) {
+    if (!req.params.empty()) {
+      throw Error({.field = req.params.begin()->first, .value = req.params.begin()->second,
+                   .rule = "unknown parameter (" + req.path + " takes none)"});
+    }
   }
 
   // Wraps a handler: input errors become 400 with the message, in the page
@@ -224,6 +312,8 @@ struct ViewerServer::State {
     http.Get("/api/pick", Guard([this](const httplib::Request& q, httplib::Response& r) { Pick(q, r); }));
     http.Get("/api/angular", Guard([this](const httplib::Request& q, httplib::Response& r) { Slice(q, r, true); }));
     http.Get("/api/spatial", Guard([this](const httplib::Request& q, httplib::Response& r) { Slice(q, r, false); }));
+    http.Get("/api/farfield", Guard([this](const httplib::Request& q, httplib::Response& r) { FarFieldCurves(q, r); }));
+    http.Get("/api/illuminance", Guard([this](const httplib::Request& q, httplib::Response& r) { IlluminanceMap(q, r); }));
     http.Get("/api/colormap", [](const httplib::Request&, httplib::Response& res) {
       res.set_content(ColourMapJson().dump(), "application/json");
     });

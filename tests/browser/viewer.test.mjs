@@ -7,14 +7,13 @@ import http from 'node:http';
 import path from 'node:path';
 import { after, before, describe, test } from 'node:test';
 import {
-  comparePictures, launchBrowser, makeWlf, nfp, openViewer, readPng, startViewer, stopViewer, tempDir, waitIdle,
+  comparePictures, launchBrowser, makeWlf, nfp, openViewer, readIesCandela, readIlluminanceCsv, readPng, startViewer,
+  stopViewer, tempDir, waitIdle,
 } from './support.mjs';
 
-// The page tone-maps the server's float frame in JavaScript with render.cc's
-// formula; Math.pow and std::pow may differ in the last bit, which moves a
-// value across a rounding boundary of the 8-bit code: at most 1 code, rarely.
-const kMaxCodeDifference = 1;
-const kMaxDifferingFraction = 1e-3;
+// The server tone-maps the page's frames with render::ToneMap, as nfp render
+// does for its PNG, and the page puts the codes on the canvas 1:1: the
+// screenshot must be nfp render's PNG exactly.
 // An orbit of 0.3 rad changes most of the patch's pixels; a tenth of the
 // image is far below that and far above rounding noise (none: same frame).
 const kMinChangedFraction = 0.02;
@@ -88,8 +87,9 @@ describe('nfp view', () => {
     assert.match(await page.locator('#files').textContent(), /field\.wlf: patch patch, 16x16x16x16, 4 levels/);
     const before = await viewShot(page);
 
-    // Levels drawn while the mouse moves: coarse ones first, the full one last.
-    await page.evaluate(() => {
+    // Levels drawn while the mouse moves, under a frame budget no level
+    // meets: coarser and coarser ones, then the full one once still.
+    const watchLevels = () => page.evaluate(() => {
       window.levelsSeen = [];
       const drawn = window.nfpViewer;
       let last = drawn.frames;
@@ -97,11 +97,21 @@ describe('nfp view', () => {
         if (drawn.frames !== last) { last = drawn.frames; window.levelsSeen.push(drawn.frame.level); }
       }, 5);
     });
+    const levelsSeen = () => page.evaluate(() => { clearInterval(window.levelWatch); return window.levelsSeen; });
+    await page.evaluate(() => { window.nfpViewer.frameBudgetMs = 0; });
+    await watchLevels();
     await drag(page, 60, -40);
     await waitIdle(page);
-    const levels = await page.evaluate(() => { clearInterval(window.levelWatch); return window.levelsSeen; });
+    const levels = await levelsSeen();
     assert.ok(levels.some((l) => l < 4), `a coarse level was shown while moving: ${levels}`);
     assert.equal(levels.at(-1), 4, `the full level when still: ${levels}`);
+    // Under a budget every level meets, the full level all along.
+    await page.evaluate(() => { window.nfpViewer.frameBudgetMs = 1e9; });
+    await watchLevels();
+    await drag(page, -20, 10);
+    await waitIdle(page);
+    const full = await levelsSeen();
+    assert.ok(full.length > 0 && full.every((l) => l === 4), `the full level while moving: ${full}`);
     assert.match(await page.locator('#level').textContent(), /level 4 of 4 \(512x512 px\)/);
     assert.match(await page.locator('#timing').textContent(), /render [\d.]+ ms, frame [\d.]+ ms/);
 
@@ -120,8 +130,7 @@ describe('nfp view', () => {
     const rendered = readPng(fs.readFileSync(out));
     const match = comparePictures(after, rendered);
     t.diagnostic(`screenshot vs nfp render: largest difference ${match.max} codes, ${match.differingFraction} of the values differ; levels drawn ${levels}`);
-    assert.ok(match.max <= kMaxCodeDifference, `largest difference ${match.max} codes`);
-    assert.ok(match.differingFraction <= kMaxDifferingFraction, `${match.differingFraction} of the values differ`);
+    assert.equal(match.max, 0, `largest difference ${match.max} codes`);
     assert.deepEqual(errors, []);
     });
   });
@@ -142,6 +151,100 @@ describe('nfp view', () => {
     // A click off the patch says so instead.
     await page.locator('#view').click({ position: { x: 5, y: 5 } });
     await page.waitForFunction(() => /shows no patch/.test(document.getElementById('angular-caption').textContent));
+    assert.deepEqual(errors, []);
+    });
+  });
+
+  test('the far-field curves are nfp export\'s table, the receiver map nfp illuminance\'s', async () => {
+    await withPage(server.url, async (page, errors) => {
+    await waitIdle(page);
+    await page.waitForFunction(() => window.nfpViewer.farField && window.nfpViewer.illuminance);
+    // The curves against the IES file `nfp export` writes for the same file (every plane: no symmetry).
+    const ies = path.join(dir, 'far.ies');
+    const r = nfp(['export', wlf, '--ies', ies, '--symmetry', 'none']);
+    assert.equal(r.status, 0, r.output);
+    const table = readIesCandela(fs.readFileSync(ies, 'latin1'));
+    const far = await page.evaluate(() => window.nfpViewer.farField);
+    assert.deepEqual(far.gamma_deg, table.gamma);
+    const peak = Math.max(...Object.values(table.candela).flat());
+    assert.ok(peak > 0, 'the luminaire shines');
+    // The IES file holds 7 significant digits (photometry/ies.cc).
+    const kIesRelative = 1e-6;
+    for (const plane of ['0', '90', '180', '270']) {
+      far.planes[plane].forEach((cd, g) => assert.ok(Math.abs(cd - table.candela[plane][g]) <= kIesRelative * peak,
+        `C${plane} gamma ${far.gamma_deg[g]}: page ${cd}, IES ${table.candela[plane][g]}`));
+    }
+    assert.match(await page.locator('#polar-caption').textContent(), /outer circle [\d.]+ cd \(the peak\), flux [\d.]+ lm/);
+    // Both curves are drawn: pixels of their colours (#f90 and #6cf) on the dark canvas.
+    const polar = readPng(await page.locator('#polar').screenshot());
+    const count = (rgb) => { let n = 0; for (let i = 0; i < polar.rgb.length; i += 3) n += rgb.every((x, c) => Math.abs(polar.rgb[i + c] - x) < 40); return n; };
+    assert.ok(count([255, 153, 0]) > 50, 'the C0-C180 curve is drawn');
+    assert.ok(count([102, 204, 255]) > 50, 'the C90-C270 curve is drawn');
+
+    // The map against `nfp illuminance` with the arguments the page shows.
+    const mapOf = async () => page.evaluate(() => ({ data: [...window.nfpViewer.illuminance.data],
+      args: document.getElementById('illuminance-args').textContent }));
+    const check = async (map) => {
+      const args = map.args.trim().split(/\s+/);
+      assert.equal(args[0], 'nfp');
+      const csv = path.join(dir, 'map.csv');
+      args[args.indexOf('-o') + 1] = csv;
+      const run = nfp(args.slice(1));
+      assert.equal(run.status, 0, run.output);
+      const expected = readIlluminanceCsv(fs.readFileSync(csv, 'utf8'));
+      assert.equal(map.data.length, expected.length);
+      const top = Math.max(...expected);
+      assert.ok(top > 0, 'the receivers are lit');
+      // The CSV holds 7 significant digits, the page float32 (6e-8).
+      const kCsvRelative = 1e-6;
+      map.data.forEach((e, i) => assert.ok(Math.abs(e - expected[i]) <= kCsvRelative * top, `receiver ${i}: ${e} vs ${expected[i]}`));
+    };
+    const first = await mapOf();
+    await check(first);
+    // Moving the receiver (further, off to one side) gives a new map, again nfp illuminance's.
+    await page.evaluate(() => {
+      for (const [id, f] of [['receiver-distance', 0.5], ['receiver-v', 0.3]]) {
+        const e = document.getElementById(id);
+        e.value = String(+e.min + f * (+e.max - +e.min));
+        e.dispatchEvent(new Event('input'));
+      }
+    });
+    await page.waitForFunction((old) => document.getElementById('illuminance-args').textContent !== old
+      && !window.nfpViewer.illuminanceInFlight, first.args);
+    const moved = await mapOf();
+    assert.notDeepEqual(moved.data, first.data);
+    await check(moved);
+    assert.deepEqual(errors, []);
+    });
+  });
+
+  test('the exposure and display controls: new frames, still nfp render\'s', async () => {
+    await withPage(server.url, async (page, errors) => {
+    await waitIdle(page);
+    const frames = await page.evaluate(() => window.nfpViewer.frames);
+    await page.locator('#exposure').fill('1.5');  // stops
+    await page.waitForFunction((n) => window.nfpViewer.frames > n, frames);
+    await waitIdle(page);
+    assert.match(await page.locator('#exposure-text').textContent(), /\+1\.5 stops/);
+    const args = (await page.locator('#render-args').textContent()).trim().split(/\s+/);
+    const exposure = Number(args[args.indexOf('--exposure') + 1]);
+    const base = await page.evaluate(() => window.nfpViewer.baseExposure);
+    assert.ok(Math.abs(exposure / base - 2 ** 1.5) < 1e-12, `--exposure ${exposure} is 1.5 stops over ${base}`);
+    const out = path.join(dir, 'bright.png');
+    args[args.indexOf('-o') + 1] = out;
+    const r = nfp(args.slice(1));
+    assert.equal(r.status, 0, r.output);
+    const match = comparePictures(await viewShot(page), readPng(fs.readFileSync(out)));
+    assert.equal(match.max, 0, 'the server tone-maps with render::ToneMap: the same codes');
+    // False colour: the patch in inferno's colours (not grey), the background black.
+    await page.locator('#mode').selectOption('false');
+    await page.waitForFunction(() => window.nfpViewer.frame && window.nfpViewer.frame.bytesPerPixel === 3);
+    await waitIdle(page);
+    const shot = await viewShot(page);
+    let coloured = 0;
+    for (let i = 0; i < shot.rgb.length; i += 3) coloured += Math.max(shot.rgb[i], shot.rgb[i + 1], shot.rgb[i + 2]) - Math.min(shot.rgb[i], shot.rgb[i + 1], shot.rgb[i + 2]) > 30;
+    assert.ok(coloured > 1000, `${coloured} coloured pixels in false colour`);
+    assert.deepEqual([...shot.rgb.slice(0, 3)], [0, 0, 0], 'the corner shows no patch: black');
     assert.deepEqual(errors, []);
     });
   });

@@ -6,9 +6,9 @@
 'use strict';
 
 const kViewSide = 512;         // canvas pixels
-const kFrameBudgetMs = 33;     // a moving frame should fit 30 frames per second
 const kStillAfterMs = 120;     // no input for this long: the camera is still
 const kPollFilesMs = 2000;     // re-read the file list (the server re-reads changed files)
+const kMaxInFlight = 2;        // frame requests at a time
 const kLuminance = [0.2126, 0.7152, 0.0722];  // Rec. 709, as render::DisplayLuminance
 
 const $ = (id) => document.getElementById(id);
@@ -16,10 +16,12 @@ const state = {
   files: [], loaded: [], maxLevel: 0, channels: 1, units: '',
   home: null, camera: null,    // camera: {at, distance, yaw, pitch, fov, basis: {t, b, n}}
   exposureStops: 0, baseExposure: null, exposureProvisional: false, mode: 'colour', colourMap: null,
-  moving: false, lastInput: 0, inFlight: false, dirty: false,
+  moving: false, lastInput: 0, inFlight: 0,
+  version: 0, requested: null, sequence: 0, drawnSequence: 0,  // changes, requests and frames (pump)
   levelMs: {},                 // measured total frame time per level, for choosing while moving
   frame: null,                 // the last frame drawn: {level, width, height, channels, data, coverage, args}
   frames: 0, filesKey: '',
+  frameBudgetMs: 33,           // a moving frame should fit 30 frames per second
 };
 window.nfpViewer = state;      // for tests and the benchmark script
 
@@ -42,8 +44,8 @@ async function getJson(url) {
   return body;
 }
 
-// A float image from the server: {width, height, channels, data, coverage?, headers}.
-async function getImage(url, withCoverage) {
+// A float image from the server (a slice, a receiver map): {width, height, channels, data, headers}.
+async function getImage(url) {
   const res = await fetch(url);
   if (!res.ok) {
     const body = await res.json().catch(() => ({}));
@@ -54,9 +56,7 @@ async function getImage(url, withCoverage) {
   const channels = +res.headers.get('X-Nfp-Channels');
   const bytes = await res.arrayBuffer();
   const count = width * height * channels;
-  const image = { width, height, channels, headers: res.headers, data: new Float32Array(bytes, 0, count) };
-  if (withCoverage) image.coverage = new Uint8Array(bytes, 4 * count, width * height);
-  return image;
+  return { width, height, channels, headers: res.headers, data: new Float32Array(bytes, 0, count) };
 }
 
 // ------------------------------------------------------------------ camera
@@ -95,37 +95,50 @@ function luminance(data, i, channels) {
   return channels >= 3 ? kLuminance[0] * data[i] + kLuminance[1] * data[i + 1] + kLuminance[2] * data[i + 2] : data[i];
 }
 
-// Float image -> RGBA pixels: sRGB through the exposure (render::ToneMap), or
-// luminance in false colour (OpenCV's inferno, 0 to 1 / exposure).
-function toPixels(image, exposureValue, mode) {
-  const { width, height, channels, data, coverage } = image;
+// Float image (slices, receiver maps) -> RGBA pixels: luminance in false
+// colour (OpenCV's inferno, 0 to 1 / exposure).
+function toPixels(image, exposureValue) {
+  const { width, height, channels, data } = image;
   const out = new ImageData(width, height);
   const px = out.data;
   for (let p = 0; p < width * height; ++p) {
-    const i = p * channels;
-    if (mode === 'false') {
-      const covered = !coverage || coverage[p] > 0;
-      const y = luminance(data, i, channels) * exposureValue;
-      const c = covered ? state.colourMap[Math.round(255 * Math.min(Math.max(y, 0), 1))] : [0, 0, 0];
-      px[4 * p] = c[0]; px[4 * p + 1] = c[1]; px[4 * p + 2] = c[2];
+    const y = luminance(data, p * channels, channels) * exposureValue;
+    const c = state.colourMap[Math.round(255 * Math.min(Math.max(y, 0), 1))];
+    px[4 * p] = c[0]; px[4 * p + 1] = c[1]; px[4 * p + 2] = c[2]; px[4 * p + 3] = 255;
+  }
+  return out;
+}
+
+// A view frame's 8-bit codes (the server tone-maps it: render::ToneMap, or
+// false colour) -> RGBA pixels; one byte a pixel is grey.
+function codesToPixels(frame) {
+  const { width, height, codes, bytesPerPixel } = frame;
+  const out = new ImageData(width, height);
+  const px = out.data;
+  for (let p = 0; p < width * height; ++p) {
+    if (bytesPerPixel === 1) {
+      px[4 * p] = px[4 * p + 1] = px[4 * p + 2] = codes[p];
     } else {
-      for (let c = 0; c < 3; ++c) px[4 * p + c] = srgb8(exposureValue * data[i + (channels >= 3 ? c : 0)]);
+      px[4 * p] = codes[3 * p]; px[4 * p + 1] = codes[3 * p + 1]; px[4 * p + 2] = codes[3 * p + 2];
     }
     px[4 * p + 3] = 255;
   }
   return out;
 }
 
-function drawScaled(canvas, image, exposureValue, mode, smooth) {
+function drawScaled(canvas, image, exposureValue, smooth) {
+  blit(canvas, toPixels(image, exposureValue), smooth);
+}
+
+function blit(canvas, pixels, smooth) {
   const ctx = canvas.getContext('2d');
-  const pixels = toPixels(image, exposureValue, mode);
-  if (image.width === canvas.width && image.height === canvas.height) {
+  if (pixels.width === canvas.width && pixels.height === canvas.height) {
     ctx.putImageData(pixels, 0, 0);  // 1:1, exactly the tone-mapped values
     return;
   }
   const small = document.createElement('canvas');
-  small.width = image.width;
-  small.height = image.height;
+  small.width = pixels.width;
+  small.height = pixels.height;
   small.getContext('2d').putImageData(pixels, 0, 0);
   ctx.imageSmoothingEnabled = smooth;
   ctx.drawImage(small, 0, 0, canvas.width, canvas.height);
@@ -148,10 +161,30 @@ function drawScaleBar() {
 
 function redraw() {
   if (!state.frame) return;
-  drawScaled($('view'), state.frame, exposure(), state.mode, true);
+  blit($('view'), codesToPixels(state.frame), true);
   drawScaleBar();
-  if (state.angular) drawScaled($('angular'), state.angular, state.angular.exposure, 'false', false);
-  if (state.spatial) drawScaled($('spatial'), state.spatial, state.spatial.exposure, 'false', false);
+  if (state.angular) drawScaled($('angular'), state.angular, state.angular.exposure, false);
+  if (state.spatial) drawScaled($('spatial'), state.spatial, state.spatial.exposure, false);
+}
+
+// A view frame as codes: {width, height, channels, codes, bytesPerPixel, headers}.
+async function getFrame(url) {
+  const res = await fetch(url);
+  if (!res.ok) {
+    const body = await res.json().catch(() => ({}));
+    throw new Error(body.error || res.statusText);
+  }
+  const frame = { width: +res.headers.get('X-Nfp-Width'), height: +res.headers.get('X-Nfp-Height'),
+                  channels: +res.headers.get('X-Nfp-Channels'), bytesPerPixel: +res.headers.get('X-Nfp-Bytes-Per-Pixel'),
+                  headers: res.headers };
+  frame.codes = new Uint8Array(await res.arrayBuffer());
+  return frame;
+}
+
+// The frame query's tone mapping: the display mode and the exposure, or the
+// frame's automatic one while the page has none yet.
+function codesQuery(auto) {
+  return `&codes=${state.mode === 'false' ? 'false' : 'srgb'}&exposure=${auto ? 'auto' : num(exposure())}`;
 }
 
 // ----------------------------------------------------------------- frames
@@ -162,46 +195,72 @@ function sideForLevel(level) {
 }
 
 function levelWhileMoving() {
-  // The finest level below the full one whose last frame fit the budget.
-  for (let level = state.maxLevel - 1; level > 0; --level) {
+  // The finest level whose last frame fit the budget (the full one, if it
+  // does), or one not tried yet; else the mean alone.
+  for (let level = state.maxLevel; level > 0; --level) {
     const ms = state.levelMs[level];
-    if (ms === undefined || ms <= kFrameBudgetMs) return level;
+    if (ms === undefined || ms <= state.frameBudgetMs) return level;
   }
   return 0;
 }
 
-function requestFrame() {
-  state.dirty = true;
-  state.lastInput = performance.now();
+// A change of camera or display: a new frame is due.
+function changed() {
+  state.version += 1;
   pump();
 }
 
-async function pump() {
-  if (state.inFlight || !state.camera || state.loaded.length === 0) return;
+function requestFrame() {
+  state.lastInput = performance.now();
+  changed();
+}
+
+// Asks for frames: at the moving level while the input changes, the full
+// level once it has been quiet. Up to kMaxInFlight requests at a time: the
+// next one goes out while the last is on its way back (on a loaded machine
+// the round trip, not the render, is most of a frame: docs/viewer.md), and
+// a frame older than the one on screen is dropped.
+function pump() {
+  if (!state.camera || state.loaded.length === 0) return;
   const quietMs = performance.now() - state.lastInput;
   const still = quietMs >= kStillAfterMs;
-  const done = state.frame && state.frame.level === state.maxLevel && !state.dirty;
-  if (done) { document.body.dataset.state = 'idle'; return; }
-  if (!still && !state.dirty) {
+  const last = state.requested;  // {version, level} of the newest request
+  const changeDue = !last || last.version !== state.version;
+  const refineDue = still && !(last && last.version === state.version && last.level === state.maxLevel);
+  if (!changeDue && !refineDue) {
     // A timer may fire a little early: look again when the input has been quiet long enough.
-    setTimeout(pump, kStillAfterMs - quietMs + 1);
+    if (!still) setTimeout(pump, kStillAfterMs - quietMs + 1);
+    else if (state.inFlight === 0) document.body.dataset.state = 'idle';
     return;
   }
+  if (state.inFlight >= kMaxInFlight) return;  // an arrival pumps again
   const level = still ? state.maxLevel : levelWhileMoving();
+  state.requested = { version: state.version, level };
+  fetchFrame(level, ++state.sequence);
+  pump();  // a second request, if one is due
+}
+
+async function fetchFrame(level, sequence) {
   const side = sideForLevel(level);
-  state.inFlight = true;
-  state.dirty = false;
+  state.inFlight += 1;
   document.body.dataset.state = 'rendering';
   const start = performance.now();
   try {
-    const frame = await getImage(`/api/frame?${cameraQuery(state.camera, side)}&level=${level}`, true);
+    const needExposure = state.baseExposure === null || state.exposureProvisional;
+    const used = exposure();
+    const frame = await getFrame(`/api/frame?${cameraQuery(state.camera, side)}&level=${level}${codesQuery(needExposure)}`);
+    if (sequence < state.drawnSequence) return;  // a newer frame is on screen
+    state.drawnSequence = sequence;
     frame.level = +frame.headers.get('X-Nfp-Level');
     frame.renderMs = +frame.headers.get('X-Nfp-Render-Ms');
     frame.args = frame.headers.get('X-Nfp-Render-Args');
+    frame.exposure = used;
     // The automatic exposure of the first full frame (a coarse frame's until then).
-    if (state.baseExposure === null || state.exposureProvisional) {
+    if (needExposure) {
       state.baseExposure = +frame.headers.get('X-Nfp-Auto-Exposure') || 1;
       state.exposureProvisional = frame.level < state.maxLevel;
+      frame.exposure = state.baseExposure;
+      if (exposure() !== frame.exposure) state.version += 1;  // drawn at the automatic exposure alone
     }
     state.frame = frame;
     redraw();
@@ -211,40 +270,51 @@ async function pump() {
     $('level').textContent = `level ${frame.level} of ${state.maxLevel} (${frame.width}x${frame.height} px)`;
     $('timing').textContent = `render ${frame.renderMs.toFixed(1)} ms, frame ${totalMs.toFixed(1)} ms`;
     $('render-args').textContent = frame.level === state.maxLevel && frame.width === kViewSide
-      ? `nfp render ${state.files.filter((f) => f.ok).map((f) => f.path).join(' ')} -o view.png ${frame.args} --exposure ${num(exposure())}`
+      ? `nfp render ${state.files.filter((f) => f.ok).map((f) => f.path).join(' ')} -o view.png ${frame.args} --exposure ${num(frame.exposure)}`
       : '';
     showMessage('');
   } catch (e) {
     showMessage(`frame: ${e.message}`);
   } finally {
-    state.inFlight = false;
+    state.inFlight -= 1;
+    setTimeout(pump, 0);  // the next frame: the camera's latest, or the full level once quiet
   }
-  // Refine once the input stops, or follow the camera while it moves.
-  setTimeout(pump, state.dirty ? 0 : Math.max(0, kStillAfterMs - (performance.now() - state.lastInput)));
 }
 
 // Frames one after another along an orbit, as while dragging but at a fixed
 // level, through the same fetch and draw: for scripts/viewer_bench.sh.
-// Returns per frame {totalMs, renderMs, args}.
-state.benchmark = async (level, frames, yawStep) => {
+// Returns per frame {totalMs, fetchMs (request to bytes), drawMs (tone
+// mapping and canvas), renderMs (the server's), args}.
+state.benchmark = async (level, frames, yawStep, ahead = 0) => {
   const side = sideForLevel(level);
   const camera = { ...state.camera };
-  const out = [];
-  for (let i = 0; i < frames; ++i) {
+  const request = (i) => {
     camera.yaw = state.camera.yaw + i * yawStep;
-    const start = performance.now();
-    const frame = await getImage(`/api/frame?${cameraQuery(camera, side)}&level=${level}`, true);
-    drawScaled($('view'), frame, exposure(), state.mode, true);
+    return getFrame(`/api/frame?${cameraQuery(camera, side)}&level=${level}${codesQuery(false)}`);
+  };
+  // `ahead` requests go out before the frame in hand is drawn (0: one at a time).
+  const pending = [];
+  for (let i = 0; i <= ahead && i < frames; ++i) pending.push(request(i));
+  const out = [];
+  let start = performance.now();
+  for (let i = 0; i < frames; ++i) {
+    const frame = await pending.shift();
+    if (i + ahead + 1 < frames) pending.push(request(i + ahead + 1));
+    const fetched = performance.now();
+    blit($('view'), codesToPixels(frame), true);
+    const drawn = performance.now();
     await new Promise((resolve) => requestAnimationFrame(resolve));  // until it is on screen
-    out.push({ totalMs: performance.now() - start, renderMs: +frame.headers.get('X-Nfp-Render-Ms'),
-               args: frame.headers.get('X-Nfp-Render-Args'), side });
+    const end = performance.now();
+    out.push({ totalMs: end - start, fetchMs: fetched - start, drawMs: drawn - fetched,
+               renderMs: +frame.headers.get('X-Nfp-Render-Ms'), args: frame.headers.get('X-Nfp-Render-Args'), side });
+    start = end;
   }
   return out;
 };
 
 // ------------------------------------------------------------------ slices
 async function showAngular(pick) {
-  const image = await getImage(`/api/angular?file=${pick.file}&u=${num(pick.u)}&v=${num(pick.v)}`, false);
+  const image = await getImage(`/api/angular?file=${pick.file}&u=${num(pick.u)}&v=${num(pick.v)}`);
   image.exposure = 1 / Math.max(1e-30, maxLuminance(image));
   image.file = pick.file;
   state.angular = image;
@@ -256,7 +326,7 @@ async function showAngular(pick) {
 }
 
 async function showSpatial(file, kappa, lambda) {
-  const image = await getImage(`/api/spatial?file=${file}&kappa=${num(kappa)}&lambda=${num(lambda)}`, false);
+  const image = await getImage(`/api/spatial?file=${file}&kappa=${num(kappa)}&lambda=${num(lambda)}`);
   image.exposure = 1 / Math.max(1e-30, maxLuminance(image));
   state.spatial = image;
   $('spatial-caption').textContent =
@@ -279,6 +349,155 @@ async function pickAt(x, y) {
   } catch (e) {
     showMessage(`pick: ${e.message}`);
   }
+}
+
+// ------------------------------------------------- far field and receivers
+// The server computes both with the photometry library (`nfp export`'s far
+// field table, `nfp illuminance`'s near-field map); the page draws them.
+const kPolarPlanes = [['0', '180', '#f90', []], ['90', '270', '#6cf', [5, 4]]];  // right, left, colour, dash
+const kReceiverSide = 64;      // receivers a side of the map
+const kReceiverSliders = ['receiver-distance', 'receiver-side', 'receiver-u', 'receiver-v'];
+
+async function loadFarField() {
+  try {
+    const f = await getJson('/api/farfield');
+    if (!f.available) throw new Error(f.error);
+    state.farField = f;
+    drawPolar();
+  } catch (e) {
+    // No far field (e.g. files not in cd/m^2): no receiver map either.
+    state.farField = null;
+    $('polar-caption').textContent = `far-field polar curves: ${e.message}`;
+    $('illuminance-caption').textContent = `illuminance: ${e.message}`;
+    $('polar').getContext('2d').clearRect(0, 0, $('polar').width, $('polar').height);
+  }
+}
+
+// Photometric polar diagram: the luminaire at the centre, nadir (gamma 0)
+// down, the radius proportional to the intensity, the peak on the outer circle.
+function drawPolar() {
+  const f = state.farField, canvas = $('polar'), ctx = canvas.getContext('2d');
+  const cx = canvas.width / 2, cy = canvas.height / 2, radius = canvas.width / 2 - 8;
+  ctx.clearRect(0, 0, canvas.width, canvas.height);
+  ctx.strokeStyle = '#444';
+  ctx.lineWidth = 1;
+  ctx.setLineDash([]);
+  for (const r of [0.25, 0.5, 0.75, 1]) { ctx.beginPath(); ctx.arc(cx, cy, r * radius, 0, 2 * Math.PI); ctx.stroke(); }
+  for (let a = 0; a < 180; a += 30) {
+    const t = (a * Math.PI) / 180;
+    ctx.beginPath();
+    ctx.moveTo(cx - radius * Math.sin(t), cy - radius * Math.cos(t));
+    ctx.lineTo(cx + radius * Math.sin(t), cy + radius * Math.cos(t));
+    ctx.stroke();
+  }
+  const top = f.max_candela > 0 ? f.max_candela : 1;
+  ctx.lineWidth = 2;
+  for (const [right, left, colour, dash] of kPolarPlanes) {
+    ctx.strokeStyle = colour;
+    ctx.setLineDash(dash);
+    ctx.beginPath();
+    // Right half from nadir to zenith, then the left half back to nadir.
+    const points = [];
+    f.gamma_deg.forEach((g, i) => points.push([g, f.planes[right][i], 1]));
+    [...f.gamma_deg].reverse().forEach((g, i) => points.push([g, f.planes[left][f.gamma_deg.length - 1 - i], -1]));
+    points.forEach(([g, cd, side], i) => {
+      const t = (g * Math.PI) / 180, r = (radius * cd) / top;
+      const x = cx + side * r * Math.sin(t), y = cy + r * Math.cos(t);
+      if (i === 0) ctx.moveTo(x, y); else ctx.lineTo(x, y);
+    });
+    ctx.stroke();
+  }
+  ctx.setLineDash([]);
+  $('polar-caption').textContent =
+    `far-field intensity (nfp export's table): C0-C180 solid, C90-C270 dashed, nadir down; ` +
+    `outer circle ${top.toPrecision(4)} cd (the peak), flux ${f.table_flux_lm.toPrecision(5)} lm`;
+}
+
+// The receiver plane, from the sliders: a square facing the patches at
+// `distance` in front of their centre along their mean normal N, its sides
+// along u (the first patch's T, made normal to N) and v = u x N, so that the
+// receivers face back along -N, towards the luminaire. (For a downlight
+// with T along C0, u and v are the C0 and C90 directions.)
+function receiverPlane() {
+  const r = state.receiver;
+  if (!state.farField || !r) return null;
+  const d = +$('receiver-distance').value, side = +$('receiver-side').value;
+  const a = +$('receiver-u').value - side / 2, b = +$('receiver-v').value - side / 2;
+  const origin = add(add(add(state.centre, scale(r.n, d)), scale(r.u, a)), scale(r.v, b));
+  return { origin, u: r.u, v: r.v, side };
+}
+
+async function loadIlluminance() {
+  const plane = receiverPlane();
+  for (const id of kReceiverSliders) $(`${id}-text`).textContent = `${(+$(id).value).toFixed(2)} m`;
+  if (!plane) return;
+  if (state.illuminanceInFlight) { state.illuminanceDirty = true; return; }
+  state.illuminanceInFlight = true;
+  state.illuminanceDirty = false;
+  try {
+    const q = `origin=${vec(plane.origin)}&u=${vec(plane.u)}&v=${vec(plane.v)}&size=${num(plane.side)}x${num(plane.side)}` +
+      `&resolution=${kReceiverSide}x${kReceiverSide}`;
+    const map = await getImage(`/api/illuminance?${q}`);
+    map.maxLx = +map.headers.get('X-Nfp-Max-Lx');
+    map.meanLx = +map.headers.get('X-Nfp-Mean-Lx');
+    map.args = map.headers.get('X-Nfp-Illuminance-Args');
+    map.ms = +map.headers.get('X-Nfp-Render-Ms');
+    state.illuminance = map;
+    drawIlluminance();
+  } catch (e) {
+    state.illuminance = null;
+    $('illuminance-caption').textContent = `illuminance: ${e.message}`;
+    $('illuminance-args').textContent = '';
+  } finally {
+    state.illuminanceInFlight = false;
+  }
+  if (state.illuminanceDirty) loadIlluminance();
+}
+
+// False colour from 0 to the map's peak; receiver row j = ny - 1 at the top,
+// as `nfp illuminance -o map.exr` writes it.
+function drawIlluminance() {
+  const m = state.illuminance;
+  const flipped = { width: m.width, height: m.height, channels: 1, data: new Float32Array(m.width * m.height) };
+  for (let j = 0; j < m.height; ++j)
+    flipped.data.set(m.data.subarray(j * m.width, (j + 1) * m.width), (m.height - 1 - j) * m.width);
+  drawScaled($('illuminance'), flipped, m.maxLx > 0 ? 1 / m.maxLx : 1, false);
+  $('illuminance-caption').textContent =
+    `near-field illuminance (nfp illuminance): mean ${m.meanLx.toPrecision(4)} lx, peak ${m.maxLx.toPrecision(4)} lx ` +
+    `(white end of the colours), ${m.width}x${m.height} receivers, ${m.ms.toFixed(0)} ms; u right, v up`;
+  $('illuminance-args').textContent =
+    `nfp illuminance ${state.files.filter((f) => f.ok).map((f) => f.path).join(' ')} ${m.args} -o map.csv`;
+}
+
+// Slider ranges in units of the luminaire's size, so any luminaire starts
+// with a sensible plane: three sizes below, six wide.
+function setupReceiver() {
+  const points = [];
+  for (const f of state.loaded) {
+    const p = f.patch;
+    for (const [a, b] of [[0, 0], [1, 0], [0, 1], [1, 1]])
+      points.push(add(p.origin, add(scale(p.tangent, a * p.width_m), scale(p.bitangent, b * p.height_m))));
+  }
+  state.centre = scale(points.reduce((s, x) => add(s, x), [0, 0, 0]), 1 / points.length);
+  const cross = (a, b) => [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]];
+  const unit = (a) => scale(a, 1 / norm(a));
+  const summed = state.loaded.reduce((s, f) => add(s, f.patch.normal), [0, 0, 0]);
+  const n = norm(summed) > 1e-6 ? unit(summed) : state.loaded[0].patch.normal;  // opposed patches: the first's
+  let t = state.loaded[0].patch.tangent;
+  t = sub(t, scale(n, t[0] * n[0] + t[1] * n[1] + t[2] * n[2]));
+  if (norm(t) < 1e-6) t = state.loaded[0].patch.bitangent;
+  const u = unit(t);
+  state.receiver = { n, u, v: cross(u, n) };
+  let size = 0;
+  for (const x of points) for (const y of points) size = Math.max(size, norm(sub(x, y)));
+  const set = (id, min, max, value) => {
+    const e = $(id);
+    e.min = num(min); e.max = num(max); e.step = num(size / 100); e.value = num(value);
+  };
+  set('receiver-distance', 0.25 * size, 20 * size, 3 * size);
+  set('receiver-side', 0.5 * size, 40 * size, 6 * size);
+  set('receiver-u', -10 * size, 10 * size, 0);
+  set('receiver-v', -10 * size, 10 * size, 0);
 }
 
 // ------------------------------------------------------------------- input
@@ -351,15 +570,14 @@ function setupInput() {
     const lambda = Math.min(1, Math.max(0, (y + 0.5) / $('angular').height));
     showSpatial(state.angular.file, kappa, lambda).catch((err) => showMessage(`spatial image: ${err.message}`));
   });
-  $('exposure').addEventListener('input', (e) => { state.exposureStops = +e.target.value; redraw(); updateArgs(); });
-  $('mode').addEventListener('change', (e) => { state.mode = e.target.value; redraw(); });
+  // The server tone-maps: a new exposure or display is a new frame (the camera is still: the full level).
+  const retone = () => { drawScaleBar(); changed(); };
+  $('exposure').addEventListener('input', (e) => { state.exposureStops = +e.target.value; retone(); });
+  $('mode').addEventListener('change', (e) => { state.mode = e.target.value; retone(); });
   $('reset').addEventListener('click', resetCamera);
+  for (const id of kReceiverSliders) $(id).addEventListener('input', loadIlluminance);
 }
 
-function updateArgs() {
-  const text = $('render-args').textContent;
-  if (text) $('render-args').textContent = text.replace(/--exposure \S+$/, `--exposure ${num(exposure())}`);
-}
 
 // ------------------------------------------------------------------- files
 async function loadFiles() {
@@ -400,6 +618,9 @@ async function loadFiles() {
                  basis: { t: p.tangent, b: list.camera.up, n: p.normal } };
   if (state.channels < 3) $('mode').options[0].textContent = 'radiance (grey, sRGB)';
   resetCamera();
+  setupReceiver();
+  await loadFarField();
+  await loadIlluminance();
 }
 
 async function main() {

@@ -7,12 +7,16 @@
 // coverage (round(255 * coverage)). Sizes and timings travel in headers.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <memory>
 #include <optional>
 #include <span>
 #include <string>
 
 #include "nfp/codec/slice.h"
+#include "nfp/photometry/illuminance.h"
+#include "nfp/photometry/intensity.h"
 #include "nfp/render/render.h"
 #include "nfp/viewer/catalog.h"
 #include "nfp/viewer/request.h"
@@ -21,7 +25,9 @@ namespace nfp::viewer {
 
 // Renders every field together (render::RenderView, as `nfp render` with
 // several inputs), each cut to request.level (clamped to the field's own
-// depth; -1: full). The fields must have one channel count (else nfp::Error).
+// depth; -1: full), from the level's decode where the field has one
+// (LoadedField::decoded), else by walking its tree. The fields must have one
+// channel count (else nfp::Error).
 render::View RenderFrame(std::span<const std::shared_ptr<const LoadedField>> fields, const FrameRequest& request,
                          int threads);
 
@@ -37,7 +43,37 @@ std::optional<Pick> PickPatch(std::span<const std::shared_ptr<const LoadedField>
 codec::Image AngularSlice(const LoadedField& field, const SliceRequest& request);
 codec::Image SpatialSlice(const LoadedField& field, const SliceRequest& request);
 
+// The far-field intensity of the luminaire made of `fields` (all together,
+// as `nfp export` takes them): photometry::FarFieldTable on nfp export's
+// default angle steps (5 degree C planes, 2.5 degree gamma) and photometric
+// frame (nadir -z, C0 +x), every C plane (no symmetry). Throws nfp::Error
+// (naming the file) for a field not in cd/m^2 or not 1 or 3 channels.
+photometry::IntensityTable FarField(std::span<const std::shared_ptr<const LoadedField>> fields,
+                                    std::span<const std::string> names);
+
+// The near-field illuminance of every field together, as `nfp illuminance`
+// computes it (its angular images are made here, once per set of files).
+// Throws as FarField.
+std::shared_ptr<const photometry::NearFieldIlluminance> NearField(
+    std::span<const std::shared_ptr<const LoadedField>> fields, std::span<const std::string> names, int threads);
+
+// lx per receiver of `plane`, row-major with j (along v) outer.
+std::vector<double> Illuminance(const photometry::NearFieldIlluminance& near_field,
+                                const photometry::ReceiverPlane& plane);
+
 std::string ViewBytes(const render::View& view);
+
+// OpenCV's COLORMAP_INFERNO as 256 RGB triples, the table `nfp render` uses.
+const std::array<std::array<uint8_t, 3>, 256>& InfernoTable();
+
+// A view as the 8-bit codes the page shows, at `exposure` (> 0): kSrgb is
+// render::ToneMap (one byte a pixel for 1 or 2 channels, which it shows grey;
+// RGB for 3 or 4), kFalseColour the inferno colour of
+// round(255 * clamp(DisplayLuminance * exposure, 0, 1)), black where the view
+// saw no patch (3 bytes a pixel). Rows top to bottom.
+std::string CodeBytes(const render::View& view, FrameRequest::Codes codes, double exposure);
+// Bytes a pixel of CodeBytes.
+int CodeBytesPerPixel(const render::View& view, FrameRequest::Codes codes);
 std::string ImageBytes(const codec::Image& image);
 
 }  // namespace nfp::viewer
