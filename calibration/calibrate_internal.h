@@ -19,6 +19,7 @@
 
 #include "nfp/acquisition/capture_manifest.h"
 #include "nfp/calibration/calibrate.h"
+#include "nfp/core/format.h"
 #include "solve_model.h"
 
 namespace nfp::calibration::internal {
@@ -94,7 +95,6 @@ struct Rung {
   ModelScore score;
 };
 
-std::string Fixed(double v, int digits);
 bool UsesPose(const ViewData& v, const Model& m);
 // The free parameter count of `m` over `subset` (pose blocks of the views that have one).
 int FreeParameters(const Context& ctx, const Model& m, const std::vector<int>& subset);

@@ -2,19 +2,10 @@
 #include <ceres/ceres.h>
 
 #include <cmath>
-#include <sstream>
 
 #include "calibrate_internal.h"
 
 namespace nfp::calibration::internal {
-
-std::string Fixed(double v, int digits) {
-  std::ostringstream out;
-  out.setf(std::ios::fixed);
-  out.precision(digits);
-  out << v;
-  return out.str();
-}
 
 bool UsesPose(const ViewData& v, const Model& m) { return !v.position || m.rig == RigModel::kFreePoses; }
 

@@ -1,6 +1,7 @@
 add_library(nfp_core
   error.cc
   file_io.cc
+  format.cc
   grid.cc
   patch.cc
   synthetic.cc)

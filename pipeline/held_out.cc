@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "nfp/core/file_io.h"
+#include "nfp/core/format.h"
 #include "nfp/pipeline/error_budget.h"
 #include "nfp/render/render.h"
 #include "nfp/resample/photometry.h"
@@ -21,12 +22,6 @@ using nlohmann::json;
 // A cell's mean in the held-out check needs this many pixels: with fewer, its
 // noise (read noise over a few pixels) would dominate the cell-level residual.
 constexpr int64_t kMinHeldOutCellPixels = 4;
-
-std::string Pct(double fraction) {
-  char text[64];
-  std::snprintf(text, sizeof text, "%.2f %%", 100 * fraction);
-  return text;
-}
 
 class HeldOutCheck {
  public:
@@ -309,7 +304,7 @@ class HeldOutCheck {
                            {"patches", per_patch}});
       sum_rel += rel;
       log_("  held out position " + std::to_string(manifest_.positions[i].index) + ": its image predicted to " +
-           Pct(rel) + " relative RMS over " + std::to_string(pixels) + " px (image noise " + Pct(noise) + ")");
+           Percent(rel) + " relative RMS over " + std::to_string(pixels) + " px (image noise " + Percent(noise) + ")");
       if (j == 0) {
         const render::Comparison cmp = render::MakeComparison(seen, view);
         const fs::path png = work / "held_out.png";
