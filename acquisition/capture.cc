@@ -78,9 +78,8 @@ std::vector<std::vector<float>> ChannelPlanes(const RgbImage& radiance, bool rgb
   }
   planes.emplace_back(n);
   for (size_t i = 0; i < n; ++i) {
-    planes[0][i] = static_cast<float>(kLuminanceWeights[0] * radiance.channel(0)[i] +
-                                      kLuminanceWeights[1] * radiance.channel(1)[i] +
-                                      kLuminanceWeights[2] * radiance.channel(2)[i]);
+    planes[0][i] =
+        static_cast<float>(Luminance(radiance.channel(0)[i], radiance.channel(1)[i], radiance.channel(2)[i]));
   }
   return planes;
 }

@@ -34,9 +34,7 @@ uint64_t SplitMix(uint64_t x) {
   return x ^ (x >> 31);
 }
 
-double Luminance(const Eigen::Vector3d& rgb) {
-  return kLuminanceWeights[0] * rgb.x() + kLuminanceWeights[1] * rgb.y() + kLuminanceWeights[2] * rgb.z();
-}
+double Luminance(const Eigen::Vector3d& rgb) { return nfp::Luminance(rgb.x(), rgb.y(), rgb.z()); }
 
 // Orthonormal basis (x, y) around unit n (Duff et al., JCGT 2017).
 void Basis(const Eigen::Vector3d& n, Eigen::Vector3d* x, Eigen::Vector3d* y) {

@@ -77,11 +77,9 @@ Flux TotalFlux(const CompressedLightField& field) {
   }
   field.CodedToInput(mean);
   Flux flux;
-  const double scale = 4.0 * field.patch().area_m2();
-  for (int c = 0; c < field.channels(); ++c) flux.per_channel[c] = scale * mean[c];
+  for (int c = 0; c < field.channels(); ++c) flux.per_channel[c] = field.patch().FluxFromMean(mean[c]);
   if (field.channels() == 3) {
-    flux.luminous_lm = kLuminanceWeights[0] * flux.per_channel[0] + kLuminanceWeights[1] * flux.per_channel[1] +
-                       kLuminanceWeights[2] * flux.per_channel[2];
+    flux.luminous_lm = Luminance(flux.per_channel[0], flux.per_channel[1], flux.per_channel[2]);
   } else if (field.channels() == 1) {
     flux.luminous_lm = flux.per_channel[0];
   } else {

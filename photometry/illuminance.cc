@@ -71,9 +71,7 @@ NearFieldIlluminance::NearFieldIlluminance(std::span<const codec::CompressedLigh
         double* out = &im.luminance[(static_cast<size_t>(v) * im.nu + u) * angular];
         for (size_t i = 0; i < angular; ++i) {
           const float* px = &slice.data[i * slice.channels];
-          out[i] = slice.channels == 1 ? px[0]
-                                       : kLuminanceWeights[0] * px[0] + kLuminanceWeights[1] * px[1] +
-                                             kLuminanceWeights[2] * px[2];
+          out[i] = slice.channels == 1 ? px[0] : Luminance(px[0], px[1], px[2]);
         }
       }
     im.coverage = internal::CellCoverage(im.nk, im.nl);

@@ -160,7 +160,7 @@ FarFieldIntensity::FarFieldIntensity(std::span<const codec::CompressedLightField
         if (mean.channels == 1) {
           y = mean.at(k, l);
         } else {
-          for (int c = 0; c < 3; ++c) y += kLuminanceWeights[c] * mean.at(k, l, c);
+          y = Luminance(mean.at(k, l, 0), mean.at(k, l, 1), mean.at(k, l, 2));
         }
         out.luminance[static_cast<size_t>(l) * out.nk + k] = y;
       }

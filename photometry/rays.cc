@@ -109,7 +109,7 @@ RaySampler::RaySampler(std::span<const codec::CompressedLightField* const> patch
         y = dense.data()[i];
       } else {
         for (int c = 0; c < 3; ++c) rgb[c] = dense.data()[c * n + i];
-        for (int c = 0; c < 3; ++c) y += kLuminanceWeights[c] * rgb[c];
+        y = Luminance(rgb[0], rgb[1], rgb[2]);
       }
       double flux = y * cell_measure;
       if (!(flux > 0.0) || !CellMeetsDisk(k, l, g.nk, g.nl)) {

@@ -9,9 +9,7 @@
 namespace nfp::photometry {
 namespace {
 
-double Luminance(const Eigen::Vector3d& rgb) {
-  return kLuminanceWeights[0] * rgb.x() + kLuminanceWeights[1] * rgb.y() + kLuminanceWeights[2] * rgb.z();
-}
+double Luminance(const Eigen::Vector3d& rgb) { return nfp::Luminance(rgb.x(), rgb.y(), rgb.z()); }
 
 // Integral over the patches of L(P, d(P)) * weight(P, d) dA, jittered strata.
 // `direction_at(P, &d, &w)` gives the direction leaving P and the weight
@@ -104,8 +102,7 @@ double TrueFlux(const acquisition::Scene& scene, std::span<const Patch> patches,
     });
     double sum = 0.0;
     for (double y : row) sum += y;
-    // Mean over the square [-1, 1]^2 times its area 4, times W H.
-    total += 4.0 * patch.area_m2() * sum / double(strata);
+    total += patch.FluxFromSum(sum, double(strata));
   }
   return total;
 }

@@ -52,8 +52,7 @@ LightField TruthOnGrid(const LightField& truth, const GridShape& grid, int chann
             if (truth.channels() == channels) {
               x = truth.at(u, v, k, l, c);
             } else {
-              x = kLuminanceWeights[0] * truth.at(u, v, k, l, 0) + kLuminanceWeights[1] * truth.at(u, v, k, l, 1) +
-                  kLuminanceWeights[2] * truth.at(u, v, k, l, 2);
+              x = Luminance(truth.at(u, v, k, l, 0), truth.at(u, v, k, l, 1), truth.at(u, v, k, l, 2));
             }
             out.at(u / factor[0], v / factor[1], k / factor[2], l / factor[3], c) += static_cast<float>(x * inv);
           }

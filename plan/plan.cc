@@ -21,7 +21,7 @@ Eigen::Vector2d Mu(const Patch& patch, const Eigen::Vector3d& d) { return {d.dot
 // The luminance of a cell (Y of RGB, or the one channel).
 double Luminance(const LightField& f, int u, int v, int k, int l) {
   if (f.channels() == 1) return f.at(u, v, k, l);
-  return 0.2126 * f.at(u, v, k, l, 0) + 0.7152 * f.at(u, v, k, l, 1) + 0.0722 * f.at(u, v, k, l, 2);
+  return nfp::Luminance(f.at(u, v, k, l, 0), f.at(u, v, k, l, 1), f.at(u, v, k, l, 2));
 }
 
 // Per direction cell (k, l), the discrete Laplacian's energy over the

@@ -15,6 +15,7 @@
 #include <thread>
 
 #include "nfp/acquisition/sensor.h"
+#include "nfp/codec/internal/point_eval.h"  // EvalDense follows the codec's point-evaluation rules
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
 #include "nfp/io/image.h"
@@ -370,7 +371,7 @@ CameraIntrinsics ReadCameraIntrinsicsFile(const fs::path& path) {
 
 double DisplayLuminance(const float* pixel, int channels) {
   if (channels >= 3) {
-    return kLuminanceWeights[0] * pixel[0] + kLuminanceWeights[1] * pixel[1] + kLuminanceWeights[2] * pixel[2];
+    return Luminance(pixel[0], pixel[1], pixel[2]);
   }
   return pixel[0];
 }

@@ -84,4 +84,10 @@ double RmsDifference(const LightField& a, const LightField& b);
 // Luminance weights of linear Rec. 709 RGB: Y = 0.2126 R + 0.7152 G + 0.0722 B.
 inline constexpr std::array<double, 3> kLuminanceWeights = {0.2126, 0.7152, 0.0722};
 
+// Y of linear Rec. 709 RGB: the one place the weighted sum is written, in
+// this order, so every module's luminance agrees to the bit.
+inline double Luminance(double r, double g, double b) {
+  return kLuminanceWeights[0] * r + kLuminanceWeights[1] * g + kLuminanceWeights[2] * b;
+}
+
 }  // namespace nfp

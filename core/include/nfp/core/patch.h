@@ -23,6 +23,11 @@ struct Patch {
 
   Eigen::Vector3d bitangent() const { return normal.cross(tangent); }
   double area_m2() const { return width_m * height_m; }
+  // The flux leaving the patch, Phi = 4 W H * mean of L over [0, 1]^4 (the
+  // Nusselt map's 4, docs/design.md): lm when L is luminance in cd/m^2.
+  double FluxFromMean(double mean_radiance) const { return 4.0 * area_m2() * mean_radiance; }
+  // The same from the sum of L over `cells` equal cells.
+  double FluxFromSum(double sum, double cells) const { return FluxFromMean(sum) / cells; }
   // P(u, v) = O + u W T + v H B, u, v in [0, 1].
   Eigen::Vector3d PointAt(double u, double v) const {
     return origin + u * width_m * tangent + v * height_m * bitangent();
