@@ -2,21 +2,21 @@
 # configuration, the error budget and the report (issue 6).
 add_library(nfp_pipeline
   config.cc
+  encode_options.cc
   error_budget.cc
   held_out.cc
+  library_stages.cc
   pipeline.cc
   report.cc
+  report_build.cc
   stage_cache.cc)
 add_library(nfp::pipeline ALIAS nfp_pipeline)
 target_include_directories(nfp_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
-target_include_directories(nfp_pipeline PRIVATE ${PROJECT_SOURCE_DIR})  # pipeline/held_out.h
+target_include_directories(nfp_pipeline PRIVATE ${PROJECT_SOURCE_DIR})  # the internal pipeline/*.h
 target_link_libraries(nfp_pipeline
   PUBLIC nfp::core nfp::codec nfp::acquisition nfp::calibration nfp::resample nlohmann_json::nlohmann_json
   PRIVATE nfp::render nfp::photometry
   PRIVATE nfp::io PkgConfig::XXHASH nfp_warnings)
-
-# The real stage libraries, apart so that the runner's tests link without them.
-target_sources(nfp_pipeline PRIVATE library_stages.cc)
 
 nfp_add_test(pipeline_test
   SOURCES config_test.cc error_budget_test.cc pipeline_test.cc stage_cache_test.cc

@@ -1,5 +1,8 @@
-// The real stage libraries, kept in their own file so that tests of the
-// runner can link without them.
+// The real stage functions. The runner calls calibrate and resample through
+// StageFunctions so that a test can put stand-ins in their place
+// (pipeline_test's calibration from truth/ and cached resamplings); it does
+// not spare the link: the library needs calibration and resample anyway (grid
+// support, known calibrations, the held-out check's photometry).
 #include "nfp/calibration/calibrate.h"
 #include "nfp/pipeline/pipeline.h"
 #include "nfp/resample/resample.h"
