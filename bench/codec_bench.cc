@@ -12,7 +12,7 @@
 #include <cstring>
 
 #include "bench_fields.h"
-#include "nfp/codec/haar.h"
+#include "nfp/codec/internal/haar.h"
 #include "nfp/codec/slice.h"
 
 namespace nfp::bench {

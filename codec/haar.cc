@@ -1,4 +1,4 @@
-#include "nfp/codec/haar.h"
+#include "nfp/codec/internal/haar.h"
 
 #include <algorithm>
 #include <cmath>

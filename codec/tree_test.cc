@@ -1,4 +1,4 @@
-#include "nfp/codec/tree.h"
+#include "nfp/codec/internal/tree.h"
 
 #include <gtest/gtest.h>
 

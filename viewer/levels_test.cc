@@ -7,7 +7,7 @@
 #include <algorithm>
 #include <cmath>
 
-#include "nfp/codec/haar.h"
+#include "nfp/codec/internal/haar.h"
 #include "nfp/core/error.h"
 #include "nfp/core/synthetic.h"
 

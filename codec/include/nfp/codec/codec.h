@@ -14,7 +14,7 @@
 #include <string>
 #include <vector>
 
-#include "nfp/codec/tree.h"
+#include "nfp/codec/internal/tree.h"
 #include "nfp/core/grid.h"
 #include "nfp/core/patch.h"
 

@@ -15,7 +15,7 @@
 #include <vector>
 
 #include "nfp/codec/codec.h"
-#include "nfp/codec/tree.h"
+#include "nfp/codec/internal/tree.h"
 
 namespace nfp::codec {
 

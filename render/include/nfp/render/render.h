@@ -28,7 +28,6 @@
 #include "nfp/acquisition/camera.h"
 #include "nfp/codec/codec.h"
 #include "nfp/codec/slice.h"
-#include "nfp/codec/tree.h"
 #include "nfp/core/grid.h"
 #include "nfp/core/patch.h"
 

@@ -11,7 +11,6 @@
 #pragma once
 
 #include "nfp/codec/codec.h"
-#include "nfp/codec/tree.h"
 
 namespace nfp::viewer {
 

@@ -10,7 +10,7 @@
 #include <map>
 #include <string>
 
-#include "nfp/codec/point_eval.h"
+#include "nfp/codec/codec.h"
 #include "nfp/render/render.h"
 
 namespace nfp::viewer {

@@ -8,6 +8,10 @@
 // a node's children are contiguous, so one index finds them and a child's
 // rank is a popcount. Values are packed: `channels` floats per stored slot.
 // The root's nu = 0 slot is the overall smooth coefficient.
+//
+// internal/: the codec's own parts (tree.h, haar.h, point_eval.h), as zfp
+// keeps include/zfp/internal/. Include "nfp/codec/codec.h"; the trees reach
+// users only through CompressedLightField::trees().
 #pragma once
 
 #include <array>
@@ -15,8 +19,8 @@
 #include <span>
 #include <vector>
 
-#include "nfp/codec/haar.h"
-#include "nfp/codec/point_eval.h"
+#include "nfp/codec/internal/haar.h"
+#include "nfp/codec/internal/point_eval.h"
 
 namespace nfp::codec {
 
