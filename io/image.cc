@@ -6,6 +6,7 @@
 #include <cctype>
 #include <cmath>
 #include <cstdint>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -103,8 +104,10 @@ void WritePng16(const std::filesystem::path& path, const uint16_t* samples, int 
   internal::WriteImageAtomic(path, spec, OIIO::TypeDesc::UINT16, samples);
 }
 
-Png16 ReadPng16(const std::filesystem::path& path) {
-  const std::string file = path.string();
+namespace {
+
+// Opens an image and checks its size before anything is allocated for it.
+std::unique_ptr<OIIO::ImageInput> OpenImage(const std::string& file) {
   auto in = OIIO::ImageInput::open(file);
   if (!in) throw Error({.file = file, .rule = "cannot open image: " + OIIO::geterror()});
   const OIIO::ImageSpec& spec = in->spec();
@@ -112,6 +115,15 @@ Png16 ReadPng16(const std::filesystem::path& path) {
       spec.nchannels < 1 || spec.nchannels > 4 || spec.depth != 1) {
     throw Error({.file = file, .field = "size", .rule = "not a 2D image of 1 to 4 channels up to 65536 pixels a side"});
   }
+  return in;
+}
+
+}  // namespace
+
+Png16 ReadPng16(const std::filesystem::path& path) {
+  const std::string file = path.string();
+  const std::unique_ptr<OIIO::ImageInput> in = OpenImage(file);
+  const OIIO::ImageSpec& spec = in->spec();
   Png16 out{spec.width, spec.height, spec.nchannels,
             std::vector<uint16_t>(static_cast<size_t>(spec.width) * spec.height * spec.nchannels)};
   if (!in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::UINT16, out.samples.data())) {
@@ -123,13 +135,8 @@ Png16 ReadPng16(const std::filesystem::path& path) {
 
 StoredImage ReadStoredImage(const std::filesystem::path& path) {
   const std::string file = path.string();
-  auto in = OIIO::ImageInput::open(file);
-  if (!in) throw Error({.file = file, .rule = "cannot open image: " + OIIO::geterror()});
+  const std::unique_ptr<OIIO::ImageInput> in = OpenImage(file);
   const OIIO::ImageSpec& spec = in->spec();
-  if (spec.width < 1 || spec.height < 1 || spec.width > (1 << 16) || spec.height > (1 << 16) ||
-      spec.nchannels < 1 || spec.nchannels > 4 || spec.depth != 1) {
-    throw Error({.file = file, .field = "size", .rule = "not a 2D image of 1 to 4 channels up to 65536 pixels a side"});
-  }
   StoredImage out;
   out.width = spec.width;
   out.height = spec.height;
