@@ -16,6 +16,9 @@ import subprocess
 import sys
 from pathlib import Path
 
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from machine import cpu_model  # noqa: E402
+
 REPETITIONS = 5
 # Seconds per repetition of each timed benchmark: with 5 repetitions this
 # keeps the whole run to a few minutes on 2 cores; the slowest (encode at
@@ -97,15 +100,7 @@ def verdict(ok):
 
 
 def machine():
-    model = "unknown"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                model = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    return model, os.cpu_count()
+    return cpu_model(), os.cpu_count()
 
 
 def git_describe(root):

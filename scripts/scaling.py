@@ -38,6 +38,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from machine import cpu_description  # noqa: E402
 from presets import small_rig  # noqa: E402  (the 320 x 240 rig the accuracy docs use)
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -242,15 +243,7 @@ def main():
     cal = calibration_rows(bench, counts(a.calibrate_positions))
     pipe = pipeline_rows(nfp, work, counts(a.positions))
     grid = grid_rows(nfp, work, work / f"lamp_{pipe[0]['n']}", counts(a.grids)) if pipe else []
-    cpu = "unknown CPU"
-    try:
-        for line in Path("/proc/cpuinfo").read_text().splitlines():
-            if line.startswith("model name"):
-                cpu = line.split(":", 1)[1].strip()
-                break
-    except OSError:
-        pass
-    cpu += f", nproc {os.cpu_count()}"
+    cpu = cpu_description()
     when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     (work / "scaling.json").write_text(json.dumps({"calibrate": cal, "pipeline": pipe, "grid": grid}, indent=1))
     block = render(cal, pipe, grid, cpu, when)
