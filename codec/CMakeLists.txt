@@ -12,7 +12,7 @@ target_link_libraries(nfp_codec PUBLIC nfp::core PRIVATE ${NFP_ZSTD} PkgConfig::
 # wlf_test.cc uses wlf_testing.h (XXH64) and parses fuzz/regressions/ and the seeds in fuzz/corpus/.
 nfp_add_test(codec_test
   SOURCES codec_test.cc haar_test.cc photometry_test.cc slice_test.cc tree_test.cc wlf_test.cc
-  LIBS nfp::codec PkgConfig::XXHASH
+  LIBS nfp::codec nfp::synthetic PkgConfig::XXHASH
   LABELS codec)
 if(TARGET codec_test)
   target_compile_definitions(codec_test PRIVATE

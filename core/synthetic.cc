@@ -74,8 +74,7 @@ LightField BaffledLampLightField(const GridShape& shape, int channels,
           if (channels == 3) {
             for (int c = 0; c < 3; ++c) field.at(u, v, k, l, c) = static_cast<float>(sum[c] * inv);
           } else {
-            const double y = kLuminanceWeights[0] * sum[0] + kLuminanceWeights[1] * sum[1] +
-                             kLuminanceWeights[2] * sum[2];
+            const double y = Luminance(sum[0], sum[1], sum[2]);
             field.at(u, v, k, l, 0) = static_cast<float>(y * inv);
           }
         }

@@ -9,7 +9,7 @@ target_link_libraries(wlf_reader_fuzzer PRIVATE nfp::codec PkgConfig::XXHASH nfp
 
 # Writes the seed corpus: make_wlf_corpus fuzz/corpus
 add_executable(make_wlf_corpus make_wlf_corpus.cc)
-target_link_libraries(make_wlf_corpus PRIVATE nfp::codec nfp_warnings)
+target_link_libraries(make_wlf_corpus PRIVATE nfp::codec nfp::synthetic nfp_warnings)
 
 # Parses arbitrary bytes as a .npy array.
 add_executable(npy_reader_fuzzer npy_reader_fuzzer.cc)

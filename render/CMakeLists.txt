@@ -12,7 +12,7 @@ target_link_libraries(nfp_render
 
 nfp_add_test(render_test
   SOURCES render_test.cc table1_test.cc
-  LIBS nfp::render nfp::io opencv_core opencv_imgcodecs
+  LIBS nfp::render nfp::synthetic nfp::io opencv_core opencv_imgcodecs
   LABELS render)
 if(NFP_BUILD_TESTS)
   target_compile_definitions(render_test PRIVATE NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes")
@@ -21,7 +21,7 @@ endif()
 # End to end: the nfp binary (defined later, in cli/) on real files.
 nfp_add_test(render_cli_test
   SOURCES render_cli_test.cc
-  LIBS nfp::codec nfp::io OpenImageIO::OpenImageIO opencv_core opencv_imgcodecs
+  LIBS nfp::codec nfp::synthetic nfp::io OpenImageIO::OpenImageIO opencv_core opencv_imgcodecs
   LABELS e2e)
 if(TARGET render_cli_test)
   target_compile_definitions(render_cli_test PRIVATE NFP_BINARY="$<TARGET_FILE:nfp>")

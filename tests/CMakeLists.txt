@@ -1,7 +1,7 @@
 # End-to-end tests: the nfp binary on real files.
 nfp_add_test(cli_test
   SOURCES cli_test.cc
-  LIBS nfp::codec nfp::acquisition nfp::io nlohmann_json::nlohmann_json
+  LIBS nfp::codec nfp::synthetic nfp::acquisition nfp::io nlohmann_json::nlohmann_json
   LABELS e2e)
 if(TARGET cli_test)
   target_compile_definitions(cli_test PRIVATE NFP_BINARY="$<TARGET_FILE:nfp>"

@@ -24,5 +24,5 @@ target_link_libraries(nfp_viewer
 
 nfp_add_test(viewer_test
   SOURCES levels_test.cc request_test.cc server_test.cc
-  LIBS nfp::viewer nfp::codec PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
+  LIBS nfp::viewer nfp::codec nfp::synthetic PkgConfig::HTTPLIB nlohmann_json::nlohmann_json
   LABELS viewer)

@@ -4,6 +4,7 @@
 // baffled lamp has the sharp edges and the zero region outside the direction
 // disk that real luminaires have; the Lambertian panel has a known flux;
 // the random field is incompressible. Real scenes come from acquisition/.
+// Library nfp::synthetic (tests, benchmarks, fuzz seeds), not nfp::core.
 #pragma once
 
 #include <cstdint>
