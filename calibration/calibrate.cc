@@ -117,7 +117,7 @@ Calibration Calibrate(const std::vector<ViewObservations>& views, const CaptureM
   std::ostringstream msg;
   msg << (usable ? "usable" : "NOT usable") << ": " << summary.termination << ", " << summary.views_used
       << " views used, " << summary.views_dropped << " dropped, residual RMS " << Fixed(c.residual_rms_px, 4) << " px";
-  for (const std::string& d : summary.degradations) msg << "; " << d;
+  for (const Degradation& d : summary.degradations) msg << "; " << d.text;
   summary.message = msg.str();
   summary.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
   if (summary_out) *summary_out = std::move(summary);

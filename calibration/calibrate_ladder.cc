@@ -238,7 +238,7 @@ LensChoice ClimbLensLadder(Context& ctx, const Params& init, bool fix_pp, int wi
         std::string f;
         for (const std::string& x : faults) f += "; " + x;
         r.score.verdict += f;
-        summary.degradations.push_back("lens " + LensModelName(lens) + f);
+        summary.degradations.push_back({DegradationCode::kFirstLensFaults, "lens " + LensModelName(lens) + f});
       }
       if (!fold_note.empty()) r.score.verdict += "; " + fold_note;
       ladder.push_back(r.score);
@@ -290,7 +290,10 @@ LensChoice ClimbLensLadder(Context& ctx, const Params& init, bool fix_pp, int wi
                              : ": the last rung that lowered the held-out RMS by more than " +
                                    Fixed(100 * options.ladder_margin, 1) + " % with every new coefficient above " +
                                    Fixed(options.min_significance, 1) + " sigma and the distortion monotonic");
-  if (!accepted_fold_note.empty()) summary.degradations.push_back("lens " + LensModelName(accepted->model.lens) + ": " + accepted_fold_note);
+  if (!accepted_fold_note.empty()) {
+    summary.degradations.push_back({DegradationCode::kDistortionFoldsBeyondCorners,
+                                    "lens " + LensModelName(accepted->model.lens) + ": " + accepted_fold_note});
+  }
   out.accepted = std::move(*accepted);
   return out;
 }
@@ -339,7 +342,11 @@ RigChoice ChooseRig(Context& ctx, Rung lens_choice, bool fix_pp, bool some_posit
     if (forced) {
       g.score.accepted = true;
       g.score.verdict = "fixed by the caller";
-      if (!ok) summary.degradations.push_back("parametric gantry: " + g.stats.termination + (g.covariance.ok ? "" : ", covariance rank-deficient"));
+      if (!ok) {
+        summary.degradations.push_back({DegradationCode::kGantryFaults,
+                                        "parametric gantry: " + g.stats.termination +
+                                            (g.covariance.ok ? "" : ", covariance rank-deficient")});
+      }
       choice += "; rig parametric_gantry (fixed by the caller)";
       ladder.push_back(g.score);
       chosen = std::move(g);

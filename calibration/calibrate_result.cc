@@ -323,21 +323,25 @@ bool AssessUncertainty(const Context& ctx, const Rung& chosen, const CaptureMani
     if (!chosen.covariance.ok) {
       usable = false;
       summary.degradations.push_back(
-          "covariance rank-deficient: some parameters are not observable from these views (all fronto-parallel, or too "
-          "few); add views tilted 20-45 degrees");
+          {DegradationCode::kCovarianceRankDeficient,
+           "covariance rank-deficient: some parameters are not observable from these views (all fronto-parallel, or "
+           "too few); add views tilted 20-45 degrees"});
     } else {
       const double sfx = std::sqrt(chosen.covariance.global(0, 0)) / p.intrinsics[0];
       const double scx = std::sqrt(chosen.covariance.global(2, 2)), scy = std::sqrt(chosen.covariance.global(3, 3));
       if (!(sfx <= options.max_focal_sigma_rel)) {
         usable = false;
-        summary.degradations.push_back("focal length unobservable: sigma(fx)/fx = " + Fixed(100 * sfx, 3) + " % > " +
-                                       Fixed(100 * options.max_focal_sigma_rel, 3) +
-                                       " % (views nearly fronto-parallel? add tilted views)");
+        summary.degradations.push_back({DegradationCode::kFocalUnobservable,
+                                        "focal length unobservable: sigma(fx)/fx = " + Fixed(100 * sfx, 3) + " % > " +
+                                            Fixed(100 * options.max_focal_sigma_rel, 3) +
+                                            " % (views nearly fronto-parallel? add tilted views)"});
       }
       if (!(std::max(scx, scy) <= options.max_principal_sigma_px)) {
         usable = false;
-        summary.degradations.push_back("principal point unobservable: sigma (" + Fixed(scx, 2) + ", " + Fixed(scy, 2) +
-                                       ") px > " + Fixed(options.max_principal_sigma_px, 2) + " px");
+        summary.degradations.push_back({DegradationCode::kPrincipalPointUnobservable,
+                                        "principal point unobservable: sigma (" + Fixed(scx, 2) + ", " +
+                                            Fixed(scy, 2) + ") px > " + Fixed(options.max_principal_sigma_px, 2) +
+                                            " px"});
       }
       double distance = capture ? capture->gantry.arm_length_m : 0;
       if (!capture) {
@@ -353,7 +357,10 @@ bool AssessUncertainty(const Context& ctx, const Rung& chosen, const CaptureMani
       std::tie(c.projection_sigma_px, c.ray_sigma_mm) = Uncertainty(ctx, chosen, width, height, distance);
     }
   }
-  if (!chosen.stats.converged) summary.degradations.push_back("final solve did not converge: " + chosen.stats.termination);
+  if (!chosen.stats.converged) {
+    summary.degradations.push_back(
+        {DegradationCode::kNotConverged, "final solve did not converge: " + chosen.stats.termination});
+  }
   return usable;
 }
 

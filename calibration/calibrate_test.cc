@@ -7,6 +7,7 @@
 #include <gtest/gtest.h>
 
 #include <Eigen/Geometry>
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <numbers>
@@ -78,6 +79,10 @@ PoseErrors ComparePoses(const Calibration& c, const Synthetic& s) {
   }
   e.rotation_rms_deg = std::sqrt(r2 / std::max(e.used, 1));
   return e;
+}
+
+bool HasDegradation(const CalibrateSummary& s, DegradationCode code) {
+  return std::ranges::any_of(s.degradations, [code](const Degradation& d) { return d.code == code; });
 }
 
 double Sigma(const Calibration& c, const std::string& name) {
@@ -288,7 +293,7 @@ TEST_P(StrongDistortion, ConvergesAndRecoversTheCamera) {
   if (GetParam() < 0) {
     // This lens folds just inside the image corners (see the monotonicity
     // test), beyond every corner a board shows: accepted, and said.
-    EXPECT_NE(summary.message.find("beyond every observed corner"), std::string::npos) << summary.message;
+    EXPECT_TRUE(HasDegradation(summary, DegradationCode::kDistortionFoldsBeyondCorners)) << summary.message;
   }
   EXPECT_NEAR(c.camera.distortion[0], GetParam(), kPredictedSigmaMultiple * Sigma(c, "k1"));
   EXPECT_NEAR(c.residual_sigma_px / kNoisePx, 1, kSigmaRelTolerance);
@@ -316,15 +321,16 @@ TEST(Calibrate, GrazingViewsThatDetectionPassedAreDroppedWithTheReason) {
     if (o.tilt_deg > 80) {
       ++grazing;
       EXPECT_FALSE(o.used);
-      EXPECT_NE(o.reason.find("grazing"), std::string::npos) << o.reason;
+      EXPECT_EQ(o.drop, DropCode::kGrazing) << o.reason;
       if (o.kind == ViewKind::kPosition) {
         // Its pose is predicted by the gantry fitted to the others.
         const PositionCalibration& p = c.positions[static_cast<size_t>(o.position)];
         EXPECT_TRUE(p.used && p.predicted);
-        EXPECT_NE(p.reason.find("grazing"), std::string::npos) << p.reason;
+        EXPECT_NE(p.reason.find(o.reason), std::string::npos) << p.reason;  // it quotes the view's reason
       }
     } else {
       EXPECT_TRUE(o.used) << o.image << " " << o.reason;
+      EXPECT_EQ(o.drop, DropCode::kNone);
     }
   }
   EXPECT_GT(grazing, 0);
@@ -379,7 +385,7 @@ TEST(Calibrate, UnseenPositionsGetGantryPosesWithinTheirCovariance) {
   for (const PositionCalibration& p : t.positions) {
     if (p.used) continue;
     ++left_out;
-    EXPECT_EQ(p.reason.find("predicted"), std::string::npos) << p.reason;
+    EXPECT_FALSE(p.predicted) << p.reason;
     EXPECT_FALSE(p.reason.empty());
   }
   EXPECT_EQ(left_out, predicted);
@@ -406,7 +412,7 @@ TEST(Calibrate, ASingleViewHoldsThePrincipalPointAndSaysSo) {
   const Calibration c = Calibrate({s.views[best]}, nullptr, rig.board, o, &summary);
   std::printf("  %s\n", summary.message.c_str());
   ASSERT_FALSE(summary.degradations.empty());
-  EXPECT_NE(summary.message.find("single view"), std::string::npos);
+  EXPECT_TRUE(HasDegradation(summary, DegradationCode::kSingleView)) << summary.message;
   EXPECT_EQ(c.camera.cx, (rig.camera.width_px - 1) / 2.0);
   EXPECT_EQ(c.camera.cy, (rig.camera.height_px - 1) / 2.0);
   if (summary.usable) {
@@ -438,8 +444,10 @@ TEST(Calibrate, FrontoParallelViewsAreAClearErrorOrUnusable) {
     Calibrate(views, nullptr, rig.board, o, &summary);
     std::printf("  %s\n", summary.message.c_str());
     EXPECT_FALSE(summary.usable);
-    EXPECT_TRUE(summary.message.find("unobservable") != std::string::npos ||
-                summary.message.find("rank-deficient") != std::string::npos) << summary.message;
+    EXPECT_TRUE(HasDegradation(summary, DegradationCode::kFocalUnobservable) ||
+                HasDegradation(summary, DegradationCode::kPrincipalPointUnobservable) ||
+                HasDegradation(summary, DegradationCode::kCovarianceRankDeficient))
+        << summary.message;
   } catch (const Error& e) {
     std::printf("  error: %s\n", e.what());
     EXPECT_NE(std::string(e.what()).find("views"), std::string::npos);

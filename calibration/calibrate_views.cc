@@ -110,7 +110,8 @@ CheckedViews CheckViews(const std::vector<ViewObservations>& views, const Captur
     if (v.kind == ViewKind::kPosition && !capture) position_without_capture = true;
   }
   if (position_without_capture) {
-    summary.degradations.push_back("position views without a capture manifest are used as intrinsics views");
+    summary.degradations.push_back({DegradationCode::kPositionViewsAsIntrinsics,
+                                    "position views without a capture manifest are used as intrinsics views"});
   }
   return out;
 }
@@ -134,10 +135,12 @@ std::vector<ViewData> UsableViews(const std::vector<ViewObservations>& views, co
     o.corners = static_cast<int>(v.ids.size());
     if (!v.usable) {
       o.reason = v.reason.empty() ? "unusable (detection gave no reason)" : v.reason;
+      o.drop = DropCode::kDetection;
       continue;
     }
     if (o.corners < options.min_corners_per_view) {
       o.reason = std::to_string(o.corners) + " corners < " + std::to_string(options.min_corners_per_view);
+      o.drop = DropCode::kTooFewCorners;
       continue;
     }
     ViewData d;
@@ -271,7 +274,8 @@ InitialCamera StartCamera(const std::vector<ViewData>& data, const CaptureManife
       tvecs[j] = tv;
     }
     if (options.use_calibrate_camera) {
-      summary.degradations.push_back(start_failure + "; started from the nominal camera and solvePnP");
+      summary.degradations.push_back(
+          {DegradationCode::kNominalStart, start_failure + "; started from the nominal camera and solvePnP"});
     }
   }
   return out;
@@ -303,6 +307,7 @@ Params StartParams(const InitialCamera& start, const CaptureManifest* capture, c
     o.tilt_deg = std::acos(std::min(1.0, std::abs(camera_from_board.rotation(2, 2)))) * kRadToDeg;
     if (!(o.tilt_deg <= options.max_view_tilt_deg)) {
       o.reason = "grazing: board tilt " + Fixed(o.tilt_deg, 1) + " deg > " + Fixed(options.max_view_tilt_deg, 1);
+      o.drop = DropCode::kGrazing;
       continue;
     }
     init.pose.push_back(PoseArray(data[j].position ? camera_from_board * board_from_luminaire : camera_from_board));
@@ -311,10 +316,11 @@ Params StartParams(const InitialCamera& start, const CaptureManifest* capture, c
   data = std::move(kept);
   fix_pp = data.size() == 1;
   if (fix_pp) {
-    summary.degradations.push_back("a single view: principal point held at (" + Fixed(init.intrinsics[2], 2) + ", " +
-                                   Fixed(init.intrinsics[3], 2) + ") px, the " +
-                                   (capture ? "nominal camera's" : "image centre") +
-                                   "; the ladder is scored on training RMS");
+    summary.degradations.push_back({DegradationCode::kSingleView,
+                                    "a single view: principal point held at (" + Fixed(init.intrinsics[2], 2) + ", " +
+                                        Fixed(init.intrinsics[3], 2) + ") px, the " +
+                                        (capture ? "nominal camera's" : "image centre") +
+                                        "; the ladder is scored on training RMS"});
     if (!capture || !start.guess) {
       init.intrinsics[2] = (width - 1) / 2.0;
       init.intrinsics[3] = (height - 1) / 2.0;

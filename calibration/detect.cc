@@ -19,6 +19,7 @@
 #include <thread>
 
 #include "nfp/core/error.h"
+#include "nfp/core/format.h"
 #include "nfp/io/image.h"
 
 namespace nfp::calibration {
@@ -657,12 +658,6 @@ double BoardTiltDeg(const CalibrationBoard& board, const CameraIntrinsics& camer
   return std::acos(cos_tilt) * 180.0 / std::numbers::pi;
 }
 
-std::string Format(double v, int decimals) {
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "%.*f", decimals, v);
-  return buf;
-}
-
 ViewObservations DetectOne(const Task& task, const Frame& frame, const Context& ctx) {
   const CalibrationBoard& board = *ctx.board;
   const DetectOptions& o = ctx.options;
@@ -712,24 +707,29 @@ ViewObservations DetectOne(const Task& task, const Frame& frame, const Context& 
     if (task.nominal_camera_from_board) {
       // Say how the nominal pose sees the board: grazing views are expected to fail.
       const Eigen::Vector3d n = task.nominal_camera_from_board->rotation.col(2);
-      r += " (nominal tilt " + Format(std::acos(std::clamp(std::abs(n.z()), 0.0, 1.0)) * 180 / std::numbers::pi, 0) +
+      r += " (nominal tilt " + Fixed(std::acos(std::clamp(std::abs(n.z()), 0.0, 1.0)) * 180 / std::numbers::pi, 0) +
            " deg)";
     }
     reasons.push_back(r);
+    v.faults.push_back(DetectionFault::kBoardNotFound);
   } else if (d.corners_found < o.min_corners) {
     reasons.push_back(std::to_string(d.corners_found) + " corners < " + std::to_string(o.min_corners));
+    v.faults.push_back(DetectionFault::kTooFewCorners);
   }
   const int corners_seen = d.corners_found + d.saturated_corners;
   if (corners_seen > 0 && d.saturated_corners > o.max_saturated_fraction * corners_seen) {
     reasons.push_back("saturated (" + std::to_string(d.saturated_corners) + " of " + std::to_string(corners_seen) +
-                      " corners clipped > " + Format(100 * o.max_saturated_fraction, 1) + " %)");
+                      " corners clipped > " + Fixed(100 * o.max_saturated_fraction, 1) + " %)");
+    v.faults.push_back(DetectionFault::kSaturated);
   }
   if (!ids.empty() && d.sharpness < o.min_sharpness) {
-    reasons.push_back("blurred (sharpness " + Format(d.sharpness, 1) + " < " + Format(o.min_sharpness, 1) + ")");
+    reasons.push_back("blurred (sharpness " + Fixed(d.sharpness, 1) + " < " + Fixed(o.min_sharpness, 1) + ")");
+    v.faults.push_back(DetectionFault::kBlurred);
   }
   if (d.board_tilt_deg > o.max_board_tilt_deg) {
-    reasons.push_back("edge-on (" + Format(d.board_tilt_deg, 0) + " deg > " + Format(o.max_board_tilt_deg, 0) +
+    reasons.push_back("edge-on (" + Fixed(d.board_tilt_deg, 0) + " deg > " + Fixed(o.max_board_tilt_deg, 0) +
                       " deg)");
+    v.faults.push_back(DetectionFault::kEdgeOn);
   }
   for (const std::string& r : reasons) v.reason += (v.reason.empty() ? "" : "; ") + r;
   v.usable = reasons.empty();

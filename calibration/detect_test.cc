@@ -9,6 +9,7 @@
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -149,7 +150,7 @@ TEST_F(DetectCaptureTest, CharucoCornersMatchTheTrueProjectionWithAnyThreadCount
     if (std::abs(latitude) < 1) {
       // The equator sees the plate edge-on: nothing to find, and it says why.
       EXPECT_FALSE(v.usable);
-      EXPECT_NE(v.reason.find("board not found (nominal tilt 90 deg)"), std::string::npos) << v.reason;
+      EXPECT_EQ(v.faults, std::vector<DetectionFault>{DetectionFault::kBoardNotFound}) << v.reason;
     } else {
       EXPECT_TRUE(v.usable) << v.image << ": " << v.reason;
       // Gantry and lens errors put the board a few pixels from its nominal place.
@@ -277,9 +278,9 @@ TEST_F(DetectCaptureTest, BlurredSaturatedEdgeOnAndWrongSizeFrames) {
   std::printf("sharpness: sharp %.0f, blurred %.0f; saturated fraction %.3f\n", sharp[pole].diagnostics.sharpness,
               b[pole].diagnostics.sharpness, s[pole].diagnostics.saturated_fraction);
   EXPECT_FALSE(b[pole].usable);
-  EXPECT_EQ(b[pole].reason.rfind("blurred (sharpness ", 0), 0u) << b[pole].reason;
+  EXPECT_EQ(b[pole].faults, std::vector<DetectionFault>{DetectionFault::kBlurred}) << b[pole].reason;
   EXPECT_FALSE(s[pole].usable);
-  EXPECT_EQ(s[pole].reason.rfind("saturated (", 0), 0u) << s[pole].reason;
+  EXPECT_EQ(s[pole].faults, std::vector<DetectionFault>{DetectionFault::kSaturated}) << s[pole].reason;
   EXPECT_GT(s[pole].diagnostics.saturated_corners, 0) << s[pole].reason << " " << s[pole].ids.size();
   // Clipped white squares barely move a corner (a monotone response keeps an
   // ideal corner's point symmetry; lens blur, noise and the markers break it
@@ -318,7 +319,7 @@ TEST_F(DetectCaptureTest, BlurredSaturatedEdgeOnAndWrongSizeFrames) {
     if (v.kind != ViewKind::kPosition || v.ids.empty()) continue;
     if (v.diagnostics.board_tilt_deg > 30) {
       EXPECT_FALSE(v.usable);
-      EXPECT_NE(v.reason.find("edge-on (45 deg > 30 deg)"), std::string::npos) << v.reason;
+      EXPECT_NE(std::ranges::find(v.faults, DetectionFault::kEdgeOn), v.faults.end()) << v.reason;
       ++edge_on;
     } else {
       EXPECT_TRUE(v.usable) << v.reason;

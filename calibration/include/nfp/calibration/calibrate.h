@@ -118,6 +118,14 @@ struct CalibrateOptions {
   void Validate() const;          // throws nfp::Error naming the field
 };
 
+// Why calibration left a view out, beside ViewOutcome::reason's words.
+enum class DropCode : uint8_t {
+  kNone,           // used
+  kDetection,      // detection found it unusable (ViewObservations::faults)
+  kTooFewCorners,  // fewer than CalibrateOptions::min_corners_per_view
+  kGrazing,        // board tilt beyond CalibrateOptions::max_view_tilt_deg
+};
+
 // What happened to one input view.
 struct ViewOutcome {
   std::string image;
@@ -125,9 +133,30 @@ struct ViewOutcome {
   int position = -1;
   bool used = false;
   std::string reason;  // why dropped (detection's reason or the solver's)
+  DropCode drop = DropCode::kNone;  // the same as a code
   int corners = 0;
   double rms_px = std::numeric_limits<double>::quiet_NaN();  // per coordinate, final model
   double tilt_deg = std::numeric_limits<double>::quiet_NaN();  // board normal against the camera axis
+};
+
+// A calibration that holds with a stated limit (Calibrate's summary), as a
+// code beside the words: as Ceres' TerminationType sits beside its message.
+enum class DegradationCode : uint8_t {
+  kPositionViewsAsIntrinsics,  // position views without a capture manifest
+  kNominalStart,               // cv::calibrateCamera failed: started from the nominal camera and solvePnP
+  kSingleView,                 // one view: principal point held, ladder scored on training RMS
+  kFirstLensFaults,            // the first (or the caller's) lens model has faults, kept anyway
+  kDistortionFoldsBeyondCorners,  // the chosen lens is monotonic only inside the observed corners
+  kGantryFaults,               // the caller's parametric gantry did not converge or has no covariance
+  kCovarianceRankDeficient,    // some parameters are not observable: unusable
+  kFocalUnobservable,          // sigma(fx)/fx beyond the limit: unusable
+  kPrincipalPointUnobservable,  // sigma(cx, cy) beyond the limit: unusable
+  kNotConverged,               // the final solve did not converge: unusable
+};
+
+struct Degradation {
+  DegradationCode code;
+  std::string text;  // in words, with the numbers
 };
 
 struct CalibrateSummary {
@@ -139,7 +168,7 @@ struct CalibrateSummary {
   int views_dropped = 0;
   int solves = 0;                 // Ceres solves run (ladder, folds, final)
   std::vector<ViewOutcome> views; // one per input view, in input order
-  std::vector<std::string> degradations;  // each stated degradation, in words
+  std::vector<Degradation> degradations;  // each stated degradation, in message order
 };
 
 // Calibrates from `views` (detection's output). With `capture` (not null)

@@ -55,6 +55,16 @@ struct ViewDiagnostics {
   double nominal_offset_rms_px = std::numeric_limits<double>::quiet_NaN();
 };
 
+// Why detection found a view unusable, beside ViewObservations::reason's
+// words: programs and tests read these, people the words.
+enum class DetectionFault : uint8_t {
+  kBoardNotFound,   // no corner found
+  kTooFewCorners,   // fewer than DetectOptions::min_corners
+  kSaturated,       // too many corners clipped
+  kBlurred,         // sharpness below DetectOptions::min_sharpness
+  kEdgeOn,          // board tilt beyond DetectOptions::max_board_tilt_deg
+};
+
 struct ViewObservations {
   std::string image;      // the file, as the manifest (or the folder listing) names it
   ViewKind kind = ViewKind::kIntrinsics;
@@ -67,6 +77,7 @@ struct ViewObservations {
   std::vector<Eigen::Vector2d> pixels;
   bool usable = false;
   std::string reason;     // why not usable: "board not found", "12 corners < 20", "edge-on (84 deg)" ...
+  std::vector<DetectionFault> faults;  // the same, one code each, in the order `reason` names them
   ViewDiagnostics diagnostics;
 };
 
