@@ -1,0 +1,87 @@
+#!/usr/bin/env python3
+"""Compares two `nfp demo` (or `nfp process`) output directories: the same
+.wlf bytes and the same report.json, timings aside.
+
+    scripts/compare_demo.py BEFORE_DIR AFTER_DIR
+
+A refactor that must not change what the pipeline computes runs the demo
+before and after and passes both directories here. What may differ between
+two runs of the same binary is left out of the comparison, and nothing else:
+every "seconds" value (wall-clock times), the stage list's own timings, and
+capture.directory (the demo simulates into a temporary directory named with
+its process id). Every other value in report.json must be equal (numbers to
+the bit, as JSON prints them), and every .wlf file byte for byte. Exit status
+0 when they agree, 1 with the differences listed, 2 on bad arguments.
+"""
+import json
+import sys
+from pathlib import Path
+
+# Keys whose values are wall-clock times (report.json's stage list and every
+# stage summary's "seconds", resample's "read_seconds").
+TIMING_KEYS = {"seconds", "read_seconds"}
+
+
+def strip_run_specific(value, path=()):
+    """The report without the values that differ between identical runs."""
+    if isinstance(value, dict):
+        out = {}
+        for k, v in value.items():
+            if k in TIMING_KEYS or path + (k,) == ("capture", "directory"):
+                continue
+            out[k] = strip_run_specific(v, path + (k,))
+        return out
+    if isinstance(value, list):
+        return [strip_run_specific(v, path + ("[]",)) for v in value]
+    return value
+
+
+def differences(a, b, path="report.json"):
+    """Each place where a and b differ, as 'path: a != b'."""
+    if type(a) is not type(b):
+        return [f"{path}: {json.dumps(a)[:80]} != {json.dumps(b)[:80]}"]
+    if isinstance(a, dict):
+        out = []
+        for k in sorted(set(a) | set(b)):
+            if k not in a or k not in b:
+                out.append(f"{path}.{k}: only in {'after' if k in b else 'before'}")
+            else:
+                out += differences(a[k], b[k], f"{path}.{k}")
+        return out
+    if isinstance(a, list):
+        if len(a) != len(b):
+            return [f"{path}: {len(a)} items != {len(b)}"]
+        out = []
+        for i, (x, y) in enumerate(zip(a, b)):
+            out += differences(x, y, f"{path}[{i}]")
+        return out
+    return [] if a == b else [f"{path}: {json.dumps(a)[:80]} != {json.dumps(b)[:80]}"]
+
+
+def main(argv):
+    if len(argv) != 3:
+        print(__doc__.strip().splitlines()[2].strip(), file=sys.stderr)
+        return 2
+    before, after = Path(argv[1]), Path(argv[2])
+    problems = []
+    for d in (before, after):
+        if not (d / "report.json").is_file():
+            print(f"{d}: no report.json", file=sys.stderr)
+            return 2
+    wlf = sorted(p.name for p in before.glob("*.wlf"))
+    if wlf != sorted(p.name for p in after.glob("*.wlf")):
+        problems.append(f".wlf files: {wlf} != {sorted(p.name for p in after.glob('*.wlf'))}")
+    for name in wlf:
+        if (after / name).is_file() and (before / name).read_bytes() != (after / name).read_bytes():
+            problems.append(f"{name}: the bytes differ")
+    reports = [strip_run_specific(json.loads((d / "report.json").read_text())) for d in (before, after)]
+    problems += differences(*reports)
+    for p in problems:
+        print(p)
+    print(f"{'DIFFERENT' if problems else 'SAME'}: {len(wlf)} .wlf file(s) and report.json "
+          f"(timings and capture.directory aside), {before} against {after}")
+    return 1 if problems else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv))
