@@ -30,6 +30,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from generated_block import replace_block  # noqa: E402
 from presets import SCENES as PRESET_SCENES, small_rig  # noqa: E402
 from resample_bench import downsample, luminance, read_npy  # noqa: E402  (one .npy reader for the scripts)
 
@@ -185,15 +186,7 @@ def write_doc(results, args):
     lines += ["Each cell: relative RMS (flux ratio, resampling wall time).", "",
               "![relative RMS against positions](images/accuracy.svg)", "", END]
     doc = ROOT / args.out
-    text = doc.read_text() if doc.exists() else ""
-    block = "\n".join(lines)
-    if BEGIN in text and END in text:
-        text = text[:text.index(BEGIN)] + block + text[text.index(END) + len(END):]
-    else:
-        text = text.rstrip("\n") + ("\n\n" if text else "") + block + "\n"
-    tmp = doc.with_suffix(".md.tmp")
-    tmp.write_text(text)
-    tmp.replace(doc)
+    replace_block(doc, BEGIN, END, "\n".join(lines), append="")
     print(f"wrote {doc}")
 
 

@@ -9,12 +9,12 @@ Usage: scripts/calibration_bench.py [--build-dir build] [--doc docs/calibration.
 import argparse
 import datetime
 import json
-import os
 import subprocess
 import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from generated_block import replace_block  # noqa: E402
 from machine import cpu_description  # noqa: E402
 
 REPETITIONS = 3
@@ -90,14 +90,7 @@ def main():
     when = datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M UTC")
     table = render(medians(data), cpu, when)
     doc = Path(a.doc)
-    text = doc.read_text()
-    if BEGIN not in text or END not in text:
-        sys.exit(f"{doc} lacks the generated-table markers")
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    tmp = doc.with_suffix(".md.tmp")
-    tmp.write_text(head + table + tail)
-    os.replace(tmp, doc)
+    replace_block(doc, BEGIN, END, table)
     print(f"wrote {doc}")
 
 

@@ -20,6 +20,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from accuracy import GRID, SCENES, Truth, ensure_truth, fail  # noqa: E402  (the same truth as the tables)
+from generated_block import replace_block  # noqa: E402
 from resample_bench import luminance, read_npy  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -80,14 +81,7 @@ def main():
     block = "\n".join(lines)
     print(block)
     doc = ROOT / a.out
-    text = doc.read_text()
-    if BEGIN in text and END in text:
-        text = text[:text.index(BEGIN)] + block + text[text.index(END) + len(END):]
-    else:
-        text = text.rstrip("\n") + "\n\n## Where the error is\n\n" + block + "\n"
-    tmp = doc.with_suffix(".md.tmp")
-    tmp.write_text(text)
-    tmp.replace(doc)
+    replace_block(doc, BEGIN, END, block, append="## Where the error is\n\n")
 
 
 if __name__ == "__main__":

@@ -17,15 +17,14 @@ Usage: scripts/flux_density.py [--build-dir build] [--work /tmp/nfp_flux_density
 import argparse
 import datetime
 import math
-import os
 import platform
-import re
 import subprocess
 import sys
 import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from generated_block import replace_block  # noqa: E402
 from presets import SCENES as PRESET_SCENES, small_rig  # noqa: E402
 from resample_bench import downsample, luminance, read_npy  # noqa: E402  (one .npy reader for the scripts)
 
@@ -111,15 +110,7 @@ def main():
                      f"{100 * a[2]:.1f} % |")
     lines += ["", END]
     doc = ROOT / args.out
-    text = doc.read_text() if doc.exists() else ""
-    block = "\n".join(lines)
-    if BEGIN in text and END in text:
-        text = re.sub(re.escape(BEGIN) + ".*?" + re.escape(END), lambda _: block, text, flags=re.S)
-    else:
-        text = text + ("\n" if text else "") + block + "\n"
-    tmp = doc.with_suffix(".md.tmp")
-    tmp.write_text(text)
-    os.replace(tmp, doc)
+    replace_block(doc, BEGIN, END, "\n".join(lines), append="")
     print(f"wrote {doc}")
 
 

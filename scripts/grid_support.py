@@ -30,6 +30,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from accuracy import SCENES, ensure_capture, ensure_truth, fail, run  # noqa: E402  (the same captures, made the same way)
+from generated_block import replace_block  # noqa: E402
 from resample_bench import luminance, read_npy  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -153,13 +154,7 @@ def write_doc(tables, args):
         lines.append("")
     lines.append(END)
     out = ROOT / args.out
-    text = out.read_text()
-    if BEGIN in text and END in text.split(BEGIN, 1)[1]:
-        head, rest = text.split(BEGIN, 1)
-        text = head + "\n".join(lines) + rest.split(END, 1)[1]
-    else:
-        fail(f"{out} has no generated block: add the markers\n{BEGIN}\n{END}\nwhere the table goes")
-    out.write_text(text)
+    replace_block(out, BEGIN, END, "\n".join(lines))
     print(f"wrote {out}")
 
 

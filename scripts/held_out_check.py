@@ -27,6 +27,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from accuracy import SCENES, ensure_capture, ensure_truth  # noqa: E402
+from generated_block import replace_block  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 METHODS = ["depth", "interpolate"]
@@ -105,14 +106,7 @@ def main():
     block = "\n".join(lines)
     print(block)
     doc = ROOT / a.doc
-    text = doc.read_text()
-    if BEGIN in text:
-        text = text[:text.index(BEGIN)] + block + text[text.index(END) + len(END):]
-    else:
-        text += "\n" + block + "\n"
-    tmp = doc.with_suffix(".md.tmp")
-    tmp.write_text(text)
-    tmp.replace(doc)
+    replace_block(doc, BEGIN, END, block, append="")
 
 
 if __name__ == "__main__":

@@ -16,12 +16,14 @@ import argparse
 import json
 import os
 import platform
-import re
 import shutil
 import subprocess
 import sys
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from generated_block import replace_block  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 PRESETS = ["fast", "balanced", "accurate"]
@@ -133,11 +135,7 @@ def main():
                      f"| {r['lens']}, {r['residual']:.3f} px |")
     lines += ["", END]
     doc = Path(a.out)
-    text = doc.read_text()
-    if BEGIN not in text or END not in text:
-        sys.exit(f"presets.py: {doc} has no GENERATED markers")
-    text = re.sub(re.escape(BEGIN) + ".*?" + re.escape(END), "\n".join(lines), text, flags=re.S)
-    doc.write_text(text)
+    replace_block(doc, BEGIN, END, "\n".join(lines))
     print(f"wrote {doc}", file=sys.stderr)
 
 

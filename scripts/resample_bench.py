@@ -17,7 +17,6 @@ import argparse
 import datetime
 import json
 import math
-import os
 import platform
 import resource
 import statistics
@@ -175,13 +174,8 @@ def main():
     lines.append(end)
     table = "\n".join(lines)
 
-    out = Path(args.out)
-    text = out.read_text() if out.exists() else begin + "\n" + end + "\n"
-    if begin not in text or end not in text:
-        sys.exit(f"{out} has no generated section to replace")
-    before = text[:text.index(begin)]
-    after = text[text.index(end) + len(end):]
-    out.write_text(before + table + after)
+    from generated_block import replace_block  # beside this script, which the others import
+    replace_block(Path(args.out), begin, end, table, append="")
     print(table)
 
 

@@ -38,6 +38,7 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+from generated_block import replace_block  # noqa: E402
 from machine import cpu_description  # noqa: E402
 from presets import small_rig  # noqa: E402  (the 320 x 240 rig the accuracy docs use)
 
@@ -248,14 +249,7 @@ def main():
     (work / "scaling.json").write_text(json.dumps({"calibrate": cal, "pipeline": pipe, "grid": grid}, indent=1))
     block = render(cal, pipe, grid, cpu, when)
     doc = Path(a.doc)
-    text = doc.read_text()
-    if BEGIN not in text or END not in text.split(BEGIN, 1)[1]:
-        fail(f"{doc} lacks the generated-block markers")
-    head, rest = text.split(BEGIN, 1)
-    _, tail = rest.split(END, 1)
-    tmp = doc.with_suffix(".md.tmp")
-    tmp.write_text(head + block + tail)
-    os.replace(tmp, doc)
+    replace_block(doc, BEGIN, END, block)
     print(f"wrote {doc}")
 
 
