@@ -4,6 +4,7 @@ add_library(nfp_pipeline
   config.cc
   encode_options.cc
   error_budget.cc
+  far_field.cc
   held_out.cc
   library_stages.cc
   pipeline.cc
