@@ -1,4 +1,11 @@
 cmake_minimum_required(VERSION 3.25)
+# Line tables only (-g1: backtraces, ASan reports and perf still name file and
+# line) instead of RelWithDebInfo's full -g: GCC generates the same code, and
+# the Ceres and Eigen units compile in about a third less CPU time
+# (calibrate_result.cc: 28.1 s with -g, 18.4 s with -g1, 18.1 s without).
+# A cache default, set before project() so that it wins over CMake's own:
+# -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="-O2 -g -DNDEBUG" brings full -g back.
+set(CMAKE_CXX_FLAGS_RELWITHDEBINFO "-O2 -g1 -DNDEBUG" CACHE STRING "Flags for RelWithDebInfo builds")
 project(nearfield VERSION 0.1.0 LANGUAGES CXX)
 
 set(CMAKE_CXX_STANDARD 20)
