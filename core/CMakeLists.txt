@@ -15,6 +15,6 @@ add_library(nfp::synthetic ALIAS nfp_synthetic)
 target_link_libraries(nfp_synthetic PUBLIC nfp::core PRIVATE nfp_warnings)
 
 nfp_add_test(core_test
-  SOURCES grid_test.cc patch_test.cc file_io_test.cc
+  SOURCES grid_test.cc patch_test.cc file_io_test.cc format_test.cc
   LIBS nfp::core
   LABELS core)
