@@ -12,6 +12,14 @@ capture.directory (the demo simulates into a temporary directory named with
 its process id). Every other value in report.json must be equal (numbers to
 the bit, as JSON prints them), and every .wlf file byte for byte. Exit status
 0 when they agree, 1 with the differences listed, 2 on bad arguments.
+
+Run both sides single-threaded (nfp process --threads 1, or `threads: 1` in
+the configuration): with several threads Ceres adds the bundle adjustment's
+terms in an order that depends on scheduling, so two runs of one binary
+differ in the last bits from the calibration on (measured: 118 values of
+report.json and the .wlf bytes, relative differences near 1e-14, between two
+--threads 2 runs of the same build on one capture). Single-threaded, the
+same binary gives the same bytes.
 """
 import json
 import sys
