@@ -1,7 +1,7 @@
 # Google Benchmark programs. zfp is the reference codec and is used only here.
 # bytes_bench.cc (file sizes, needs SerializeWlf) joins once codec/wlf.cc lands.
 add_executable(codec_bench codec_bench.cc bench_fields.cc bytes_bench.cc)
-target_link_libraries(codec_bench PRIVATE nfp::codec zfp::zfp benchmark::benchmark_main nfp_warnings)
+target_link_libraries(codec_bench PRIVATE nfp::codec nfp::synthetic zfp::zfp benchmark::benchmark_main nfp_warnings)
 
 # Ray tracer speed against bare intersection on the same rays.
 add_executable(acquisition_bench acquisition_bench.cc)
@@ -25,4 +25,4 @@ target_link_libraries(photometry_bench PRIVATE nfp::photometry nfp::render bench
 
 # render::RenderView walking the tree against reading its dense decode (docs/viewer.md).
 add_executable(render_bench render_bench.cc)
-target_link_libraries(render_bench PRIVATE nfp::render benchmark::benchmark_main nfp_warnings)
+target_link_libraries(render_bench PRIVATE nfp::render nfp::synthetic benchmark::benchmark_main nfp_warnings)
