@@ -501,9 +501,10 @@ class InterpolationEngine : public Engine {
 
   bool nearest_;
   std::shared_ptr<DepthStore> depth_;  // images and chosen depths (depth-aware only)
-  // Depth-aware interpolation: the cameras whose agreement decides a depth
-  // (the triangle's three; more did not help on the lamp: 12.6 % against
-  // 12.9 % relative RMS with six, at twice the time), and the pilot's.
+  // Depth-aware interpolation: the pilot's cameras (the sweep's are
+  // ResampleOptions::depth_sweep_cameras; before 4^2 spatial points and the
+  // depth fill, six instead of three measured 12.6 % against 12.9 % on the
+  // lamp, today 8.81 % against 10.06 %: docs/resample.md).
   static constexpr int kPilotCameras = 6;
   static constexpr int kPilotStride = 2;
   static constexpr double kPilotQuantile = 0.97;
