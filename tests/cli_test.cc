@@ -29,6 +29,17 @@ Result Nfp(const std::string& args, const std::string& stderr_file = "") {
   return test_support::RunCommand(NFP_BINARY, args, stderr_file);
 }
 
+// The default rig made small for a test: `positions` gantry positions,
+// `views` intrinsics views, the camera shrunk by `shrink`, and the exposure
+// bracket `bracket` (the default's two or three longest).
+std::string SmallDefaultRig(int positions, int views, int shrink, const std::string& bracket) {
+  std::string rig = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
+  rig = test_support::Replace(rig, "count: 80", "count: " + std::to_string(positions));
+  rig = test_support::Replace(rig, "views: 12", "views: " + std::to_string(views));
+  rig = test_support::ShrinkDefaultCamera(rig, shrink);
+  return test_support::Replace(rig, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: " + bracket);
+}
+
 class Cli : public testing::Test {
  protected:
   void SetUp() override {
@@ -254,11 +265,7 @@ constexpr const char* kTinyConfig =
 // gets three lines (file:line:column, field, the rule saying what is right);
 // a frame that is not an image fails the check and processing alike.
 TEST_F(Cli, CheckListsEveryProblemAndAgreesWithProcess) {
-  std::string rig = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
-  rig = test_support::Replace(rig, "count: 80", "count: 3");
-  rig = test_support::Replace(rig, "views: 12", "views: 6");  // enough for a usable calibration
-  rig = test_support::ShrinkDefaultCamera(rig, 2);
-  rig = test_support::Replace(rig, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004, 0.032]");
+  std::string rig = SmallDefaultRig(3, 6, 2, "[0.004, 0.032]");  // 6 views: enough for a usable calibration
   WriteFileAtomic(Path("rig.yaml"), rig);
   ASSERT_EQ(Nfp("simulate --rig " + Path("rig.yaml") + " --scene lamp --no-truth --luminance-subsamples 1 -o " +
                 Path("cap")).status,
@@ -300,11 +307,7 @@ TEST_F(Cli, CheckListsEveryProblemAndAgreesWithProcess) {
 // that is capture.yaml without its lists): the imported capture is the
 // original, frame for frame, and calibrates and resamples to the same bytes.
 TEST_F(Cli, ImportOfAnExportedCaptureProcessesToTheSameResult) {
-  std::string rig = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
-  rig = test_support::Replace(rig, "count: 80", "count: 4");
-  rig = test_support::Replace(rig, "views: 12", "views: 6");
-  rig = test_support::ShrinkDefaultCamera(rig, 2);
-  rig = test_support::Replace(rig, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004, 0.032]");
+  std::string rig = SmallDefaultRig(4, 6, 2, "[0.004, 0.032]");
   WriteFileAtomic(Path("rig.yaml"), rig);
   ASSERT_EQ(Nfp("simulate --rig " + Path("rig.yaml") + " --scene lamp --no-truth --luminance-subsamples 1 -o " +
                 Path("cap")).status,
@@ -386,11 +389,7 @@ TEST_F(Cli, ImportOfAnExportedCaptureProcessesToTheSameResult) {
 // simulator's, photometric section included, and every calibration frame
 // is the original.
 TEST_F(Cli, ImportOfAPhotometricCaptureKeepsItsCalibrationFrames) {
-  std::string rig = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
-  rig = test_support::Replace(rig, "count: 80", "count: 2");
-  rig = test_support::Replace(rig, "views: 12", "views: 1");
-  rig = test_support::ShrinkDefaultCamera(rig, 4);
-  rig = test_support::Replace(rig, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004, 0.032]");
+  std::string rig = SmallDefaultRig(2, 1, 4, "[0.004, 0.032]");
   rig = test_support::Replace(
       rig, "exposures:",
       "defects: {dark_current_e_per_s: 2000, offset_fpn_dn: 3, prnu_rel: 0.01}\n"
@@ -478,11 +477,7 @@ TEST_F(Cli, ImportOfAPhotometricCaptureKeepsItsCalibrationFrames) {
 // the same rig, manifest and frames byte for byte, and it calibrates and
 // resamples to the same bytes.
 TEST_F(Cli, SimulateGenericLayoutImportsToTheSameCapture) {
-  std::string rig = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
-  rig = test_support::Replace(rig, "count: 80", "count: 4");
-  rig = test_support::Replace(rig, "views: 12", "views: 6");
-  rig = test_support::ShrinkDefaultCamera(rig, 2);
-  rig = test_support::Replace(rig, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004, 0.032]");
+  std::string rig = SmallDefaultRig(4, 6, 2, "[0.004, 0.032]");
   rig = test_support::Replace(
       rig, "exposures:",
       "defects: {dark_current_e_per_s: 2000, offset_fpn_dn: 3, vignetting_v1: -0.1, responsivity_error_rel: 0.05}\n"
@@ -533,11 +528,7 @@ TEST_F(Cli, SimulateGenericLayoutImportsToTheSameCapture) {
 // terminal here, so a bar would be a line every 10 %), the summary still on
 // stdout. Without -q the same run does write bars, so the test can fail.
 TEST_F(Cli, ProcessQuietWritesNothingOnStderr) {
-  std::string rig = ReadFile(fs::path(NFP_SIM_RIGS_DIR) / "default.yaml", 1 << 20);
-  rig = test_support::Replace(rig, "count: 80", "count: 3");
-  rig = test_support::Replace(rig, "views: 12", "views: 6");  // enough for a usable calibration
-  rig = test_support::ShrinkDefaultCamera(rig, 2);
-  rig = test_support::Replace(rig, "luminance_s: [0.0005, 0.004, 0.032]", "luminance_s: [0.004]");
+  std::string rig = SmallDefaultRig(3, 6, 2, "[0.004]");  // 6 views: enough for a usable calibration
   WriteFileAtomic(Path("rig.yaml"), rig);
   ASSERT_EQ(Nfp("simulate --rig " + Path("rig.yaml") + " --scene lamp --truth-size 4 --truth-first-samples 2 --truth-noise 0 "
                 "--luminance-subsamples 1 -o " + Path("cap")).status,
