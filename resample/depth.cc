@@ -71,24 +71,27 @@ bool ChannelMean(const RadianceImage& image, const Eigen::Vector2d& px, float* m
 
 }  // namespace
 
+double CameraSpacing(const std::vector<CameraView>& cameras, const Patch& patch) {
+  const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
+  std::vector<Eigen::Vector3d> dirs;
+  for (const CameraView& c : cameras) dirs.push_back((c.centre - centre).normalized());
+  return MedianNearestAngle(dirs);
+}
+
 DepthSweep::DepthSweep(const acquisition::CameraIntrinsics& camera, const std::vector<CameraView>& cameras,
-                       const Patch& patch, double max_depth_m, int max_layers, int sweep_cameras, int min_seen,
-                       bool aperture)
+                       const Patch& patch, double camera_spacing_rad, double max_depth_m, int max_layers,
+                       int sweep_cameras, int min_seen, bool aperture)
     : visibility_(camera, patch), patch_(&patch), sweep_cameras_(sweep_cameras), min_seen_(min_seen), aperture_(aperture) {
   NFP_CHECK(max_layers >= 2);
   NFP_CHECK(sweep_cameras >= 3 && sweep_cameras <= kMaxSweepCameras);
   NFP_CHECK(min_seen >= 2 && min_seen <= sweep_cameras);
   const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
   std::vector<double> distance;
-  std::vector<Eigen::Vector3d> dirs;
-  for (const CameraView& c : cameras) {
-    distance.push_back((c.centre - centre).norm());
-    dirs.push_back((c.centre - centre).normalized());
-  }
+  for (const CameraView& c : cameras) distance.push_back((c.centre - centre).norm());
   const double D = std::max(Median(distance), 1e-6);
   // Nearest-neighbour angle, as seen from the patch centre; with a single
   // camera there is no parallax to resolve and the layers are spaced evenly.
-  const double dtheta = MedianNearestAngle(dirs);
+  const double dtheta = camera_spacing_rad;
   const double zmax = max_depth_m > 0 ? max_depth_m : 0.5 * std::max(patch.width_m, patch.height_m);
   const double wmax = zmax / (zmax + D);
   // One pixel of parallax between neighbouring cameras: fx * dtheta * w.

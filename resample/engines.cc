@@ -9,7 +9,6 @@
 #include <optional>
 
 #include "nfp/core/error.h"
-#include "nfp/resample/grid_support.h"
 #include "resample/internal.h"
 
 namespace nfp::resample::internal {
@@ -126,14 +125,11 @@ class InterpolationEngine : public Engine {
     double pilot_depth_m = 0;
     if (depth_wanted_) {
       cell_direction_ = CellDirections();
+      camera_spacing_rad_ = CameraSpacing(cameras_, patch_);
       double range = reuse_depth ? depth_->max_depth_m : depth_max_m_;
       if (range <= 0) range = pilot_depth_m = PilotDepthRange();
-      const Eigen::Vector3d centre = patch_.PointAt(0.5, 0.5);
-      std::vector<Eigen::Vector3d> dirs;
-      for (const CameraView& c : cameras_) dirs.push_back((c.centre - centre).normalized());
-      camera_spacing_rad_ = MedianNearestAngle(dirs);
-      sweep_.emplace(camera_, cameras_, patch_, range, depth_max_layers_, DepthSweepCameras(depth_options_, camera_spacing_rad_),
-                     2, depth_aperture_);
+      sweep_.emplace(camera_, cameras_, patch_, camera_spacing_rad_, range, depth_max_layers_,
+                     DepthSweepCameras(depth_options_, camera_spacing_rad_), 2, depth_aperture_);
       if (!reuse_depth) {
         depth_->depth_m.assign(static_cast<size_t>(points_) * nkl, 0.0f);
         depth_->max_depth_m = range;
@@ -469,7 +465,8 @@ class InterpolationEngine : public Engine {
   // kPilotQuantile of the depths it chose, plus one layer. Layers beyond
   // the scene's depth only add ways to be wrong.
   double PilotDepthRange() const {
-    const DepthSweep pilot(camera_, cameras_, patch_, 0.0, depth_max_layers_, kPilotCameras, kPilotCameras, true);
+    const DepthSweep pilot(camera_, cameras_, patch_, camera_spacing_rad_, 0.0, depth_max_layers_, kPilotCameras,
+                           kPilotCameras, true);
     std::vector<double> layers = PilotRays([&](const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& c) {
       return static_cast<double>(pilot.ChooseLayer(p, d, c, cameras_, depth_->images));
     });

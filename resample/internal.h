@@ -148,6 +148,11 @@ struct SweepCameras {
   int count = 0;
 };
 
+// The median angle between neighbouring cameras as seen from the patch
+// centre (MedianNearestAngle): what spaces a sweep's layers and chooses its
+// cameras (DepthSweepCameras). 0 with fewer than two cameras.
+double CameraSpacing(const std::vector<CameraView>& cameras, const Patch& patch);
+
 class DepthSweep {
  public:
   // Layers from 0 to `max_depth_m` (0: half the patch's longer side),
@@ -160,8 +165,11 @@ class DepthSweep {
   // `aperture`: the patch is the only way light leaves (a housing's
   // opening), so a camera whose view of a point behind it crosses the plane
   // outside it does not see that point (ThroughPatch).
+  // `camera_spacing_rad`: CameraSpacing(cameras, patch), computed once by
+  // the caller for every sweep it makes.
   DepthSweep(const acquisition::CameraIntrinsics& camera, const std::vector<CameraView>& cameras, const Patch& patch,
-             double max_depth_m, int max_layers, int sweep_cameras, int min_seen, bool aperture);
+             double camera_spacing_rad, double max_depth_m, int max_layers, int sweep_cameras, int min_seen,
+             bool aperture);
 
   int layers() const { return static_cast<int>(depth_.size()); }
   int cameras() const { return sweep_cameras_; }
