@@ -82,7 +82,7 @@ class InterpolationEngine : public Engine {
       depth_max_layers_ = options.depth_max_layers;
       depth_aperture_ = options.depth_aperture;
       fill_depths_ = options.depth_fill;
-      depth_options_ = options;
+      depth_sweep_cameras_ = options.depth_sweep_cameras;
     }
   }
 
@@ -129,7 +129,7 @@ class InterpolationEngine : public Engine {
       double range = reuse_depth ? depth_->max_depth_m : depth_max_m_;
       if (range <= 0) range = pilot_depth_m = PilotDepthRange();
       sweep_.emplace(camera_, cameras_, patch_, camera_spacing_rad_, range, depth_max_layers_,
-                     DepthSweepCameras(depth_options_, camera_spacing_rad_), 2, depth_aperture_);
+                     DepthSweepCameras(depth_sweep_cameras_, camera_spacing_rad_), 2, depth_aperture_);
       if (!reuse_depth) {
         depth_->depth_m.assign(static_cast<size_t>(points_) * nkl, 0.0f);
         depth_->max_depth_m = range;
@@ -510,7 +510,7 @@ class InterpolationEngine : public Engine {
   int depth_max_layers_ = 32;
   bool depth_aperture_ = true;
   bool fill_depths_ = true;
-  ResampleOptions depth_options_;
+  int depth_sweep_cameras_ = 0;  // ResampleOptions::depth_sweep_cameras
   double camera_spacing_rad_ = 0;
   std::optional<DepthSweep> sweep_;  // made in Finish, once the range is known
   std::vector<Eigen::Vector2d> cell_direction_;  // per (k, l) cell: CellDirections()

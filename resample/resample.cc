@@ -78,8 +78,8 @@ void ResampleOptions::Validate() const {
   }
 }
 
-int DepthSweepCameras(const ResampleOptions& options, double camera_spacing_rad) {
-  if (options.depth_sweep_cameras > 0) return options.depth_sweep_cameras;
+int DepthSweepCameras(int requested, double camera_spacing_rad) {
+  if (requested > 0) return requested;
   return camera_spacing_rad * 180.0 / M_PI > kSparseCameraSpacingDeg ? kSparseSweepCameras : 3;
 }
 

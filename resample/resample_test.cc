@@ -285,11 +285,11 @@ TEST(DepthSweep, FindsAPlaneBehindThePatchAndBeatsThePatchPlane) {
 TEST(DepthSweep, CamerasPerSweepAsAskedOrFromTheSpacing) {
   constexpr double kDeg = M_PI / 180;
   ResampleOptions o;
-  EXPECT_EQ(DepthSweepCameras(o, (kSparseCameraSpacingDeg + 0.5) * kDeg), kSparseSweepCameras);
-  EXPECT_EQ(DepthSweepCameras(o, (kSparseCameraSpacingDeg - 0.5) * kDeg), 3);
+  EXPECT_EQ(DepthSweepCameras(o.depth_sweep_cameras, (kSparseCameraSpacingDeg + 0.5) * kDeg), kSparseSweepCameras);
+  EXPECT_EQ(DepthSweepCameras(o.depth_sweep_cameras, (kSparseCameraSpacingDeg - 0.5) * kDeg), 3);
   o.depth_sweep_cameras = 4;
-  EXPECT_EQ(DepthSweepCameras(o, 30 * kDeg), 4);
-  EXPECT_EQ(DepthSweepCameras(o, 1 * kDeg), 4);
+  EXPECT_EQ(DepthSweepCameras(o.depth_sweep_cameras, 30 * kDeg), 4);
+  EXPECT_EQ(DepthSweepCameras(o.depth_sweep_cameras, 1 * kDeg), 4);
 
   const fs::path dir = SimulatedCapture(UniformSpec(false), kPositions);
   ResampleOptions options;
@@ -299,7 +299,7 @@ TEST(DepthSweep, CamerasPerSweepAsAskedOrFromTheSpacing) {
   EXPECT_GT(r.summary.camera_spacing_deg, 0.0);
   const ResampledLightField automatic = ResampleCapture(dir, "opening", Method::kDepthInterpolation);
   EXPECT_EQ(automatic.summary.depth_sweep_cameras,
-            DepthSweepCameras(ResampleOptions{}, automatic.summary.camera_spacing_deg * kDeg));
+            DepthSweepCameras(ResampleOptions{}.depth_sweep_cameras, automatic.summary.camera_spacing_deg * kDeg));
 }
 
 // Grazing directions: no cell wholly beyond the outermost camera is covered.

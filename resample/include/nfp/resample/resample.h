@@ -145,9 +145,10 @@ inline constexpr int kMaxDepthSweepCameras = 8;
 inline constexpr int kSparseSweepCameras = 6;
 inline constexpr double kSparseCameraSpacingDeg = 12.0;  // between the 8 and 16 degrees measured
 
-// The cameras a depth sweep compares for `options` with cameras
-// `camera_spacing_rad` apart (median nearest-neighbour angle).
-int DepthSweepCameras(const ResampleOptions& options, double camera_spacing_rad);
+// The cameras a depth sweep compares when `requested`
+// (ResampleOptions::depth_sweep_cameras) and cameras `camera_spacing_rad` apart
+// (median nearest-neighbour angle).
+int DepthSweepCameras(int requested, double camera_spacing_rad);
 
 struct ResampleSummary {
   double seconds = 0;
