@@ -151,7 +151,7 @@ void SetupResample(CLI::App& app, Run& run) {
   app.add_option("--method", a->method,
                  "nearest, interpolate (at the patch plane), splat, or depth (interpolation at the depth the images agree on)")
       ->capture_default_str();
-  app.add_option("--depth-max", a->depth_max_m, "depth: the sweep's deepest layer behind the patch, metres (0: half the patch's longer side)")
+  app.add_option("--depth-max", a->depth_max_m, "depth: the sweep's deepest layer behind the patch, metres (0: from the images)")
       ->capture_default_str()->check(CLI::Range(0.0, 999.0));
   app.add_flag("--depth-no-fill", a->depth_no_fill,
                "depth: a (point, direction) no two cameras decide keeps the patch plane instead of its nearest decided direction's depth");

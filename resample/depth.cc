@@ -78,6 +78,13 @@ double CameraSpacing(const std::vector<CameraView>& cameras, const Patch& patch)
   return MedianNearestAngle(dirs);
 }
 
+double MedianCameraDistance(const std::vector<CameraView>& cameras, const Patch& patch) {
+  const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
+  std::vector<double> distance;
+  for (const CameraView& c : cameras) distance.push_back((c.centre - centre).norm());
+  return Median(distance);
+}
+
 DepthSweep::DepthSweep(const acquisition::CameraIntrinsics& camera, const std::vector<CameraView>& cameras,
                        const Patch& patch, double camera_spacing_rad, double max_depth_m, int max_layers,
                        int sweep_cameras, int min_seen, bool aperture)
@@ -85,10 +92,7 @@ DepthSweep::DepthSweep(const acquisition::CameraIntrinsics& camera, const std::v
   NFP_CHECK(max_layers >= 2);
   NFP_CHECK(sweep_cameras >= 3 && sweep_cameras <= kMaxSweepCameras);
   NFP_CHECK(min_seen >= 2 && min_seen <= sweep_cameras);
-  const Eigen::Vector3d centre = patch.PointAt(0.5, 0.5);
-  std::vector<double> distance;
-  for (const CameraView& c : cameras) distance.push_back((c.centre - centre).norm());
-  const double D = std::max(Median(distance), 1e-6);
+  const double D = std::max(MedianCameraDistance(cameras, patch), 1e-6);
   // Nearest-neighbour angle, as seen from the patch centre; with a single
   // camera there is no parallax to resolve and the layers are spaced evenly.
   const double dtheta = camera_spacing_rad;

@@ -458,22 +458,33 @@ class InterpolationEngine : public Engine {
     return all;
   }
 
-  // The sweep's range from the images: a pilot sweep over a generous range
-  // (half the patch's longer side), counting a layer only where all
-  // kPilotCameras cameras see the whole window through the patch (deep
-  // layers seen by fewer cameras are where false matches live), and the
-  // kPilotQuantile of the depths it chose, plus one layer. Layers beyond
-  // the scene's depth only add ways to be wrong.
+  // The sweep's range from the images: a pilot sweep, counting a layer only
+  // where all kPilotCameras cameras see the whole window through the patch
+  // (deep layers seen by fewer cameras are where false matches live), and
+  // the kPilotQuantile of the depths it chose, plus one layer. Layers beyond
+  // the scene's depth only add ways to be wrong. The pilot starts at half the
+  // patch's longer side, generous for a luminaire; where its quantile falls
+  // in its deepest two layers the scene goes deeper (a room behind a
+  // window), and the range doubles, up to kPilotDepthOfCameras times the
+  // cameras' distance.
   double PilotDepthRange() const {
-    const DepthSweep pilot(camera_, cameras_, patch_, camera_spacing_rad_, 0.0, depth_max_layers_, kPilotCameras,
-                           kPilotCameras, true);
-    std::vector<double> layers = PilotRays([&](const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& c) {
-      return static_cast<double>(pilot.ChooseLayer(p, d, c, cameras_, depth_->images));
-    });
-    if (layers.empty()) return pilot.depth(1);
-    const size_t at = std::min(layers.size() - 1, static_cast<size_t>(kPilotQuantile * static_cast<double>(layers.size())));
-    std::nth_element(layers.begin(), layers.begin() + static_cast<std::ptrdiff_t>(at), layers.end());
-    return pilot.depth(std::min(static_cast<int>(layers[at]) + 1, pilot.layers() - 1));
+    const double cameras_away = MedianCameraDistance(cameras_, patch_);
+    double range = 0.5 * std::max(patch_.width_m, patch_.height_m);
+    for (;;) {
+      const DepthSweep pilot(camera_, cameras_, patch_, camera_spacing_rad_, range, depth_max_layers_, kPilotCameras,
+                             kPilotCameras, true);
+      std::vector<double> layers = PilotRays([&](const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& c) {
+        return static_cast<double>(pilot.ChooseLayer(p, d, c, cameras_, depth_->images));
+      });
+      if (layers.empty()) return pilot.depth(1);
+      const size_t at = std::min(layers.size() - 1, static_cast<size_t>(kPilotQuantile * static_cast<double>(layers.size())));
+      std::nth_element(layers.begin(), layers.begin() + static_cast<std::ptrdiff_t>(at), layers.end());
+      const int chosen = static_cast<int>(layers[at]);
+      if (chosen < pilot.layers() - 2 || 2 * range > kPilotDepthOfCameras * cameras_away) {
+        return pilot.depth(std::min(chosen + 1, pilot.layers() - 1));
+      }
+      range *= 2;
+    }
   }
 
   void SummarizeDepths(const std::vector<int64_t>& counts, ResampleSummary* summary) const {
@@ -505,6 +516,10 @@ class InterpolationEngine : public Engine {
   static constexpr int kPilotCameras = 6;
   static constexpr int kPilotStride = 2;
   static constexpr double kPilotQuantile = 0.97;
+  // Measured on the room (walls 1.5 to 3 m behind its window, cameras 1.5 m
+  // away, 160 positions, 256-sample truth): 37.96 % relative RMS with the
+  // range stopped at 0.5 m, 13.37 % with it found at 2.35 m.
+  static constexpr double kPilotDepthOfCameras = 4.0;
   bool depth_wanted_ = false;
   double depth_max_m_ = 0;
   int depth_max_layers_ = 32;

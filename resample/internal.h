@@ -152,6 +152,8 @@ struct SweepCameras {
 // centre (MedianNearestAngle): what spaces a sweep's layers and chooses its
 // cameras (DepthSweepCameras). 0 with fewer than two cameras.
 double CameraSpacing(const std::vector<CameraView>& cameras, const Patch& patch);
+// The median distance from the patch centre to the cameras (0 with none).
+double MedianCameraDistance(const std::vector<CameraView>& cameras, const Patch& patch);
 
 class DepthSweep {
  public:

@@ -35,8 +35,9 @@ namespace nfp::pipeline {
 // sampling in the predicted budget. 6: the export's ray file and the
 // report's polar curves. 7: held-out positions among the cameras in front of
 // a patch, the light-weighted spacing ratio, depth fill, balanced's 4^2
-// spatial points.
-inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 9";
+// spatial points. 10: the depth range's pilot goes deeper where the scene
+// does.
+inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 10";
 
 // The libraries a run calls: LibraryStages() gives the real ones
 // (calibration::CalibrateCapture, resample::Resample); tests may put in

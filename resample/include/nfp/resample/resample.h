@@ -98,7 +98,8 @@ struct ResampleOptions {
   bool angular_triangulation = true;
   // Depth-aware interpolation (Method::kDepthInterpolation): the sweep's
   // deepest layer behind the patch plane, metres (0: from the images, by a
-  // pilot sweep over half the patch's longer side), and the most layers
+  // pilot sweep from half the patch's longer side, deeper where the scene
+  // is), and the most layers
   // (their spacing is one pixel of parallax between neighbouring cameras,
   // coarser if this cap needs it).
   double depth_max_m = 0.0;
