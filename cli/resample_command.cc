@@ -39,7 +39,8 @@ struct ResampleArgs {
   int spatial_subsamples = 0;
   bool depth_open = false;
   bool depth_no_fill = false;
-  int depth_layers = 32;
+  int depth_layers = 64;
+  double depth_layer_px = resample::kDefaultLayerParallaxPx;
   int depth_cameras = 0;
   int draws = 0;
   uint64_t seed = 1;
@@ -75,6 +76,7 @@ int RunResample(const ResampleArgs& a) {
   options.depth_aperture = !a.depth_open;
   options.depth_fill = !a.depth_no_fill;
   options.depth_max_layers = a.depth_layers;
+  options.depth_layer_parallax_px = a.depth_layer_px;
   options.depth_sweep_cameras = a.depth_cameras;
   options.calibration_draws = a.draws;
   options.seed = a.seed;
@@ -162,6 +164,9 @@ void SetupResample(CLI::App& app, Run& run) {
       ->capture_default_str()->check(CLI::Range(0, 8));
   app.add_option("--depth-layers", a->depth_layers, "depth: at most this many layers")
       ->capture_default_str()->check(CLI::Range(2, 256));
+  app.add_option("--depth-layer-px", a->depth_layer_px,
+                 "depth: the layers' spacing, pixels of parallax between neighbouring cameras on the normal (cos 75 deg: one pixel at 75 deg)")
+      ->capture_default_str()->check(CLI::Range(resample::kMinLayerParallaxPx, resample::kMaxLayerParallaxPx));
   app.add_option("--grid", a->grid, "N or Nu,Nv,Nk,Nl (powers of two)")->capture_default_str();
   app.add_option("--subsamples", a->subsamples, "stratified sub-samples per cell and axis")
       ->capture_default_str()->check(CLI::Range(1, 8));

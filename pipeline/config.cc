@@ -110,6 +110,8 @@ PipelineConfig FromYaml(const io::YamlMap& m) {
     c.spatial_subsamples_per_axis = s.Integer("spatial_subsamples", c.spatial_subsamples_per_axis, 0, 8);
     c.depth_max_m = s.Number("depth_max_m", c.depth_max_m, 0, 999);
     c.depth_max_layers = s.Integer("depth_layers", c.depth_max_layers, 2, 256);
+    c.depth_layer_parallax_px = s.Number("depth_layer_px", c.depth_layer_parallax_px, resample::kMinLayerParallaxPx,
+                                         resample::kMaxLayerParallaxPx);
     c.depth_aperture = s.Bool("depth_aperture", c.depth_aperture);
     c.depth_sweep_cameras = s.Integer("depth_cameras", c.depth_sweep_cameras, 0, resample::kMaxDepthSweepCameras);
     if (c.depth_sweep_cameras == 1 || c.depth_sweep_cameras == 2) {
@@ -231,6 +233,7 @@ nlohmann::json PipelineConfig::SectionJson(const std::string& stage) const {
             {"spatial_subsamples", spatial_subsamples_per_axis},
             {"depth_max_m", depth_max_m},
             {"depth_layers", depth_max_layers},
+            {"depth_layer_px", depth_layer_parallax_px},
             {"depth_aperture", depth_aperture},
             {"depth_cameras", depth_sweep_cameras},
             {"calibration_draws", calibration_draws},
@@ -312,6 +315,7 @@ resample::ResampleOptions PipelineConfig::MakeResampleOptions() const {
   o.spatial_subsamples_per_axis = spatial_subsamples_per_axis;
   o.depth_max_m = depth_max_m;
   o.depth_max_layers = depth_max_layers;
+  o.depth_layer_parallax_px = depth_layer_parallax_px;
   o.depth_aperture = depth_aperture;
   o.depth_sweep_cameras = depth_sweep_cameras;
   o.calibration_draws = calibration_draws;

@@ -47,19 +47,23 @@ TEST(Config, PresetsParseAndDiffer) {
 
 TEST(Config, DepthKeysReachTheResampleOptions) {
   const PipelineConfig c = ParsePipelineConfig(
-      kMinimal + "resample: {method: depth, spatial_subsamples: 4, depth_max_m: 0.12, depth_layers: 20, depth_cameras: 6}\n",
+      kMinimal + "resample: {method: depth, spatial_subsamples: 4, depth_max_m: 0.12, depth_layers: 20, depth_layer_px: 1, depth_cameras: 6}\n",
       "d.yaml");
   const resample::ResampleOptions o = c.MakeResampleOptions();
   EXPECT_EQ(o.method, resample::Method::kDepthInterpolation);
   EXPECT_EQ(o.spatial_subsamples_per_axis, 4);
   EXPECT_DOUBLE_EQ(o.depth_max_m, 0.12);
   EXPECT_EQ(o.depth_max_layers, 20);
+  EXPECT_EQ(o.depth_layer_parallax_px, 1.0);
+  EXPECT_EQ(ParsePipelineConfig(kMinimal, "m.yaml").MakeResampleOptions().depth_layer_parallax_px, resample::kDefaultLayerParallaxPx);
   EXPECT_EQ(o.depth_sweep_cameras, 6);
   EXPECT_EQ(ParsePipelineConfig(kMinimal, "m.yaml").MakeResampleOptions().depth_sweep_cameras, 0);  // from the spacing
   EXPECT_NO_THROW(o.Validate());
   EXPECT_EQ(c.SectionJson("resample")["depth_max_m"], 0.12);
   EXPECT_EQ(ParseError(kMinimal + "resample: {depth_max_m: -1}\n").field, "resample.depth_max_m");
   EXPECT_EQ(ParseError(kMinimal + "resample: {depth_layers: 1}\n").field, "resample.depth_layers");
+  EXPECT_EQ(ParseError(kMinimal + "resample: {depth_layer_px: 0}\n").field, "resample.depth_layer_px");
+  EXPECT_EQ(ParseError(kMinimal + "resample: {depth_layer_px: 5}\n").field, "resample.depth_layer_px");
   EXPECT_EQ(ParseError(kMinimal + "resample: {depth_cameras: 2}\n").field, "resample.depth_cameras");
   EXPECT_EQ(ParseError(kMinimal + "resample: {depth_cameras: 9}\n").field, "resample.depth_cameras");
   EXPECT_EQ(ParseError(kMinimal + "resample: {spatial_subsamples: 9}\n").field, "resample.spatial_subsamples");

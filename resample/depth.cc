@@ -87,7 +87,7 @@ double MedianCameraDistance(const std::vector<CameraView>& cameras, const Patch&
 
 DepthSweep::DepthSweep(const acquisition::CameraIntrinsics& camera, const std::vector<CameraView>& cameras,
                        const Patch& patch, double camera_spacing_rad, double max_depth_m, int max_layers,
-                       int sweep_cameras, int min_seen, bool aperture)
+                       double layer_parallax_px, int sweep_cameras, int min_seen, bool aperture)
     : visibility_(camera, patch), patch_(&patch), sweep_cameras_(sweep_cameras), min_seen_(min_seen), aperture_(aperture) {
   NFP_CHECK(max_layers >= 2);
   NFP_CHECK(sweep_cameras >= 3 && sweep_cameras <= kMaxSweepCameras);
@@ -98,8 +98,9 @@ DepthSweep::DepthSweep(const acquisition::CameraIntrinsics& camera, const std::v
   const double dtheta = camera_spacing_rad;
   const double zmax = max_depth_m > 0 ? max_depth_m : 0.5 * std::max(patch.width_m, patch.height_m);
   const double wmax = zmax / (zmax + D);
-  // One pixel of parallax between neighbouring cameras: fx * dtheta * w.
-  const double dw = dtheta > 0 ? 1.0 / (camera.fx * dtheta) : wmax;
+  // The parallax between neighbouring cameras is fx * dtheta * w pixels.
+  NFP_CHECK(layer_parallax_px > 0);
+  const double dw = dtheta > 0 ? layer_parallax_px / (camera.fx * dtheta) : wmax;
   const int n = std::clamp(static_cast<int>(std::ceil(wmax / dw)) + 1, 2, max_layers);
   for (int i = 0; i < n; ++i) {
     const double w = wmax * i / (n - 1);

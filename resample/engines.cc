@@ -80,6 +80,7 @@ class InterpolationEngine : public Engine {
       depth_wanted_ = true;
       depth_max_m_ = options.depth_max_m;
       depth_max_layers_ = options.depth_max_layers;
+      depth_layer_parallax_px_ = options.depth_layer_parallax_px;
       depth_aperture_ = options.depth_aperture;
       fill_depths_ = options.depth_fill;
       depth_sweep_cameras_ = options.depth_sweep_cameras;
@@ -128,7 +129,7 @@ class InterpolationEngine : public Engine {
       camera_spacing_rad_ = CameraSpacing(cameras_, patch_);
       double range = reuse_depth ? depth_->max_depth_m : depth_max_m_;
       if (range <= 0) range = pilot_depth_m = PilotDepthRange();
-      sweep_.emplace(camera_, cameras_, patch_, camera_spacing_rad_, range, depth_max_layers_,
+      sweep_.emplace(camera_, cameras_, patch_, camera_spacing_rad_, range, depth_max_layers_, depth_layer_parallax_px_,
                      DepthSweepCameras(depth_sweep_cameras_, camera_spacing_rad_), 2, depth_aperture_);
       if (!reuse_depth) {
         depth_->depth_m.assign(static_cast<size_t>(points_) * nkl, 0.0f);
@@ -471,8 +472,8 @@ class InterpolationEngine : public Engine {
     const double cameras_away = MedianCameraDistance(cameras_, patch_);
     double range = 0.5 * std::max(patch_.width_m, patch_.height_m);
     for (;;) {
-      const DepthSweep pilot(camera_, cameras_, patch_, camera_spacing_rad_, range, depth_max_layers_, kPilotCameras,
-                             kPilotCameras, true);
+      const DepthSweep pilot(camera_, cameras_, patch_, camera_spacing_rad_, range, depth_max_layers_, kPilotLayerParallaxPx,
+                             kPilotCameras, kPilotCameras, true);
       std::vector<double> layers = PilotRays([&](const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& c) {
         return static_cast<double>(pilot.ChooseLayer(p, d, c, cameras_, depth_->images));
       });
@@ -515,6 +516,9 @@ class InterpolationEngine : public Engine {
   // lamp, today 8.81 % against 10.06 %: docs/resample.md).
   static constexpr int kPilotCameras = 6;
   static constexpr int kPilotStride = 2;
+  // The pilot needs only the range: its layers one pixel of parallax apart
+  // on the normal, four times fewer than the sweep's default.
+  static constexpr double kPilotLayerParallaxPx = 1.0;
   static constexpr double kPilotQuantile = 0.97;
   // Measured on the room (walls 1.5 to 3 m behind its window, cameras 1.5 m
   // away, 160 positions, 256-sample truth): 37.96 % relative RMS with the
@@ -522,7 +526,8 @@ class InterpolationEngine : public Engine {
   static constexpr double kPilotDepthOfCameras = 4.0;
   bool depth_wanted_ = false;
   double depth_max_m_ = 0;
-  int depth_max_layers_ = 32;
+  int depth_max_layers_ = 64;
+  double depth_layer_parallax_px_ = kDefaultLayerParallaxPx;
   bool depth_aperture_ = true;
   bool fill_depths_ = true;
   int depth_sweep_cameras_ = 0;  // ResampleOptions::depth_sweep_cameras

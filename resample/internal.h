@@ -159,8 +159,9 @@ class DepthSweep {
  public:
   // Layers from 0 to `max_depth_m` (0: half the patch's longer side),
   // uniform in z / (z + D) with D the median camera distance from the patch
-  // centre, spaced for one pixel of parallax between neighbouring cameras,
-  // at most `max_layers`.
+  // centre, spaced for `layer_parallax_px` pixels of parallax between
+  // neighbouring cameras on rays along the patch normal, at most
+  // `max_layers`.
   // `sweep_cameras` decide a depth (see SweepCameras); a layer counts only
   // where at least `min_seen` of them see each tap of the window through the
   // patch.
@@ -170,8 +171,8 @@ class DepthSweep {
   // `camera_spacing_rad`: CameraSpacing(cameras, patch), computed once by
   // the caller for every sweep it makes.
   DepthSweep(const acquisition::CameraIntrinsics& camera, const std::vector<CameraView>& cameras, const Patch& patch,
-             double camera_spacing_rad, double max_depth_m, int max_layers, int sweep_cameras, int min_seen,
-             bool aperture);
+             double camera_spacing_rad, double max_depth_m, int max_layers, double layer_parallax_px, int sweep_cameras,
+             int min_seen, bool aperture);
 
   int layers() const { return static_cast<int>(depth_.size()); }
   int cameras() const { return sweep_cameras_; }

@@ -72,6 +72,10 @@ void ResampleOptions::Validate() const {
     throw Error({.field = "depth_max_layers", .value = std::to_string(depth_max_layers),
                  .rule = "must be in [2, " + std::to_string(kMaxDepthLayers) + "]"});
   }
+  if (!(depth_layer_parallax_px >= kMinLayerParallaxPx && depth_layer_parallax_px <= kMaxLayerParallaxPx)) {
+    throw Error({.field = "depth_layer_parallax_px", .value = std::to_string(depth_layer_parallax_px),
+                 .rule = "must be in [" + std::to_string(kMinLayerParallaxPx) + ", " + std::to_string(kMaxLayerParallaxPx) + "] pixels"});
+  }
   if (depth_sweep_cameras != 0 && (depth_sweep_cameras < 3 || depth_sweep_cameras > kMaxDepthSweepCameras)) {
     throw Error({.field = "depth_sweep_cameras", .value = std::to_string(depth_sweep_cameras),
                  .rule = "must be 0 (from the camera spacing) or in [3, " + std::to_string(kMaxDepthSweepCameras) + "]"});

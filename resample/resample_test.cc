@@ -241,14 +241,16 @@ INSTANTIATE_TEST_SUITE_P(Methods, Uniform,
 
 // A flat, uniform emitter gives the sweep nothing to tell depths apart: every
 // layer agrees as well, and the tie goes to the patch plane; the pilot then
-// keeps the range to its first layer. Model only what the scene requires.
+// keeps the range to its first layer (one pixel of parallax on the normal),
+// which the sweep's layers, a quarter pixel apart there (cos 75 deg), split
+// into 4: 5 layers with the patch plane. Model only what the scene requires.
 TEST(DepthSweep, AUniformEmitterStaysAtThePatchPlane) {
   const fs::path dir = SimulatedCapture(UniformSpec(false), kPositions);
   const ResampledLightField r = ResampleCapture(dir, "opening", Method::kDepthInterpolation);
   EXPECT_TRUE(r.summary.depth_range_from_data);
   EXPECT_EQ(r.summary.depth_median_m, 0.0);
   EXPECT_GE(r.summary.depth_at_patch_plane, 0.9);
-  EXPECT_LE(r.summary.depth_layers, 3);
+  EXPECT_LE(r.summary.depth_layers, 5);
 }
 
 // Strips 5 cm behind the opening (testdata/stripes.yaml): the depth the
@@ -656,6 +658,11 @@ TEST(Options, BadOptionsAndCalibrationsAreErrorsNamingTheField) {
   o = {};
   o.depth_max_layers = 1;
   EXPECT_EQ(field_of([&] { o.Validate(); }), "depth_max_layers");
+  for (double bad : {0.0, kMinLayerParallaxPx / 2, kMaxLayerParallaxPx * 2, std::nan("")}) {
+    o = {};
+    o.depth_layer_parallax_px = bad;
+    EXPECT_EQ(field_of([&] { o.Validate(); }), "depth_layer_parallax_px") << bad;
+  }
   for (int bad : {-1, 1, 2, kMaxDepthSweepCameras + 1}) {
     o = {};
     o.depth_sweep_cameras = bad;

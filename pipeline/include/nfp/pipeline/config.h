@@ -70,7 +70,8 @@ struct PipelineConfig {
   int subsamples_per_axis = 2;
   int spatial_subsamples_per_axis = 0;  // 0: as subsamples_per_axis
   double depth_max_m = 0;               // method depth: the sweep's range (0: automatic)
-  int depth_max_layers = 32;
+  int depth_max_layers = 64;
+  double depth_layer_parallax_px = resample::kDefaultLayerParallaxPx;  // method depth: layer spacing (ResampleOptions)
   bool depth_aperture = true;           // method depth: the patch is a housing's opening
   int depth_sweep_cameras = 0;          // method depth: cameras per sweep (0: from the spacing, ResampleOptions)
   int calibration_draws = 4;

@@ -78,6 +78,9 @@ enum class Method {
 std::string MethodName(Method m);  // "nearest", "interpolate", "splat", "depth"
 Method ParseMethod(const std::string& name);  // throws nfp::Error naming the choices
 
+inline constexpr double kDefaultLayerParallaxPx = 0.2588;  // cos(75 deg)
+inline constexpr double kMinLayerParallaxPx = 0.05, kMaxLayerParallaxPx = 4.0;
+
 struct ResampleOptions {
   Method method = Method::kDirectionInterpolation;
   GridShape grid{{32, 32, 32, 32}};
@@ -99,11 +102,18 @@ struct ResampleOptions {
   // Depth-aware interpolation (Method::kDepthInterpolation): the sweep's
   // deepest layer behind the patch plane, metres (0: from the images, by a
   // pilot sweep from half the patch's longer side, deeper where the scene
-  // is), and the most layers
-  // (their spacing is one pixel of parallax between neighbouring cameras,
-  // coarser if this cap needs it).
+  // is), and the most layers (their spacing is one pixel of parallax
+  // between neighbouring cameras on rays 75 degrees from the normal, coarser
+  // if this cap needs it).
   double depth_max_m = 0.0;
-  int depth_max_layers = 32;
+  int depth_max_layers = 64;
+  // The layers' spacing, in pixels of parallax between neighbouring cameras
+  // on rays along the normal: a speed/accuracy knob. A layer's depth moves
+  // the point 1 / cos(theta) farther along a ray theta from the normal, so
+  // the default, cos(75 deg), is one pixel at 75 degrees, where the lamp's
+  // error is. Measured in docs/resample.md ("Cameras per depth sweep")
+  // against 1 (one pixel on the normal, the spacing before).
+  double depth_layer_parallax_px = kDefaultLayerParallaxPx;
   // The patch is an aperture (a housing's opening, through which alone light
   // leaves): a camera whose view of a point behind it crosses the plane
   // outside the patch does not see that point and is left out. false for an
