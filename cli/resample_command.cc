@@ -160,7 +160,7 @@ void SetupResample(CLI::App& app, Run& run) {
   app.add_flag("--depth-open", a->depth_open,
                "depth: the patch is not an aperture (an open source above it): views of points behind it from outside it count");
   app.add_option("--depth-cameras", a->depth_cameras,
-                 "depth: cameras whose agreement decides a depth, 3 to 8 (0: 6 where neighbouring cameras are over 12 degrees apart, else 3)")
+                 "depth: cameras whose agreement decides a depth, 3 to 8 (0: automatic, 6)")
       ->capture_default_str()->check(CLI::Range(0, 8));
   app.add_option("--depth-layers", a->depth_layers, "depth: at most this many layers")
       ->capture_default_str()->check(CLI::Range(2, 256));

@@ -115,7 +115,7 @@ PipelineConfig FromYaml(const io::YamlMap& m) {
     c.depth_aperture = s.Bool("depth_aperture", c.depth_aperture);
     c.depth_sweep_cameras = s.Integer("depth_cameras", c.depth_sweep_cameras, 0, resample::kMaxDepthSweepCameras);
     if (c.depth_sweep_cameras == 1 || c.depth_sweep_cameras == 2) {
-      s.Fail("depth_cameras", "must be 0 (from the camera spacing) or in [3, 8]");
+      s.Fail("depth_cameras", "must be 0 (automatic) or in [3, 8]");
     }
     c.calibration_draws = s.Integer("calibration_draws", c.calibration_draws, 0, 1000);
     c.seed = static_cast<uint64_t>(s.Integer("seed", 1, 0, std::numeric_limits<int>::max()));

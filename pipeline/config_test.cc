@@ -57,7 +57,7 @@ TEST(Config, DepthKeysReachTheResampleOptions) {
   EXPECT_EQ(o.depth_layer_parallax_px, 1.0);
   EXPECT_EQ(ParsePipelineConfig(kMinimal, "m.yaml").MakeResampleOptions().depth_layer_parallax_px, resample::kDefaultLayerParallaxPx);
   EXPECT_EQ(o.depth_sweep_cameras, 6);
-  EXPECT_EQ(ParsePipelineConfig(kMinimal, "m.yaml").MakeResampleOptions().depth_sweep_cameras, 0);  // from the spacing
+  EXPECT_EQ(ParsePipelineConfig(kMinimal, "m.yaml").MakeResampleOptions().depth_sweep_cameras, 0);  // automatic
   EXPECT_NO_THROW(o.Validate());
   EXPECT_EQ(c.SectionJson("resample")["depth_max_m"], 0.12);
   EXPECT_EQ(ParseError(kMinimal + "resample: {depth_max_m: -1}\n").field, "resample.depth_max_m");

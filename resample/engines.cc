@@ -130,7 +130,7 @@ class InterpolationEngine : public Engine {
       double range = reuse_depth ? depth_->max_depth_m : depth_max_m_;
       if (range <= 0) range = pilot_depth_m = PilotDepthRange();
       sweep_.emplace(camera_, cameras_, patch_, camera_spacing_rad_, range, depth_max_layers_, depth_layer_parallax_px_,
-                     DepthSweepCameras(depth_sweep_cameras_, camera_spacing_rad_), 2, depth_aperture_);
+                     DepthSweepCameras(depth_sweep_cameras_), 2, depth_aperture_);
       if (!reuse_depth) {
         depth_->depth_m.assign(static_cast<size_t>(points_) * nkl, 0.0f);
         depth_->max_depth_m = range;

@@ -78,14 +78,11 @@ void ResampleOptions::Validate() const {
   }
   if (depth_sweep_cameras != 0 && (depth_sweep_cameras < 3 || depth_sweep_cameras > kMaxDepthSweepCameras)) {
     throw Error({.field = "depth_sweep_cameras", .value = std::to_string(depth_sweep_cameras),
-                 .rule = "must be 0 (from the camera spacing) or in [3, " + std::to_string(kMaxDepthSweepCameras) + "]"});
+                 .rule = "must be 0 (automatic) or in [3, " + std::to_string(kMaxDepthSweepCameras) + "]"});
   }
 }
 
-int DepthSweepCameras(int requested, double camera_spacing_rad) {
-  if (requested > 0) return requested;
-  return camera_spacing_rad * 180.0 / M_PI > kSparseCameraSpacingDeg ? kSparseSweepCameras : 3;
-}
+int DepthSweepCameras(int requested) { return requested > 0 ? requested : kAutomaticSweepCameras; }
 
 namespace internal {
 

@@ -282,16 +282,13 @@ TEST(DepthSweep, FindsAPlaneBehindThePatchAndBeatsThePatchPlane) {
   EXPECT_LT(depth_rms, kMaxRatio * plane_rms);
 }
 
-// The sweep's cameras: as asked, or from the spacing (the rule's threshold
-// on either side), and what a resample reports it used.
-TEST(DepthSweep, CamerasPerSweepAsAskedOrFromTheSpacing) {
-  constexpr double kDeg = M_PI / 180;
+// The sweep's cameras: as asked, or the automatic choice, and what a
+// resample reports it used.
+TEST(DepthSweep, CamerasPerSweepAsAskedOrAutomatic) {
   ResampleOptions o;
-  EXPECT_EQ(DepthSweepCameras(o.depth_sweep_cameras, (kSparseCameraSpacingDeg + 0.5) * kDeg), kSparseSweepCameras);
-  EXPECT_EQ(DepthSweepCameras(o.depth_sweep_cameras, (kSparseCameraSpacingDeg - 0.5) * kDeg), 3);
+  EXPECT_EQ(DepthSweepCameras(o.depth_sweep_cameras), kAutomaticSweepCameras);
   o.depth_sweep_cameras = 4;
-  EXPECT_EQ(DepthSweepCameras(o.depth_sweep_cameras, 30 * kDeg), 4);
-  EXPECT_EQ(DepthSweepCameras(o.depth_sweep_cameras, 1 * kDeg), 4);
+  EXPECT_EQ(DepthSweepCameras(o.depth_sweep_cameras), 4);
 
   const fs::path dir = SimulatedCapture(UniformSpec(false), kPositions);
   ResampleOptions options;
@@ -300,8 +297,7 @@ TEST(DepthSweep, CamerasPerSweepAsAskedOrFromTheSpacing) {
   EXPECT_EQ(r.summary.depth_sweep_cameras, 5);
   EXPECT_GT(r.summary.camera_spacing_deg, 0.0);
   const ResampledLightField automatic = ResampleCapture(dir, "opening", Method::kDepthInterpolation);
-  EXPECT_EQ(automatic.summary.depth_sweep_cameras,
-            DepthSweepCameras(ResampleOptions{}.depth_sweep_cameras, automatic.summary.camera_spacing_deg * kDeg));
+  EXPECT_EQ(automatic.summary.depth_sweep_cameras, kAutomaticSweepCameras);
 }
 
 // Grazing directions: no cell wholly beyond the outermost camera is covered.

@@ -17,7 +17,7 @@ them (gnuplot).
 
 Usage: scripts/accuracy.py [--build-dir build] [--work /tmp/nfp_accuracy]
                            [--out docs/accuracy.md] [--positions 30,80,160,320]
-                           [--scenes lamp,spheres,room]
+                           [--scenes lamp,spheres,room] [--truth-samples 512]
 """
 import argparse
 import datetime
@@ -128,6 +128,11 @@ def ensure_capture(nfp, work, scene, positions, script="accuracy.py"):
 TRUTH_MAX_SAMPLES = 512
 
 
+def set_truth_samples(n):
+    global TRUTH_MAX_SAMPLES
+    TRUTH_MAX_SAMPLES = n
+
+
 def ensure_truth(nfp, work, scene, script="accuracy.py"):
     """work/truth_SCENE_MAX: a capture (30 positions, the room's 60) carrying the
     scene's truth with TRUTH_MAX_SAMPLES samples per cell, simulated unless it
@@ -151,7 +156,10 @@ def main():
     ap.add_argument("--out", default="docs/accuracy.md")
     ap.add_argument("--positions", default="30,80,160,320")
     ap.add_argument("--scenes", default="lamp,spheres,room")
+    ap.add_argument("--truth-samples", type=int, default=TRUTH_MAX_SAMPLES,
+                    help="the truth's samples per cell (its noise is measured and printed beside the errors)")
     args = ap.parse_args()
+    set_truth_samples(args.truth_samples)
     nfp = (ROOT / args.build_dir / "cli/nfp").resolve()
     if not nfp.exists():
         fail(f"{nfp} not found: build first")
@@ -188,8 +196,9 @@ def write_doc(results, args):
              f"Default rig with a 320 x 240 camera (same field of view), grid {'x'.join(map(str, GRID))}, true "
              f"calibration; {platform.machine()}, {datetime.date.today().isoformat()}, 2 threads, one run each "
              "(times on a shared machine: read the ratios). Relative RMS over all cells against the truth on the "
-             "grid; flux: resampled / true. The truth's own noise (relative RMS on the grid, estimated from its "
-             "two independent halves) is given per scene: errors near it are not resolved.", ""]
+             "grid; flux: resampled / true. The truth has "
+             f"{TRUTH_MAX_SAMPLES} samples per cell at 32^4; its own noise (relative RMS on the grid, estimated "
+             "from its two independent halves) is given per scene: errors near it are not resolved.", ""]
     labels = [m[0] for m in METHODS]
     for scene, (rows, truth) in results.items():
         noise = "not estimated" if truth.noise is None else f"{100 * truth.noise:.2f} %"

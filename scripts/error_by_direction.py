@@ -19,6 +19,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
+import accuracy  # noqa: E402
 from accuracy import GRID, SCENES, Truth, ensure_truth, fail  # noqa: E402  (the same truth as the tables)
 from generated_block import replace_block  # noqa: E402
 from resample_bench import luminance, read_npy  # noqa: E402
@@ -49,7 +50,9 @@ def main():
     ap.add_argument("--out", default="docs/accuracy.md")
     ap.add_argument("--method", default="depth", help="the field's label in accuracy.py's file names")
     ap.add_argument("--positions", default="80,320", help="per scene (the room: twice as many)")
+    ap.add_argument("--truth-samples", type=int, default=accuracy.TRUTH_MAX_SAMPLES)
     a = ap.parse_args()
+    accuracy.set_truth_samples(a.truth_samples)
     nfp = (ROOT / a.build_dir / "cli/nfp").resolve()
     work = Path(a.work)
     bands = band_of_cells()

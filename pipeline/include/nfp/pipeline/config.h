@@ -73,7 +73,7 @@ struct PipelineConfig {
   int depth_max_layers = 64;
   double depth_layer_parallax_px = resample::kDefaultLayerParallaxPx;  // method depth: layer spacing (ResampleOptions)
   bool depth_aperture = true;           // method depth: the patch is a housing's opening
-  int depth_sweep_cameras = 0;          // method depth: cameras per sweep (0: from the spacing, ResampleOptions)
+  int depth_sweep_cameras = 0;          // method depth: cameras per sweep (0: automatic, ResampleOptions)
   int calibration_draws = 4;
   uint64_t seed = 1;
 

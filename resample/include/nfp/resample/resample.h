@@ -130,14 +130,14 @@ struct ResampleOptions {
   bool depth_fill = true;
   // Cameras whose agreement decides a depth: the direction triangle's three
   // and the next nearest, this many in all (3 to kMaxDepthSweepCameras), or 0:
-  // from the capture, kSparseSweepCameras where the median angle between
-  // neighbouring cameras exceeds kSparseCameraSpacingDeg, else 3. Measured
-  // (true calibration, 320 x 240, 4^2 spatial points, 256-sample truth): the
-  // lamp at 80 positions (16 degrees apart) 10.06 % with 3, 8.81 % with 6;
-  // the spheres at 80 12.31 % / 9.81 %; the lamp at 320 (8 degrees) 6.10 % /
-  // 6.57 %: three cameras 16 degrees apart let false depths agree, six
-  // reject them; where cameras are dense the farther three add views that
-  // see other things (near the rim) more than they reject.
+  // the automatic choice, kAutomaticSweepCameras. Measured (true calibration,
+  // 320 x 240, 4^2 spatial points, 256-sample truth, docs/resample.md), 3
+  // cameras against 6: the lamp at 80 positions (16 degrees apart) 9.75 % /
+  // 8.79 %, at 320 (8 degrees) 5.91 % / 5.98 %; the spheres at 80 11.95 % /
+  // 8.95 %, at 320 5.10 % / 4.30 %; the room at 160 22.94 % / 12.65 %: three
+  // cameras let false depths agree, six reject them, at about 1.5 times the
+  // resampling time. (With layers one pixel apart on the normal, three won
+  // at 8 degrees, and the choice depended on the spacing.)
   int depth_sweep_cameras = 0;
   // Which steps of the capture's photometric calibration to apply
   // (camera_response.h): all; off only to measure what a defect costs.
@@ -151,15 +151,13 @@ struct ResampleOptions {
 inline constexpr double kMinCoveredFraction = 0.5;
 
 // Depth sweeps (ResampleOptions::depth_sweep_cameras): the most cameras one
-// sweep compares, and the automatic choice's rule.
+// sweep compares, and the automatic choice.
 inline constexpr int kMaxDepthSweepCameras = 8;
-inline constexpr int kSparseSweepCameras = 6;
-inline constexpr double kSparseCameraSpacingDeg = 12.0;  // between the 8 and 16 degrees measured
+inline constexpr int kAutomaticSweepCameras = 6;
 
 // The cameras a depth sweep compares when `requested`
-// (ResampleOptions::depth_sweep_cameras) and cameras `camera_spacing_rad` apart
-// (median nearest-neighbour angle).
-int DepthSweepCameras(int requested, double camera_spacing_rad);
+// (ResampleOptions::depth_sweep_cameras).
+int DepthSweepCameras(int requested);
 
 struct ResampleSummary {
   double seconds = 0;
