@@ -53,11 +53,11 @@ if(NFP_BUILD_TESTS)
     NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes" NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs")
 endif()
 
-# Real photographs (testdata/opencv_left, see its README) against OpenCV's
-# detectors and calibrateCamera.
+# Real photographs (testdata/opencv_left and opencv_charuco, see their
+# READMEs) against OpenCV's detectors and calibrateCamera(Charuco).
 nfp_add_test(calibration_real_photos_test
-  SOURCES real_photos_test.cc
-  LIBS nfp::calibration nfp::acquisition opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d
+  SOURCES real_photos_test.cc real_charuco_photos_test.cc
+  LIBS nfp::calibration nfp::acquisition opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco
   LABELS calibration)
 if(NFP_BUILD_TESTS)
   target_compile_definitions(calibration_real_photos_test PRIVATE

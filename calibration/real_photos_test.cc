@@ -6,11 +6,13 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "nfp/calibration/calibrate.h"
@@ -22,6 +24,14 @@ namespace {
 namespace fs = std::filesystem;
 
 const fs::path kPhotos = fs::path(NFP_CALIBRATION_TESTDATA_DIR) / "opencv_left";
+
+// The figures scripts/detection_doc.py puts in docs/calibration-detection.md
+// (gtest's --gtest_output=json carries them).
+void Record(const std::string& key, double value) {
+  char text[32];
+  std::snprintf(text, sizeof text, "%.9g", value);
+  testing::Test::RecordProperty(key, text);
+}
 const cv::Size kInnerCorners(9, 6);
 constexpr double kSquare_m = 0.025;  // unknown for these photos; scales poses only
 
@@ -74,6 +84,12 @@ TEST_F(RealPhotos, EveryViewAnyOpenCvDetectorFindsIsUsed) {
     EXPECT_GE(views_[i].ids.size(), 50u) << views_[i].image;  // of 54; refinement may drop a few
   }
   EXPECT_EQ(found_by_opencv, 13);  // the data: OpenCV finds the board in all of them
+  int used = 0, corners = 0;
+  for (const ViewObservations& v : views_) used += v.usable, corners += v.usable ? static_cast<int>(v.ids.size()) : 0;
+  Record("photos", static_cast<double>(photos.size()));
+  Record("found_by_opencv", found_by_opencv);
+  Record("used_by_nfp", used);
+  Record("corners_used", corners);
 }
 
 struct OpenCvCalibration {
@@ -189,9 +205,14 @@ TEST_F(RealPhotos, CalibrationMatchesOpenCvsPipelineWithTheSameModel) {
   for (int i = 0; i < 9; ++i) {
     std::printf("%-3s nfp %12.6f  OpenCV %12.6f  +- %.6f  (%.2f sigma)\n", kNames[i], mine[i], opencv.values[i],
                 opencv.sigmas[i], (mine[i] - opencv.values[i]) / opencv.sigmas[i]);
+    Record(std::string("nfp_") + kNames[i], mine[i]);
+    Record(std::string("opencv_") + kNames[i], opencv.values[i]);
+    Record(std::string("sigma_") + kNames[i], opencv.sigmas[i]);
     EXPECT_LE(std::abs(mine[i] - opencv.values[i]), kPipelineAgreementSigmas * opencv.sigmas[i]) << kNames[i];
   }
   std::printf("RMS reprojection: nfp %.4f px, OpenCV %.4f px\n", rms, opencv.rms_px);
+  Record("rms_nfp_px", rms);  // per coordinate
+  Record("rms_opencv_px", opencv.rms_px / std::sqrt(2.0));  // calibrateCamera's is per point
   EXPECT_LT(rms, opencv.rms_px);
 }
 
@@ -206,6 +227,14 @@ TEST_F(RealPhotos, LadderSaysWhenItsModelDiffersFromOpenCvsDefault) {
   ASSERT_TRUE(summary.usable) << summary.message;
   const OpenCvDefaultComparison cmp = CompareWithOpenCvDefault(chosen, views_, nullptr, board, options);
   std::printf("ladder: %s\n", cmp.differs ? cmp.text.c_str() : "chose OpenCV's default");
+  RecordProperty("ladder_lens", LensModelName(chosen.lens_model));
+  RecordProperty("ladder_text", cmp.differs ? cmp.text : "");
+  for (const auto& [name, px, sigmas] : {std::tuple{"fx", cmp.fx_change_px, cmp.fx_change_sigmas},
+                                          std::tuple{"cx", cmp.cx_change_px, cmp.cx_change_sigmas},
+                                          std::tuple{"cy", cmp.cy_change_px, cmp.cy_change_sigmas}}) {
+    Record(std::string("change_") + name + "_px", px);
+    Record(std::string("change_") + name + "_sigmas", sigmas);
+  }
   ASSERT_EQ(cmp.differs, chosen.lens_model != LensModel::kK1K2PK3);
   if (cmp.differs) {
     double rms = 0;
