@@ -13,6 +13,7 @@ add_library(nfp_acquisition
   poses_yaml.cc
   positions_yaml.cc
   render.cc
+  response_csv.cc
   rig.cc
   scene.cc
   sensor.cc
@@ -41,7 +42,7 @@ nfp_add_test(acquisition_rig_test
   LABELS acquisition)
 
 nfp_add_test(acquisition_capture_test
-  SOURCES capture_test.cc gantry_log_test.cc
+  SOURCES capture_test.cc gantry_log_test.cc response_csv_test.cc
   LIBS nfp::acquisition opencv_core opencv_calib3d opencv_imgproc OpenImageIO::OpenImageIO
   LABELS acquisition)
 

@@ -4,9 +4,11 @@
 #include <cstdio>
 #include <map>
 #include <sstream>
+#include <utility>
 
 #include "nfp/acquisition/capture_manifest.h"
 #include "nfp/acquisition/gantry_log.h"
+#include "nfp/acquisition/response_csv.h"
 #include "nfp/core/atomic_file.h"
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
@@ -205,18 +207,18 @@ void ImportPhotometric(const ImportOptions& o, const GantryLog& log, const Heade
       throw Error({.field = "--reference-luminance", .rule = "--reference needs the patch's luminance in cd/m^2 (> 0)"});
     }
   }
-  if (darks.empty() && o.flat.empty() && o.reference.empty()) {
+  if (darks.empty() && o.flat.empty() && o.reference.empty() && o.response.empty()) {
     if (!o.darks.empty()) throw Error({.field = "--darks", .rule = "the log has no dark rows (kind dark) to find there"});
     return;
   }
   if (facts.format_version < 2) {
     throw Error({.file = o.header.string(), .field = "format_version",
-                 .rule = "must be 2: dark frames, a flat or a reference go into the photometric section"});
+                 .rule = "must be 2: dark frames, a flat, a response or a reference go into the photometric section"});
   }
   if (facts.photometric) {
     throw Error({.file = o.header.string(), .field = "photometric",
-                 .rule = "nfp import writes this section from the log's darks, --flat and --reference; give "
-                         "them there or the whole section in the header, not both"});
+                 .rule = "nfp import writes this section from the log's darks, --flat, --response and --reference; "
+                         "give them there or the whole section in the header, not both"});
   }
   fs::create_directories(partial / "calibration");
   const std::string ext = facts.float_frames ? ".exr" : ".png";
@@ -240,6 +242,16 @@ void ImportPhotometric(const ImportOptions& o, const GantryLog& log, const Heade
          << ", frames_averaged: " << o.flat_frames_averaged << "}\n";
     ++summary->frames;
   }
+  if (!o.response.empty()) {
+    // Block style with flow lists, as the simulator's YAML emitter writes it.
+    const ResponseCurve curve = ReadResponseCsv(o.response);
+    *out << "  response:\n";
+    for (const auto& [key, values] : {std::pair{"raw_dn", &curve.raw_dn}, std::pair{"linear_dn", &curve.linear_dn}}) {
+      *out << "    " << key << ": [";
+      for (size_t i = 0; i < values->size(); ++i) *out << (i ? ", " : "") << io::YamlNumber((*values)[i]);
+      *out << "]\n";
+    }
+  }
   if (!o.reference.empty()) {
     if (!fs::is_regular_file(o.reference)) {
       throw Error({.file = o.reference.string(), .field = "--reference", .rule = "no such file"});
@@ -261,9 +273,9 @@ std::string Plain(double x) { return io::YamlNumber(x); }
 
 void ExportGenericLayout(const fs::path& capture_dir, const fs::path& output) {
   const CaptureManifest m = ReadCaptureManifest(capture_dir);
-  if (m.photometric.response || m.photometric.responsivity_uncertainty_rel > 0) {
+  if (m.photometric.responsivity_uncertainty_rel > 0) {
     throw Error({.file = (capture_dir / "capture.yaml").string(), .field = "photometric",
-                 .rule = "has a response curve or a stated responsivity uncertainty, which nfp import does not write"});
+                 .rule = "has a stated responsivity uncertainty, which nfp import does not write"});
   }
   if (fs::exists(output) && !(fs::is_directory(output) && fs::is_empty(output))) {
     throw Error({.file = output.string(), .rule = "already exists and is not an empty directory"});
@@ -312,6 +324,14 @@ void ExportGenericLayout(const fs::path& capture_dir, const fs::path& output) {
          << "\n--reference-region\n" << r.x_px << "," << r.y_px << "," << r.width_px << "," << r.height_px
          << "\n--reference-luminance\n" << Plain(r.luminance_cd_m2) << "\n--reference-uncertainty\n"
          << Plain(r.uncertainty_rel) << "\n";
+  }
+  if (ph.response) {
+    std::string table = "raw_dn,linear_dn\n";
+    for (size_t i = 0; i < ph.response->raw_dn.size(); ++i) {
+      table += Plain(ph.response->raw_dn[i]) + "," + Plain(ph.response->linear_dn[i]) + "\n";
+    }
+    WriteFileAtomic(out / "response.csv", table);
+    args << "--response\nresponse.csv\n";
   }
   WriteFileAtomic(out / "import_args.txt", args.str());
   std::string manifest = ReadFile(capture_dir / "capture.yaml", uint64_t{256} << 20);

@@ -6,6 +6,7 @@
 #include <map>
 #include <optional>
 
+#include "csv_fields.h"
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
 #include "nfp/io/yaml.h"
@@ -19,27 +20,9 @@ constexpr double kMaxExposure_s = 3600;  // as capture.yaml's frames
 const std::vector<std::string> kRequired{"file", "kind", "azimuth_deg", "elevation_deg", "exposure_s"};
 const std::vector<std::string> kOptional{"position", "roll_deg", "gain"};
 
-std::string Lower(std::string s) {
-  std::transform(s.begin(), s.end(), s.begin(), [](unsigned char c) { return std::tolower(c); });
-  return s;
-}
-
-std::string Trim(const std::string& s) {
-  const size_t a = s.find_first_not_of(" \t\r");
-  if (a == std::string::npos) return "";
-  return s.substr(a, s.find_last_not_of(" \t\r") - a + 1);
-}
-
-std::vector<std::string> SplitFields(const std::string& line) {
-  std::vector<std::string> out;
-  size_t start = 0;
-  while (true) {
-    const size_t comma = line.find(',', start);
-    out.push_back(Trim(line.substr(start, comma == std::string::npos ? std::string::npos : comma - start)));
-    if (comma == std::string::npos) return out;
-    start = comma + 1;
-  }
-}
+using csv::Lower;
+using csv::SplitFields;
+using csv::Trim;
 
 // One row's values by column name (lower case), with where they came from.
 struct Fields {

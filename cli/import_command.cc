@@ -11,7 +11,7 @@ namespace nfp::cli {
 namespace {
 
 struct ImportArgs {
-  std::string header, images, log, intrinsics, output, darks, flat, reference;
+  std::string header, images, log, intrinsics, output, darks, flat, reference, response;
   double intrinsics_exposure_s = 0, flat_exposure_s = 0, reference_exposure_s = 0;
   int flat_frames_averaged = 1;
   std::vector<int> reference_region_px;
@@ -35,6 +35,7 @@ int RunImport(const ImportArgs& a) {
   o.reference_region_px = a.reference_region_px;
   o.reference_luminance_cd_m2 = a.reference_luminance_cd_m2;
   o.reference_uncertainty_rel = a.reference_uncertainty_rel;
+  o.response = a.response;
   std::printf("import  %s (log %s, header %s) -> %s\n", a.images.c_str(), a.log.c_str(), a.header.c_str(),
               a.output.c_str());
   const acquisition::ImportSummary s = acquisition::ImportCapture(o);
@@ -71,6 +72,9 @@ void SetupImport(CLI::App& app, Run& run) {
   app.add_option("--reference-uncertainty", a->reference_uncertainty_rel,
                  "its relative standard uncertainty (0.01 = 1 %)")
       ->check(CLI::Range(0.0, 1.0));
+  app.add_option("--response", a->response,
+                 "the camera's inverse response: CSV with columns raw_dn, linear_dn (the linear DN each raw DN "
+                 "stands for)");
   app.callback([&run, a] { run = [a] { return RunImport(*a); }; });
 }
 

@@ -37,6 +37,12 @@ target_compile_options(gantry_log_fuzzer PRIVATE -fsanitize=fuzzer,address,undef
 target_link_options(gantry_log_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
 target_link_libraries(gantry_log_fuzzer PRIVATE nfp::acquisition nfp_warnings)
 
+# nfp import --response's CSV response-curve reader.
+add_executable(response_csv_fuzzer response_csv_fuzzer.cc)
+target_compile_options(response_csv_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_options(response_csv_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
+target_link_libraries(response_csv_fuzzer PRIVATE nfp::acquisition nfp_warnings)
+
 # The luminaire-file readers of nfp::photometry: arbitrary text as IES LM-63
 # and as EULUMDAT, arbitrary bytes as a TM-25 ray file.
 foreach(name ies_reader ldt_reader tm25_reader)

@@ -8,18 +8,19 @@
 #   pipeline_config_fuzzer   configs/*.yaml    fuzz/corpus_pipeline_config/   fuzz/regressions_pipeline_config/
 #   positions_yaml_fuzzer    positions.yaml    fuzz/corpus_positions_yaml/    fuzz/regressions_positions_yaml/
 #   gantry_log_fuzzer        nfp import's CSV  fuzz/corpus_gantry_log/        fuzz/regressions_gantry_log/
+#   response_csv_fuzzer      --response CSV    fuzz/corpus_response_csv/      fuzz/regressions_response_csv/
 #   ies_reader_fuzzer        IES LM-63 files   fuzz/corpus_ies/               fuzz/regressions_luminaire_files/
 #   ldt_reader_fuzzer        EULUMDAT files    fuzz/corpus_ldt/               fuzz/regressions_luminaire_files/
 #   tm25_reader_fuzzer       TM-25 ray files   fuzz/corpus_tm25/              fuzz/regressions_tm25/
 #   viewer_request_fuzzer    nfp view queries  fuzz/corpus_viewer_request/
 # Usage: scripts/fuzz.sh [seconds=60]   (NFP_FUZZ_JOBS=N: build with N jobs)
 # `seconds` is the total: .wlf 30 %, .npy 20 %, IES and EULUMDAT 10 % each,
-# TM-25 5 %, the four YAML readers, the gantry log and the viewer's request
-# parser the rest in equal shares (each fuzzer at least 1 s).
+# TM-25 5 %, the four YAML readers, the gantry log, the response curve and
+# the viewer's request parser the rest in equal shares (each fuzzer at least 1 s).
 # A crash leaves its input in build-fuzz/artifacts/; commit it to the
 # fuzzer's regressions directory with the fix (the reader's own test replays
 # them: codec_test's WlfRegressions, acquisition_capture_test's
-# ManifestFuzz and GantryLogFuzz, calibration_test's CalibrationYamlFuzz,
+# ManifestFuzz, GantryLogFuzz and ResponseCsvFuzz, calibration_test's CalibrationYamlFuzz,
 # pipeline_test's ConfigFuzz, photometry_test's LuminaireFiles.Regressions
 # and Tm25.Regressions).
 # fuzz/make_wlf_regressions.py writes the hand-made .wlf ones.
@@ -35,7 +36,7 @@ CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Re
   -DNFP_FUZZ=ON -DNFP_BUILD_TESTS=OFF -DNFP_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
 ninja -C "$build" ${NFP_FUZZ_JOBS:+-j"$NFP_FUZZ_JOBS"} wlf_reader_fuzzer make_wlf_corpus npy_reader_fuzzer \
   capture_manifest_fuzzer calibration_yaml_fuzzer pipeline_config_fuzzer positions_yaml_fuzzer ies_reader_fuzzer \
-  ldt_reader_fuzzer tm25_reader_fuzzer viewer_request_fuzzer gantry_log_fuzzer
+  ldt_reader_fuzzer tm25_reader_fuzzer viewer_request_fuzzer gantry_log_fuzzer response_csv_fuzzer
 
 share() {  # share PERCENT: that part of $seconds, at least 1
   local s=$(( seconds * $1 / 100 ))
@@ -45,7 +46,7 @@ wlf_s="$(share 30)"
 npy_s="$(share 20)"
 luminaire_s="$(share 10)"
 tm25_s="$(share 5)"
-yaml_s=$(( (seconds - wlf_s - npy_s - 2 * luminaire_s - tm25_s) / 6 ))
+yaml_s=$(( (seconds - wlf_s - npy_s - 2 * luminaire_s - tm25_s) / 7 ))
 (( yaml_s < 1 )) && yaml_s=1
 
 work="$(mktemp -d)"
@@ -112,3 +113,10 @@ cp "$root"/fuzz/corpus_gantry_log/* "$work/gantry_log"/
 echo "== fuzz gantry_log ($yaml_s s)"
 "$build/fuzz/gantry_log_fuzzer" -max_total_time="$yaml_s" -max_len=16384 "${common[@]}" "$work/gantry_log" \
   "$root/fuzz/regressions_gantry_log"
+
+# nfp import --response's CSV response curve: text up to 16 KiB.
+mkdir -p "$work/response_csv"
+cp "$root"/fuzz/corpus_response_csv/* "$work/response_csv"/
+echo "== fuzz response_csv ($yaml_s s)"
+"$build/fuzz/response_csv_fuzzer" -max_total_time="$yaml_s" -max_len=16384 "${common[@]}" "$work/response_csv" \
+  "$root/fuzz/regressions_response_csv"

@@ -472,7 +472,8 @@ TEST_F(Cli, ImportOfAPhotometricCaptureKeepsItsCalibrationFrames) {
 }
 
 // nfp simulate --layout generic writes what a real rig leaves (images,
-// positions.csv, darks, a flat and a reference, header.yaml); nfp import,
+// positions.csv, darks, a flat, a reference, the non-linear sensor's
+// response curve as response.csv, header.yaml); nfp import,
 // run as the simulator says, rebuilds the capture nfp simulate writes with
 // the same rig, manifest and frames byte for byte, and it calibrates and
 // resamples to the same bytes.
@@ -480,8 +481,10 @@ TEST_F(Cli, SimulateGenericLayoutImportsToTheSameCapture) {
   std::string rig = SmallDefaultRig(4, 6, 2, "[0.004, 0.032]");
   rig = test_support::Replace(
       rig, "exposures:",
-      "defects: {dark_current_e_per_s: 2000, offset_fpn_dn: 3, vignetting_v1: -0.1, responsivity_error_rel: 0.05}\n"
+      "defects: {dark_current_e_per_s: 2000, offset_fpn_dn: 3, vignetting_v1: -0.1, responsivity_error_rel: 0.05,"
+      " nonlinearity: 0.1}\n"
       "calibration_frames: {darks_per_exposure: 2, flat: {luminance_cd_m2: 1000, exposure_s: 0.03},"
+      " response_curve: true,"
       " reference: {luminance_cd_m2: 500, uncertainty_rel: 0.01, exposure_s: 0.03, size_px: 16}}\nexposures:");
   WriteFileAtomic(Path("rig.yaml"), rig);
   const std::string simulate = "simulate --rig " + Path("rig.yaml") + " --scene lamp --no-truth --luminance-subsamples 1 ";
@@ -500,6 +503,11 @@ TEST_F(Cli, SimulateGenericLayoutImportsToTheSameCapture) {
   EXPECT_EQ(ReadFile(Path("imported/capture.yaml"), 1 << 20), manifest);
   const acquisition::CaptureManifest a = acquisition::ReadCaptureManifest(Path("cap"));
   const acquisition::CaptureManifest b = acquisition::ReadCaptureManifest(Path("imported"));
+  // The non-linear sensor's response curve went out as response.csv and came back exactly.
+  EXPECT_TRUE(fs::exists(Path("gen/response.csv")));
+  ASSERT_TRUE(a.photometric.response && b.photometric.response);
+  EXPECT_EQ(a.photometric.response->raw_dn, b.photometric.response->raw_dn);
+  EXPECT_EQ(a.photometric.response->linear_dn, b.photometric.response->linear_dn);
   std::vector<std::pair<fs::path, fs::path>> frames;
   for (size_t i = 0; i < a.intrinsics.size(); ++i) frames.emplace_back(a.intrinsics[i].path, b.intrinsics[i].path);
   for (size_t i = 0; i < a.positions.size(); ++i) {

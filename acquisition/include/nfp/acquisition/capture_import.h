@@ -18,10 +18,11 @@
 // The photometric calibration (capture.yaml's photometric section, format
 // version 2): the log's `dark` rows (files in `darks`, default the images
 // folder), a flat field and a luminance reference are converted as
-// luminance frames into calibration/ and the section is written after the
-// positions; the header must then say format_version: 2 and hold no
-// photometric section of its own (one written by hand, with a response
-// curve say, is copied as it is when nothing is imported into it).
+// luminance frames into calibration/, a response curve (response_csv.h)
+// joins them, and the section is written after the positions; the header
+// must then say format_version: 2 and hold no photometric section of its
+// own (one written by hand is copied as it is when nothing is imported
+// into it).
 #pragma once
 
 #include <filesystem>
@@ -45,6 +46,7 @@ struct ImportOptions {
   std::vector<int> reference_region_px;  // x, y, width, height
   double reference_luminance_cd_m2 = 0;
   double reference_uncertainty_rel = 0;
+  std::filesystem::path response;    // optional: the camera's inverse response, CSV raw_dn,linear_dn
 };
 
 struct ImportSummary {
@@ -64,6 +66,7 @@ ImportSummary ImportCapture(const ImportOptions& options);
 //   intrinsics/view_NNNN.png     the board views
 //   darks/dark_NNNN.png|.exr     dark frames
 //   flat.png|.exr, reference.png|.exr   the flat field and luminance reference
+//   response.csv                 the response curve (raw_dn,linear_dn)
 //   positions.csv                the gantry log: file, kind, position,
 //                                azimuth_deg, elevation_deg, exposure_s (darks
 //                                as rows of kind dark, angles 0)
@@ -74,8 +77,8 @@ ImportSummary ImportCapture(const ImportOptions& options);
 // Frames are copied as they are (they already are what import converts to),
 // so an import gives the capture's manifest and frames back byte for byte
 // (the test Cli.SimulateGenericLayoutImportsToTheSameCapture). Throws
-// nfp::Error for a header ImportCapture could not take back (a response
-// curve: import writes no response) or a failed write.
+// nfp::Error for a header ImportCapture could not take back (a stated
+// responsivity uncertainty: import writes none) or a failed write.
 void ExportGenericLayout(const std::filesystem::path& capture, const std::filesystem::path& output);
 
 }  // namespace nfp::acquisition
