@@ -290,6 +290,7 @@ TEST_F(RealCharucoPhotos, LadderSaysWhenItsModelDiffersFromOpenCvsDefault) {
   std::printf("ladder: %s (%s)\n", LensModelName(chosen.lens_model).c_str(),
               cmp.differs ? cmp.text.c_str() : "OpenCV's default");
   RecordProperty("ladder_lens", LensModelName(chosen.lens_model));
+  RecordProperty("ladder_usable", summary.usable ? "yes" : "no");
   RecordProperty("ladder_text", cmp.differs ? cmp.text : "");
   Record("change_fx_px", cmp.fx_change_px);
   Record("change_cx_px", cmp.cx_change_px);

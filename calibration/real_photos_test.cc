@@ -228,6 +228,7 @@ TEST_F(RealPhotos, LadderSaysWhenItsModelDiffersFromOpenCvsDefault) {
   const OpenCvDefaultComparison cmp = CompareWithOpenCvDefault(chosen, views_, nullptr, board, options);
   std::printf("ladder: %s\n", cmp.differs ? cmp.text.c_str() : "chose OpenCV's default");
   RecordProperty("ladder_lens", LensModelName(chosen.lens_model));
+  RecordProperty("ladder_usable", summary.usable ? "yes" : "no");
   RecordProperty("ladder_text", cmp.differs ? cmp.text : "");
   for (const auto& [name, px, sigmas] : {std::tuple{"fx", cmp.fx_change_px, cmp.fx_change_sigmas},
                                           std::tuple{"cx", cmp.cx_change_px, cmp.cx_change_sigmas},

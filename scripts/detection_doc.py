@@ -34,13 +34,19 @@ ROOT = Path(__file__).resolve().parent.parent
 NAMES = ["fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"]
 SETS = [("RealPhotos", "chessboard 9 x 6, OpenCV's left*.jpg", "calibrateCamera"),
         ("RealCharucoPhotos", "ChArUco 5 x 7, OpenCV's ArUco tutorial", "calibrateCameraCharuco")]
-CHESSBOARD_BOARD = """board:
-  type: chessboard
+# The default rig's board, and the chessboard that replaces it (same squares,
+# same place and appearance).
+CHARUCO_KEYS = """  type: charuco
+  squares_x: 10
+  squares_y: 8
+  square_length_m: 0.05
+  marker_length_m: 0.0375
+  dictionary: DICT_5X5_100
+"""
+CHESSBOARD_KEYS = """  type: chessboard
   inner_corners_x: 9
   inner_corners_y: 6
   square_length_m: 0.05
-  margin_m: 0.05
-  white_reflectance: 0.85
 """
 
 
@@ -103,9 +109,15 @@ def real_photos_block(props):
             lines.append(f"| {n} | {mine:.4g} | {theirs:.4g} | {sigma:.2g} | {(mine - expected) / sigma:+.2f} |")
         lines.append("")
     for suite, label, _ in SETS:
-        if props[suite]["ladder_text"]:
-            lines.append(f"`nfp calibrate` on {label}: `vs OpenCV  {props[suite]['ladder_text']}`")
-            lines.append("")
+        p = props[suite]
+        if not p["ladder_text"]:
+            continue
+        if p["ladder_usable"] == "yes":
+            lines.append(f"`nfp calibrate` on {label} prints `vs OpenCV     {p['ladder_text']}`")
+        else:
+            lines.append(f"On {label} the ladder's calibration is not usable either, so `nfp calibrate` writes "
+                         f"nothing and prints no comparison; it would read: {p['ladder_text']}")
+        lines.append("")
     return lines[:-1] if lines[-1] == "" else lines
 
 
@@ -116,7 +128,8 @@ def simulate(build, work, name, rig_text):
     rig = work / f"{name}_rig.yaml"
     rig.write_text(rig_text)
     subprocess.run([str(build / "cli" / "nfp"), "simulate", "--rig", str(rig), "--scene", "lamp", "--no-truth",
-                    "--luminance-subsamples", "1", "-q", "-o", str(cap)], check=True)
+                    "--luminance-subsamples", "1", "-o", str(cap)], check=True, stdout=subprocess.DEVNULL,
+                   stderr=subprocess.DEVNULL)
     return cap
 
 
@@ -134,7 +147,7 @@ def detect_eval(build, cap):
             rows[(m[1], m[2])] = m
         elif line.startswith("rejected:"):
             n, reason = line[len("rejected:"):].split(None, 1)
-            rejected.append(f"{n} {reason}")
+            rejected.append(f"{n} x `{reason.strip()}`")
         elif line.startswith("time per image"):
             time = re.search(r"median ([\d.]+) ms", line)[1]
     return rows, rejected, time
@@ -142,14 +155,13 @@ def detect_eval(build, cap):
 
 def simulated_block(build, work):
     default = (ROOT / "sim_rigs" / "default.yaml").read_text()
-    start = default.index("board:\n")
-    end = start + len("board:\n")
-    while default[end:end + 2] == "  ":
-        end = default.index("\n", end) + 1
-    chess = default[:start] + CHESSBOARD_BOARD + default[end:]
+    if CHARUCO_KEYS not in default:
+        sys.exit("sim_rigs/default.yaml's board is not the ChArUco 10 x 8 this script replaces: update CHARUCO_KEYS")
+    chess = default.replace(CHARUCO_KEYS, CHESSBOARD_KEYS)
     boards = [("ChArUco 10 x 8", simulate(build, work, "charuco", default)),
               ("chessboard 9 x 6", simulate(build, work, "chessboard", chess))]
-    refinements = [("masked", "masked (default)"), ("subpix", "cv::cornerSubPix (ChArUco: gap-sized window)"),
+    refinements = [("masked", "masked (default)"),
+                   ("subpix", "cv::cornerSubPix (window: ChArUco the gap to the markers, chessboard 0.4 square)"),
                    ("unrefined", "none (the detector's corners)")]
     lines = [stamp() + " `nfp_detect_eval` on `nfp simulate --no-truth --luminance-subsamples 1` of the default "
              "rig (640 x 480, 12 intrinsics views, 80 positions, lamp scene) and of the same rig with a 9 x 6 "
@@ -165,7 +177,8 @@ def simulated_block(build, work):
             lines.append(f"| {label} | {words} | {i[4]}/{i[3]}, {float(i[6]):.3f} / {float(i[9]):.2f}, "
                          f"({float(i[7]):+.3f}, {float(i[8]):+.3f}) | {p[4]}/{p[3]}, {float(p[6]):.3f} / "
                          f"{float(p[9]):.2f} |")
-        notes.append(f"{label}: rejected (default refinement) {'; '.join(rejected) or 'none'}; detection "
+        notes.append(f"{label}: views rejected (intrinsics and positions, default refinement) "
+                     f"{', '.join(rejected) or 'none'}; detection "
                      f"{time} ms per image (median, one thread, read + detect + refine).")
     return lines + [""] + notes
 

@@ -5,7 +5,8 @@ nfp_add_test(cli_test
   LABELS e2e)
 if(TARGET cli_test)
   target_compile_definitions(cli_test PRIVATE NFP_BINARY="$<TARGET_FILE:nfp>"
-    NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs")
+    NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs"
+    NFP_CALIBRATION_TESTDATA_DIR="${PROJECT_SOURCE_DIR}/calibration/testdata")
   add_dependencies(cli_test nfp)
 endif()
 

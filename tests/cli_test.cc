@@ -460,6 +460,13 @@ TEST_F(Cli, ImportOfAPhotometricCaptureKeepsItsCalibrationFrames) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("format_version"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(Path("nothing")));
+  // A response curve that is not monotonic is refused at its file and line, and nothing is written.
+  WriteFileAtomic(Path("lab/response.csv"), std::string("raw_dn,linear_dn\n0,0\n2000,2100\n3000,2000\n"));
+  r = Nfp(import + Path("nothing") + " --response " + Path("lab/response.csv"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find(Path("lab/response.csv") + ":4"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("linear_dn"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Path("nothing")));
   // nfp check finds a luminance exposure no dark serves (darks of one exposure only).
   const std::string one_exposure = test_support::Replace(
       ReadFile(Path("imported/capture.yaml"), 1 << 20), "    - {file: calibration/dark_0000.png, exposure_s: 0.004}\n"
@@ -530,6 +537,31 @@ TEST_F(Cli, SimulateGenericLayoutImportsToTheSameCapture) {
     ASSERT_EQ(r.status, 0) << r.output;
   }
   EXPECT_EQ(ReadFile(Path("cap_lf.npy"), 1 << 24), ReadFile(Path("imported_lf.npy"), 1 << 24));
+}
+
+// nfp calibrate on folders of real photos (calibration/testdata/, OpenCV's
+// own samples): every view used; where the lens ladder stops short of
+// OpenCV's default model the summary says so and what that default changes
+// in fx, cx, cy; five ChArUco photos from similar directions leave the focal
+// length unobservable, which it says instead of writing a calibration.
+TEST_F(Cli, CalibrateRealPhotosComparesTheLadderWithOpenCvsDefault) {
+  const fs::path photos(NFP_CALIBRATION_TESTDATA_DIR);
+  Result r = Nfp("calibrate --images " + (photos / "opencv_left").string() +
+                 " --board chessboard:9x6:0.025 --threads 1 -o " + Path("left.yaml"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("views         13 used, 0 dropped"), std::string::npos) << r.output;
+  const bool opencv_model = r.output.find("model         k1k2pk3,") != std::string::npos;
+  EXPECT_EQ(r.output.find("vs OpenCV     the ladder chose ") != std::string::npos, !opencv_model) << r.output;
+  if (!opencv_model) {
+    EXPECT_NE(r.output.find("that default would move fx by "), std::string::npos) << r.output;
+  }
+  EXPECT_TRUE(fs::exists(Path("left.yaml")));
+  r = Nfp("calibrate --images " + (photos / "opencv_charuco").string() +
+          " --board charuco:5x7:0.04:0.02:DICT_6X6_250 --threads 1 -o " + Path("charuco.yaml"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("views         5 used, 0 dropped"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("focal length unobservable"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Path("charuco.yaml")));
 }
 
 // -q means quiet: no log lines and no progress bars on stderr (which is not a
