@@ -15,7 +15,11 @@ Calibration CalibrateCapture(const acquisition::CaptureManifest& capture, const 
   const std::vector<ViewObservations> views = DetectCapture(capture, detect, [&](int done, int total) {
     if (progress) progress("detect", done, total);
   });
-  return Calibrate(views, &capture, capture.board, options, summary);
+  CalibrateSummary local;
+  CalibrateSummary& out = summary ? *summary : local;
+  const Calibration c = Calibrate(views, &capture, capture.board, options, &out);
+  if (out.usable && !options.lens) out.opencv_default = CompareWithOpenCvDefault(c, views, &capture, capture.board, options);
+  return c;
 }
 
 OpenCvDefaultComparison CompareWithOpenCvDefault(const Calibration& chosen, const std::vector<ViewObservations>& views,

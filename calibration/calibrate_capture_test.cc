@@ -68,6 +68,15 @@ TEST(CalibrateCapture, SimulatedCaptureThroughDetectionMatchesTheTruth) {
   for (const ModelScore& m : c.ladder) std::printf("  %s %s: %s\n", LensModelName(m.lens).c_str(), RigModelName(m.rig).c_str(), m.verdict.c_str());
   std::printf("  %s\n", summary.message.c_str());
   ASSERT_TRUE(summary.usable) << summary.message;
+  // The automatic ladder is compared with OpenCV's default lens model for the report.
+  const OpenCvDefaultComparison& opencv = summary.opencv_default;
+  std::printf("  vs OpenCV: %s\n", opencv.differs ? opencv.text.c_str() : "the same model");
+  EXPECT_EQ(opencv.differs, c.lens_model != LensModel::kK1K2PK3);
+  if (opencv.differs) {
+    EXPECT_NE(opencv.text.find(LensModelName(c.lens_model)), std::string::npos) << opencv.text;
+    EXPECT_EQ(opencv.fx_change_px, opencv.opencv_default.fx - c.camera.fx);
+    EXPECT_EQ(opencv.cy_change_px, opencv.opencv_default.cy - c.camera.cy);
+  }
 
   const acquisition::CameraPosesRecord truth = acquisition::ReadCameraPosesYaml(capture_dir / "truth" / "camera_poses.yaml");
   const acquisition::CameraIntrinsics& t = truth.true_camera;

@@ -32,6 +32,7 @@ using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+json FiniteOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 class Log {
  public:
@@ -175,6 +176,18 @@ class Runner {
     }
     calibrate_summary_ = {{"usable", summary.usable}, {"message", summary.message}, {"seconds", summary.seconds},
                           {"views_used", summary.views_used}, {"views_dropped", summary.views_dropped}};
+    if (summary.opencv_default.differs) {
+      const calibration::OpenCvDefaultComparison& o = summary.opencv_default;
+      calibrate_summary_["opencv_default"] = {
+          {"text", o.text},
+          {"intrinsics", {{"fx", o.opencv_default.fx}, {"fy", o.opencv_default.fy}, {"cx", o.opencv_default.cx},
+                          {"cy", o.opencv_default.cy}}},
+          {"fx_change_px", o.fx_change_px}, {"cx_change_px", o.cx_change_px}, {"cy_change_px", o.cy_change_px},
+          // In the chosen calibration's standard errors; null without a covariance.
+          {"fx_change_sigmas", FiniteOrNull(o.fx_change_sigmas)}, {"cx_change_sigmas", FiniteOrNull(o.cx_change_sigmas)},
+          {"cy_change_sigmas", FiniteOrNull(o.cy_change_sigmas)}};
+      log_("  vs OpenCV: " + o.text);
+    }
     calibration::WriteCalibrationYaml(ws_.dir() / "calibration.yaml", calibration_);
     log_("  " + calibration::LensModelName(calibration_.lens_model) + " lens, " +
          calibration::RigModelName(calibration_.rig_model) + ", residual RMS " +

@@ -11,6 +11,7 @@
 #include "nfp/test_support/rig_text.h"
 #include <unistd.h>
 
+#include <cmath>
 #include <filesystem>
 #include <map>
 #include <random>
@@ -38,6 +39,7 @@ using nlohmann::json;
 
 // The stand-in's noise, relative to the field's RMS.
 constexpr double kStandInNoise = 0.03;
+constexpr double kStandInFxChange_px = 1.5;  // the stand-in calibration's comparison with OpenCV's default lens
 // Measured total against the quadrature prediction: the compression error is
 // uncorrelated with independent noise, so they add in quadrature up to the
 // sampling spread of a few thousand cells (issue 6 asks for 20 %).
@@ -101,6 +103,11 @@ class Runner : public testing::Test {
       const acquisition::CameraPosesRecord r = acquisition::ReadCameraPosesYaml(m.directory / "truth/camera_poses.yaml");
       s->usable = true;
       s->views_used = static_cast<int>(r.angles.size());
+      // As CalibrateCapture says it when the ladder stops short of OpenCV's default lens.
+      s->opencv_default = {.differs = true, .opencv_default = r.true_camera, .fx_change_px = kStandInFxChange_px,
+                           .cx_change_px = 0.25, .cy_change_px = -0.5, .fx_change_sigmas = 2.0,
+                           .cx_change_sigmas = std::nan(""), .cy_change_sigmas = -1.0,
+                           .text = "the ladder chose k1, not OpenCV's default"};
       return calibration::KnownCalibration(r.true_camera, r.true_camera_from_luminaire, r.angles);
     };
     o.stages.resample = [resamplings](const acquisition::CaptureManifest& m, const calibration::Calibration&,
@@ -151,6 +158,11 @@ TEST_F(Runner, WritesEveryOutputAndTheBudgetAddsUp) {
   broken["stages"][0]["key"] = "not hex";
   broken["held_out"]["patches"]["opening"] = {{"positions", 1}};  // a map member without its sampling figure
   EXPECT_EQ(testing_support::JsonSchemaErrors(schema, broken).size(), 3u);
+  // The calibration's comparison with OpenCV's default lens, as the calibrate stage gave it.
+  const json& opencv = report["calibration"]["opencv_default"];
+  EXPECT_EQ(opencv["fx_change_px"].get<double>(), kStandInFxChange_px);
+  EXPECT_TRUE(opencv["cx_change_sigmas"].is_null());  // no standard error: null, not NaN
+  EXPECT_EQ(opencv["text"], "the ladder chose k1, not OpenCV's default");
   const json& t = report["patches"][0]["budget"]["truth"];
   ASSERT_TRUE(t.is_object());
   // The stand-in adds exactly kStandInNoise of the (noisy field's) RMS.
@@ -162,6 +174,7 @@ TEST_F(Runner, WritesEveryOutputAndTheBudgetAddsUp) {
               1e-5 * t["compression_equation5"].get<double>() + 1e-7);
   const std::string html = ReadFile(out / "report.html", 64 << 20);
   EXPECT_NE(html.find("<svg"), std::string::npos);
+  EXPECT_NE(html.find("<p>vs OpenCV: the ladder chose k1, not OpenCV's default</p>"), std::string::npos);
   EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
   EXPECT_EQ(html.find("<script"), std::string::npos);  // nothing to fetch, nothing to run
   // The interactive view is a command away: `nfp view` with the report's own .wlf files.

@@ -310,6 +310,9 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
     << "</td><td>" << Number(Num(cal, "projection_sigma_px")) << "</td><td>"
     << Number(Num(cal, "ray_sigma_mm")) << "</td></tr></table>\n<p>" << Html(cal.value("message", "")) << " "
     << Html(cal.value("choice", "")) << "</p>\n";
+  if (cal.contains("opencv_default")) {
+    h << "<p>vs OpenCV: " << Html(cal["opencv_default"].value("text", "")) << "</p>\n";
+  }
 
   for (const json& p : report.value("patches", json::array())) {
     h << "<h2>Patch <code>" << Html(p.value("name", "")) << "</code></h2>\n";

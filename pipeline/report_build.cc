@@ -93,6 +93,8 @@ json CalibrationJson(const calibration::Calibration& c, const json& summary,
             {"has_covariance", c.has_covariance()},
             {"ladder", ladder},
             {"positions", positions}};
+  // Where the ladder's lens is not OpenCV's default: what that default changes (calibrate.h).
+  if (summary.contains("opencv_default")) j["opencv_default"] = summary["opencv_default"];
   if (truth) {
     const acquisition::CameraIntrinsics& t = truth->true_camera;
     j["truth"] = {{"fx", t.fx}, {"fy", t.fy}, {"cx", t.cx}, {"cy", t.cy}, {"distortion", t.distortion},

@@ -179,7 +179,8 @@ def simulated_block(build, work):
                          f"{float(p[9]):.2f} |")
         notes.append(f"{label}: views rejected (intrinsics and positions, default refinement) "
                      f"{', '.join(rejected) or 'none'}; detection "
-                     f"{time} ms per image (median, one thread, read + detect + refine).")
+                     f"{time} ms per image (median, one thread, read + detect + refine; the machine is "
+                     "shared with other jobs, so times move with its load).")
     return lines + [""] + notes
 
 

@@ -159,28 +159,6 @@ struct Degradation {
   std::string text;  // in words, with the numbers
 };
 
-struct CalibrateSummary {
-  bool usable = false;            // false: see message; the Calibration must not be used
-  std::string message;            // termination and any degradation, in words
-  std::string termination;        // Ceres's termination of the final solve ("CONVERGENCE", ...)
-  double seconds = 0;
-  int views_used = 0;
-  int views_dropped = 0;
-  int solves = 0;                 // Ceres solves run (ladder, folds, final)
-  std::vector<ViewOutcome> views; // one per input view, in input order
-  std::vector<Degradation> degradations;  // each stated degradation, in message order
-};
-
-// Calibrates from `views` (detection's output). With `capture` (not null)
-// the kPosition views give the gantry poses and the rig model is chosen;
-// without, only intrinsics (a plain folder of photos). Residual statistics
-// are per coordinate (x and y residuals pooled). Throws nfp::Error for
-// invalid options, NaN or out-of-range observations, views whose sizes
-// disagree, or no usable view.
-Calibration Calibrate(const std::vector<ViewObservations>& views, const acquisition::CaptureManifest* capture,
-                      const acquisition::CalibrationBoard& board, const CalibrateOptions& options,
-                      CalibrateSummary* summary = nullptr);
-
 // OpenCV's default lens model (k1, k2, p1, p2, k3: what cv::calibrateCamera
 // fits without flags) against the model the ladder chose: the same views
 // calibrated with that lens and the chosen rig model, no held-out folds.
@@ -194,11 +172,40 @@ struct OpenCvDefaultComparison {
   double fx_change_sigmas = 0, cx_change_sigmas = 0, cy_change_sigmas = 0;
   std::string text;  // one line for people, "" when not `differs`
 };
+
+struct CalibrateSummary {
+  bool usable = false;            // false: see message; the Calibration must not be used
+  std::string message;            // termination and any degradation, in words
+  std::string termination;        // Ceres's termination of the final solve ("CONVERGENCE", ...)
+  double seconds = 0;
+  int views_used = 0;
+  int views_dropped = 0;
+  int solves = 0;                 // Ceres solves run (ladder, folds, final)
+  std::vector<ViewOutcome> views; // one per input view, in input order
+  std::vector<Degradation> degradations;  // each stated degradation, in message order
+  // CalibrateCapture's automatic ladder against OpenCV's default lens model
+  // (CompareWithOpenCvDefault), for the report; empty from Calibrate, with
+  // a fixed lens, or when the calibration is not usable.
+  OpenCvDefaultComparison opencv_default;
+};
+
+// Calibrates from `views` (detection's output). With `capture` (not null)
+// the kPosition views give the gantry poses and the rig model is chosen;
+// without, only intrinsics (a plain folder of photos). Residual statistics
+// are per coordinate (x and y residuals pooled). Throws nfp::Error for
+// invalid options, NaN or out-of-range observations, views whose sizes
+// disagree, or no usable view.
+Calibration Calibrate(const std::vector<ViewObservations>& views, const acquisition::CaptureManifest* capture,
+                      const acquisition::CalibrationBoard& board, const CalibrateOptions& options,
+                      CalibrateSummary* summary = nullptr);
+
+// See OpenCvDefaultComparison above.
 OpenCvDefaultComparison CompareWithOpenCvDefault(const Calibration& chosen, const std::vector<ViewObservations>& views,
                                                  const acquisition::CaptureManifest* capture,
                                                  const acquisition::CalibrationBoard& board, CalibrateOptions options);
 
-// Detection then calibration of a whole capture directory's manifest.
+// Detection then calibration of a whole capture directory's manifest; with
+// the automatic ladder and a usable result, also summary->opencv_default.
 using CalibrateProgress = std::function<void(const std::string& stage, int done, int total)>;
 Calibration CalibrateCapture(const acquisition::CaptureManifest& capture, const DetectOptions& detect,
                              const CalibrateOptions& options, CalibrateSummary* summary = nullptr,
