@@ -186,13 +186,13 @@ class Runner {
           // In the chosen calibration's standard errors; null without a covariance.
           {"fx_change_sigmas", FiniteOrNull(o.fx_change_sigmas)}, {"cx_change_sigmas", FiniteOrNull(o.cx_change_sigmas)},
           {"cy_change_sigmas", FiniteOrNull(o.cy_change_sigmas)}};
-      log_("  vs OpenCV: " + o.text);
     }
     calibration::WriteCalibrationYaml(ws_.dir() / "calibration.yaml", calibration_);
     log_("  " + calibration::LensModelName(calibration_.lens_model) + " lens, " +
          calibration::RigModelName(calibration_.rig_model) + ", residual RMS " +
          Fixed(calibration_.residual_rms_px, 3) + " px, " + std::to_string(summary.views_used) + " views used, " +
          std::to_string(summary.views_dropped) + " dropped" + (summary.message.empty() ? "" : ": " + summary.message));
+    if (summary.opencv_default.differs) log_("  vs OpenCV: " + summary.opencv_default.text);
     End("calibrate", key, {"calibration.yaml"}, start, calibrate_summary_);
   }
 
