@@ -11,6 +11,7 @@ packages=(                        # the nfp tool: build and run
   libzstd-dev libxxhash-dev
   libopenimageio-dev
   libopencv-dev libceres-dev
+  libopencv-contrib-dev           # cv::aruco (ChArUco detection); libopencv-dev pulls it in, named as used directly
   gnuplot-nox                     # the report's plots (SVG)
   libcpp-httplib-dev              # nfp view's loopback HTTP server
   ccache                          # faster rebuilds (used when present)
