@@ -99,11 +99,14 @@ TEST_F(RealCharucoPhotos, EveryViewOpenCvFindsIsUsedPartialBoardsIncluded) {
   // Of the corners OpenCV interpolates, nfp may drop those whose refinement
   // leaves the corner's basin (detect.h); one in eight at most.
   constexpr double kMaxDroppedShare = 0.125;
-  // nfp's corners against OpenCV's: OpenCV 4.6's interpolated corners carry
-  // a +0.5 px bias in x and y (pinned in acquisition/board_test.cc), and
-  // both carry their own noise (0.1-0.2 px on these photos); 1 px is
-  // beyond both and far below a misnumbered corner (a square, 45 px here).
-  constexpr double kSameCornerTolerance_px = 1.0;
+  // nfp's corners against OpenCV's, less OpenCV 4.6's +0.5 px bias in x
+  // and y (pinned in acquisition/board_test.cc): what is left is both
+  // refinements' noise (RMS residuals 0.12 and 0.13 px per coordinate
+  // here; measured 0.36 px at worst, 0.96 px without the bias taken off,
+  // which these real photos thus show too). 0.6 px is far below a
+  // misnumbered corner (a square, 45 px here).
+  constexpr double kOpenCV46Bias_px = 0.5;
+  constexpr double kSameCornerTolerance_px = 0.6;
   const std::vector<fs::path> photos = Photos();
   ASSERT_EQ(photos.size(), views_.size());
   ASSERT_EQ(photos.size(), 5u);
@@ -119,17 +122,20 @@ TEST_F(RealCharucoPhotos, EveryViewOpenCvFindsIsUsedPartialBoardsIncluded) {
     std::map<int, cv::Point2f> theirs;
     for (size_t k = 0; k < opencv.ids.size(); ++k) theirs[opencv.ids[k]] = opencv.corners[k];
     int shared = 0;
+    double farthest = 0;
     for (size_t k = 0; k < v.ids.size(); ++k) {
       const auto it = theirs.find(v.ids[k]);
       ASSERT_NE(it, theirs.end()) << v.image << ": corner " << v.ids[k] << " that OpenCV does not find";
       ++shared;
-      EXPECT_LT(std::hypot(v.pixels[k].x() - it->second.x, v.pixels[k].y() - it->second.y), kSameCornerTolerance_px)
-          << v.image << " corner " << v.ids[k];
+      const double d = std::hypot(v.pixels[k].x() - (it->second.x - kOpenCV46Bias_px),
+                                  v.pixels[k].y() - (it->second.y - kOpenCV46Bias_px));
+      farthest = std::max(farthest, d);
+      EXPECT_LT(d, kSameCornerTolerance_px) << v.image << " corner " << v.ids[k];
     }
     EXPECT_GE(shared, static_cast<int>(std::ceil((1 - kMaxDroppedShare) * static_cast<double>(theirs.size()))))
         << v.image;
-    std::printf("%-26s OpenCV %2zu corners, nfp %2zu (%d dropped by refinement)\n", v.image.c_str(), theirs.size(),
-                v.ids.size(), v.diagnostics.corners_dropped);
+    std::printf("%-26s OpenCV %2zu corners, nfp %2zu (%d dropped by refinement), farthest from OpenCV's (less its bias) %.2f px\n",
+                v.image.c_str(), theirs.size(), v.ids.size(), v.diagnostics.corners_dropped, farthest);
     if (photos[i].filename() == kOccluded) {
       EXPECT_LT(v.ids.size(), static_cast<size_t>(kInnerCorners));  // a partial board, used
     } else {
