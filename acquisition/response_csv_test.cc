@@ -78,6 +78,20 @@ TEST(ResponseCsv, ReadsOnlyCsvFilesThatExist) {
   fs::remove_all(dir);
 }
 
+// The example in docs/capture-format.md ("Importing") is a response nfp import takes.
+TEST(ResponseCsv, DocumentedExampleReads) {
+  const std::string doc = ReadFile(fs::path(NFP_DOCS_DIR) / "capture-format.md", 1 << 20);
+  const size_t marker = doc.find("ResponseCsv.DocumentedExampleReads");
+  ASSERT_NE(marker, std::string::npos);
+  const size_t begin = doc.find("```csv\n", marker);
+  ASSERT_NE(begin, std::string::npos);
+  const size_t end = doc.find("```", begin + 7);
+  ASSERT_NE(end, std::string::npos);
+  const ResponseCurve c = ParseResponseCsv(doc.substr(begin + 7, end - begin - 7), "capture-format.md");
+  EXPECT_EQ(c.raw_dn, (std::vector<double>{0, 2000, 4095}));
+  EXPECT_EQ(c.linear_dn, (std::vector<double>{0, 2100, 4400}));
+}
+
 // The fuzzer's seeds parse; its regressions parse or end in nfp::Error,
 // through the harness the fuzzer runs.
 TEST(ResponseCsvFuzz, SeedsParseAndRegressionsParseOrThrow) {
