@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cstdio>
 #include <map>
+#include <optional>
 #include <sstream>
 #include <utility>
 
@@ -187,8 +188,9 @@ bool IsImageFile(const fs::path& p) {
 
 // The photometric section from the log's dark rows and the flat and
 // reference options (see the header comment).
-void ImportPhotometric(const ImportOptions& o, const GantryLog& log, const HeaderFacts& facts, const fs::path& partial,
-                       std::ostringstream* out, ImportSummary* summary) {
+void ImportPhotometric(const ImportOptions& o, const GantryLog& log, const HeaderFacts& facts,
+                       const std::optional<ResponseCurve>& response, const fs::path& partial, std::ostringstream* out,
+                       ImportSummary* summary) {
   std::vector<const GantryLogRow*> darks;
   for (const GantryLogRow& r : log.rows) {
     if (r.kind == LogFrameKind::kDark) darks.push_back(&r);
@@ -242,11 +244,11 @@ void ImportPhotometric(const ImportOptions& o, const GantryLog& log, const Heade
          << ", frames_averaged: " << o.flat_frames_averaged << "}\n";
     ++summary->frames;
   }
-  if (!o.response.empty()) {
+  if (response) {
     // Block style with flow lists, as the simulator's YAML emitter writes it.
-    const ResponseCurve curve = ReadResponseCsv(o.response);
     *out << "  response:\n";
-    for (const auto& [key, values] : {std::pair{"raw_dn", &curve.raw_dn}, std::pair{"linear_dn", &curve.linear_dn}}) {
+    for (const auto& [key, values] :
+         {std::pair{"raw_dn", &response->raw_dn}, std::pair{"linear_dn", &response->linear_dn}}) {
       *out << "    " << key << ": [";
       for (size_t i = 0; i < values->size(); ++i) *out << (i ? ", " : "") << io::YamlNumber((*values)[i]);
       *out << "]\n";
@@ -358,6 +360,9 @@ ImportSummary ImportCapture(const ImportOptions& o) {
   const GantryLog log = ReadGantryLog(o.log);
   const GantryLog frames_log = LogWithoutDarks(log);
   const std::vector<Position> positions = GroupPositions(frames_log);
+  // Read before any frame is converted: a bad table fails in a moment, not after the images.
+  const std::optional<ResponseCurve> response =
+      o.response.empty() ? std::nullopt : std::optional<ResponseCurve>(ReadResponseCsv(o.response));
 
   if (fs::exists(o.output) && !(fs::is_directory(o.output) && fs::is_empty(o.output))) {
     throw Error({.file = o.output.string(), .rule = "already exists and is not an empty directory"});
@@ -406,7 +411,7 @@ ImportSummary ImportCapture(const ImportOptions& o) {
     ++summary.frames;
   }
   summary.positions = static_cast<int>(positions.size());
-  ImportPhotometric(o, log, facts, partial, &frames, &summary);
+  ImportPhotometric(o, log, facts, response, partial, &frames, &summary);
   WriteFileAtomic(partial / "capture.yaml", header + frames.str());
 
   // What was written must be a capture nfp reads; a problem in the header's

@@ -16,7 +16,9 @@ double Number(const std::string& text, const std::string& file, int line, const 
   if (text.empty() || ec != std::errc() || end != text.data() + text.size()) {
     throw Error({.file = file, .line = line, .field = column, .value = text, .rule = "must be a number"});
   }
-  if (!std::isfinite(x)) throw Error({.file = file, .line = line, .field = column, .value = text, .rule = "must be finite"});
+  if (!std::isfinite(x)) {
+    throw Error({.file = file, .line = line, .field = column, .value = text, .rule = "must be finite"});
+  }
   return x;
 }
 
@@ -68,7 +70,8 @@ ResponseCurve ParseResponseCsv(const std::string& text, const std::string& name)
     if (!curve.raw_dn.empty()) {
       const std::string after = " (line " + std::to_string(previous_line) + ")";
       if (!(raw > curve.raw_dn.back())) {
-        throw Error({.file = name, .line = line_number, .field = "raw_dn", .value = fields[static_cast<size_t>(raw_column)],
+        throw Error({.file = name, .line = line_number, .field = "raw_dn",
+                     .value = fields[static_cast<size_t>(raw_column)],
                      .rule = "must be above the previous point's" + after + ": strictly ascending"});
       }
       if (!(linear > curve.linear_dn.back())) {
@@ -83,7 +86,8 @@ ResponseCurve ParseResponseCsv(const std::string& text, const std::string& name)
   }
   if (raw_column < 0) throw Error({.file = name, .rule = "is empty: a response needs a header row raw_dn,linear_dn"});
   if (curve.raw_dn.size() < 2) {
-    throw Error({.file = name, .rule = "has " + std::to_string(curve.raw_dn.size()) + " point(s); a response needs 2 or more"});
+    throw Error({.file = name,
+                 .rule = "has " + std::to_string(curve.raw_dn.size()) + " point(s); a response needs 2 or more"});
   }
   return curve;
 }

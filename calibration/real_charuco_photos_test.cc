@@ -134,7 +134,8 @@ TEST_F(RealCharucoPhotos, EveryViewOpenCvFindsIsUsedPartialBoardsIncluded) {
     }
     EXPECT_GE(shared, static_cast<int>(std::ceil((1 - kMaxDroppedShare) * static_cast<double>(theirs.size()))))
         << v.image;
-    std::printf("%-26s OpenCV %2zu corners, nfp %2zu (%d dropped by refinement), farthest from OpenCV's (less its bias) %.2f px\n",
+    std::printf("%-26s OpenCV %2zu corners, nfp %2zu (%d dropped by refinement), farthest from OpenCV's "
+                "(less its bias) %.2f px\n",
                 v.image.c_str(), theirs.size(), v.ids.size(), v.diagnostics.corners_dropped, farthest);
     if (photos[i].filename() == kOccluded) {
       EXPECT_LT(v.ids.size(), static_cast<size_t>(kInnerCorners));  // a partial board, used
