@@ -32,6 +32,7 @@ using nlohmann::json;
 using Clock = std::chrono::steady_clock;
 
 double SecondsSince(Clock::time_point t) { return std::chrono::duration<double>(Clock::now() - t).count(); }
+json FiniteOrNull(double x) { return std::isfinite(x) ? json(x) : json(nullptr); }
 
 class Log {
  public:
@@ -175,11 +176,23 @@ class Runner {
     }
     calibrate_summary_ = {{"usable", summary.usable}, {"message", summary.message}, {"seconds", summary.seconds},
                           {"views_used", summary.views_used}, {"views_dropped", summary.views_dropped}};
+    if (summary.opencv_default.differs) {
+      const calibration::OpenCvDefaultComparison& o = summary.opencv_default;
+      calibrate_summary_["opencv_default"] = {
+          {"text", o.text},
+          {"intrinsics", {{"fx", o.opencv_default.fx}, {"fy", o.opencv_default.fy}, {"cx", o.opencv_default.cx},
+                          {"cy", o.opencv_default.cy}}},
+          {"fx_change_px", o.fx_change_px}, {"cx_change_px", o.cx_change_px}, {"cy_change_px", o.cy_change_px},
+          // In the chosen calibration's standard errors; null without a covariance.
+          {"fx_change_sigmas", FiniteOrNull(o.fx_change_sigmas)}, {"cx_change_sigmas", FiniteOrNull(o.cx_change_sigmas)},
+          {"cy_change_sigmas", FiniteOrNull(o.cy_change_sigmas)}};
+    }
     calibration::WriteCalibrationYaml(ws_.dir() / "calibration.yaml", calibration_);
     log_("  " + calibration::LensModelName(calibration_.lens_model) + " lens, " +
          calibration::RigModelName(calibration_.rig_model) + ", residual RMS " +
          Fixed(calibration_.residual_rms_px, 3) + " px, " + std::to_string(summary.views_used) + " views used, " +
          std::to_string(summary.views_dropped) + " dropped" + (summary.message.empty() ? "" : ": " + summary.message));
+    if (summary.opencv_default.differs) log_("  vs OpenCV: " + summary.opencv_default.text);
     End("calibrate", key, {"calibration.yaml"}, start, calibrate_summary_);
   }
 

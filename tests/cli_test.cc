@@ -460,6 +460,13 @@ TEST_F(Cli, ImportOfAPhotometricCaptureKeepsItsCalibrationFrames) {
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("format_version"), std::string::npos) << r.output;
   EXPECT_FALSE(fs::exists(Path("nothing")));
+  // A response curve that is not monotonic is refused at its file and line, and nothing is written.
+  WriteFileAtomic(Path("lab/response.csv"), std::string("raw_dn,linear_dn\n0,0\n2000,2100\n3000,2000\n"));
+  r = Nfp(import + Path("nothing") + " --response " + Path("lab/response.csv"));
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find(Path("lab/response.csv") + ":4"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("linear_dn"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Path("nothing")));
   // nfp check finds a luminance exposure no dark serves (darks of one exposure only).
   const std::string one_exposure = test_support::Replace(
       ReadFile(Path("imported/capture.yaml"), 1 << 20), "    - {file: calibration/dark_0000.png, exposure_s: 0.004}\n"
@@ -472,7 +479,8 @@ TEST_F(Cli, ImportOfAPhotometricCaptureKeepsItsCalibrationFrames) {
 }
 
 // nfp simulate --layout generic writes what a real rig leaves (images,
-// positions.csv, darks, a flat and a reference, header.yaml); nfp import,
+// positions.csv, darks, a flat, a reference, the non-linear sensor's
+// response curve as response.csv, header.yaml); nfp import,
 // run as the simulator says, rebuilds the capture nfp simulate writes with
 // the same rig, manifest and frames byte for byte, and it calibrates and
 // resamples to the same bytes.
@@ -480,8 +488,10 @@ TEST_F(Cli, SimulateGenericLayoutImportsToTheSameCapture) {
   std::string rig = SmallDefaultRig(4, 6, 2, "[0.004, 0.032]");
   rig = test_support::Replace(
       rig, "exposures:",
-      "defects: {dark_current_e_per_s: 2000, offset_fpn_dn: 3, vignetting_v1: -0.1, responsivity_error_rel: 0.05}\n"
+      "defects: {dark_current_e_per_s: 2000, offset_fpn_dn: 3, vignetting_v1: -0.1, responsivity_error_rel: 0.05,"
+      " nonlinearity: 0.1}\n"
       "calibration_frames: {darks_per_exposure: 2, flat: {luminance_cd_m2: 1000, exposure_s: 0.03},"
+      " response_curve: true,"
       " reference: {luminance_cd_m2: 500, uncertainty_rel: 0.01, exposure_s: 0.03, size_px: 16}}\nexposures:");
   WriteFileAtomic(Path("rig.yaml"), rig);
   const std::string simulate = "simulate --rig " + Path("rig.yaml") + " --scene lamp --no-truth --luminance-subsamples 1 ";
@@ -500,6 +510,11 @@ TEST_F(Cli, SimulateGenericLayoutImportsToTheSameCapture) {
   EXPECT_EQ(ReadFile(Path("imported/capture.yaml"), 1 << 20), manifest);
   const acquisition::CaptureManifest a = acquisition::ReadCaptureManifest(Path("cap"));
   const acquisition::CaptureManifest b = acquisition::ReadCaptureManifest(Path("imported"));
+  // The non-linear sensor's response curve went out as response.csv and came back exactly.
+  EXPECT_TRUE(fs::exists(Path("gen/response.csv")));
+  ASSERT_TRUE(a.photometric.response && b.photometric.response);
+  EXPECT_EQ(a.photometric.response->raw_dn, b.photometric.response->raw_dn);
+  EXPECT_EQ(a.photometric.response->linear_dn, b.photometric.response->linear_dn);
   std::vector<std::pair<fs::path, fs::path>> frames;
   for (size_t i = 0; i < a.intrinsics.size(); ++i) frames.emplace_back(a.intrinsics[i].path, b.intrinsics[i].path);
   for (size_t i = 0; i < a.positions.size(); ++i) {
@@ -522,6 +537,31 @@ TEST_F(Cli, SimulateGenericLayoutImportsToTheSameCapture) {
     ASSERT_EQ(r.status, 0) << r.output;
   }
   EXPECT_EQ(ReadFile(Path("cap_lf.npy"), 1 << 24), ReadFile(Path("imported_lf.npy"), 1 << 24));
+}
+
+// nfp calibrate on folders of real photos (calibration/testdata/, OpenCV's
+// own samples): every view used; where the lens ladder stops short of
+// OpenCV's default model the summary says so and what that default changes
+// in fx, cx, cy; five ChArUco photos from similar directions leave the focal
+// length unobservable, which it says instead of writing a calibration.
+TEST_F(Cli, CalibrateRealPhotosComparesTheLadderWithOpenCvsDefault) {
+  const fs::path photos(NFP_CALIBRATION_TESTDATA_DIR);
+  Result r = Nfp("calibrate --images " + (photos / "opencv_left").string() +
+                 " --board chessboard:9x6:0.025 --threads 1 -o " + Path("left.yaml"));
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_NE(r.output.find("views         13 used, 0 dropped"), std::string::npos) << r.output;
+  const bool opencv_model = r.output.find("model         k1k2pk3,") != std::string::npos;
+  EXPECT_EQ(r.output.find("vs OpenCV     the ladder chose ") != std::string::npos, !opencv_model) << r.output;
+  if (!opencv_model) {
+    EXPECT_NE(r.output.find("that default would move fx by "), std::string::npos) << r.output;
+  }
+  EXPECT_TRUE(fs::exists(Path("left.yaml")));
+  r = Nfp("calibrate --images " + (photos / "opencv_charuco").string() +
+          " --board charuco:5x7:0.04:0.02:DICT_6X6_250 --threads 1 -o " + Path("charuco.yaml"));
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.output.find("views         5 used, 0 dropped"), std::string::npos) << r.output;
+  EXPECT_NE(r.output.find("focal length unobservable"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Path("charuco.yaml")));
 }
 
 // -q means quiet: no log lines and no progress bars on stderr (which is not a
