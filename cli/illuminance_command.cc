@@ -1,8 +1,8 @@
 // nfp illuminance: illuminance on a plane of receivers from .wlf files
 // (nfp::photometry::NearFieldIlluminance), optionally beside the far-field
 // answer (inverse-square law from the patches' centre) and the simulator's
-// truth for the same receivers, and the same receivers from TM-25 ray files
-// (binned: nfp::photometry::RayFileIlluminance).
+// truth for the same receivers, and the same receivers from ray files, TM-25
+// or Zemax (binned: nfp::photometry::RayFileIlluminance).
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -190,7 +190,9 @@ int RunIlluminance(const IlluminanceArgs& a) {
     const std::vector<double> binned = photometry::RayFileIlluminance(path, plane);
     nlohmann::json r;
     r["file"] = path;
-    r["rays"] = photometry::Tm25Reader(path).header().rays;
+    const photometry::LuminousRayReader reader(path);
+    r["format"] = reader.format();
+    r["rays"] = reader.rays();
     r["bytes"] = std::filesystem::file_size(path);
     r["seconds"] = std::chrono::duration<double>(std::chrono::steady_clock::now() - ray_start).count();
     double ray_mean = 0.0;
@@ -261,7 +263,8 @@ void SetupIlluminance(CLI::App& app, Run& run) {
   app.add_option("-o,--output", a->output, "E.csv (x, y, z, lx per receiver) or E.exr (one channel, lx)");
   app.add_option("--plot", a->plot, "E.svg: false-colour map with isolux lines and the luminaire's outline (gnuplot)");
   app.add_option("--ies", a->ies, "far-field comparison from this IES file (default: the .wlf's own far field)");
-  app.add_option("--tm25", a->tm25, "also bin the rays of these TM-25 files on the receivers (repeat for several)");
+  app.add_option("--tm25", a->tm25,
+                 "also bin the rays of these ray files (TM-25 or Zemax binary source files) on the receivers (repeat for several)");
   app.add_option("--subsamples", a->subsamples, "quadrature points per (u, v) cell and axis (default 2)");
   app.add_option("--truth-scene", a->truth_scene, "also trace the scene's own illuminance (lamp, spheres, room, FILE.yaml)");
   app.add_option("--truth-strata", a->truth_strata, "truth: n^2 points per patch and receiver (default 32)");

@@ -38,8 +38,9 @@ target_link_options(gantry_log_fuzzer PRIVATE -fsanitize=fuzzer,address,undefine
 target_link_libraries(gantry_log_fuzzer PRIVATE nfp::acquisition nfp_warnings)
 
 # The luminaire-file readers of nfp::photometry: arbitrary text as IES LM-63
-# and as EULUMDAT, arbitrary bytes as a TM-25 ray file.
-foreach(name ies_reader ldt_reader tm25_reader)
+# and as EULUMDAT, arbitrary bytes as a TM-25 ray file and as a Zemax binary
+# source file.
+foreach(name ies_reader ldt_reader tm25_reader zemax_source_reader)
   add_executable(${name}_fuzzer ${name}_fuzzer.cc)
   target_compile_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)

@@ -2,7 +2,10 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <ctime>
+#include <fstream>
+#include <memory>
 #include <random>
 
 #include "fail.h"
@@ -11,6 +14,7 @@
 #include "nfp/core/error.h"
 #include "nfp/core/grid.h"
 #include "nfp/photometry/tm25.h"
+#include "nfp/photometry/zemax_source.h"
 #include "parallel.h"
 
 namespace nfp::photometry {
@@ -191,7 +195,9 @@ void RaySampler::SampleChunk(uint64_t seed, uint64_t chunk, size_t count, double
 }
 
 void RayExportOptions::Validate() const {
-  if (path.empty()) Fail("", "--tm25", "", "name the ray file to write");
+  if (path.empty() && zemax_path.empty()) Fail("", "--tm25/--zemax-ray", "", "name the ray file to write");
+  if (!path.empty() && path == zemax_path)
+    Fail("", "--zemax-ray", zemax_path.string(), "must not be the --tm25 file");
   if (rays < 1 || rays > kMaxRays)
     Fail("", "--rays", std::to_string(rays), "must be 1 to " + std::to_string(kMaxRays));
   if (threads < 0) Fail("", "--threads", std::to_string(threads), "must be 0 (all cores) or more");
@@ -229,31 +235,69 @@ RayExportSummary ExportRayFile(std::span<const codec::CompressedLightField* cons
       if (c < 32 || c > 126) c = '?';  // the description blocks are written as ASCII
   NFP_CHECK_EQ(static_cast<uint64_t>(sampler.columns()), static_cast<uint64_t>(h.columns()));
 
-  AtomicFileWriter writer(options.path);
-  writer.Append(WriteTm25Header(h));
+  // The Zemax file: the same rays' first 7 columns (x y z l m n flux), in
+  // lumens and mm. The Zemax header's flux fields hold the total (its
+  // angular-range, location and rotation fields are unused by OpticStudio
+  // and left 0).
+  ZemaxSourceHeader z;
+  z.rays = static_cast<uint32_t>(options.rays);
+  z.description = ("nearfield " + options.source_name + ", nfp export, seed " + std::to_string(options.seed)).substr(0, 99);
+  for (char& c : z.description)
+    if (c < 32 || c > 126) c = '?';
+  z.source_flux = z.ray_set_flux = static_cast<float>(total_flux);
+  z.units = ZemaxSourceHeader::Units::kMillimetres;
+  z.format = ZemaxSourceHeader::Format::kFluxOnly;
+  z.flux_type = ZemaxSourceHeader::FluxType::kLumens;
+
+  std::unique_ptr<AtomicFileWriter> tm25, zemax;
+  if (!options.path.empty()) {
+    tm25 = std::make_unique<AtomicFileWriter>(options.path);
+    tm25->Append(WriteTm25Header(h));
+  }
+  if (!options.zemax_path.empty()) {
+    zemax = std::make_unique<AtomicFileWriter>(options.zemax_path);
+    zemax->Append(WriteZemaxSourceHeader(z));
+  }
   const uint64_t chunks = (options.rays + kRaysPerChunk - 1) / kRaysPerChunk;
   const int threads = options.threads > 0 ? options.threads : static_cast<int>(std::max(1u, std::thread::hardware_concurrency()));
   // A batch of chunks is drawn in parallel, then written in order: memory
   // is the batch (4 chunks a thread, about 2.4 MB each for RGB).
   const uint64_t batch = 4 * static_cast<uint64_t>(threads);
+  const int columns = sampler.columns();
   std::vector<std::vector<float>> buffers(batch);
+  std::vector<float> zemax_records;
   for (uint64_t first = 0; first < chunks; first += batch) {
     const uint64_t in_batch = std::min(batch, chunks - first);
     internal::ParallelFor(in_batch, threads, [&](size_t b) {
       const uint64_t chunk = first + b;
       const size_t count = static_cast<size_t>(std::min(kRaysPerChunk, options.rays - chunk * kRaysPerChunk));
-      buffers[b].resize(count * sampler.columns());
+      buffers[b].resize(count * columns);
       sampler.SampleChunk(options.seed, chunk, count, ray_flux, buffers[b].data());
     });
-    for (uint64_t b = 0; b < in_batch; ++b)
-      writer.Append(std::span<const char>(reinterpret_cast<const char*>(buffers[b].data()), buffers[b].size() * 4));
+    for (uint64_t b = 0; b < in_batch; ++b) {
+      const std::vector<float>& rays = buffers[b];
+      if (tm25) tm25->Append(std::span<const char>(reinterpret_cast<const char*>(rays.data()), rays.size() * 4));
+      if (!zemax) continue;
+      const size_t count = rays.size() / columns;
+      zemax_records.resize(count * 7);
+      for (size_t r = 0; r < count; ++r) std::copy_n(&rays[r * columns], 7, &zemax_records[r * 7]);
+      zemax->Append(std::span<const char>(reinterpret_cast<const char*>(zemax_records.data()), zemax_records.size() * 4));
+    }
     if (options.progress) options.progress(std::min(options.rays, (first + in_batch) * kRaysPerChunk), options.rays);
   }
-  NFP_CHECK_EQ(writer.bytes_written(), h.ray_offset + h.rays * h.record_bytes());
   RayExportSummary summary;
   summary.rays = options.rays;
-  summary.file_bytes = writer.bytes_written();
-  writer.Commit();
+  if (tm25) {
+    NFP_CHECK_EQ(tm25->bytes_written(), h.ray_offset + h.rays * h.record_bytes());
+    summary.file_bytes = tm25->bytes_written();
+  }
+  if (zemax) {
+    NFP_CHECK_EQ(zemax->bytes_written(), kZemaxHeaderBytes + options.rays * z.record_bytes());
+    summary.zemax_file_bytes = zemax->bytes_written();
+  }
+  // Both complete before either is renamed into place.
+  if (tm25) tm25->Commit();
+  if (zemax) zemax->Commit();
   summary.ray_flux_lm = total_flux;
   summary.wlf_flux_lm = sampler.wlf_flux_lm();
   summary.dropped_lm = sampler.dropped_lm();
@@ -261,19 +305,62 @@ RayExportSummary ExportRayFile(std::span<const codec::CompressedLightField* cons
   return summary;
 }
 
+LuminousRayReader::LuminousRayReader(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) Fail(path.string(), "", "", "cannot open for reading");
+  char magic[4] = {0, 0, 0, 0};
+  in.read(magic, 4);
+  const std::string_view first(magic, static_cast<size_t>(in.gcount()));
+  int32_t identifier = 0;
+  if (first.size() == 4) std::memcpy(&identifier, magic, 4);
+  if (first == "TM25") {
+    tm25_ = std::make_unique<Tm25Reader>(path);
+    const Tm25Header& h = tm25_->header();
+    flux_column_ = h.luminous_flux_column();
+    columns_ = h.columns();
+    if (flux_column_ < 0)
+      Fail(path.string(), "luminous flux flag", "0", "binning in lx and cd needs each ray's luminous flux");
+  } else if (identifier == kZemaxIdentifier || identifier == kZemaxOldIdentifier) {
+    zemax_ = std::make_unique<ZemaxSourceReader>(path);
+    const ZemaxSourceHeader& h = zemax_->header();
+    if (h.flux_type != ZemaxSourceHeader::FluxType::kLumens)
+      Fail(path.string(), "flux type", "0 (watts)", "binning in lx and cd needs rays in lumens (flux type 1)");
+    columns_ = h.columns();
+    mm_per_unit_ = h.millimetres_per_unit();
+  } else {
+    Fail(path.string(), "file type", "",
+         "neither a TM-25 ray file (starts with TM25) nor a Zemax binary source file (identifier 1010 or 8675309)");
+  }
+}
+
+LuminousRayReader::~LuminousRayReader() = default;
+
+uint64_t LuminousRayReader::rays() const { return tm25_ ? tm25_->header().rays : zemax_->header().rays; }
+
+size_t LuminousRayReader::Read(size_t max_rays, std::vector<float>* rays) {
+  const size_t n = tm25_ ? tm25_->Read(max_rays, &buffer_) : zemax_->Read(max_rays, &buffer_);
+  rays->resize(n * kColumns);
+  for (size_t r = 0; r < n; ++r) {
+    const float* in = &buffer_[r * columns_];
+    float* out = &(*rays)[r * kColumns];
+    for (int i = 0; i < 3; ++i) {
+      out[i] = static_cast<float>(in[i] * mm_per_unit_);
+      out[3 + i] = in[3 + i];
+    }
+    out[6] = in[flux_column_];
+  }
+  return n;
+}
+
 std::vector<double> RayFileIlluminance(const std::filesystem::path& path, const ReceiverPlane& plane) {
   plane.Validate();
-  Tm25Reader reader(path);
-  const Tm25Header& h = reader.header();
-  const int flux_column = h.luminous_flux_column();
-  if (flux_column < 0) Fail(path.string(), "luminous flux flag", "0", "illuminance needs each ray's luminous flux");
+  LuminousRayReader reader(path);
   const Eigen::Vector3d n = plane.normal();
   std::vector<double> flux(static_cast<size_t>(plane.nx) * plane.ny, 0.0);
   std::vector<float> rays;
-  const int columns = h.columns();
   while (const size_t count = reader.Read(kRaysPerChunk, &rays)) {
     for (size_t r = 0; r < count; ++r) {
-      const float* ray = &rays[r * columns];
+      const float* ray = &rays[r * LuminousRayReader::kColumns];
       const Eigen::Vector3d x(ray[0] / kMmPerM, ray[1] / kMmPerM, ray[2] / kMmPerM);
       const Eigen::Vector3d d(ray[3], ray[4], ray[5]);
       const double towards = d.dot(n);
@@ -285,12 +372,52 @@ std::vector<double> RayFileIlluminance(const std::filesystem::path& path, const 
       if (s < 0 || s >= 1 || q < 0 || q >= 1) continue;
       const int i = std::min(plane.nx - 1, static_cast<int>(s * plane.nx));
       const int j = std::min(plane.ny - 1, static_cast<int>(q * plane.ny));
-      flux[static_cast<size_t>(j) * plane.nx + i] += ray[flux_column];
+      flux[static_cast<size_t>(j) * plane.nx + i] += ray[6];
     }
   }
   const double cell_area = plane.width_m / plane.nx * plane.height_m / plane.ny;
   for (double& e : flux) e /= cell_area;
   return flux;
+}
+
+IntensityTable RayFileIntensity(const std::filesystem::path& path, const AngleGrid& grid, const PhotometricFrame& frame) {
+  grid.Validate();
+  frame.Validate();
+  constexpr double kDeg = 3.14159265358979323846 / 180.0;
+  IntensityTable table;
+  const int nc = static_cast<int>(std::lround(360.0 / grid.c_step_deg));
+  const int ng = static_cast<int>(std::lround(180.0 / grid.gamma_step_deg)) + 1;
+  for (int c = 0; c < nc; ++c) table.c_deg.push_back(c * grid.c_step_deg);
+  for (int g = 0; g < ng; ++g) table.gamma_deg.push_back(g * grid.gamma_step_deg);
+  std::vector<double> flux(static_cast<size_t>(nc) * ng, 0.0);
+  const Eigen::Vector3d c90 = frame.c90();
+  LuminousRayReader reader(path);
+  std::vector<float> rays;
+  while (const size_t count = reader.Read(kRaysPerChunk, &rays)) {
+    for (size_t r = 0; r < count; ++r) {
+      const float* ray = &rays[r * LuminousRayReader::kColumns];
+      const Eigen::Vector3d d = Eigen::Vector3d(ray[3], ray[4], ray[5]).normalized();
+      const double gamma = std::acos(std::clamp(d.dot(frame.nadir), -1.0, 1.0)) / kDeg;
+      double c = std::atan2(d.dot(c90), d.dot(frame.c0)) / kDeg;
+      if (c < 0) c += 360.0;
+      const int g = std::clamp(static_cast<int>(std::lround(gamma / grid.gamma_step_deg)), 0, ng - 1);
+      const int ci = static_cast<int>(std::lround(c / grid.c_step_deg)) % nc;
+      // The caps hold every azimuth: binned in plane 0, shared below.
+      flux[static_cast<size_t>(g == 0 || g == ng - 1 ? 0 : ci) * ng + g] += ray[6];
+    }
+  }
+  table.candela.assign(flux.size(), 0.0);
+  const double half = 0.5 * grid.gamma_step_deg * kDeg, dc = grid.c_step_deg * kDeg;
+  const double cap = 2.0 * 3.14159265358979323846 * (1.0 - std::cos(half));
+  for (int g = 0; g < ng; ++g) {
+    const double gamma = table.gamma_deg[g] * kDeg;
+    const double band = dc * (std::cos(gamma - half) - std::cos(gamma + half));
+    for (int c = 0; c < nc; ++c) {
+      const size_t i = static_cast<size_t>(c) * ng + g;
+      table.candela[i] = g == 0 || g == ng - 1 ? flux[g] / cap : flux[i] / band;
+    }
+  }
+  return table;
 }
 
 }  // namespace nfp::photometry

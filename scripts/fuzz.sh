@@ -11,17 +11,18 @@
 #   ies_reader_fuzzer        IES LM-63 files   fuzz/corpus_ies/               fuzz/regressions_luminaire_files/
 #   ldt_reader_fuzzer        EULUMDAT files    fuzz/corpus_ldt/               fuzz/regressions_luminaire_files/
 #   tm25_reader_fuzzer       TM-25 ray files   fuzz/corpus_tm25/              fuzz/regressions_tm25/
+#   zemax_source_reader_fuzzer Zemax ray files fuzz/corpus_zemax_source/      fuzz/regressions_zemax_source/
 #   viewer_request_fuzzer    nfp view queries  fuzz/corpus_viewer_request/
 # Usage: scripts/fuzz.sh [seconds=60]   (NFP_FUZZ_JOBS=N: build with N jobs)
 # `seconds` is the total: .wlf 30 %, .npy 20 %, IES and EULUMDAT 10 % each,
-# TM-25 5 %, the four YAML readers, the gantry log and the viewer's request
+# TM-25 and Zemax 5 % each, the four YAML readers, the gantry log and the viewer's request
 # parser the rest in equal shares (each fuzzer at least 1 s).
 # A crash leaves its input in build-fuzz/artifacts/; commit it to the
 # fuzzer's regressions directory with the fix (the reader's own test replays
 # them: codec_test's WlfRegressions, acquisition_capture_test's
 # ManifestFuzz and GantryLogFuzz, calibration_test's CalibrationYamlFuzz,
 # pipeline_test's ConfigFuzz, photometry_test's LuminaireFiles.Regressions
-# and Tm25.Regressions).
+# Tm25.Regressions and ZemaxSource.Regressions).
 # fuzz/make_wlf_regressions.py writes the hand-made .wlf ones.
 set -euo pipefail
 
@@ -35,7 +36,7 @@ CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=Re
   -DNFP_FUZZ=ON -DNFP_BUILD_TESTS=OFF -DNFP_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
 ninja -C "$build" ${NFP_FUZZ_JOBS:+-j"$NFP_FUZZ_JOBS"} wlf_reader_fuzzer make_wlf_corpus npy_reader_fuzzer \
   capture_manifest_fuzzer calibration_yaml_fuzzer pipeline_config_fuzzer positions_yaml_fuzzer ies_reader_fuzzer \
-  ldt_reader_fuzzer tm25_reader_fuzzer viewer_request_fuzzer gantry_log_fuzzer
+  ldt_reader_fuzzer tm25_reader_fuzzer zemax_source_reader_fuzzer viewer_request_fuzzer gantry_log_fuzzer
 
 share() {  # share PERCENT: that part of $seconds, at least 1
   local s=$(( seconds * $1 / 100 ))
@@ -45,7 +46,7 @@ wlf_s="$(share 30)"
 npy_s="$(share 20)"
 luminaire_s="$(share 10)"
 tm25_s="$(share 5)"
-yaml_s=$(( (seconds - wlf_s - npy_s - 2 * luminaire_s - tm25_s) / 6 ))
+yaml_s=$(( (seconds - wlf_s - npy_s - 2 * luminaire_s - 2 * tm25_s) / 6 ))
 (( yaml_s < 1 )) && yaml_s=1
 
 work="$(mktemp -d)"
@@ -99,6 +100,12 @@ cp "$root"/fuzz/corpus_tm25/* "$work/tm25"/
 echo "== fuzz tm25_reader ($tm25_s s)"
 "$build/fuzz/tm25_reader_fuzzer" -max_total_time="$tm25_s" -max_len=40960 "${common[@]}" \
   "$work/tm25" "$root/fuzz/regressions_tm25"
+# The Zemax source-file reader: 208-byte headers with a few rays.
+mkdir -p "$work/zemax"
+cp "$root"/fuzz/corpus_zemax_source/* "$work/zemax"/
+echo "== fuzz zemax_source_reader ($tm25_s s)"
+"$build/fuzz/zemax_source_reader_fuzzer" -max_total_time="$tm25_s" -max_len=4096 "${common[@]}" \
+  "$work/zemax" "$root/fuzz/regressions_zemax_source"
 
 # nfp view's request parser: query text up to 4 KiB.
 mkdir -p "$work/viewer_request"

@@ -1,4 +1,6 @@
-// Ray files from a light field: `nfp export --tm25`.
+// Ray files from a light field: `nfp export --tm25` (ANSI/IES TM-25-13) and
+// `--zemax-ray` (the Zemax / Radiant ProSource binary source file), the same
+// rays in both.
 //
 // Rays are drawn by importance sampling over the light field's cells
 // (u, v, kappa, lambda) of every patch: a cell is picked with probability
@@ -20,6 +22,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <memory>
 #include <span>
 #include <string>
 #include <vector>
@@ -28,12 +31,14 @@
 
 #include "nfp/codec/codec.h"
 #include "nfp/photometry/illuminance.h"
+#include "nfp/photometry/intensity.h"
 
 namespace nfp::photometry {
 
 inline constexpr uint64_t kRaysPerChunk = uint64_t{1} << 16;
 // The ray counts `nfp export --rays` accepts. 10^9 rays are 28 GB: anything
-// more is a typo, not a ray file a program could load.
+// more is a typo, not a ray file a program could load (and it keeps within
+// the Zemax header's 32-bit count).
 inline constexpr uint64_t kMaxRays = 1'000'000'000;
 
 class RaySampler {
@@ -80,7 +85,8 @@ class RaySampler {
 };
 
 struct RayExportOptions {
-  std::filesystem::path path;  // the TM-25 file
+  std::filesystem::path path;        // the TM-25 file; empty: none
+  std::filesystem::path zemax_path;  // the Zemax binary source file (same rays); empty: none
   uint64_t rays = 1'000'000;   // 1 to kMaxRays
   uint64_t seed = 1;
   int threads = 0;             // 0: hardware concurrency; the file does not depend on it
@@ -88,29 +94,70 @@ struct RayExportOptions {
   std::string source_name = "luminaire";  // 4.7.3.1
   std::string created;         // 4.7.1.7; empty: now, UTC, ISO 8601
   std::function<void(uint64_t done, uint64_t total)> progress;  // after each batch of chunks
-  void Validate() const;  // throws nfp::Error naming the option (--tm25, --rays)
+  void Validate() const;  // throws nfp::Error naming the option (--tm25, --zemax-ray, --rays)
 };
 
 struct RayExportSummary {
   uint64_t rays = 0;
-  uint64_t file_bytes = 0;
+  uint64_t file_bytes = 0;        // the TM-25 file's (0 without one)
+  uint64_t zemax_file_bytes = 0;  // the Zemax file's (0 without one)
   double ray_flux_lm = 0.0;  // N times each ray's flux (the header's total): the .wlf's flux
   double wlf_flux_lm = 0.0;
   double dropped_lm = 0.0;   // |flux| of the cells never drawn (negative or outside the disk)
   bool tristimulus = false;
 };
 
-// Writes the ray file atomically, streaming: nothing is left at
-// options.path if anything fails.
+// Writes the ray file(s) atomically, streaming: nothing is left at
+// options.path or options.zemax_path if anything fails. Both files, when
+// both are asked for, hold the same rays in the same order.
 RayExportSummary ExportRayFile(std::span<const codec::CompressedLightField* const> patches,
                                std::span<const std::string> names, const RayExportOptions& options);
 
-// Illuminance on the receivers of `plane` from a TM-25 file by binning: the
-// luminous flux of every ray that crosses the plane's rectangle from its
-// front (against the normal) goes to the receiver cell it crosses, and
-// E = flux / cell area, in the order of ReceiverPlane::Points(). What a
-// ray-tracing program computes from the file; its error is the rays' noise
-// plus the cell's average against the value at its centre.
+class Tm25Reader;
+class ZemaxSourceReader;
+
+// The rays of a TM-25 or a Zemax binary source file, whichever the file is
+// (told by its first bytes), as x y z (mm) kx ky kz and luminous flux (lm):
+// what binning into lux and candela needs. Throws nfp::Error naming the
+// file for any other file, and for rays without luminous flux (a TM-25 file
+// without the luminous flux flag, a Zemax file in watts).
+class LuminousRayReader {
+ public:
+  static constexpr int kColumns = 7;
+  explicit LuminousRayReader(const std::filesystem::path& path);
+  ~LuminousRayReader();
+  const char* format() const { return tm25_ ? "TM-25" : "Zemax"; }
+  uint64_t rays() const;
+  // Replaces *rays with up to `max_rays` checked records of kColumns floats
+  // and returns how many; 0 at the end.
+  size_t Read(size_t max_rays, std::vector<float>* rays);
+
+ private:
+  std::unique_ptr<Tm25Reader> tm25_;
+  std::unique_ptr<ZemaxSourceReader> zemax_;
+  int flux_column_ = 6, columns_ = 7;
+  double mm_per_unit_ = 1.0;
+  std::vector<float> buffer_;
+};
+
+// Illuminance on the receivers of `plane` from a ray file (LuminousRayReader)
+// by binning: the luminous flux of every ray that crosses the plane's
+// rectangle from its front (against the normal) goes to the receiver cell
+// it crosses, and E = flux / cell area, in the order of
+// ReceiverPlane::Points(). What a ray-tracing program computes from the
+// file; its error is the rays' noise plus the cell's average against the
+// value at its centre.
 std::vector<double> RayFileIlluminance(const std::filesystem::path& path, const ReceiverPlane& plane);
+
+// Far-field intensity of a ray file (LuminousRayReader) on the C-gamma grid
+// of `grid` (a full table, symmetry none), what a far-field detector of a
+// ray-tracing program reads: every ray's flux goes to the grid node nearest
+// its direction, gamma within half a gamma step and C within half a C step,
+// and I = flux / the solid angle of that cell. The cells at gamma 0 and 180
+// are caps of half a step, shared by every C plane. Positions are not used:
+// the far field is the luminaire seen as a point. Its error is the rays'
+// noise plus the cell's average against the value at its node.
+IntensityTable RayFileIntensity(const std::filesystem::path& path, const AngleGrid& grid,
+                                const PhotometricFrame& frame);
 
 }  // namespace nfp::photometry
