@@ -169,12 +169,53 @@ TEST_F(Cli, ExportAndIlluminanceWriteTheirFilesOrNothing) {
   r = Nfp("export " + Path("l.wlf"));
   EXPECT_EQ(r.status, 1);
   EXPECT_NE(r.output.find("--ies/--ldt/--tm25"), std::string::npos) << r.output;
+  // The Zemax binary source file beside the TM-25 file: the same 5000 rays.
+  r = Nfp("export " + Path("l.wlf") + " --tm25 " + Path("z.ray") + " --zemax-ray " + Path("z.dat") +
+          " --rays 5000 --seed 2 --json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  EXPECT_EQ(nlohmann::json::parse(r.output)["zemax"]["bytes"].get<uint64_t>(), 208u + 5000 * 28);
+  EXPECT_EQ(fs::file_size(Path("z.dat")), 208u + 5000 * 28);
+  // Same seed, same rays: the TM-25 files differ only in their creation time.
+  EXPECT_EQ(ReadFile(Path("z.ray"), 1 << 20).substr(36288), ReadFile(Path("l.ray"), 1 << 20).substr(36288));
+  // The far field of both ray files against the .wlf's table.
+  r = Nfp("export " + Path("l.wlf") + " --nadir 0,0,1 --compare-rays " + Path("z.ray") + " --compare-rays " +
+          Path("z.dat") + " --json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json far = nlohmann::json::parse(r.output)["far_field"]["rays"];
+  ASSERT_EQ(far.size(), 2u);
+  EXPECT_EQ(far[0]["format"], "TM-25");
+  EXPECT_EQ(far[1]["format"], "Zemax");
+  EXPECT_EQ(far[0]["wlf_relative_difference_rms"], far[1]["wlf_relative_difference_rms"]);
+  // Bad options are named and nothing is written.
+  const std::pair<std::string, std::string> bad[] = {
+      {" --tm25 " + Path("y.ray") + " --zemax-ray " + Path("y.ray"), "--zemax-ray"},
+      {" --ies " + Path("y.ies") + " --truth-scene lamp", "--truth-scene"},
+      {" --ies " + Path("y.ies") + " --compare-rays " + Path("z.dat") + " --truth-scene lamp --truth-angles 7,5",
+       "--truth-angles"},
+      {" --ies " + Path("y.ies") + " --compare-rays " + Path("z.dat") + " --truth-scene no_such_scene", "--truth-scene"},
+      {" --ies " + Path("y.ies") + " --compare-rays " + Path("missing.dat"), "missing.dat"},
+      {" --ies " + Path("y.ies") + " --compare-rays " + Path("l.ies"), "file type"},
+      {" --zemax-ray " + Path("y.dat") + " --rays 0", "--rays"},
+  };
+  for (const auto& [options, named] : bad) {
+    r = Nfp("export " + Path("l.wlf") + options);
+    EXPECT_EQ(r.status, 1) << options;
+    EXPECT_NE(r.output.find(named), std::string::npos) << options << ": " << r.output;
+    for (const char* file : {"y.ray", "y.ies", "y.dat"}) EXPECT_FALSE(fs::exists(Path(file))) << options;
+  }
 
   r = Nfp("illuminance " + Path("l.wlf") + " --plane -1,-1,1,1,0,0,0,1,0 --size 2.6x2.3 --resolution 8x4 -o " +
           Path("e.csv") + " --ies " + Path("l.ies") + " --tm25 " + Path("l.ray") + " --json");
   ASSERT_EQ(r.status, 0) << r.output;
   EXPECT_EQ(nlohmann::json::parse(r.output)["receivers"].get<int>(), 32);
   EXPECT_EQ(nlohmann::json::parse(r.output)["tm25"][0]["rays"].get<int>(), 5000);
+  // The Zemax file bins to the same illuminance as the TM-25 file of the same rays.
+  r = Nfp("illuminance " + Path("l.wlf") + " --plane -1,-1,1,1,0,0,0,1,0 --size 2.6x2.3 --resolution 8x4 --tm25 " +
+          Path("z.ray") + " --tm25 " + Path("z.dat") + " --json");
+  ASSERT_EQ(r.status, 0) << r.output;
+  const nlohmann::json binned = nlohmann::json::parse(r.output)["tm25"];
+  EXPECT_EQ(binned[1]["format"], "Zemax");
+  EXPECT_EQ(binned[0]["mean_lx"], binned[1]["mean_lx"]);
   const std::string csv = ReadFile(Path("e.csv"), 1 << 20);
   EXPECT_EQ(std::count(csv.begin(), csv.end(), '\n'), 33);
   r = Nfp("illuminance " + Path("l.wlf") + " --plane 0,0,1,1,0,0,1,0,0 -o " + Path("f.csv"));
