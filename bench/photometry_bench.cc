@@ -18,7 +18,9 @@
 // its CDF a ray), then the same sampling inside the cell. Both fill one
 // chunk of 65536 rays in memory, one thread. BM_RayFile is the whole
 // nfp::photometry::ExportRayFile (header, chunks, atomic write to /tmp) on
-// one thread, so the file system's share shows.
+// one thread, so the file system's share shows. BM_RayFileAndZemax writes
+// the Zemax binary source file of the same rays beside it in the same pass:
+// against BM_RayFile, the second file's cost.
 #include <benchmark/benchmark.h>
 
 #include <cmath>
@@ -183,9 +185,26 @@ void BM_RayFile(benchmark::State& state) {
       benchmark::Counter(static_cast<double>(options.rays), benchmark::Counter::kIsIterationInvariantRate);
 }
 
+void BM_RayFileAndZemax(benchmark::State& state) {
+  const nfp::codec::CompressedLightField* patches[] = {&Field()};
+  const std::string names[] = {"bench.wlf"};
+  nfp::photometry::RayExportOptions options;
+  const std::string stem = (std::filesystem::temp_directory_path() / ("nfp_bench_" + std::to_string(::getpid()))).string();
+  options.path = stem + ".ray";
+  options.zemax_path = stem + ".dat";
+  options.rays = static_cast<uint64_t>(state.range(0));
+  options.threads = 1;
+  for (auto _ : state) benchmark::DoNotOptimize(nfp::photometry::ExportRayFile(patches, names, options));
+  std::filesystem::remove(options.path);
+  std::filesystem::remove(options.zemax_path);
+  state.counters["rays_per_s"] =
+      benchmark::Counter(static_cast<double>(options.rays), benchmark::Counter::kIsIterationInvariantRate);
+}
+
 BENCHMARK(BM_RaysAlias)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RaysDiscrete)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_RayFile)->Arg(1'000'000)->Unit(benchmark::kMillisecond)->UseRealTime();
+BENCHMARK(BM_RayFileAndZemax)->Arg(1'000'000)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_IlluminanceTree)->Arg(64)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
 BENCHMARK(BM_IlluminanceDense)->Arg(64)->Arg(256)->Unit(benchmark::kMillisecond)->UseRealTime();
 

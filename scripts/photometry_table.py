@@ -15,14 +15,22 @@ against the tracer's illuminance for the same receivers (--truth-scene), as
 the relative RMS over 16 x 16 receivers spread over (size + 2 distance)^2,
 and plots the lamp's map at 0.5x (docs/images/illuminance_lamp.svg). A second
 table puts ray files of 10^4 to 10^7 rays against the .wlf on the same
-receivers: the error of each and the bytes it takes. Every number in the
-tables comes from this run.
+receivers: the error of each and the bytes it takes. A third does the same
+for the far field: each ray file binned on the IES file's C-gamma grid
+(nfp export --compare-rays) against the tracer's intensity (--truth-scene)
+and against the .wlf's own table. The Zemax binary source file of 10^6 rays
+(--zemax-ray, the same rays as the TM-25 file) is checked to give the same
+numbers. Last, where the .wlf's illuminance error comes from: the error
+left after the best single scale factor (the flux's share of it), and the
+change when the quadrature takes 4^2 instead of 2^2 points per cell. Every
+number in the tables comes from this run.
 
 Usage: scripts/photometry_table.py [--build-dir build] [--work /tmp/nfp_photometry]
                                    [--out docs/photometry.md] [--scenes lamp,spheres]
                                    [--threads 2] [--reuse]
 """
 import argparse
+import csv
 import datetime
 import json
 import platform
@@ -48,6 +56,13 @@ RECEIVERS = 16
 # judges (about 1 % per receiver on the lamp, less over 256 receivers).
 TRUTH_STRATA = 48
 TRUTH_PATHS = 4
+# The far field's truth: every 15 degrees of C and 5 of gamma (24 x 37
+# directions, nodes of the IES file's 5 x 2.5 degree grid), as many
+# points and paths per direction as the illuminance truth per receiver.
+FAR_TRUTH_ANGLES = "15,5"
+# The finer quadrature of the diagnosis: 4^2 points per (u, v) cell
+# against nfp illuminance's default 2^2.
+FINE_SUBSAMPLES = 4
 
 
 def run(cmd, capture=True):
@@ -75,6 +90,16 @@ def cross(a, b):
     return [a[1] * b[2] - a[2] * b[1], a[2] * b[0] - a[0] * b[2], a[0] * b[1] - a[1] * b[0]]
 
 
+def rms(a, b):
+    """sqrt(sum (a - b)^2 / sum b^2)."""
+    return (sum((x - y) ** 2 for x, y in zip(a, b)) / sum(y * y for y in b)) ** 0.5
+
+
+def read_csv(path, column):
+    with open(path, newline="") as f:
+        return [float(row[column]) for row in csv.DictReader(f)]
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--build-dir", default=str(ROOT / "build"))
@@ -87,7 +112,7 @@ def main():
     nfp = Path(a.build_dir) / "cli/nfp"
     work = Path(a.work)
     work.mkdir(parents=True, exist_ok=True)
-    rows, notes = [], []
+    rows, notes, far_rows, causes = [], [], [], []
     for scene in a.scenes.split(","):
         capture, out = work / f"capture_{scene}", work / f"process_{scene}"
         if not (a.reuse and (out / f"{PATCHES[scene]}.wlf").exists()):
@@ -109,15 +134,34 @@ def main():
         ray_files, ray_bytes = {}, {}
         for n in RAY_COUNTS:
             ray_files[n] = work / f"{scene}_{n}.ray"
+            zemax = ["--zemax-ray", work / f"{scene}_{n}.dat"] if n == TABLE_RAYS else []
             text, seconds = run([nfp, "export", wlf, "--tm25", ray_files[n], "--rays", n, "--seed", 1,
-                                 "--threads", a.threads, "--json"])
+                                 "--threads", a.threads, "--json"] + zemax)
             t = json.loads(text)["tm25"]
             ray_bytes[n] = t["bytes"]
             if n == TABLE_RAYS:
                 notes.append(f"{scene}: TM-25 file of {n} rays, {t['bytes']} bytes ({t['bytes'] / wlf.stat().st_size:.0f} "
                              f"times the .wlf), {t['ray_flux_lm']:.1f} lm in the rays against {t['wlf_flux_lm']:.1f} lm "
                              f"in the .wlf ({t['dropped_lm']:.3f} lm in negative or out-of-disk cells, never drawn), "
-                             f"written in {seconds:.1f} s")
+                             f"written in {seconds:.1f} s (with the Zemax file of the same rays, "
+                             f"{json.loads(text)['zemax']['bytes']} bytes)")
+        # The far field of every ray file (and the Zemax one) against the
+        # tracer's and the .wlf's table.
+        zemax_file = work / f"{scene}_{TABLE_RAYS}.dat"
+        text, seconds = run([nfp, "export", wlf, "--truth-scene", scene, "--truth-angles", FAR_TRUTH_ANGLES,
+                             "--truth-strata", TRUTH_STRATA, "--truth-paths", TRUTH_PATHS, "--threads", a.threads,
+                             "--json"] + sum((["--compare-rays", ray_files[n]] for n in RAY_COUNTS), [])
+                            + ["--compare-rays", zemax_file])
+        f = json.loads(text)["far_field"]
+        by_file = {r["file"]: r for r in f["rays"]}
+        same = by_file[str(zemax_file)], by_file[str(ray_files[TABLE_RAYS])]
+        if same[0]["relative_rms"] != same[1]["relative_rms"] or same[0]["table_flux_lm"] != same[1]["table_flux_lm"]:
+            sys.exit(f"photometry_table.py: the Zemax file's far field differs from the TM-25 file's: {same}")
+        far_rows.append((scene, f["wlf_relative_rms"], {n: by_file[str(ray_files[n])] for n in RAY_COUNTS},
+                         wlf.stat().st_size, ray_bytes, f["truth_directions"]))
+        print(f"{scene} far field: .wlf {100 * f['wlf_relative_rms']:.2f} %, " +
+              ", ".join(f"{n}: {100 * by_file[str(ray_files[n])]['relative_rms']:.2f} %" for n in RAY_COUNTS) +
+              f" ({seconds:.0f} s)", flush=True)
         origin, tangent, normal, width, height = patch_geometry(ROOT / f"configs/scenes/{scene}.yaml", PATCHES[scene])
         bitangent = cross(normal, tangent)
         centre = [origin[i] + width / 2 * tangent[i] + height / 2 * bitangent[i] for i in range(3)]
@@ -129,13 +173,28 @@ def main():
             u_axis, v_axis = bitangent, tangent  # bitangent x tangent = -normal
             corner = [centre[i] + d * normal[i] - side / 2 * (u_axis[i] + v_axis[i]) for i in range(3)]
             plane = ",".join(f"{x:.9g}" for x in corner + u_axis + v_axis)
+            csv_file = work / f"E_{scene}_{m:g}.csv"
             text, seconds = run([nfp, "illuminance", wlf, "--plane", plane, "--size", f"{side:g}x{side:g}",
                                  "--resolution", f"{RECEIVERS}x{RECEIVERS}", "--ies", ies, "--truth-scene", scene,
+                                 "-o", csv_file,
                                  "--truth-strata", TRUTH_STRATA, "--truth-paths", TRUTH_PATHS,
                                  "--threads", a.threads, "--json"]
                                 + sum((["--tm25", ray_files[n]] for n in RAY_COUNTS), []))
             r = json.loads(text)
             ray_err = {t["rays"]: t["relative_rms"] for t in r["tm25"]}
+            # Where the .wlf's error comes from: after the best single scale
+            # (least squares), what is left is its shape; the scale against
+            # 1 is the flux's part. The finer quadrature says how much is the
+            # quadrature's own.
+            e, truth = read_csv(csv_file, "E_lx"), read_csv(csv_file, "E_truth_lx")
+            scale = sum(x * y for x, y in zip(e, truth)) / sum(x * x for x in e)
+            fine_file = work / f"E_{scene}_{m:g}_fine.csv"
+            run([nfp, "illuminance", wlf, "--plane", plane, "--size", f"{side:g}x{side:g}",
+                 "--resolution", f"{RECEIVERS}x{RECEIVERS}", "--subsamples", FINE_SUBSAMPLES, "-o", fine_file,
+                 "--threads", a.threads])
+            fine = read_csv(fine_file, "E_lx")
+            causes.append((scene, m, r["wlf_relative_rms"], scale, rms([scale * x for x in e], truth), rms(e, fine),
+                           rms(fine, truth)))
             if scene == "lamp" and m == 0.5:
                 # The map in docs/photometry.md: 40 x 40 receivers on the same plane (a small SVG).
                 run([nfp, "illuminance", wlf, "--plane", plane, "--size", f"{side:g}x{side:g}",
@@ -168,6 +227,35 @@ def main():
         ratio = f"{nbytes[enough[0]] / wlf_bytes:.0f}" if enough else f"> {nbytes[RAY_COUNTS[-1]] / wlf_bytes:.0f}"
         lines.append(f"| {scene} | {m:g}x | {100 * wlf_err:.2f} % | " +
                      " | ".join(f"{100 * ray_err[n]:.2f} %" for n in RAY_COUNTS) + f" | {match} | {ratio} |")
+    # The far field: each ray file binned on the IES grid against the
+    # tracer and against the .wlf's table.
+    lines += ["", "Far field: intensity binned from the ray files on the IES file's 5 x 2.5 degree C-gamma grid "
+              f"(nfp export --compare-rays) against the tracer's intensity at every {FAR_TRUTH_ANGLES.split(',')[0]} "
+              f"degrees of C and {FAR_TRUTH_ANGLES.split(',')[1]} of gamma, and against the .wlf's own table at every "
+              "node (relative RMS):", "",
+              "| scene | against | .wlf's table | " + " | ".join(f"{n:.0e} rays" for n in RAY_COUNTS) +
+              " | rays to match the .wlf | bytes: ray file / .wlf |",
+              "|---|---|---:|" + "---:|" * len(RAY_COUNTS) + "---:|---:|"]
+    for scene, wlf_err, by_n, wlf_bytes, nbytes, directions in far_rows:
+        enough = [n for n in RAY_COUNTS if by_n[n]["relative_rms"] <= wlf_err]
+        match = f"{enough[0]:.0e}" if enough else f"more than {RAY_COUNTS[-1]:.0e}"
+        ratio = f"{nbytes[enough[0]] / wlf_bytes:.0f}" if enough else f"> {nbytes[RAY_COUNTS[-1]] / wlf_bytes:.0f}"
+        lines.append(f"| {scene} | tracer ({directions} directions) | {100 * wlf_err:.2f} % | " +
+                     " | ".join(f"{100 * by_n[n]['relative_rms']:.2f} %" for n in RAY_COUNTS) + f" | {match} | {ratio} |")
+        lines.append(f"| {scene} | the .wlf's table | 0 | " +
+                     " | ".join(f"{100 * by_n[n]['wlf_relative_difference_rms']:.2f} %" for n in RAY_COUNTS) + " | | |")
+    lines += ["", "The Zemax binary source file of 10^6 rays (the same rays as the TM-25 file) gives the same far field "
+              "to the last digit, checked in this run."]
+    # Where the .wlf's illuminance error comes from.
+    lines += ["", "Where the .wlf's illuminance error comes from: the error after the best single scale factor "
+              "(least squares against the truth), that factor, and the change when the quadrature takes "
+              f"{FINE_SUBSAMPLES}^2 instead of 2^2 points per (u, v) cell:", "",
+              "| scene | distance | (a) from the .wlf | best scale | after scaling | 2^2 against "
+              f"{FINE_SUBSAMPLES}^2 points | {FINE_SUBSAMPLES}^2 points against the tracer |",
+              "|---|---:|---:|---:|---:|---:|---:|"]
+    for scene, m, err, scale, scaled, quad, fine_err in causes:
+        lines.append(f"| {scene} | {m:g}x | {100 * err:.2f} % | {scale:.4f} | {100 * scaled:.2f} % | "
+                     f"{100 * quad:.3f} % | {100 * fine_err:.2f} % |")
     lines += [""] + [f"- {n}" for n in notes] + ["", END]
     doc = Path(a.out)
     replace_block(doc, BEGIN, END, "\n".join(lines))
