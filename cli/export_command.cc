@@ -194,11 +194,19 @@ int RunExport(const ExportArgs& a) {
     photometry::TruthSampling sampling;
     sampling.strata_per_axis = a.truth_strata;
     sampling.paths_per_point = a.truth_paths;
-    sampling.Validate();
+    try {
+      sampling.Validate();
+    } catch (const Error& e) {  // named by the option that set it
+      Bad(e.info().field == "strata_per_axis" ? "--truth-strata" : "--truth-paths", e.info().value, e.info().rule);
+    }
   }
   for (const std::string& path : a.compare_rays) {
     if (path == a.tm25 || path == a.zemax) Bad("--compare-rays", path, "is the ray file this command writes");
-    (void)photometry::LuminousRayReader(path);  // its header, before anything is written
+    try {
+      (void)photometry::LuminousRayReader(path);  // its header, before anything is written
+    } catch (const Error& e) {
+      Bad("--compare-rays", path, e.what());
+    }
   }
   if (!a.truth_scene.empty()) (void)SceneFile(a.truth_scene, "--truth-scene");
   std::vector<codec::CompressedLightField> fields;
