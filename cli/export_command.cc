@@ -3,6 +3,7 @@
 // nfp::photometry::ExportLuminaire and nfp::photometry::ExportRayFile. With
 // --compare-rays, the far field of ray files (binned on the table's grid)
 // against the .wlf's table and, with --truth-scene, against the tracer's.
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <memory>
@@ -119,6 +120,12 @@ nlohmann::json CompareRays(const ExportArgs& a, const photometry::IntensityTable
     for (const auto& [c, g] : truth_nodes) wlf_at.push_back(wlf_table.Interpolate(c, g));
     f["truth_directions"] = truth.size();
     f["wlf_relative_rms"] = RelativeRms(wlf_at, truth);
+    // The scene's own flux through the patches, beside the .wlf's: the
+    // spheres' edges make single samples vary by about their mean, so it
+    // takes 512^2 strata to bring its noise near 0.3 % (truth_test.cc).
+    constexpr int kTrueFluxStrata = 512;
+    sampling.strata_per_axis = std::max(kTrueFluxStrata, a.truth_strata);
+    f["true_flux_lm"] = photometry::TrueFlux(scene, geometry, sampling);
   }
   nlohmann::json list = nlohmann::json::array();
   for (const std::string& path : a.compare_rays) {
@@ -219,7 +226,10 @@ int RunExport(const ExportArgs& a) {
     options.info.luminaire = fields.front().patch().name;
     options.info.issue_date.clear();  // ExportLuminaire writes today's date
     const photometry::ExportSummary s = photometry::ExportLuminaire(patches, a.inputs, options);
-    if (compare) j["far_field"] = CompareRays(a, s.table, options, patches, truth_steps);
+    if (compare) {
+      j["far_field"] = CompareRays(a, s.table, options, patches, truth_steps);
+      j["far_field"]["wlf_flux_lm"] = s.wlf_flux_lm;
+    }
     const double quadrature = std::abs(s.table_flux_lm - s.fine_table_flux_lm);
     j["symmetry"] = photometry::SymmetryName(s.table.symmetry);
     j["symmetry_detected"] = photometry::SymmetryName(s.symmetry.symmetry);
@@ -282,8 +292,11 @@ int RunExport(const ExportArgs& a) {
     const nlohmann::json& f = j["far_field"];
     std::printf("nfp export: far field of the ray files on the table's %s grid\n", a.angles.c_str());
     if (f.contains("wlf_relative_rms"))
-      std::printf("  against the tracer's truth at %zu directions: .wlf table %.2f %% RMS\n",
-                  f["truth_directions"].get<size_t>(), 100 * f["wlf_relative_rms"].get<double>());
+      std::printf("  against the tracer's truth at %zu directions: .wlf table %.2f %% RMS; flux %.2f lm in the .wlf, "
+                  "%.2f lm from the scene (%+.2f %%)\n",
+                  f["truth_directions"].get<size_t>(), 100 * f["wlf_relative_rms"].get<double>(),
+                  f["wlf_flux_lm"].get<double>(), f["true_flux_lm"].get<double>(),
+                  100 * (f["wlf_flux_lm"].get<double>() / f["true_flux_lm"].get<double>() - 1));
     for (const auto& r : f["rays"]) {
       std::printf("  %s (%s, %llu rays): %.2f %% RMS from the .wlf's table, flux %.2f lm", r["file"].get<std::string>().c_str(),
                   r["format"].get<std::string>().c_str(), static_cast<unsigned long long>(r["rays"].get<uint64_t>()),

@@ -112,7 +112,7 @@ def main():
     nfp = Path(a.build_dir) / "cli/nfp"
     work = Path(a.work)
     work.mkdir(parents=True, exist_ok=True)
-    rows, notes, far_rows, causes = [], [], [], []
+    rows, notes, far_rows, causes, fluxes = [], [], [], [], {}
     for scene in a.scenes.split(","):
         capture, out = work / f"capture_{scene}", work / f"process_{scene}"
         if not (a.reuse and (out / f"{PATCHES[scene]}.wlf").exists()):
@@ -159,6 +159,7 @@ def main():
             sys.exit(f"photometry_table.py: the Zemax file's far field differs from the TM-25 file's: {same}")
         far_rows.append((scene, f["wlf_relative_rms"], {n: by_file[str(ray_files[n])] for n in RAY_COUNTS},
                          wlf.stat().st_size, ray_bytes, f["truth_directions"]))
+        fluxes[scene] = (f["wlf_flux_lm"], f["true_flux_lm"])
         print(f"{scene} far field: .wlf {100 * f['wlf_relative_rms']:.2f} %, " +
               ", ".join(f"{n}: {100 * by_file[str(ray_files[n])]['relative_rms']:.2f} %" for n in RAY_COUNTS) +
               f" ({seconds:.0f} s)", flush=True)
@@ -256,6 +257,10 @@ def main():
     for scene, m, err, scale, scaled, quad, fine_err in causes:
         lines.append(f"| {scene} | {m:g}x | {100 * err:.2f} % | {scale:.4f} | {100 * scaled:.2f} % | "
                      f"{100 * quad:.3f} % | {100 * fine_err:.2f} % |")
+    lines += [""] + [f"- {scene}: {wlf_lm:.2f} lm in the .wlf against {true_lm:.2f} lm from the scene "
+                     f"({100 * (wlf_lm / true_lm - 1):+.2f} %; the tracer's 512^2 strata, about 0.3 % noise): the "
+                     f"flux alone asks for a scale of {true_lm / wlf_lm:.4f}"
+                     for scene, (wlf_lm, true_lm) in fluxes.items()]
     lines += [""] + [f"- {n}" for n in notes] + ["", END]
     doc = Path(a.out)
     replace_block(doc, BEGIN, END, "\n".join(lines))

@@ -35,7 +35,7 @@ struct ZemaxSourceHeader {
 
   int32_t identifier = kZemaxIdentifier;
   uint32_t rays = 0;
-  std::string description;      // at most 99 bytes (NUL-terminated in the file)
+  std::string description;      // written: at most 99 bytes and a NUL; read: up to the first NUL (100 bytes)
   float source_flux = 0.0f;     // the whole source's flux, in the flux type's unit
   float ray_set_flux = 0.0f;    // this file's share of it
   float wavelength_um = 0.0f;   // 0: composite (not one wavelength)
