@@ -191,6 +191,12 @@ TEST(LuminousRayReader, ConvertsUnitsAndRefusesRaysWithoutLumens) {
   std::ofstream(dir / "watts.dat", std::ios::binary)
       << WriteZemaxSourceHeader(h) + std::string(reinterpret_cast<const char*>(ray), sizeof ray);
   std::ofstream(dir / "text.dat", std::ios::binary) << "x y z l m n flux\n0 0 0 0 0 1 1\n";
+  Tm25Header radiant;  // a TM-25 file in watts only
+  radiant.rays = 1;
+  radiant.radiant_flux = true;
+  radiant.luminous_flux = false;
+  std::ofstream(dir / "watts.ray", std::ios::binary)
+      << WriteTm25Header(radiant) + std::string(reinterpret_cast<const char*>(ray), sizeof ray);
   auto field_of = [](const std::filesystem::path& path) {
     try {
       LuminousRayReader reader(path);
@@ -201,6 +207,7 @@ TEST(LuminousRayReader, ConvertsUnitsAndRefusesRaysWithoutLumens) {
     return std::string("no error");
   };
   EXPECT_EQ(field_of(dir / "watts.dat"), "flux type");
+  EXPECT_EQ(field_of(dir / "watts.ray"), "luminous flux flag");
   EXPECT_EQ(field_of(dir / "text.dat"), "file type");
   EXPECT_EQ(field_of(dir / "missing.dat"), "");
   std::filesystem::remove_all(dir);
