@@ -6,6 +6,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <filesystem>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <sstream>
@@ -190,6 +191,12 @@ int RunExport(const ExportArgs& a) {
   if (!tables && !ray_files) Bad("--ies/--ldt/--tm25/--zemax-ray", "", "name at least one output file (or --compare-rays)");
   if (tables) options.Validate();
   if (ray_files) rays.Validate();
+  // An output whose directory is missing would fail after the others are written.
+  for (const auto& [option, path] : {std::pair{"--ies", &a.ies}, {"--ldt", &a.ldt}, {"--tm25", &a.tm25}, {"--zemax-ray", &a.zemax}}) {
+    const std::filesystem::path dir = std::filesystem::path(*path).parent_path();
+    if (!path->empty() && !dir.empty() && !std::filesystem::is_directory(dir))
+      Bad(option, *path, "its directory " + dir.string() + " does not exist");
+  }
   if (!a.zemax.empty() && (a.zemax == a.ies || a.zemax == a.ldt)) Bad("--zemax-ray", a.zemax, "must not be another output");
   if (!a.tm25.empty() && (a.tm25 == a.ies || a.tm25 == a.ldt)) Bad("--tm25", a.tm25, "must not be another output");
   std::vector<double> truth_steps;

@@ -16,7 +16,7 @@ the relative RMS over 16 x 16 receivers spread over (size + 2 distance)^2,
 and plots the lamp's map at 0.5x (docs/images/illuminance_lamp.svg). A second
 table puts ray files of 10^4 to 10^7 rays against the .wlf on the same
 receivers: the error of each and the bytes it takes. A third does the same
-for the far field: each ray file binned on the IES file's C-gamma grid
+for the far field, with 10^8 rays too: each ray file binned on the IES file's C-gamma grid
 (nfp export --compare-rays) against the tracer's intensity (--truth-scene)
 and against the .wlf's own table. The Zemax binary source file of 10^6 rays
 (--zemax-ray, the same rays as the TM-25 file) is checked to give the same
@@ -48,6 +48,8 @@ END = "<!-- END GENERATED -->"
 MULTIPLES = [0.25, 0.5, 1, 2, 5, 10]
 # Ray counts of the bytes-against-accuracy table; column (c) is 10^6.
 RAY_COUNTS = [10_000, 100_000, 1_000_000, 10_000_000]
+# The far field needs more: 10^8 rays too (2.8 GB, deleted after use).
+FAR_RAY_COUNTS = RAY_COUNTS + [100_000_000]
 TABLE_RAYS = 1_000_000
 PATCHES = {"lamp": "opening", "spheres": "below"}
 RECEIVERS = 16
@@ -147,21 +149,28 @@ def main():
                              f"{json.loads(text)['zemax']['bytes']} bytes)")
         # The far field of every ray file (and the Zemax one) against the
         # tracer's and the .wlf's table.
+        for n in FAR_RAY_COUNTS[len(RAY_COUNTS):]:
+            ray_files[n] = work / f"{scene}_{n}.ray"
+            text, _ = run([nfp, "export", wlf, "--tm25", ray_files[n], "--rays", n, "--seed", 1,
+                           "--threads", a.threads, "--json"])
+            ray_bytes[n] = json.loads(text)["tm25"]["bytes"]
         zemax_file = work / f"{scene}_{TABLE_RAYS}.dat"
         text, seconds = run([nfp, "export", wlf, "--truth-scene", scene, "--truth-angles", FAR_TRUTH_ANGLES,
                              "--truth-strata", TRUTH_STRATA, "--truth-paths", TRUTH_PATHS, "--threads", a.threads,
-                             "--json"] + sum((["--compare-rays", ray_files[n]] for n in RAY_COUNTS), [])
+                             "--json"] + sum((["--compare-rays", ray_files[n]] for n in FAR_RAY_COUNTS), [])
                             + ["--compare-rays", zemax_file])
+        for n in FAR_RAY_COUNTS[len(RAY_COUNTS):]:
+            ray_files.pop(n).unlink()
         f = json.loads(text)["far_field"]
         by_file = {r["file"]: r for r in f["rays"]}
         same = by_file[str(zemax_file)], by_file[str(ray_files[TABLE_RAYS])]
         if same[0]["relative_rms"] != same[1]["relative_rms"] or same[0]["table_flux_lm"] != same[1]["table_flux_lm"]:
             sys.exit(f"photometry_table.py: the Zemax file's far field differs from the TM-25 file's: {same}")
-        far_rows.append((scene, f["wlf_relative_rms"], {n: by_file[str(ray_files[n])] for n in RAY_COUNTS},
+        far_rows.append((scene, f["wlf_relative_rms"], {n: by_file[str(work / f"{scene}_{n}.ray")] for n in FAR_RAY_COUNTS},
                          wlf.stat().st_size, ray_bytes, f["truth_directions"]))
         fluxes[scene] = (f["wlf_flux_lm"], f["true_flux_lm"])
         print(f"{scene} far field: .wlf {100 * f['wlf_relative_rms']:.2f} %, " +
-              ", ".join(f"{n}: {100 * by_file[str(ray_files[n])]['relative_rms']:.2f} %" for n in RAY_COUNTS) +
+              ", ".join(f"{n}: {100 * far_rows[-1][2][n]['relative_rms']:.2f} %" for n in FAR_RAY_COUNTS) +
               f" ({seconds:.0f} s)", flush=True)
         origin, tangent, normal, width, height = patch_geometry(ROOT / f"configs/scenes/{scene}.yaml", PATCHES[scene])
         bitangent = cross(normal, tangent)
@@ -234,17 +243,17 @@ def main():
               f"(nfp export --compare-rays) against the tracer's intensity at every {FAR_TRUTH_ANGLES.split(',')[0]} "
               f"degrees of C and {FAR_TRUTH_ANGLES.split(',')[1]} of gamma, and against the .wlf's own table at every "
               "node (relative RMS):", "",
-              "| scene | against | .wlf's table | " + " | ".join(f"{n:.0e} rays" for n in RAY_COUNTS) +
+              "| scene | against | .wlf's table | " + " | ".join(f"{n:.0e} rays" for n in FAR_RAY_COUNTS) +
               " | rays to match the .wlf | bytes: ray file / .wlf |",
-              "|---|---|---:|" + "---:|" * len(RAY_COUNTS) + "---:|---:|"]
+              "|---|---|---:|" + "---:|" * len(FAR_RAY_COUNTS) + "---:|---:|"]
     for scene, wlf_err, by_n, wlf_bytes, nbytes, directions in far_rows:
-        enough = [n for n in RAY_COUNTS if by_n[n]["relative_rms"] <= wlf_err]
-        match = f"{enough[0]:.0e}" if enough else f"more than {RAY_COUNTS[-1]:.0e}"
-        ratio = f"{nbytes[enough[0]] / wlf_bytes:.0f}" if enough else f"> {nbytes[RAY_COUNTS[-1]] / wlf_bytes:.0f}"
+        enough = [n for n in FAR_RAY_COUNTS if by_n[n]["relative_rms"] <= wlf_err]
+        match = f"{enough[0]:.0e}" if enough else f"more than {FAR_RAY_COUNTS[-1]:.0e}"
+        ratio = f"{nbytes[enough[0]] / wlf_bytes:.0f}" if enough else f"> {nbytes[FAR_RAY_COUNTS[-1]] / wlf_bytes:.0f}"
         lines.append(f"| {scene} | tracer ({directions} directions) | {100 * wlf_err:.2f} % | " +
-                     " | ".join(f"{100 * by_n[n]['relative_rms']:.2f} %" for n in RAY_COUNTS) + f" | {match} | {ratio} |")
+                     " | ".join(f"{100 * by_n[n]['relative_rms']:.2f} %" for n in FAR_RAY_COUNTS) + f" | {match} | {ratio} |")
         lines.append(f"| {scene} | the .wlf's table | 0 | " +
-                     " | ".join(f"{100 * by_n[n]['wlf_relative_difference_rms']:.2f} %" for n in RAY_COUNTS) + " | | |")
+                     " | ".join(f"{100 * by_n[n]['wlf_relative_difference_rms']:.2f} %" for n in FAR_RAY_COUNTS) + " | | |")
     lines += ["", "The Zemax binary source file of 10^6 rays (the same rays as the TM-25 file) gives the same far field "
               "to the last digit, checked in this run."]
     # Where the .wlf's illuminance error comes from.

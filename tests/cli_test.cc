@@ -196,6 +196,7 @@ TEST_F(Cli, ExportAndIlluminanceWriteTheirFilesOrNothing) {
       {" --ies " + Path("y.ies") + " --compare-rays " + Path("missing.dat"), "missing.dat"},
       {" --ies " + Path("y.ies") + " --compare-rays " + Path("l.ies"), "file type"},
       {" --zemax-ray " + Path("y.dat") + " --rays 0", "--rays"},
+      {" --ies " + Path("y.ies") + " --zemax-ray " + Path("no_dir/y.dat"), "--zemax-ray"},
   };
   for (const auto& [options, named] : bad) {
     r = Nfp("export " + Path("l.wlf") + options);
