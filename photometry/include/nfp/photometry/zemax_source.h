@@ -1,7 +1,6 @@
 // The Zemax OpticStudio binary "Source File" ray format, the older ray file
-// of Radiant Imaging's ProSource (the Radiant/Zemax binary ray file; TracePro
-// and FRED read it as "Zemax binary .dat"): a header, then one record per
-// ray. A writer for it and a strict, streaming reader (docs/photometry.md
+// of Radiant Imaging's ProSource (the Radiant/Zemax binary ray file; FRED
+// imports it as "Zemax binary .dat"): a header, then one record per ray. A writer for it and a strict, streaming reader (docs/photometry.md
 // gives the byte layout and its sources).
 //
 // The 208-byte header: int32 identifier (1010; 8675309 in older files),
