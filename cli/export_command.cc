@@ -116,17 +116,22 @@ nlohmann::json CompareRays(const ExportArgs& a, const photometry::IntensityTable
     sampling.strata_per_axis = a.truth_strata;
     sampling.paths_per_point = a.truth_paths;
     sampling.threads = a.threads;
+    // The scene's own flux through the patches, beside the .wlf's: the
+    // spheres' edges make single samples vary by about their mean, so it
+    // takes 512^2 strata to bring its noise near 0.3 % (truth_test.cc).
+    constexpr int kTrueFluxStrata = 512;
+    photometry::TruthSampling flux_sampling = sampling;
+    flux_sampling.strata_per_axis = std::max(kTrueFluxStrata, a.truth_strata);
+    const double true_flux = photometry::TrueFlux(scene, geometry, flux_sampling);
+    if (!(true_flux > 0.0))
+      Bad("--truth-scene", a.truth_scene,
+          "the scene sends no light through the .wlf's patches: they are not this scene's patches");
     truth = photometry::TrueIntensity(scene, geometry, truth_directions, sampling);
     std::vector<double> wlf_at;
     for (const auto& [c, g] : truth_nodes) wlf_at.push_back(wlf_table.Interpolate(c, g));
     f["truth_directions"] = truth.size();
     f["wlf_relative_rms"] = RelativeRms(wlf_at, truth);
-    // The scene's own flux through the patches, beside the .wlf's: the
-    // spheres' edges make single samples vary by about their mean, so it
-    // takes 512^2 strata to bring its noise near 0.3 % (truth_test.cc).
-    constexpr int kTrueFluxStrata = 512;
-    sampling.strata_per_axis = std::max(kTrueFluxStrata, a.truth_strata);
-    f["true_flux_lm"] = photometry::TrueFlux(scene, geometry, sampling);
+    f["true_flux_lm"] = true_flux;
   }
   nlohmann::json list = nlohmann::json::array();
   for (const std::string& path : a.compare_rays) {
@@ -232,11 +237,17 @@ int RunExport(const ExportArgs& a) {
   if (tables) {
     options.info.luminaire = fields.front().patch().name;
     options.info.issue_date.clear();  // ExportLuminaire writes today's date
-    const photometry::ExportSummary s = photometry::ExportLuminaire(patches, a.inputs, options);
+    photometry::ExportSummary s;
     if (compare) {
+      // The comparison first, on the table alone: if it fails, nothing is written.
+      photometry::ExportOptions summary_only = options;
+      summary_only.ies_path.clear();
+      summary_only.ldt_path.clear();
+      s = photometry::ExportLuminaire(patches, a.inputs, summary_only);
       j["far_field"] = CompareRays(a, s.table, options, patches, truth_steps);
       j["far_field"]["wlf_flux_lm"] = s.wlf_flux_lm;
     }
+    if (!compare || !a.ies.empty() || !a.ldt.empty()) s = photometry::ExportLuminaire(patches, a.inputs, options);
     const double quadrature = std::abs(s.table_flux_lm - s.fine_table_flux_lm);
     j["symmetry"] = photometry::SymmetryName(s.table.symmetry);
     j["symmetry_detected"] = photometry::SymmetryName(s.symmetry.symmetry);

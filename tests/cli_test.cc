@@ -186,6 +186,14 @@ TEST_F(Cli, ExportAndIlluminanceWriteTheirFilesOrNothing) {
   EXPECT_EQ(far[0]["format"], "TM-25");
   EXPECT_EQ(far[1]["format"], "Zemax");
   EXPECT_EQ(far[0]["wlf_relative_difference_rms"], far[1]["wlf_relative_difference_rms"]);
+  // This field's patch is not the lamp's: the lamp sends no light through
+  // it, which is named before the IES file is written (the comparison with
+  // a scene's own patches is in docs/photometry.md's generated table).
+  r = Nfp("export " + Path("l.wlf") + " --nadir 0,0,1 --ies " + Path("y.ies") + " --compare-rays " + Path("z.dat") +
+          " --truth-scene lamp --truth-angles 45,30 --truth-strata 4 --threads 2");
+  EXPECT_EQ(r.status, 1);
+  EXPECT_NE(r.output.find("--truth-scene = lamp: the scene sends no light"), std::string::npos) << r.output;
+  EXPECT_FALSE(fs::exists(Path("y.ies")));
   // Bad options are named and nothing is written.
   const std::pair<std::string, std::string> bad[] = {
       {" --tm25 " + Path("y.ray") + " --zemax-ray " + Path("y.ray"), "--zemax-ray"},
