@@ -10,6 +10,16 @@
 
 namespace nfp::cli {
 
+std::pair<int, int> ParseShard(const std::string& text) {
+  int k = -1, n = 0;
+  char slash = 0;
+  std::istringstream in(text);
+  if (!(in >> k >> slash >> n) || slash != '/' || !in.eof() || n < 1 || k < 0 || k >= n) {
+    throw Error({.field = "--shard", .value = text, .rule = "must be K/N with 0 <= K < N (e.g. 0/4)"});
+  }
+  return {k, n};
+}
+
 GridShape ParseGrid(const std::string& text) {
   std::vector<int> sizes;
   std::stringstream in(text);

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 
 #include "nfp/acquisition/capture_manifest.h"
 #include "nfp/calibration/calibration.h"
@@ -11,6 +12,10 @@ namespace nfp::cli {
 
 // "N" or "Nu,Nv,Nk,Nl" (powers of two); throws nfp::Error naming --grid.
 GridShape ParseGrid(const std::string& text);
+
+// "K/N" with 0 <= K < N into (K, N) (--shard of simulate and resample);
+// throws nfp::Error naming --shard.
+std::pair<int, int> ParseShard(const std::string& text);
 
 // "truth": the simulator's true camera and poses (evaluation only: a real
 // capture has no truth/); "nominal": the manifest's datasheet camera on the

@@ -4,6 +4,8 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+#include <vector>
 
 namespace nfp::cli {
 
@@ -29,5 +31,9 @@ void SetupData(CLI::App& app, Run& run);
 void SetupExport(CLI::App& app, Run& run);
 void SetupIlluminance(CLI::App& app, Run& run);
 void SetupView(CLI::App& app, Run& run);
+
+// nfp merge-shards on resample shards (nfp resample --shard K/N): the light
+// field .npy `output` and its companions, as nfp resample writes them.
+int MergeResampleShards(const std::vector<std::string>& shards, const std::string& output, const std::string& json);
 
 }  // namespace nfp::cli

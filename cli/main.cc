@@ -36,7 +36,7 @@ constexpr Command kCommands[] = {
     {"render", "Render a perspective view of a .wlf luminaire (beside a dense truth, optionally)", nfp::cli::SetupRender},
     {"resample", "Resample a calibrated capture onto a patch's light-field grid", nfp::cli::SetupResample},
     {"simulate", "Simulate a gantry rig photographing a scene into a capture directory", nfp::cli::SetupSimulate},
-    {"merge-shards", "Merge the shard directories of nfp simulate --shard K/N into one capture directory",
+    {"merge-shards", "Merge the shard directories of nfp simulate --shard K/N into one capture directory, or of nfp resample --shard K/N into one light field",
      nfp::cli::SetupMergeShards},
     {"slice", "Reconstruct one direction's (or one point's) image from a .wlf file", nfp::cli::SetupSlice},
     {"table1", "Reproduce the paper's Table 1 on the lamp, spheres and room scenes at 32^4", nfp::cli::SetupTable1},

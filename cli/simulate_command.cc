@@ -8,6 +8,7 @@
 #include <utility>
 #include <vector>
 
+#include "cli/capture_args.h"
 #include "cli/commands.h"
 #include "nfp/acquisition/positions_yaml.h"
 #include "cli/progress.h"
@@ -15,6 +16,7 @@
 #include "nfp/acquisition/capture.h"
 #include "nfp/acquisition/capture_import.h"
 #include "nfp/core/error.h"
+#include "nfp/resample/shard.h"
 
 namespace nfp::cli {
 namespace {
@@ -39,17 +41,6 @@ struct SimulateArgs {
   std::string shard;  // "K/N": this process's shard of N
   std::string layout = "capture";  // or "generic": what a real rig leaves, for nfp import
 };
-
-// "K/N" with 0 <= K < N into (K, N); throws naming --shard.
-std::pair<int, int> ParseShard(const std::string& text) {
-  int k = -1, n = 0;
-  char slash = 0;
-  std::istringstream in(text);
-  if (!(in >> k >> slash >> n) || slash != '/' || !in.eof() || n < 1 || k < 0 || k >= n) {
-    throw Error({.field = "--shard", .value = text, .rule = "must be K/N with 0 <= K < N (e.g. 0/4)"});
-  }
-  return {k, n};
-}
 
 int RunSimulate(const SimulateArgs& a) {
   const fs::path scene_file = SceneFile(a.scene, "--scene");
@@ -118,9 +109,14 @@ int RunSimulate(const SimulateArgs& a) {
 struct MergeArgs {
   std::vector<std::string> shards;
   std::string output;
+  std::string json;
 };
 
 int RunMerge(const MergeArgs& a) {
+  if (fs::exists(fs::path(a.shards.front()) / resample::kResampleShardFile)) {
+    return MergeResampleShards(a.shards, a.output, a.json);
+  }
+  if (!a.json.empty()) throw Error({.field = "--json", .rule = "is for resample shards (nfp resample --shard) only"});
   std::vector<fs::path> shards(a.shards.begin(), a.shards.end());
   acquisition::MergeCaptureShards(shards, a.output);
   std::printf("merged    %zu shards -> %s\n", shards.size(), a.output.c_str());
@@ -166,9 +162,13 @@ void SetupSimulate(CLI::App& app, Run& run) {
 
 void SetupMergeShards(CLI::App& app, Run& run) {
   auto a = std::make_shared<MergeArgs>();
-  app.add_option("shards", a->shards, "the shard directories of one nfp simulate --shard K/N run, any order")
+  app.add_option("shards", a->shards,
+                 "the shard directories of one nfp simulate --shard K/N (or nfp resample --shard K/N) run, any order")
       ->required();
-  app.add_option("-o,--output", a->output, "capture directory to create")->required();
+  app.add_option("-o,--output", a->output,
+                 "capture directory to create; for resample shards the light field .npy, its companions beside it")
+      ->required();
+  app.add_option("--json", a->json, "resample shards: also write the summary as JSON to this file (as nfp resample)");
   app.callback([&run, a] { run = [a] { return RunMerge(*a); }; });
 }
 

@@ -6,7 +6,8 @@ add_library(nfp_resample
   grid_support.cc
   engines.cc
   photometry.cc
-  resample.cc)
+  resample.cc
+  shard.cc)
 add_library(nfp::resample ALIAS nfp_resample)
 target_include_directories(nfp_resample PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(nfp_resample PRIVATE ${PROJECT_SOURCE_DIR})
@@ -15,7 +16,7 @@ target_link_libraries(nfp_resample
   PRIVATE nfp::io opencv_core opencv_imgproc OpenImageIO::OpenImageIO Threads::Threads nfp_warnings)
 
 nfp_add_test(resample_test
-  SOURCES grid_support_test.cc photometry_test.cc resample_test.cc
+  SOURCES grid_support_test.cc photometry_test.cc resample_test.cc shard_test.cc
   LIBS nfp::resample nfp::io OpenImageIO::OpenImageIO
   LABELS resample)
 if(NFP_BUILD_TESTS)

@@ -31,8 +31,9 @@ int64_t SpatialPoints(const SampleLattice& lattice) {
   return int64_t{lattice.shape.nu()} * lattice.shape.nv() * lattice.per_axis * lattice.per_axis;
 }
 
-// Fills the summary's cell counts from the coverage mask and the lattice.
-void CountCells(const SampleLattice& lattice, ResampledLightField& out) {
+// Fills the summary's cell counts from the coverage mask and the lattice,
+// over the spatial cells v * Nu + u in [uv_begin, uv_end) (a block) only.
+void CountCells(const SampleLattice& lattice, ResampledLightField& out, int64_t uv_begin, int64_t uv_end) {
   const GridShape& g = lattice.shape;
   int64_t covered = 0, uncovered = 0, outside = 0;
   for (int l = 0; l < g.nl(); ++l) {
@@ -40,6 +41,8 @@ void CountCells(const SampleLattice& lattice, ResampledLightField& out) {
       const bool inside = lattice.disk_fraction[static_cast<size_t>(l) * g.nk() + k] > 0;
       for (int v = 0; v < g.nv(); ++v) {
         for (int u = 0; u < g.nu(); ++u) {
+          const int64_t uv = int64_t{v} * g.nu() + u;
+          if (uv < uv_begin || uv >= uv_end) continue;
           if (!inside) ++outside;
           else if (out.coverage[g.Index(u, v, k, l)]) ++covered;
           else ++uncovered;
@@ -71,10 +74,14 @@ class InterpolationEngine : public Engine {
         with_noise_(with_noise),
         threads_(threads),
         points_(SpatialPoints(lattice)) {
-    const size_t n = static_cast<size_t>(points_) * channels_ * cameras_.size();
+    const GridShape& g = lattice.shape;
+    uv_begin_ = options.uv_begin;
+    uv_end_ = options.uv_end > 0 ? options.uv_end : int64_t{g.nu()} * g.nv();
+    KeepPoints(options.method == Method::kDepthInterpolation && options.depth_max_m <= 0);
+    const size_t n = kept_.size() * channels_ * cameras_.size();
     value_.assign(n, kNaN);
     if (with_noise_) variance_.assign(n, kNaN);
-    mu_.assign(static_cast<size_t>(points_) * cameras_.size(), Eigen::Vector2f(kNaN, kNaN));
+    mu_.assign(kept_.size() * cameras_.size(), Eigen::Vector2f(kNaN, kNaN));
     if (options.method == Method::kDepthInterpolation) {
       NFP_CHECK(depth_ != nullptr);
       depth_wanted_ = true;
@@ -90,20 +97,23 @@ class InterpolationEngine : public Engine {
     const CameraView& view = cameras_[static_cast<size_t>(camera)];
     const int s = lattice_.per_axis;
     const GridShape& g = lattice_.shape;
-    ParallelFor(int64_t{g.nu()} * g.nv(), threads_, [&](int64_t uv) {
-      const int u = static_cast<int>(uv % g.nu()), v = static_cast<int>(uv / g.nu());
-      for (int b = 0; b < s; ++b) {
-        for (int a = 0; a < s; ++a) {
-          const int64_t p = (uv * s + b) * s + a;
-          Eigen::Vector2d px, mu;
-          if (!visibility_.Sees(view, lattice_.Point(patch_, u, v, a, b), &px, &mu)) continue;
-          const size_t o = (static_cast<size_t>(camera) * points_ + p) * channels_;
-          if (!Bilinear(image, px, &value_[o], with_noise_ ? &variance_[o] : nullptr)) {
-            for (int c = 0; c < channels_; ++c) value_[o + c] = kNaN;
-            continue;
-          }
-          mu_[static_cast<size_t>(camera) * points_ + p] = mu.cast<float>();
+    // One task per s^2 kept points (one spatial cell's, in a block).
+    const int64_t chunk = int64_t{s} * s;
+    const int64_t kept = static_cast<int64_t>(kept_.size());
+    ParallelFor((kept + chunk - 1) / chunk, threads_, [&](int64_t task) {
+      for (int64_t i = task * chunk; i < std::min(kept, (task + 1) * chunk); ++i) {
+        const int64_t p = kept_[static_cast<size_t>(i)];
+        const int a = static_cast<int>(p % s), b = static_cast<int>(p / s % s);
+        const int64_t uv = p / chunk;
+        const int u = static_cast<int>(uv % g.nu()), v = static_cast<int>(uv / g.nu());
+        Eigen::Vector2d px, mu;
+        if (!visibility_.Sees(view, lattice_.Point(patch_, u, v, a, b), &px, &mu)) continue;
+        const size_t o = Offset(camera, p) * channels_;
+        if (!Bilinear(image, px, &value_[o], with_noise_ ? &variance_[o] : nullptr)) {
+          for (int c = 0; c < channels_; ++c) value_[o + c] = kNaN;
+          continue;
         }
+        mu_[Offset(camera, p)] = mu.cast<float>();
       }
     });
   }
@@ -119,7 +129,7 @@ class InterpolationEngine : public Engine {
     out.coverage.assign(static_cast<size_t>(cells), 0);
     std::atomic<int64_t> done{0};
     std::mutex progress_mutex;
-    const int64_t units = int64_t{g.nu()} * g.nv();
+    const int64_t units = uv_end_ - uv_begin_;
     // The first engine to finish sweeps and keeps its depths; the others reuse them.
     const bool reuse_depth = depth_wanted_ && !depth_->depth_m.empty();
     double pilot_depth_m = 0;
@@ -131,13 +141,14 @@ class InterpolationEngine : public Engine {
       sweep_.emplace(camera_, cameras_, patch_, camera_spacing_rad_, range, depth_max_layers_,
                      DepthSweepCameras(depth_sweep_cameras_, camera_spacing_rad_), 2, depth_aperture_);
       if (!reuse_depth) {
-        depth_->depth_m.assign(static_cast<size_t>(points_) * nkl, 0.0f);
+        depth_->depth_m.assign(kept_.size() * nkl, 0.0f);
         depth_->max_depth_m = range;
       }
     }
     std::vector<int64_t> layer_counts(sweep_ ? static_cast<size_t>(sweep_->layers()) : 0, 0);
     int64_t undecided_total = 0;
-    ParallelFor(units, threads_, [&](int64_t uv) {
+    ParallelFor(units, threads_, [&](int64_t unit) {
+      const int64_t uv = uv_begin_ + unit;
       const int u = static_cast<int>(uv % g.nu()), v = static_cast<int>(uv / g.nu());
       std::vector<double> sum(static_cast<size_t>(nkl) * channels_, 0.0), var(sum.size(), 0.0);
       std::vector<int64_t> covered(static_cast<size_t>(nkl), 0);
@@ -180,7 +191,7 @@ class InterpolationEngine : public Engine {
         if (sweep_) {
           for (int kl = 0; kl < nkl; ++kl) {
             if (lattice_.directions[static_cast<size_t>(kl)].empty()) continue;
-            const int64_t slot = p * nkl + kl;
+            const int64_t slot = Slot(p) * nkl + kl;
             if (reuse_depth) {
               cell_depth[static_cast<size_t>(kl)] = depth_->depth_m[static_cast<size_t>(slot)];
               continue;
@@ -208,7 +219,7 @@ class InterpolationEngine : public Engine {
               }
               ++depth_counts[static_cast<size_t>(layer)];
               const float depth = static_cast<float>(sweep_->depth(layer));
-              depth_->depth_m[static_cast<size_t>(p * nkl + kl)] = depth;
+              depth_->depth_m[static_cast<size_t>(Slot(p) * nkl + kl)] = depth;
               cell_depth[static_cast<size_t>(kl)] = depth;
               if (block > 1 && rank < heads) head_layer[static_cast<size_t>(rank) * nkl + kl] = static_cast<int16_t>(layer);
             }
@@ -261,14 +272,14 @@ class InterpolationEngine : public Engine {
             }
             for (int i = 0; i < 3; ++i) {
               if (w[i] == 0) continue;
-              const size_t o = (static_cast<size_t>(cam[i]) * points_ + p) * channels_;
+              const size_t o = Offset(cam[i], p) * channels_;
               for (int c = 0; c < channels_; ++c) sum[static_cast<size_t>(kl) * channels_ + c] += w[i] * value_[o + c];
               if (with_noise_) AddShare(share, cam[i], w[i]);
             }
           }
           if (with_noise_) {
             for (const auto& [j, a] : share) {
-              const size_t o = (static_cast<size_t>(j) * points_ + p) * channels_;
+              const size_t o = Offset(j, p) * channels_;
               for (int c = 0; c < channels_; ++c) var[static_cast<size_t>(kl) * channels_ + c] += a * a * variance_[o + c];
             }
           }
@@ -299,12 +310,10 @@ class InterpolationEngine : public Engine {
       undecided_total += undecided;
       if (progress) progress("cells", finished, units);
     });
-    CountCells(lattice_, out);
+    CountCells(lattice_, out, uv_begin_, uv_end_);
     if (sweep_ && !reuse_depth) {
+      out.summary.depth_undecided_pairs = undecided_total;
       SummarizeDepths(layer_counts, &out.summary);
-      int64_t decided = 0;
-      for (int64_t c : layer_counts) decided += c;
-      out.summary.depth_undecided = decided > 0 ? double(undecided_total) / double(decided) : 0.0;
       out.summary.depth_range_from_data = pilot_depth_m > 0;
       out.summary.depth_aperture = sweep_->aperture();
       out.summary.depth_sweep_cameras = sweep_->cameras();
@@ -407,8 +416,8 @@ class InterpolationEngine : public Engine {
     mu.clear();
     ids.clear();
     for (size_t j = 0; j < cameras_.size(); ++j) {
-      const Eigen::Vector2f& m = mu_[j * points_ + p];
-      if (std::isnan(m.x()) || std::isnan(value_[(j * points_ + p) * channels_])) continue;
+      const Eigen::Vector2f& m = mu_[Offset(static_cast<int>(j), p)];
+      if (std::isnan(m.x()) || std::isnan(value_[Offset(static_cast<int>(j), p) * channels_])) continue;
       mu.push_back(m.cast<double>());
       ids.push_back(static_cast<int>(j));
     }
@@ -476,24 +485,32 @@ class InterpolationEngine : public Engine {
     return pilot.depth(std::min(static_cast<int>(layers[at]) + 1, pilot.layers() - 1));
   }
 
-  void SummarizeDepths(const std::vector<int64_t>& counts, ResampleSummary* summary) const {
-    int64_t total = 0;
-    for (int64_t c : counts) total += c;
-
-    summary->depth_layers = sweep_->layers();
-    summary->depth_max_m = sweep_->depth(sweep_->layers() - 1);
-    summary->depth_step_m = sweep_->depth(1);
-    if (total == 0) return;
-    summary->depth_at_patch_plane = double(counts.front()) / double(total);
-    summary->depth_at_deepest = double(counts.back()) / double(total);
-    int64_t seen = 0;
-    for (size_t i = 0; i < counts.size(); ++i) {
-      seen += counts[i];
-      if (2 * seen >= total) {
-        summary->depth_median_m = sweep_->depth(static_cast<int>(i));
-        break;
+  void KeepPoints(bool pilot) {
+    const GridShape& g = lattice_.shape;
+    const int64_t per_cell = int64_t{lattice_.per_axis} * lattice_.per_axis;
+    slot_.assign(static_cast<size_t>(points_), -1);
+    for (int64_t v = 0; v < g.nv(); ++v) {
+      for (int64_t u = 0; u < g.nu(); ++u) {
+        const int64_t uv = v * g.nu() + u;
+        const bool in_block = uv >= uv_begin_ && uv < uv_end_;
+        const bool pilot_point = pilot && u % kPilotStride == 0 && v % kPilotStride == 0;
+        for (int64_t i = 0; i < (in_block ? per_cell : pilot_point ? 1 : 0); ++i) {
+          slot_[static_cast<size_t>(uv * per_cell + i)] = static_cast<int64_t>(kept_.size());
+          kept_.push_back(uv * per_cell + i);
+        }
       }
     }
+  }
+  int64_t Slot(int64_t p) const { return slot_[static_cast<size_t>(p)]; }
+  size_t Offset(int camera, int64_t p) const {
+    return static_cast<size_t>(camera) * kept_.size() + static_cast<size_t>(Slot(p));
+  }
+
+  void SummarizeDepths(const std::vector<int64_t>& counts, ResampleSummary* summary) const {
+    summary->depth_layer_counts = counts;
+    summary->depth_layer_m.clear();
+    for (int i = 0; i < sweep_->layers(); ++i) summary->depth_layer_m.push_back(sweep_->depth(i));
+    SummarizeDepthCounts(*summary);
   }
 
   bool nearest_;
@@ -524,7 +541,13 @@ class InterpolationEngine : public Engine {
   bool with_noise_;
   int threads_;
   int64_t points_;
-  // Per camera and spatial point: the radiance and variance per channel (NaN:
+  // The spatial cells v * Nu + u in [uv_begin_, uv_end_) are resampled
+  // (ResampleOptions::uv_begin, uv_end); the lattice points kept are theirs,
+  // plus the pilot sweep's outside them (it spans the whole patch), and
+  // slot_ gives each lattice point's place among kept_ (-1: not kept).
+  int64_t uv_begin_ = 0, uv_end_ = 0;
+  std::vector<int64_t> kept_, slot_;
+  // Per camera and kept point: the radiance and variance per channel (NaN:
   // not seen or no usable pixel), and the direction's cosines.
   std::vector<float> value_, variance_;
   std::vector<Eigen::Vector2f> mu_;
@@ -688,7 +711,7 @@ class SplatEngine : public Engine {
         out.noise_variance.data()[static_cast<size_t>(c * cells + i)] = static_cast<float>(base.var[o] * f * f);
       }
     }
-    CountCells(lattice_, out);
+    CountCells(lattice_, out, 0, int64_t{g.nu()} * g.nv());
     return out;
   }
 

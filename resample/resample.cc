@@ -76,6 +76,42 @@ void ResampleOptions::Validate() const {
     throw Error({.field = "depth_sweep_cameras", .value = std::to_string(depth_sweep_cameras),
                  .rule = "must be 0 (from the camera spacing) or in [3, " + std::to_string(kMaxDepthSweepCameras) + "]"});
   }
+  const int64_t spatial_cells = int64_t{grid.nu()} * grid.nv();
+  if (uv_begin < 0 || uv_begin >= spatial_cells) {
+    throw Error({.field = "uv_begin", .value = std::to_string(uv_begin),
+                 .rule = "must be in [0, " + std::to_string(spatial_cells) + ") (the grid's Nu x Nv spatial cells)"});
+  }
+  if (uv_end != 0 && (uv_end <= uv_begin || uv_end > spatial_cells)) {
+    throw Error({.field = "uv_end", .value = std::to_string(uv_end),
+                 .rule = "must be 0 (to the last) or in (uv_begin, " + std::to_string(spatial_cells) + "]"});
+  }
+  if (method == Method::kSplat && (uv_begin != 0 || (uv_end != 0 && uv_end != spatial_cells))) {
+    throw Error({.field = "method", .value = "splat",
+                 .rule = "cannot resample a block of the grid: its pull-push fills every cell from the whole grid "
+                         "(nearest, interpolate and depth can)"});
+  }
+}
+
+void SummarizeDepthCounts(ResampleSummary& s) {
+  if (s.depth_layer_m.empty()) return;
+  NFP_CHECK(s.depth_layer_counts.size() == s.depth_layer_m.size() && s.depth_layer_m.size() >= 2);
+  int64_t total = 0;
+  for (int64_t c : s.depth_layer_counts) total += c;
+  s.depth_layers = static_cast<int>(s.depth_layer_m.size());
+  s.depth_max_m = s.depth_layer_m.back();
+  s.depth_step_m = s.depth_layer_m[1];
+  s.depth_undecided = total > 0 ? double(s.depth_undecided_pairs) / double(total) : 0.0;
+  if (total == 0) return;
+  s.depth_at_patch_plane = double(s.depth_layer_counts.front()) / double(total);
+  s.depth_at_deepest = double(s.depth_layer_counts.back()) / double(total);
+  int64_t seen = 0;
+  for (size_t i = 0; i < s.depth_layer_counts.size(); ++i) {
+    seen += s.depth_layer_counts[i];
+    if (2 * seen >= total) {
+      s.depth_median_m = s.depth_layer_m[i];
+      break;
+    }
+  }
 }
 
 int DepthSweepCameras(int requested, double camera_spacing_rad) {

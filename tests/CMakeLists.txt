@@ -31,4 +31,7 @@ if(NFP_BUILD_TESTS)
   add_test(NAME CliShards.TwoWorkersMergeToTheOneProcessCapture
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/shard_test.sh $<TARGET_FILE:nfp> ${PROJECT_SOURCE_DIR})
   set_tests_properties(CliShards.TwoWorkersMergeToTheOneProcessCapture PROPERTIES LABELS e2e)
+  add_test(NAME CliShards.TwoResampleWorkersMergeToTheOneProcessField
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/resample_shard_test.sh $<TARGET_FILE:nfp> ${PROJECT_SOURCE_DIR})
+  set_tests_properties(CliShards.TwoResampleWorkersMergeToTheOneProcessField PROPERTIES LABELS e2e)
 endif()

@@ -131,6 +131,15 @@ struct ResampleOptions {
   // Which steps of the capture's photometric calibration to apply
   // (camera_response.h): all; off only to measure what a defect costs.
   ResponseCorrections response_corrections;
+  // Resample only a block of the grid (issue 16: shards, bounded memory):
+  // the spatial cells v * Nu + u in [uv_begin, uv_end) (uv_end 0: to the
+  // last), every direction cell of each. A cell depends only on the cameras
+  // that see its own spatial points (the depth pilot, which spans the whole
+  // patch, is run whole by every block), so each cell of a block is
+  // bit-for-bit that of the whole resampling; the others are left zero and
+  // uncovered, and the summary's cell and depth counts are the block's. Not
+  // for splat, whose pull-push fills every cell from the whole grid.
+  int64_t uv_begin = 0, uv_end = 0;
   void Validate() const;           // throws nfp::Error naming the field
 };
 
@@ -175,7 +184,19 @@ struct ResampleSummary {
   double camera_spacing_deg = 0;    // median angle between neighbouring cameras, from the patch centre
   bool depth_range_from_data = false;  // depth_max_m chosen by the pilot sweep (options.depth_max_m = 0)
   bool depth_aperture = false;      // ResampleOptions::depth_aperture, as used
+  // What the depth fractions and median above are computed from
+  // (SummarizeDepthCounts), kept so that the summaries of blocks add up:
+  // per layer its depth and the (point, direction cell) pairs that chose it
+  // (filled ones included), and how many of those were undecided.
+  std::vector<double> depth_layer_m;
+  std::vector<int64_t> depth_layer_counts;
+  int64_t depth_undecided_pairs = 0;
 };
+
+// Sets the depth figures of `summary` (layers, step, deepest, median, the
+// fractions) from its depth_layer_m, depth_layer_counts and
+// depth_undecided_pairs; nothing without layers.
+void SummarizeDepthCounts(ResampleSummary& summary);
 
 struct ResampledLightField {
   LightField radiance;             // channels as the capture's frames: Y, or R G B
