@@ -19,8 +19,9 @@ target_link_libraries(npy_reader_fuzzer PRIVATE nfp::io nfp_warnings)
 
 # The YAML readers: arbitrary text as capture.yaml (in a temporary capture
 # directory with empty frame files), as calibration.yaml, as a pipeline
-# configuration and as positions.yaml (nfp plan's output).
-foreach(name capture_manifest calibration_yaml pipeline_config positions_yaml)
+# configuration, as positions.yaml (nfp plan's output) and as
+# resample.shard.yaml (nfp resample --shard's manifest).
+foreach(name capture_manifest calibration_yaml pipeline_config positions_yaml resample_shard)
   add_executable(${name}_fuzzer ${name}_fuzzer.cc)
   target_compile_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
   target_link_options(${name}_fuzzer PRIVATE -fsanitize=fuzzer,address,undefined)
@@ -30,6 +31,7 @@ target_link_libraries(capture_manifest_fuzzer PRIVATE nfp::acquisition)
 target_link_libraries(calibration_yaml_fuzzer PRIVATE nfp::calibration)
 target_link_libraries(pipeline_config_fuzzer PRIVATE nfp::pipeline)
 target_link_libraries(positions_yaml_fuzzer PRIVATE nfp::acquisition)
+target_link_libraries(resample_shard_fuzzer PRIVATE nfp::resample)
 
 # nfp import's CSV gantry log reader.
 add_executable(gantry_log_fuzzer gantry_log_fuzzer.cc)

@@ -33,7 +33,7 @@ if(NFP_BUILD_TESTS)
     NFP_RESAMPLE_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/testdata")
 endif()
 if(NFP_BUILD_TESTS)
-  target_compile_definitions(resample_test PRIVATE
+  target_compile_definitions(resample_test PRIVATE NFP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes" NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs"
     NFP_RESAMPLE_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/testdata")
 endif()

@@ -11,6 +11,7 @@
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
 #include "nfp/io/npy.h"
+#include "fuzz/resample_shard_fuzz.h"
 #include "resample/test_captures.h"
 
 namespace nfp::resample {
@@ -231,6 +232,23 @@ TEST(Shards, ManifestErrorsNameTheField) {
       EXPECT_NE(std::string(e.what()).find(b.field), std::string::npos) << e.what();
     }
   }
+}
+
+// The fuzzer's seeds parse; its regressions (inputs it crashed on, and
+// hand-made bad manifests) end in nfp::Error or parse, as the harness
+// demands, without aborting.
+TEST(Shards, ResampleShardFuzzSeedsAndRegressions) {
+  int seeds = 0, regressions = 0;
+  for (const auto& e : fs::directory_iterator(fs::path(NFP_SOURCE_DIR) / "fuzz/corpus_resample_shard")) {
+    EXPECT_TRUE(fuzz::FuzzResampleShardManifest(ReadFile(e.path(), 1 << 20))) << e.path();
+    ++seeds;
+  }
+  for (const auto& e : fs::directory_iterator(fs::path(NFP_SOURCE_DIR) / "fuzz/regressions_resample_shard")) {
+    EXPECT_FALSE(fuzz::FuzzResampleShardManifest(ReadFile(e.path(), 1 << 20))) << e.path();
+    ++regressions;
+  }
+  EXPECT_GE(seeds, 2);
+  EXPECT_GE(regressions, 2);
 }
 
 }  // namespace

@@ -7,6 +7,7 @@
 #   calibration_yaml_fuzzer  calibration.yaml  fuzz/corpus_calibration_yaml/  fuzz/regressions_calibration_yaml/
 #   pipeline_config_fuzzer   configs/*.yaml    fuzz/corpus_pipeline_config/   fuzz/regressions_pipeline_config/
 #   positions_yaml_fuzzer    positions.yaml    fuzz/corpus_positions_yaml/    fuzz/regressions_positions_yaml/
+#   resample_shard_fuzzer    resample.shard.yaml fuzz/corpus_resample_shard/  fuzz/regressions_resample_shard/
 #   gantry_log_fuzzer        nfp import's CSV  fuzz/corpus_gantry_log/        fuzz/regressions_gantry_log/
 #   ies_reader_fuzzer        IES LM-63 files   fuzz/corpus_ies/               fuzz/regressions_luminaire_files/
 #   ldt_reader_fuzzer        EULUMDAT files    fuzz/corpus_ldt/               fuzz/regressions_luminaire_files/
@@ -14,13 +15,13 @@
 #   viewer_request_fuzzer    nfp view queries  fuzz/corpus_viewer_request/
 # Usage: scripts/fuzz.sh [seconds=60]   (NFP_FUZZ_JOBS=N: build with N jobs)
 # `seconds` is the total: .wlf 30 %, .npy 20 %, IES and EULUMDAT 10 % each,
-# TM-25 5 %, the four YAML readers, the gantry log and the viewer's request
+# TM-25 5 %, the five YAML readers, the gantry log and the viewer's request
 # parser the rest in equal shares (each fuzzer at least 1 s).
 # A crash leaves its input in build-fuzz/artifacts/; commit it to the
 # fuzzer's regressions directory with the fix (the reader's own test replays
 # them: codec_test's WlfRegressions, acquisition_capture_test's
 # ManifestFuzz and GantryLogFuzz, calibration_test's CalibrationYamlFuzz,
-# pipeline_test's ConfigFuzz, photometry_test's LuminaireFiles.Regressions
+# pipeline_test's ConfigFuzz, resample_test's ResampleShardFuzz, photometry_test's LuminaireFiles.Regressions
 # and Tm25.Regressions).
 # fuzz/make_wlf_regressions.py writes the hand-made .wlf ones.
 set -euo pipefail
@@ -34,7 +35,7 @@ command -v ccache >/dev/null && launcher=(-DCMAKE_CXX_COMPILER_LAUNCHER=ccache)
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
   -DNFP_FUZZ=ON -DNFP_BUILD_TESTS=OFF -DNFP_BUILD_BENCH=OFF "${launcher[@]}" >/dev/null
 ninja -C "$build" ${NFP_FUZZ_JOBS:+-j"$NFP_FUZZ_JOBS"} wlf_reader_fuzzer make_wlf_corpus npy_reader_fuzzer \
-  capture_manifest_fuzzer calibration_yaml_fuzzer pipeline_config_fuzzer positions_yaml_fuzzer ies_reader_fuzzer \
+  capture_manifest_fuzzer calibration_yaml_fuzzer pipeline_config_fuzzer positions_yaml_fuzzer resample_shard_fuzzer ies_reader_fuzzer \
   ldt_reader_fuzzer tm25_reader_fuzzer viewer_request_fuzzer gantry_log_fuzzer
 
 share() {  # share PERCENT: that part of $seconds, at least 1
@@ -45,7 +46,7 @@ wlf_s="$(share 30)"
 npy_s="$(share 20)"
 luminaire_s="$(share 10)"
 tm25_s="$(share 5)"
-yaml_s=$(( (seconds - wlf_s - npy_s - 2 * luminaire_s - tm25_s) / 6 ))
+yaml_s=$(( (seconds - wlf_s - npy_s - 2 * luminaire_s - tm25_s) / 7 ))
 (( yaml_s < 1 )) && yaml_s=1
 
 work="$(mktemp -d)"
@@ -74,7 +75,7 @@ echo "== fuzz npy_reader ($npy_s s)"
 # The harnesses that read paths make their files under TMPDIR: here, so that
 # the trap removes them (libFuzzer's timed exit skips the harness's cleanup).
 mkdir -p "$work/tmp"
-for name in capture_manifest calibration_yaml pipeline_config positions_yaml; do
+for name in capture_manifest calibration_yaml pipeline_config positions_yaml resample_shard; do
   mkdir -p "$work/$name"
   cp "$root/fuzz/corpus_$name"/* "$work/$name"/
   echo "== fuzz $name ($yaml_s s)"
