@@ -5,6 +5,7 @@ add_library(nfp_resample
   depth.cc
   grid_support.cc
   engines.cc
+  image_window.cc
   photometry.cc
   resample.cc
   shard.cc)

@@ -41,7 +41,7 @@ double Median(std::vector<double> v) {
 
 // Whether px lies inside the image's bilinear lookup range.
 bool InImage(const RadianceImage& image, const Eigen::Vector2d& px) {
-  return px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= image.width - 1.0 && px.y() <= image.height - 1.0;
+  return px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= image.FrameWidth() - 1.0 && px.y() <= image.FrameHeight() - 1.0;
 }
 
 // The mean over channels of a bilinear lookup and its noise variance; false
@@ -50,11 +50,12 @@ bool InImage(const RadianceImage& image, const Eigen::Vector2d& px) {
 // with the variance of the top-left pixel standing for its neighbours'.
 bool ChannelMean(const RadianceImage& image, const Eigen::Vector2d& px, float* mean, float* variance) {
   if (!InImage(image, px)) return false;
-  const int x0 = std::min(static_cast<int>(px.x()), image.width - 2), y0 = std::min(static_cast<int>(px.y()), image.height - 2);
+  const int x0 = std::min(static_cast<int>(px.x()), image.FrameWidth() - 2), y0 = std::min(static_cast<int>(px.y()), image.FrameHeight() - 2);
+  NFP_CHECK(image.WindowHolds(x0, y0));
   const float fx = static_cast<float>(px.x() - x0), fy = static_cast<float>(px.y() - y0);
   float sum = 0, var = 0;
   for (int c = 0; c < image.channels; ++c) {
-    const size_t o = image.Offset(c, x0, y0);
+    const size_t o = image.FrameOffset(c, x0, y0);
     const float* row = &image.radiance[o];
     const float top = row[0] + fx * (row[1] - row[0]);
     const float bottom = row[image.width] + fx * (row[image.width + 1] - row[image.width]);

@@ -254,6 +254,23 @@ struct DepthStore {
   double max_depth_m = 0;      // the sweep's range, once chosen
 };
 
+// A window of a frame: columns [x0, x1), rows [y0, y1).
+struct PixelWindow {
+  int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+};
+// Per camera (views[k][i]: camera i under calibration k, lens lenses[k]),
+// the window of its frame that holds every pixel a depth sweep with the
+// patch an aperture can look up under any of the calibrations: the image of
+// the patch dilated by reach_m in its plane (the sweep window's taps reach
+// beyond the points seen through it), with a margin; the whole frame where
+// part of that outline is behind the camera or beyond its field.
+std::vector<PixelWindow> ApertureWindows(const std::vector<std::vector<CameraView>>& views,
+                                         const std::vector<const acquisition::CameraIntrinsics*>& lenses,
+                                         const Patch& patch, double reach_m);
+// `image` (a whole frame) cut to `window`: the same values at the same frame
+// coordinates (RadianceImage::FrameOffset), the rest of the frame dropped.
+RadianceImage CropToWindow(const RadianceImage& image, const PixelWindow& window);
+
 // `images` is needed (and filled by the caller before Finish) for
 // Method::kDepthInterpolation only.
 std::unique_ptr<Engine> MakeEngine(const ResampleOptions& options, const calibration::Calibration& calibration,

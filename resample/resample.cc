@@ -323,6 +323,24 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
                                            threads, images));
   }
 
+  // Depth-aware with the patch an aperture: every lookup is where a camera
+  // sees a point through the patch, so only that part of each frame is kept
+  // (the frames are what grows with the positions: docs/scaling.md).
+  std::vector<internal::PixelWindow> windows;
+  if (images && options.depth_aperture) {
+    std::vector<std::vector<CameraView>> views;
+    std::vector<const acquisition::CameraIntrinsics*> lenses;
+    for (const calibration::Calibration* c : calibrations) {
+      views.push_back(internal::UsedCameras(capture, *c));
+      lenses.push_back(&c->camera);
+    }
+    // The sweep window's step (it depends on the lens and the camera
+    // distances only); its taps reach one step beyond the points seen,
+    // allowed twice over.
+    const internal::DepthSweep probe(calibration.camera, cameras, patch, 0.0, 0.0, 2, 3, 2, true);
+    windows = internal::ApertureWindows(views, lenses, patch, 2 * probe.window_step_m());
+  }
+
   // Photometry under the calibration's lens (the draws' lenses differ from it
   // in vignetting by far less than the noise).
   const Photometry photometry(capture, calibration.camera, options.response_corrections);
@@ -333,7 +351,7 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
       RadianceImage image = stream.Next(i);
       saturated += image.saturated_px;
       for (auto& e : engines) e->AddPosition(static_cast<int>(i), image);
-      if (images) images->images[i] = std::move(image);
+      if (images) images->images[i] = windows.empty() ? std::move(image) : internal::CropToWindow(image, windows[i]);
       if (progress) progress("positions", static_cast<int64_t>(i + 1), static_cast<int64_t>(cameras.size()));
     }
     ResampledLightField out = engines[0]->Finish(progress);

@@ -61,10 +61,23 @@ struct RadianceImage {
   std::vector<float> variance;
   int64_t saturated_px = 0;  // pixel-channels with no usable exposure
 
+  // A window of the frame (depth-aware resampling keeps only the part of
+  // each frame its lookups can reach, internal::CropToWindow): frame pixel
+  // (x, y) is stored at (x - x0, y - y0) of this width x height, and the
+  // whole frame is frame_width x frame_height (0: the image is the frame).
+  int x0 = 0, y0 = 0, frame_width = 0, frame_height = 0;
+
   size_t Offset(int c, int x, int y) const {
     return (static_cast<size_t>(c) * height + y) * width + x;
   }
   bool Valid(int c, int x, int y) const { return !std::isnan(radiance[Offset(c, x, y)]); }
+  int FrameWidth() const { return frame_width > 0 ? frame_width : width; }
+  int FrameHeight() const { return frame_height > 0 ? frame_height : height; }
+  // The offset of frame pixel (x, y), which must lie in the window.
+  size_t FrameOffset(int c, int x, int y) const { return Offset(c, x - x0, y - y0); }
+  // Whether frame pixels (x, y) and (x + 1, y + 1) lie in the window, as a
+  // bilinear lookup needs (one beyond it would be a wrong window, not bad input).
+  bool WindowHolds(int x, int y) const { return x >= x0 && y >= y0 && x + 1 - x0 < width && y + 1 - y0 < height; }
 };
 
 // The photometric model of one capture under one calibrated lens: the
