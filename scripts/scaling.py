@@ -509,11 +509,28 @@ def main():
     ap.add_argument("--sections", default="stages,synthetic,shards,grid64",
                     help="stages (tables 1-3), synthetic (4), shards (5), grid64 (6); synthetic and shards use "
                          "the pipeline table's captures in --work, simulating them if absent")
+    ap.add_argument("--from-json", action="store_true",
+                    help="rewrite the blocks of --sections synthetic, shards, grid64 from the JSON an earlier run "
+                         "left in --work, without running anything")
     a = ap.parse_args()
     sections = set(a.sections.split(","))
     known = {"stages", "synthetic", "shards", "grid64"}
     if not sections <= known:
         fail(f"--sections: unknown {sorted(sections - known)}")
+    if a.from_json:
+        work, doc, cpu = Path(a.work), Path(a.doc), cpu_description()
+        for name, begin, end, render_block in (
+                ("synthetic", SYNTHETIC_BEGIN, SYNTHETIC_END,
+                 lambda d, w: render_synthetic(d, max(int(x) for x in a.positions.split(",")), cpu, w)),
+                ("shards", SHARDS_BEGIN, SHARDS_END, lambda d, w: render_shards(d, cpu, w)),
+                ("grid64", GRID64_BEGIN, GRID64_END, lambda d, w: render_grid64(d, cpu, w))):
+            f = work / f"scaling_{name}.json"
+            if name in sections and f.exists():
+                when = datetime.datetime.fromtimestamp(f.stat().st_mtime, datetime.timezone.utc)
+                replace_block(doc, begin, end, render_block(json.loads(f.read_text()),
+                                                            when.strftime("%Y-%m-%d %H:%M UTC")))
+                print(f"rewrote the {name} block from {f}")
+        return
     build = Path(a.build_dir).resolve()
     bench, nfp = build / "bench" / "calibration_bench", build / "cli" / "nfp"
     for exe in (bench, nfp):
