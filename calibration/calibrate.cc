@@ -43,7 +43,8 @@ void CalibrateOptions::Validate() const {
   if (holdout_folds != 0 && holdout_folds < 2) fail("holdout_folds", holdout_folds, "must be 0 (none) or >= 2");
   if (!(robust_loss_scale_px > 0) || !std::isfinite(robust_loss_scale_px))
     fail("robust_loss_scale_px", robust_loss_scale_px, "must be finite and > 0");
-  if (!(ladder_margin >= 0 && ladder_margin < 1)) fail("ladder_margin", ladder_margin, "must be in [0, 1)");
+  if (!(ladder_margin_noise_multiple >= 0 && ladder_margin_noise_multiple < 1e6))
+    fail("ladder_margin_noise_multiple", ladder_margin_noise_multiple, "must be in [0, 1e6)");
   if (!(min_significance >= 0) || !std::isfinite(min_significance))
     fail("min_significance", min_significance, "must be finite and >= 0");
   if (ladder_patience < 1) fail("ladder_patience", ladder_patience, "must be >= 1");

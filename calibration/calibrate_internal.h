@@ -170,7 +170,7 @@ Params StartParams(const InitialCamera& start, const CaptureManifest* capture, c
 
 // Step 5: the lens ladder under free poses. Each rung starts from the last
 // accepted one and is accepted if it lowers the held-out RMS by more than
-// ladder_margin, its new coefficients are significant and its distortion
+// LadderMargin, its new coefficients are significant and its distortion
 // does not fold inside the observed corners; ladder_patience rejections in a
 // row stop the climb. Every rung's score goes to `ladder`.
 LensChoice ClimbLensLadder(Context& ctx, const Params& init, bool fix_pp, int width, int height,

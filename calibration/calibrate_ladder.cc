@@ -100,6 +100,15 @@ void FitRung(Context& ctx, Rung& r) {
 // The score a rung is compared on: held-out RMS, or training RMS without folds.
 double Score(const ModelScore& s) { return std::isfinite(s.holdout_rms_px) ? s.holdout_rms_px : s.train_rms_px; }
 
+// The relative held-out RMS decrease a rung adding `added` coefficients must
+// beat (CalibrateOptions::ladder_margin_noise_multiple): that many times
+// added / (2 x residuals), the residuals the corner coordinates of `views`.
+double LadderMargin(const CalibrateOptions& options, int added, const std::vector<ViewData>& views) {
+  int64_t residuals = 0;
+  for (const ViewData& v : views) residuals += 2 * static_cast<int64_t>(v.pixels.size());
+  return residuals > 0 ? options.ladder_margin_noise_multiple * added / (2.0 * static_cast<double>(residuals)) : 0.0;
+}
+
 // min over `coefficients` of |value| / sigma (ambient distortion indices); NaN without covariance.
 double MinSignificance(const Rung& r, const std::vector<int>& coefficients) {
   if (!r.covariance.ok || coefficients.empty()) return std::nan("");
@@ -181,7 +190,7 @@ std::vector<double> ObservedReach(const std::vector<ViewData>& views, const acqu
 
 // Step 5: the lens ladder under free poses. Each rung starts from the last
 // accepted one and is accepted if it lowers the held-out RMS by more than
-// ladder_margin, its new coefficients are significant and its distortion
+// LadderMargin, its new coefficients are significant and its distortion
 // does not fold inside the observed corners; ladder_patience rejections in a
 // row stop the climb. Every rung's score goes to `ladder`.
 LensChoice ClimbLensLadder(Context& ctx, const Params& init, bool fix_pp, int width, int height,
@@ -253,9 +262,10 @@ LensChoice ClimbLensLadder(Context& ctx, const Params& init, bool fix_pp, int wi
     }
     r.score.max_significance = MinSignificance(r, added);
     const double now = Score(r.score), was = Score(accepted->score);
-    const bool wins = now < was * (1 - options.ladder_margin);
+    const double margin = LadderMargin(options, static_cast<int>(added.size()), data);
+    const bool wins = now < was * (1 - margin);
     if (!wins) faults.push_back("held-out RMS " + Fixed(was, 4) + " -> " + Fixed(now, 4) + " px (" + Percent(now, was) +
-                                ", needs < -" + Fixed(100 * options.ladder_margin, 1) + " %)");
+                                ", needs < -" + Fixed(100 * margin, 3) + " %)");
     if (options.compute_covariance && r.covariance.ok && !(r.score.max_significance > options.min_significance)) {
       std::string worst;
       double w = std::numeric_limits<double>::infinity();
@@ -288,7 +298,8 @@ LensChoice ClimbLensLadder(Context& ctx, const Params& init, bool fix_pp, int wi
   out.choice = "lens " + LensModelName(accepted->model.lens) +
                (options.lens ? " (fixed by the caller)"
                              : ": the last rung that lowered the held-out RMS by more than " +
-                                   Fixed(100 * options.ladder_margin, 1) + " % with every new coefficient above " +
+                                   Fixed(options.ladder_margin_noise_multiple, 0) +
+                                   " times what noise-only coefficients would, with every new coefficient above " +
                                    Fixed(options.min_significance, 1) + " sigma and the distortion monotonic");
   if (!accepted_fold_note.empty()) {
     summary.degradations.push_back({DegradationCode::kDistortionFoldsBeyondCorners,

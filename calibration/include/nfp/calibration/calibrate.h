@@ -19,7 +19,8 @@
 // each warm-started from the last accepted one, with free poses. A rung is
 // accepted only if (1) its held-out RMS (k-fold over views: fit on the other
 // folds, then refit only the held-out views' own poses and score them) is
-// below the accepted model's by more than `ladder_margin`, (2) every
+// below the accepted model's by more than `ladder_margin_noise_multiple`
+// times what noise-only coefficients would change it by, (2) every
 // coefficient it adds has |value| / sigma above `min_significance`, and (3)
 // the distortion stays radially monotonic out to the image corners
 // (MonotonicFraction below: beyond the observed corners only a stated degradation). Then the
@@ -70,13 +71,17 @@ struct CalibrateOptions {
   // inliers stay in the quadratic part, where the covariance is exact, and a
   // misdetected corner costs linearly.
   double robust_loss_scale_px = 1.0;
-  // A rung must lower the held-out RMS by more than this fraction. A
-  // coefficient that only fits noise raises it, by about (coefficients /
-  // residuals): 0.01 % for the default rig; a real but small term gains
-  // little more than that against the noise (k2 of the default lens: 0.8 %
-  // at 0.1 px noise), so the bar is 0.2 %, twenty times the noise-fitting
-  // change, with significance (below) as the second guard.
-  double ladder_margin = 0.002;
+  // A rung must lower the held-out RMS by more than this many times what
+  // its new coefficients would raise it by if they fitted only noise:
+  // (added coefficients) / (2 x residuals) relative, the residuals being the
+  // corner coordinates fitted. So the bar falls as the views grow, as the
+  // noise-fitting change does (issue 16): a fixed 0.2 % stopped the ladder
+  // at k1k2 from 320 positions of the default rig, where p1 p2 (4.5 sigma)
+  // lowered the held-out RMS by 0.1 %, and at k1 from 1280. Twenty keeps the
+  // default rig's choice at 80 positions (about 8800 residuals: a bar of
+  // 0.11 % for k2, which gains 0.5 %; 0.23 % for p1 p2, which gain 0.3 %;
+  // k3 gains nothing), with significance (below) as the second guard.
+  double ladder_margin_noise_multiple = 20.0;
   // New coefficients must have |value| / sigma above this. 2 is the usual 5 %
   // test per coefficient; the held-out margin must be passed as well, so a
   // coefficient that fits only noise rarely gets through both. A stricter 3
