@@ -5,8 +5,10 @@ add_library(nfp_resample
   depth.cc
   grid_support.cc
   engines.cc
+  image_window.cc
   photometry.cc
-  resample.cc)
+  resample.cc
+  shard.cc)
 add_library(nfp::resample ALIAS nfp_resample)
 target_include_directories(nfp_resample PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(nfp_resample PRIVATE ${PROJECT_SOURCE_DIR})
@@ -15,7 +17,7 @@ target_link_libraries(nfp_resample
   PRIVATE nfp::io opencv_core opencv_imgproc OpenImageIO::OpenImageIO Threads::Threads nfp_warnings)
 
 nfp_add_test(resample_test
-  SOURCES grid_support_test.cc photometry_test.cc resample_test.cc
+  SOURCES grid_support_test.cc photometry_test.cc resample_test.cc shard_test.cc
   LIBS nfp::resample nfp::io OpenImageIO::OpenImageIO
   LABELS resample)
 if(NFP_BUILD_TESTS)
@@ -32,7 +34,7 @@ if(NFP_BUILD_TESTS)
     NFP_RESAMPLE_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/testdata")
 endif()
 if(NFP_BUILD_TESTS)
-  target_compile_definitions(resample_test PRIVATE
+  target_compile_definitions(resample_test PRIVATE NFP_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
     NFP_SCENES_DIR="${PROJECT_SOURCE_DIR}/configs/scenes" NFP_SIM_RIGS_DIR="${PROJECT_SOURCE_DIR}/sim_rigs"
     NFP_RESAMPLE_TESTDATA="${CMAKE_CURRENT_SOURCE_DIR}/testdata")
 endif()

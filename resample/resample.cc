@@ -80,6 +80,42 @@ void ResampleOptions::Validate() const {
     throw Error({.field = "depth_sweep_cameras", .value = std::to_string(depth_sweep_cameras),
                  .rule = "must be 0 (automatic) or in [3, " + std::to_string(kMaxDepthSweepCameras) + "]"});
   }
+  const int64_t spatial_cells = int64_t{grid.nu()} * grid.nv();
+  if (uv_begin < 0 || uv_begin >= spatial_cells) {
+    throw Error({.field = "uv_begin", .value = std::to_string(uv_begin),
+                 .rule = "must be in [0, " + std::to_string(spatial_cells) + ") (the grid's Nu x Nv spatial cells)"});
+  }
+  if (uv_end != 0 && (uv_end <= uv_begin || uv_end > spatial_cells)) {
+    throw Error({.field = "uv_end", .value = std::to_string(uv_end),
+                 .rule = "must be 0 (to the last) or in (uv_begin, " + std::to_string(spatial_cells) + "]"});
+  }
+  if (method == Method::kSplat && (uv_begin != 0 || (uv_end != 0 && uv_end != spatial_cells))) {
+    throw Error({.field = "method", .value = "splat",
+                 .rule = "cannot resample a block of the grid: its pull-push fills every cell from the whole grid "
+                         "(nearest, interpolate and depth can)"});
+  }
+}
+
+void SummarizeDepthCounts(ResampleSummary& s) {
+  if (s.depth_layer_m.empty()) return;
+  NFP_CHECK(s.depth_layer_counts.size() == s.depth_layer_m.size() && s.depth_layer_m.size() >= 2);
+  int64_t total = 0;
+  for (int64_t c : s.depth_layer_counts) total += c;
+  s.depth_layers = static_cast<int>(s.depth_layer_m.size());
+  s.depth_max_m = s.depth_layer_m.back();
+  s.depth_step_m = s.depth_layer_m[1];
+  s.depth_undecided = total > 0 ? double(s.depth_undecided_pairs) / double(total) : 0.0;
+  if (total == 0) return;
+  s.depth_at_patch_plane = double(s.depth_layer_counts.front()) / double(total);
+  s.depth_at_deepest = double(s.depth_layer_counts.back()) / double(total);
+  int64_t seen = 0;
+  for (size_t i = 0; i < s.depth_layer_counts.size(); ++i) {
+    seen += s.depth_layer_counts[i];
+    if (2 * seen >= total) {
+      s.depth_median_m = s.depth_layer_m[i];
+      break;
+    }
+  }
 }
 
 int DepthSweepCameras(int requested) { return requested > 0 ? requested : kAutomaticSweepCameras; }
@@ -288,6 +324,24 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
                                            threads, images));
   }
 
+  // Depth-aware with the patch an aperture: every lookup is where a camera
+  // sees a point through the patch, so only that part of each frame is kept
+  // (the frames are what grows with the positions: docs/scaling.md).
+  std::vector<internal::PixelWindow> windows;
+  if (images && options.depth_aperture) {
+    std::vector<std::vector<CameraView>> views;
+    std::vector<const acquisition::CameraIntrinsics*> lenses;
+    for (const calibration::Calibration* c : calibrations) {
+      views.push_back(internal::UsedCameras(capture, *c));
+      lenses.push_back(&c->camera);
+    }
+    // The sweep window's step (it depends on the lens and the camera
+    // distances only); its taps reach one step beyond the points seen,
+    // allowed twice over.
+    const internal::DepthSweep probe(calibration.camera, cameras, patch, 0.0, 0.0, 2, 3, 2, true);
+    windows = internal::ApertureWindows(views, lenses, patch, 2 * probe.window_step_m());
+  }
+
   // Photometry under the calibration's lens (the draws' lenses differ from it
   // in vignetting by far less than the noise).
   const Photometry photometry(capture, calibration.camera, options.response_corrections);
@@ -298,7 +352,7 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
       RadianceImage image = stream.Next(i);
       saturated += image.saturated_px;
       for (auto& e : engines) e->AddPosition(static_cast<int>(i), image);
-      if (images) images->images[i] = std::move(image);
+      if (images) images->images[i] = windows.empty() ? std::move(image) : internal::CropToWindow(image, windows[i]);
       if (progress) progress("positions", static_cast<int64_t>(i + 1), static_cast<int64_t>(cameras.size()));
     }
     ResampledLightField out = engines[0]->Finish(progress);
