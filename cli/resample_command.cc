@@ -185,7 +185,8 @@ int RunResample(const ResampleArgs& a) {
                               {"subsamples", a.subsamples},     {"spatial_subsamples", a.spatial_subsamples},
                               {"triangulation", a.triangulation}, {"depth_max_m", a.depth_max_m},
                               {"depth_open", a.depth_open},     {"depth_no_fill", a.depth_no_fill},
-                              {"depth_layers", a.depth_layers}, {"depth_cameras", a.depth_cameras},
+                              {"depth_layers", a.depth_layers}, {"depth_layer_px", a.depth_layer_px},
+                              {"depth_cameras", a.depth_cameras},
                               {"draws", a.draws},               {"seed", a.seed},
                               {"facts", FactsJson(facts)}};
   resample::WriteResampleShard(a.output, shard, shards, run.dump(), r);
