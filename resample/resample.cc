@@ -338,7 +338,7 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
     // The sweep window's step (it depends on the lens and the camera
     // distances only); its taps reach one step beyond the points seen,
     // allowed twice over.
-    const internal::DepthSweep probe(calibration.camera, cameras, patch, 0.0, 0.0, 2, 3, 2, true);
+    const internal::DepthSweep probe(calibration.camera, cameras, patch, 0.0, 0.0, 2, 1.0, 3, 2, true);
     windows = internal::ApertureWindows(views, lenses, patch, 2 * probe.window_step_m());
   }
 
