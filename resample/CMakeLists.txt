@@ -8,7 +8,8 @@ add_library(nfp_resample
   image_window.cc
   photometry.cc
   resample.cc
-  shard.cc)
+  shard.cc
+  triangulation.cc)
 add_library(nfp::resample ALIAS nfp_resample)
 target_include_directories(nfp_resample PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_include_directories(nfp_resample PRIVATE ${PROJECT_SOURCE_DIR})
