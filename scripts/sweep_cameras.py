@@ -47,7 +47,7 @@ def main():
     ap.add_argument("--runs", default="lamp:80,lamp:320,spheres:80,spheres:320,room:160",
                     help="scene:positions pairs (the room's positions cover the whole sphere)")
     a = ap.parse_args()
-    accuracy.TRUTH_MAX_SAMPLES = a.truth_samples
+    accuracy.set_truth_samples(a.truth_samples)
     nfp = (ROOT / a.build_dir / "cli/nfp").resolve()
     if not nfp.exists():
         accuracy.fail(f"{nfp} not found: build first")
