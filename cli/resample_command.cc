@@ -40,6 +40,7 @@ struct ResampleArgs {
   std::string triangulation = "angular";
   double depth_max_m = 0.0;
   int spatial_subsamples = 0;
+  int grazing_subsamples = resample::kDefaultGrazingSubsamples;
   bool depth_open = false;
   bool depth_no_fill = false;
   int depth_layers = 64;
@@ -143,6 +144,7 @@ int RunResample(const ResampleArgs& a) {
   options.angular_triangulation = a.triangulation == "angular";
   options.depth_max_m = a.depth_max_m;
   options.spatial_subsamples_per_axis = a.spatial_subsamples;
+  options.grazing_subsamples_per_axis = a.grazing_subsamples;
   options.depth_aperture = !a.depth_open;
   options.depth_fill = !a.depth_no_fill;
   options.depth_max_layers = a.depth_layers;
@@ -183,6 +185,7 @@ int RunResample(const ResampleArgs& a) {
   const nlohmann::json run = {{"capture", a.capture},           {"calibration", a.calibration},
                               {"patch", patch.name},            {"grid", options.grid.ToString()},
                               {"subsamples", a.subsamples},     {"spatial_subsamples", a.spatial_subsamples},
+                              {"grazing_subsamples", a.grazing_subsamples},
                               {"triangulation", a.triangulation}, {"depth_max_m", a.depth_max_m},
                               {"depth_open", a.depth_open},     {"depth_no_fill", a.depth_no_fill},
                               {"depth_layers", a.depth_layers}, {"depth_layer_px", a.depth_layer_px},
@@ -232,6 +235,10 @@ void SetupResample(CLI::App& app, Run& run) {
       ->capture_default_str()->check(CLI::Range(1, 8));
   app.add_option("--spatial-subsamples", a->spatial_subsamples, "spatial sub-samples per cell and axis (0: as --subsamples)")
       ->capture_default_str()->check(CLI::Range(0, 8));
+  app.add_option("--grazing-subsamples", a->grazing_subsamples,
+                 "at most this many direction sub-samples per axis in cells that span more angle than on the normal "
+                 "(as many as --subsamples: the same count everywhere)")
+      ->capture_default_str()->check(CLI::Range(1, 8));
   app.add_option("--triangulation", a->triangulation,
                  "camera directions triangulated in angular (azimuthal equidistant) coordinates or in mu (the old way, for comparison)")
       ->capture_default_str()->check(CLI::IsMember({"angular", "mu"}));

@@ -106,8 +106,9 @@ PipelineConfig FromYaml(const io::YamlMap& m) {
   if (m.Has("resample")) {
     const io::YamlMap s = m.Map("resample");
     c.method = static_cast<resample::Method>(IndexOf(kMethodNames, ChoiceOr(s, "method", "interpolate", Names(kMethodNames))));
-    c.subsamples_per_axis = s.Integer("subsamples", c.subsamples_per_axis, 1, 16);
+    c.subsamples_per_axis = s.Integer("subsamples", c.subsamples_per_axis, 1, 8);
     c.spatial_subsamples_per_axis = s.Integer("spatial_subsamples", c.spatial_subsamples_per_axis, 0, 8);
+    c.grazing_subsamples_per_axis = s.Integer("grazing_subsamples", c.grazing_subsamples_per_axis, 1, 8);
     c.depth_max_m = s.Number("depth_max_m", c.depth_max_m, 0, 999);
     c.depth_max_layers = s.Integer("depth_layers", c.depth_max_layers, 2, 256);
     c.depth_layer_parallax_px = s.Number("depth_layer_px", c.depth_layer_parallax_px, resample::kMinLayerParallaxPx,
@@ -231,6 +232,7 @@ nlohmann::json PipelineConfig::SectionJson(const std::string& stage) const {
             {"method", kMethodNames[static_cast<size_t>(method)]},
             {"subsamples", subsamples_per_axis},
             {"spatial_subsamples", spatial_subsamples_per_axis},
+            {"grazing_subsamples", grazing_subsamples_per_axis},
             {"depth_max_m", depth_max_m},
             {"depth_layers", depth_max_layers},
             {"depth_layer_px", depth_layer_parallax_px},
@@ -313,6 +315,7 @@ resample::ResampleOptions PipelineConfig::MakeResampleOptions() const {
   o.grid = grid;
   o.subsamples_per_axis = subsamples_per_axis;
   o.spatial_subsamples_per_axis = spatial_subsamples_per_axis;
+  o.grazing_subsamples_per_axis = grazing_subsamples_per_axis;
   o.depth_max_m = depth_max_m;
   o.depth_max_layers = depth_max_layers;
   o.depth_layer_parallax_px = depth_layer_parallax_px;

@@ -30,11 +30,17 @@ struct CameraView {
 // Throws nfp::Error if the calibration's positions do not match the capture's.
 std::vector<CameraView> UsedCameras(const acquisition::CaptureManifest& capture, const calibration::Calibration& c);
 
+// Direction sub-samples per axis for the cell [k0, k1) x [l0, l1) in kappa:
+// s times the cell's radial span in angle over its span in mu, in [s, max_s]
+// (ResampleOptions::grazing_subsamples_per_axis).
+int GrazingSubsamples(double k0, double k1, double l0, double l1, int s, int max_s);
+
 // The sub-sample lattice: per (u, v) cell per_axis^2 spatial points at the
 // strata midpoints; per (k, l) cell the direction sub-samples (mu_x, mu_y),
-// angular^2 strata midpoints inside the disk, and the inside fraction.
+// the strata midpoints inside the disk of GrazingSubsamples(..., angular,
+// grazing) strata per axis, and the inside fraction.
 struct SampleLattice {
-  SampleLattice(const GridShape& grid, int spatial, int angular);
+  SampleLattice(const GridShape& grid, int spatial, int angular, int grazing);
   Eigen::Vector3d Point(const Patch& patch, int u, int v, int a, int b) const;
 
   GridShape shape;

@@ -56,6 +56,11 @@ void ResampleOptions::Validate() const {
     throw Error({.field = "spatial_subsamples_per_axis", .value = std::to_string(spatial_subsamples_per_axis),
                  .rule = "must be in [0, " + std::to_string(kMaxSubsamplesPerAxis) + "] (0: as subsamples_per_axis)"});
   }
+  if (grazing_subsamples_per_axis < 1 || grazing_subsamples_per_axis > kMaxSubsamplesPerAxis) {
+    throw Error({.field = "grazing_subsamples_per_axis", .value = std::to_string(grazing_subsamples_per_axis),
+                 .rule = "must be in [1, " + std::to_string(kMaxSubsamplesPerAxis) +
+                         "] (at most subsamples_per_axis: the same count in every cell)"});
+  }
   if (calibration_draws < 0 || calibration_draws > kMaxDraws) {
     throw Error({.field = "calibration_draws", .value = std::to_string(calibration_draws),
                  .rule = "must be in [0, " + std::to_string(kMaxDraws) + "]"});
@@ -169,7 +174,19 @@ std::vector<CameraView> UsedCameras(const acquisition::CaptureManifest& capture,
   return out;
 }
 
-SampleLattice::SampleLattice(const GridShape& grid, int spatial, int s) : shape(grid), per_axis(spatial) {
+int GrazingSubsamples(double k0, double k1, double l0, double l1, int s, int max_s) {
+  if (max_s <= s) return s;
+  const double x0 = MuFromKappa(k0), x1 = MuFromKappa(k1), y0 = MuFromKappa(l0), y1 = MuFromKappa(l1);
+  const double r_near = std::hypot(std::clamp(0.0, x0, x1), std::clamp(0.0, y0, y1));
+  const double r_far = std::min(1.0, std::max({std::hypot(x0, y0), std::hypot(x1, y0), std::hypot(x0, y1), std::hypot(x1, y1)}));
+  if (r_far <= r_near) return s;
+  // theta = asin(r): the cell's radial span in angle over its span in mu.
+  const double stretch = (std::asin(r_far) - std::asin(r_near)) / (r_far - r_near);
+  return std::clamp(static_cast<int>(std::lround(s * stretch)), s, max_s);
+}
+
+SampleLattice::SampleLattice(const GridShape& grid, int spatial, int s_normal, int s_grazing)
+    : shape(grid), per_axis(spatial) {
   const int nk = grid.nk(), nl = grid.nl();
   directions.resize(static_cast<size_t>(nk) * nl);
   disk_fraction.resize(directions.size());
@@ -186,6 +203,7 @@ SampleLattice::SampleLattice(const GridShape& grid, int spatial, int s) : shape(
       const double near = std::hypot(MuFromKappa(kc), MuFromKappa(lc));
       double fraction = corner_far <= 1.0 ? 1.0 : near >= 1.0 ? 0.0 : DiskCoverage(k0, k1, l0, l1, kRimStrata);
       auto& list = directions[kl];
+      const int s = GrazingSubsamples(k0, k1, l0, l1, s_normal, s_grazing);
       if (fraction > 0) {
         for (int b = 0; b < s; ++b) {
           for (int a = 0; a < s; ++a) {
@@ -306,7 +324,7 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
   const internal::SampleLattice lattice(options.grid,
                                        options.spatial_subsamples_per_axis > 0 ? options.spatial_subsamples_per_axis
                                                                                : options.subsamples_per_axis,
-                                       options.subsamples_per_axis);
+                                       options.subsamples_per_axis, options.grazing_subsamples_per_axis);
 
   std::shared_ptr<internal::DepthStore> images;
   if (options.method == Method::kDepthInterpolation) {

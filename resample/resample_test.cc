@@ -9,6 +9,7 @@
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
 #include "nfp/io/image.h"
+#include "resample/internal.h"
 #include "resample/test_captures.h"
 
 namespace nfp::resample {
@@ -170,6 +171,68 @@ TEST(RimCells, InsideFractionsAgreeWithTheClosedForm) {
   EXPECT_GT(rim, 0);
   EXPECT_LE(worst, 2e-3);
   EXPECT_LE(std::sqrt(sum2 / rim), 1e-3);
+}
+
+// A radiance with angular detail at the rim, rippling with theta every 8
+// degrees (the camera spacing at 320 positions), averaged over each direction
+// cell by the lattice's sub-samples and by 256^2 strata (the reference: its
+// own error is below 1e-4 of the mean). With 2 x 2 sub-samples everywhere a
+// cell at 80 degrees averages directions 6 degrees apart and misses the
+// ripple; taking sub-samples as the cell's span in angle asks keeps their
+// spacing near the normal's. Measured on the 241 cells beyond 60 degrees:
+// RMS relative error 2 x 2 everywhere 0.169, grazing up to 8 9.6e-3. Held
+// to a tenth of the fixed lattice's (the claim), and to 1.2e-2 (a
+// regression ceiling: the measurement plus a quarter).
+TEST(SampleLattice, GrazingCellsTakeSubsamplesAsTheirAngleAsks) {
+  constexpr int kCells = 32, kReference = 256;
+  const GridShape grid{{1, 1, kCells, kCells}};
+  const internal::SampleLattice fixed(grid, 1, 2, 2), grazing(grid, 1, 2, 8);
+  auto radiance = [](double mx, double my) {
+    const double theta = std::asin(std::min(1.0, std::hypot(mx, my)));
+    return 1.0 + 0.5 * std::cos(theta / (8.0 * M_PI / 180.0) * 2 * M_PI);
+  };
+  auto lattice_mean = [&](const internal::SampleLattice& lattice, size_t kl) {
+    double sum = 0;
+    for (const Eigen::Vector2d& q : lattice.directions[kl]) sum += radiance(q.x(), q.y());
+    return sum / static_cast<double>(lattice.directions[kl].size());
+  };
+  double fixed2 = 0, grazing2 = 0;
+  int cells = 0;
+  for (int l = 0; l < kCells; ++l) {
+    for (int k = 0; k < kCells; ++k) {
+      const size_t kl = static_cast<size_t>(l) * kCells + k;
+      const double k0 = double(k) / kCells, k1 = double(k + 1) / kCells, l0 = double(l) / kCells, l1 = double(l + 1) / kCells;
+      // As many sub-samples as 2 x 2 near the normal, never fewer, at most 8 x 8.
+      EXPECT_EQ(internal::GrazingSubsamples(k0, k1, l0, l1, 2, 2), 2);
+      const int s = internal::GrazingSubsamples(k0, k1, l0, l1, 2, 8);
+      EXPECT_GE(s, 2);
+      EXPECT_LE(s, 8);
+      if (grazing.directions[kl].size() < 4) continue;  // slivers: one centroid in both
+      double sum = 0;
+      int n = 0;
+      for (int j = 0; j < kReference; ++j) {
+        for (int i = 0; i < kReference; ++i) {
+          const double mx = MuFromKappa(k0 + (k1 - k0) * (i + 0.5) / kReference);
+          const double my = MuFromKappa(l0 + (l1 - l0) * (j + 0.5) / kReference);
+          if (mx * mx + my * my >= 1.0) continue;
+          sum += radiance(mx, my);
+          ++n;
+        }
+      }
+      const Eigen::Vector2d c = grazing.directions[kl][0];
+      if (n == 0 || std::asin(std::min(1.0, c.norm())) < 60.0 * M_PI / 180.0) continue;
+      const double reference = sum / n;
+      fixed2 += std::pow(lattice_mean(fixed, kl) / reference - 1, 2);
+      grazing2 += std::pow(lattice_mean(grazing, kl) / reference - 1, 2);
+      ++cells;
+    }
+  }
+  ASSERT_GT(cells, 100);
+  const double fixed_rms = std::sqrt(fixed2 / cells), grazing_rms = std::sqrt(grazing2 / cells);
+  std::cout << cells << " cells beyond 60 deg: RMS relative error 2 x 2 " << fixed_rms << ", grazing up to 8 " << grazing_rms
+            << "\n";
+  EXPECT_LE(grazing_rms, fixed_rms / 10);
+  EXPECT_LE(grazing_rms, 1.2e-2);
 }
 
 // The uniform scene needs no bracket: one exposure of 4800 electrons on axis.
@@ -667,6 +730,11 @@ TEST(Options, BadOptionsAndCalibrationsAreErrorsNamingTheField) {
   o = {};
   o.spatial_subsamples_per_axis = 9;
   EXPECT_EQ(field_of([&] { o.Validate(); }), "spatial_subsamples_per_axis");
+  for (int bad : {0, 9}) {
+    o = {};
+    o.grazing_subsamples_per_axis = bad;
+    EXPECT_EQ(field_of([&] { o.Validate(); }), "grazing_subsamples_per_axis") << bad;
+  }
   EXPECT_EQ(field_of([] { ParseMethod("bilinear"); }), "method");
   EXPECT_EQ(ParseMethod("splat"), Method::kSplat);
   EXPECT_EQ(ParseMethod("depth"), Method::kDepthInterpolation);

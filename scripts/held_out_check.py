@@ -14,7 +14,8 @@ capture (ensure_truth: the truth depends on the scene, the patch and the
 rig's seed, not on the positions).
 
 usage: scripts/held_out_check.py [--build build] [--work /tmp/nfp_accuracy]
-                                 [--positions 80,320] [--doc docs/pipeline.md]
+                                 [--positions 80,320] [--methods depth,interpolate]
+                                 [--truth-samples 512] [--doc docs/pipeline.md]
 """
 import argparse
 import datetime
@@ -26,7 +27,7 @@ import sys
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-from accuracy import SCENES, ensure_capture, ensure_truth  # noqa: E402
+from accuracy import SCENES, TRUTH_MAX_SAMPLES, ensure_capture, ensure_truth, set_truth_samples  # noqa: E402
 from generated_block import replace_block  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -65,8 +66,11 @@ def main():
     ap.add_argument("--build", default="build")
     ap.add_argument("--work", default="/tmp/nfp_accuracy")
     ap.add_argument("--positions", default="80,320", help="per scene (the room: twice as many)")
+    ap.add_argument("--methods", default=",".join(METHODS), help="resampling methods, each a row per scene")
+    ap.add_argument("--truth-samples", type=int, default=TRUTH_MAX_SAMPLES, help="the truth's samples per cell")
     ap.add_argument("--doc", default="docs/pipeline.md")
     a = ap.parse_args()
+    set_truth_samples(a.truth_samples)
     nfp = (ROOT / a.build / "cli" / "nfp").resolve()
     work = Path(a.work)
     work.mkdir(parents=True, exist_ok=True)
@@ -76,7 +80,7 @@ def main():
         for n in [int(x) * factor for x in a.positions.split(",")]:
             cap = ensure_capture(nfp, work, scene, n, script="held_out_check.py")
             borrow_truth(cap, truth_cap, patch)
-            for method in METHODS:
+            for method in a.methods.split(","):
                 out = work / f"held_out_{scene}_{n}_{method}"
                 subprocess.run([str(nfp), "process", str(cap), "-c", str(config_for(method, work)), "-o", str(out),
                                 "-q"], check=True, stdout=subprocess.DEVNULL)
@@ -94,14 +98,15 @@ def main():
              "against the true light field, whose own noise is given)."
              % (platform.machine(), os.cpu_count(), datetime.date.today().isoformat()), "",
              "| scene | positions | method | held out: one camera | camera kept | sampling (predicted) | "
-             "total predicted | total measured | truth noise | predicted / measured | .wlf bytes |",
-             "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|"]
+             "total predicted | total measured | truth noise | predicted / measured | within 25 % | .wlf bytes |",
+             "|---|---:|---|---:|---:|---:|---:|---:|---:|---:|---|---:|"]
     for scene, n, method, h, pr, t, s in rows:
         noise = t.get("truth_noise_relative_rms")
-        lines.append("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %.2f | %d |" % (
+        ratio = pr["total"] / t["total_measured"]
+        lines.append("| %s | %d | %s | %s | %s | %s | %s | %s | %s | %.2f | %s | %d |" % (
             scene, n, method, pct(h["held_out_relative_rms"]), pct(h["kept_relative_rms"]), pct(pr["sampling"]),
             pct(pr["total"]), pct(t["total_measured"]), "-" if noise is None else pct(noise),
-            pr["total"] / t["total_measured"], s["file_bytes"]))
+            ratio, "yes" if abs(ratio - 1) <= 0.25 else "**no**", s["file_bytes"]))
     lines += ["", END]
     block = "\n".join(lines)
     print(block)

@@ -69,6 +69,7 @@ struct PipelineConfig {
   resample::Method method = resample::Method::kDirectionInterpolation;
   int subsamples_per_axis = 2;
   int spatial_subsamples_per_axis = 0;  // 0: as subsamples_per_axis
+  int grazing_subsamples_per_axis = resample::kDefaultGrazingSubsamples;  // see ResampleOptions
   double depth_max_m = 0;               // method depth: the sweep's range (0: automatic)
   int depth_max_layers = 64;
   double depth_layer_parallax_px = resample::kDefaultLayerParallaxPx;  // method depth: layer spacing (ResampleOptions)

@@ -37,8 +37,9 @@ namespace nfp::pipeline {
 // a patch, the light-weighted spacing ratio, depth fill, balanced's 4^2
 // spatial points. 10: the depth range's pilot goes deeper where the scene
 // does. 11: depth layers spaced for 75 degrees, six sweep cameras at every
-// spacing, the lens ladder's margin sized by the residuals.
-inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 11";
+// spacing, the lens ladder's margin sized by the residuals. 12: direction
+// cells at grazing angles take sub-samples as their span in angle asks.
+inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 12";
 
 // The libraries a run calls: LibraryStages() gives the real ones
 // (calibration::CalibrateCapture, resample::Resample); tests may put in

@@ -79,6 +79,7 @@ std::string MethodName(Method m);  // "nearest", "interpolate", "splat", "depth"
 Method ParseMethod(const std::string& name);  // throws nfp::Error naming the choices
 
 inline constexpr double kDefaultLayerParallaxPx = 0.2588;  // cos(75 deg)
+inline constexpr int kDefaultGrazingSubsamples = 8;
 inline constexpr double kMinLayerParallaxPx = 0.05, kMaxLayerParallaxPx = 4.0;
 
 struct ResampleOptions {
@@ -89,6 +90,15 @@ struct ResampleOptions {
   // cameras resolve the patch far finer than the grid, so a cell's spatial
   // average can take more points than its directions need.
   int spatial_subsamples_per_axis = 0;
+  // Direction sub-samples per axis, at most, in a cell that spans more angle
+  // than a cell on the normal (subsamples_per_axis: the same in every cell).
+  // A direction cell of width dmu spans about dmu / cos(theta) radians, 3.9
+  // times more at 75 degrees than on the normal, so with a fixed count the
+  // rim cells' averages rest on directions several degrees apart, as far
+  // apart as the cameras. Such a cell takes subsamples_per_axis times its
+  // span over dmu sub-samples per axis, up to this cap. Measured in
+  // docs/resample.md ("Direction sub-samples at grazing angles").
+  int grazing_subsamples_per_axis = kDefaultGrazingSubsamples;
   int calibration_draws = 0;       // > 0: also the calibration's share of the uncertainty, by this many re-resamplings
   uint64_t seed = 1;
   int threads = 0;                 // 0: all cores
