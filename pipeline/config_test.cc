@@ -47,11 +47,15 @@ TEST(Config, PresetsParseAndDiffer) {
 
 TEST(Config, DepthKeysReachTheResampleOptions) {
   const PipelineConfig c = ParsePipelineConfig(
-      kMinimal + "resample: {method: depth, spatial_subsamples: 4, depth_max_m: 0.12, depth_layers: 20, depth_layer_px: 1, depth_cameras: 6}\n",
+      kMinimal + "resample: {method: depth, spatial_subsamples: 4, grazing_subsamples: 4, depth_max_m: 0.12, depth_layers: 20, depth_layer_px: 1, depth_cameras: 6}\n",
       "d.yaml");
   const resample::ResampleOptions o = c.MakeResampleOptions();
   EXPECT_EQ(o.method, resample::Method::kDepthInterpolation);
   EXPECT_EQ(o.spatial_subsamples_per_axis, 4);
+  EXPECT_EQ(o.grazing_subsamples_per_axis, 4);
+  EXPECT_EQ(ParsePipelineConfig(kMinimal, "m.yaml").MakeResampleOptions().grazing_subsamples_per_axis,
+            resample::kDefaultGrazingSubsamples);
+  EXPECT_EQ(c.SectionJson("resample")["grazing_subsamples"], 4);  // in the stage's cache key
   EXPECT_DOUBLE_EQ(o.depth_max_m, 0.12);
   EXPECT_EQ(o.depth_max_layers, 20);
   EXPECT_EQ(o.depth_layer_parallax_px, 1.0);
@@ -67,6 +71,8 @@ TEST(Config, DepthKeysReachTheResampleOptions) {
   EXPECT_EQ(ParseError(kMinimal + "resample: {depth_cameras: 2}\n").field, "resample.depth_cameras");
   EXPECT_EQ(ParseError(kMinimal + "resample: {depth_cameras: 9}\n").field, "resample.depth_cameras");
   EXPECT_EQ(ParseError(kMinimal + "resample: {spatial_subsamples: 9}\n").field, "resample.spatial_subsamples");
+  EXPECT_EQ(ParseError(kMinimal + "resample: {grazing_subsamples: 0}\n").field, "resample.grazing_subsamples");
+  EXPECT_EQ(ParseError(kMinimal + "resample: {subsamples: 9}\n").field, "resample.subsamples");
 }
 
 TEST(Config, GridAutoAndItsCap) {
