@@ -1,7 +1,12 @@
 #include "nfp/codec/wlf.h"
 
 #include <xxhash.h>
+// NFP_WLF_NO_ZSTD: the browser's build (viewer/wasm/), which is sent files
+// whose sections are stored uncompressed (SerializeWlf level 0) and has no
+// zstd to link; it refuses a zstd section by name.
+#ifndef NFP_WLF_NO_ZSTD
 #include <zstd.h>
+#endif
 
 #include <bit>
 #include <cmath>
@@ -98,6 +103,8 @@ float Dequantize(int64_t q, double step) {
   return static_cast<float>(static_cast<double>(q) * step);
 }
 
+#ifndef NFP_WLF_NO_ZSTD
+constexpr int kMaxZstdLevel = 22;  // ZSTD_maxCLevel() of every zstd since 1.3
 std::string Compress(std::string_view raw, int level) {
   std::string out(ZSTD_compressBound(raw.size()), '\0');
   const size_t n = ZSTD_compress(out.data(), out.size(), raw.data(), raw.size(), level);
@@ -108,6 +115,12 @@ std::string Compress(std::string_view raw, int level) {
   out.resize(n);
   return out;
 }
+#else
+constexpr int kMaxZstdLevel = 22;
+std::string Compress(std::string_view, int) {
+  throw Error({.field = "zstd_level", .rule = "this build has no zstd: only level 0 (sections stored uncompressed)"});
+}
+#endif
 
 void AppendSection(ByteWriter& file, const Tag& tag, std::string_view raw, bool zstd, int level) {
   std::string compressed;
@@ -517,6 +530,9 @@ class SectionReader {
       s.raw.assign(stored);
       return s;
     }
+#ifdef NFP_WLF_NO_ZSTD
+    ctx.Fail("flags", "a zstd section, which this build (without zstd) cannot read: the viewer sends uncompressed sections");
+#else
     const unsigned long long content = ZSTD_getFrameContentSize(stored.data(), stored.size());
     if (content == ZSTD_CONTENTSIZE_ERROR) ctx.Fail("stored bytes", "not a zstd frame");
     if (content == ZSTD_CONTENTSIZE_UNKNOWN) {
@@ -538,6 +554,7 @@ class SectionReader {
                                    std::to_string(raw_size));
     }
     return s;
+#endif
   }
 
  private:
@@ -628,10 +645,11 @@ std::vector<float> DecodeVals(const std::string& raw, const CoefficientTree& sha
 }  // namespace
 
 std::string SerializeWlf(const CompressedLightField& field, int zstd_level) {
-  if (zstd_level < 1 || zstd_level > ZSTD_maxCLevel()) {
+  if (zstd_level < 0 || zstd_level > kMaxZstdLevel) {
     throw Error({.field = "zstd_level", .value = std::to_string(zstd_level),
-                 .rule = "must be 1 to " + std::to_string(ZSTD_maxCLevel())});
+                 .rule = "must be 1 to " + std::to_string(kMaxZstdLevel) + ", or 0 (no compression)"});
   }
+  const bool zstd = zstd_level > 0;
   NFP_CHECK_EQ(field.trees().size(), field.quantization().size());
   ByteWriter file;
   file.Bytes(std::string_view(kMagic, sizeof(kMagic)));
@@ -641,9 +659,8 @@ std::string SerializeWlf(const CompressedLightField& field, int zstd_level) {
   AppendSection(file, kTagHead, EncodeHead(field), /*zstd=*/false, zstd_level);
   for (size_t t = 0; t < field.trees().size(); ++t) {
     const CoefficientTree& tree = field.trees()[t];
-    AppendSection(file, kTagTopo, EncodeTopo(tree), /*zstd=*/true, zstd_level);
-    AppendSection(file, kTagVals, EncodeVals(tree, field.quantization()[t].level_step),
-                  /*zstd=*/true, zstd_level);
+    AppendSection(file, kTagTopo, EncodeTopo(tree), zstd, zstd_level);
+    AppendSection(file, kTagVals, EncodeVals(tree, field.quantization()[t].level_step), zstd, zstd_level);
   }
   return std::move(file.str());
 }

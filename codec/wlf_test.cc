@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <random>
@@ -310,7 +311,29 @@ TEST(WlfErrors, UnknownSectionNeedsTheOptionalFlag) {
 }
 
 TEST(WlfErrors, RejectsABadZstdLevel) {
-  EXPECT_THROW(SerializeWlf(ParseWlf(SmallFile(), "small"), 0), Error);
+  EXPECT_THROW(SerializeWlf(ParseWlf(SmallFile(), "small"), -1), Error);
+  EXPECT_THROW(SerializeWlf(ParseWlf(SmallFile(), "small"), 23), Error);
+}
+
+// Level 0 stores TOPO and VALS uncompressed (flag 0): a file the reader
+// parses to the same field, larger than the zstd one, every section's flags
+// word 0 (the section headers are walked as docs/wlf-format.md lays them out).
+TEST(Wlf, UncompressedSectionsRoundTrip) {
+  const CompressedLightField field = ParseWlf(SmallFile(), "small");
+  const std::string raw = SerializeWlf(field, 0);
+  ExpectSameField(field, ParseWlf(raw, "raw"));
+  EXPECT_GT(raw.size(), SmallFile().size());
+  auto u32 = [&](size_t at) { uint32_t v; std::memcpy(&v, raw.data() + at, 4); return v; };
+  auto u64 = [&](size_t at) { uint64_t v; std::memcpy(&v, raw.data() + at, 8); return v; };
+  const uint32_t sections = u32(12);
+  EXPECT_EQ(sections, 1 + 2 * field.trees().size());
+  size_t at = 16;
+  for (uint32_t i = 0; i < sections; ++i) {
+    EXPECT_EQ(u32(at + 4), 0u) << "section " << i;
+    EXPECT_EQ(u64(at + 8), u64(at + 16)) << "stored size equals raw size, section " << i;
+    at += 32 + u64(at + 8);
+  }
+  EXPECT_EQ(at, raw.size());
 }
 
 // Every input a fuzzer found: it must throw an nfp::Error or parse, as found

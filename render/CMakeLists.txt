@@ -3,6 +3,7 @@
 # OpenCV (false colour, PNG encoding) and the ray tracer stay private.
 add_library(nfp_render
   render.cc
+  view.cc
   table1.cc)
 add_library(nfp::render ALIAS nfp_render)
 target_include_directories(nfp_render PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

@@ -23,6 +23,7 @@ if [ "${1:-}" != "--demo" ]; then
     libgtest-dev libgmock-dev libbenchmark-dev
     python3
     chromium                      # nfp view's browser tests (headless, tests/browser/)
+    emscripten                    # nfp view's in-page renderer (viewer/wasm/, WebAssembly); the demo does without
   )
 fi
 

@@ -38,7 +38,9 @@ inline constexpr uint64_t kWlfMaxZstdExpansion = 32768;
 inline constexpr uint32_t kWlfFlagZstd = 1u << 0;      // stored bytes are one zstd frame
 inline constexpr uint32_t kWlfFlagOptional = 1u << 1;  // a reader that does not know the tag skips it
 
-// The file's bytes. zstd_level in [1, 22].
+// The file's bytes. zstd_level in [1, 22], or 0: TOPO and VALS stored
+// uncompressed (flag 0, as the format allows), the same file a zstd-less
+// reader parses (nfp view sends these to the page's WebAssembly renderer).
 std::string SerializeWlf(const CompressedLightField& field, int zstd_level = 19);
 
 // Parses a .wlf image. Throws nfp::Error naming `source` (a path, for
