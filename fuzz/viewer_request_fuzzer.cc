@@ -34,6 +34,10 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   } catch (const nfp::Error&) {
   }
   try {
+    if (nfp::viewer::ParseFileRequest(params) < 0) __builtin_trap();
+  } catch (const nfp::Error&) {
+  }
+  try {
     // An accepted plane must be one photometry can use.
     nfp::viewer::ParseIlluminanceRequest(params).plane.Validate();
   } catch (const nfp::Error&) {

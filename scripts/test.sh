@@ -19,7 +19,10 @@ ASAN_OPTIONS=detect_leaks=1 UBSAN_OPTIONS=print_stacktrace=1 \
 echo "== browser tests: nfp view in headless chromium (tests/browser/)"
 # npm ci installs the pinned playwright-core from the lock file; --prefer-offline
 # takes it from npm's cache when it is there, so a rerun needs no network.
-(cd tests/browser && npm ci --prefer-offline --no-audit --no-fund --loglevel=error && node --test viewer.test.mjs)
+# NFP_REQUIRE_WASM: setup.sh installed emscripten, so the page's WebAssembly
+# renderer is in this build and its tests must run, not skip.
+(cd tests/browser && npm ci --prefer-offline --no-audit --no-fund --loglevel=error &&
+  NFP_REQUIRE_WASM=1 node --test viewer.test.mjs)
 
 echo "== libFuzzer smoke run over the .wlf, .npy and YAML readers (log: build-fuzz.log)"
 if ! bash scripts/fuzz.sh "${NFP_FUZZ_SECONDS:-30}" > build-fuzz.log 2>&1; then

@@ -26,7 +26,13 @@ LoadedField LoadField(const fs::path& path, uint64_t max_file_bytes, uint64_t ma
                  .rule = "is larger than the viewer's limit of " + std::to_string(max_file_bytes) +
                          " bytes (--max-file-mb)"});
   }
-  LoadedField loaded{.field = codec::ParseWlf(ReadFile(path, max_file_bytes), path.string()), .levels = {}};
+  LoadedField loaded = PrepareField(codec::ParseWlf(ReadFile(path, max_file_bytes), path.string()), max_decode_bytes);
+  loaded.uncompressed_wlf = codec::SerializeWlf(loaded.field, 0);
+  return loaded;
+}
+
+LoadedField PrepareField(codec::CompressedLightField field, uint64_t max_decode_bytes) {
+  LoadedField loaded{.field = std::move(field), .levels = {}};
   const int levels = loaded.field.trees().front().levels().levels();
   for (int level = 0; level <= levels; ++level) loaded.levels.push_back(TruncateToLevel(loaded.field, level));
   loaded.decoded.resize(loaded.levels.size());

@@ -13,10 +13,6 @@
 namespace nfp::viewer {
 namespace {
 
-const codec::CompressedLightField& AtLevel(const LoadedField& field, int level) {
-  return field.levels[level < 0 ? field.max_level() : std::min(level, field.max_level())];
-}
-
 void AppendFloats(std::string& out, std::span<const float> values) {
   static_assert(std::numeric_limits<float>::is_iec559);
   const size_t at = out.size();
@@ -26,28 +22,6 @@ void AppendFloats(std::string& out, std::span<const float> values) {
 }
 
 }  // namespace
-
-render::View RenderFrame(std::span<const std::shared_ptr<const LoadedField>> fields, const FrameRequest& request,
-                         int threads) {
-  if (fields.empty()) throw Error({.rule = "no file could be read: nothing to render"});
-  std::vector<render::PatchField> sources;
-  for (const auto& field : fields) {
-    const codec::CompressedLightField& f = AtLevel(*field, request.level);
-    if (const LightField* decoded = field->decoded_level(request.level)) {
-      sources.push_back({.patch = &f.patch(), .dense = decoded});
-    } else {
-      sources.push_back({.patch = &f.patch(), .compressed = &f});
-    }
-  }
-  const render::LookAtCamera camera = MakeCamera(request.camera);
-  render::RenderOptions options;
-  options.interpolation = request.interpolation;
-  options.threads = threads;
-  // A level without a decode did not fit the viewer's limit: walk its tree
-  // rather than decode it again for every frame.
-  options.max_decode_bytes = 0;
-  return render::RenderView(sources, camera.intrinsics, camera.camera_from_luminaire, options);
-}
 
 std::optional<Pick> PickPatch(std::span<const std::shared_ptr<const LoadedField>> fields, const PickRequest& request) {
   const render::LookAtCamera camera = MakeCamera(request.camera);
@@ -115,13 +89,13 @@ std::string ViewBytes(const render::View& view) {
   return out;
 }
 
-const std::array<std::array<uint8_t, 3>, 256>& InfernoTable() {
-  static const std::array<std::array<uint8_t, 3>, 256> table = [] {
+const ColourTable& InfernoTable() {
+  static const ColourTable table = [] {
     cv::Mat ramp(1, 256, CV_8UC1);
     for (int i = 0; i < 256; ++i) ramp.at<uint8_t>(0, i) = static_cast<uint8_t>(i);
     cv::Mat bgr;
     cv::applyColorMap(ramp, bgr, cv::COLORMAP_INFERNO);
-    std::array<std::array<uint8_t, 3>, 256> out{};
+    ColourTable out{};
     for (int i = 0; i < 256; ++i) {
       const cv::Vec3b c = bgr.at<cv::Vec3b>(0, i);
       out[i] = {c[2], c[1], c[0]};
@@ -131,31 +105,8 @@ const std::array<std::array<uint8_t, 3>, 256>& InfernoTable() {
   return table;
 }
 
-int CodeBytesPerPixel(const render::View& view, FrameRequest::Codes codes) {
-  return codes == FrameRequest::Codes::kSrgb && view.channels() < 3 ? 1 : 3;
-}
-
 std::string CodeBytes(const render::View& view, FrameRequest::Codes codes, double exposure) {
-  NFP_CHECK(codes != FrameRequest::Codes::kFloat);
-  const size_t pixels = static_cast<size_t>(view.width()) * view.height();
-  std::string out;
-  if (codes == FrameRequest::Codes::kSrgb) {
-    const render::Rgb8Image rgb = render::ToneMap(view, exposure);
-    if (CodeBytesPerPixel(view, codes) == 3) return std::string(rgb.rgb.begin(), rgb.rgb.end());
-    out.resize(pixels);
-    for (size_t p = 0; p < pixels; ++p) out[p] = static_cast<char>(rgb.rgb[3 * p]);  // grey: R = G = B
-    return out;
-  }
-  const auto& table = InfernoTable();
-  const int channels = view.channels();
-  out.assign(3 * pixels, '\0');
-  for (size_t p = 0; p < pixels; ++p) {
-    if (!(view.coverage[p] > 0.0f)) continue;
-    const double y = render::DisplayLuminance(&view.radiance.data[p * channels], channels) * exposure;
-    const auto& c = table[static_cast<size_t>(std::lround(255.0 * std::clamp(y, 0.0, 1.0)))];
-    for (int k = 0; k < 3; ++k) out[3 * p + k] = static_cast<char>(c[k]);
-  }
-  return out;
+  return CodeBytes(view, codes, exposure, InfernoTable());
 }
 
 std::string ImageBytes(const codec::Image& image) {

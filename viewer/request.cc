@@ -146,6 +146,11 @@ SliceRequest ParseSliceRequest(const Params& params, const std::string& first, c
   return request;
 }
 
+int ParseFileRequest(const Params& params) {
+  CheckKeys(params, {"file"});
+  return Integer(Required(params, "file"), "file", 0, 1 << 20);
+}
+
 IlluminanceRequest ParseIlluminanceRequest(const Params& params) {
   CheckKeys(params, {"origin", "u", "v", "size", "resolution"});
   IlluminanceRequest request;
@@ -182,11 +187,6 @@ std::string IlluminanceArgs(const photometry::ReceiverPlane& plane) {
   return "--plane " + Vector(plane.origin) + "," + Vector(plane.u_axis) + "," + Vector(plane.v_axis) + " --size " +
          Shortest(plane.width_m) + "x" + Shortest(plane.height_m) + " --resolution " + std::to_string(plane.nx) + "x" +
          std::to_string(plane.ny);
-}
-
-render::LookAtCamera MakeCamera(const CameraRequest& camera) {
-  return render::MakeLookAtCamera(camera.from_m, camera.at_m, camera.up, camera.fov_deg, camera.width_px,
-                                  camera.height_px);
 }
 
 std::string CameraArgs(const CameraRequest& camera) {

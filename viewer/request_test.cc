@@ -101,6 +101,15 @@ TEST(Request, BadParametersAreNamed) {
   EXPECT_EQ(FrameErrorField(with("from", "0,0,0")), "--at") << "camera at its target";
 }
 
+TEST(Request, AFileIndexForTheWasmRenderer) {
+  EXPECT_EQ(ParseFileRequest({{"file", "3"}}), 3);
+  EXPECT_THROW(ParseFileRequest({}), Error);
+  EXPECT_THROW(ParseFileRequest({{"file", "-1"}}), Error);
+  EXPECT_THROW(ParseFileRequest({{"file", "x"}}), Error);
+  EXPECT_THROW(ParseFileRequest({{"file", "0"}, {"file", "1"}}), Error);
+  EXPECT_THROW(ParseFileRequest({{"file", "0"}, {"path", "/etc/passwd"}}), Error);
+}
+
 TEST(Request, SlicesAndPicks) {
   const SliceRequest s = ParseSliceRequest({{"file", "1"}, {"u", "0.25"}, {"v", "1"}}, "u", "v");
   EXPECT_EQ(s.file, 1);

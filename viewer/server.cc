@@ -39,6 +39,13 @@ void SendError(httplib::Response& res, int status, const std::string& message) {
   res.set_content(json{{"error", message}}.dump(), "application/json");
 }
 
+// Whether the build embedded the page's WebAssembly renderer (viewer/wasm/).
+bool HasWasmRenderer() {
+  for (const WebAsset& asset : WebAssets())
+    if (asset.path == "/nfp_wasm.wasm") return true;
+  return false;
+}
+
 json ColourMapJson() {
   json table = json::array();
   for (const auto& c : InfernoTable()) table.push_back(json::array({c[0], c[1], c[2]}));
@@ -117,7 +124,7 @@ struct ViewerServer::State {
       }
       files.push_back(f);
     }
-    return {{"files", files}, {"camera", camera}};
+    return {{"files", files}, {"camera", camera}, {"wasm", HasWasmRenderer()}};
   }
 
   void Frame(const httplib::Request& req, httplib::Response& res) {
@@ -154,6 +161,21 @@ struct ViewerServer::State {
     }
     res.set_header("X-Nfp-Bytes-Per-Pixel", std::to_string(CodeBytesPerPixel(view, request.codes)));
     res.set_content(CodeBytes(view, request.codes, exposure), "application/octet-stream");
+  }
+
+  // The file as the page's WebAssembly renderer reads it: every section
+  // uncompressed (LoadedField::uncompressed_wlf), the same field.
+  void Wlf(const httplib::Request& req, httplib::Response& res) {
+    const int file = ParseFileRequest(req.params);
+    if (static_cast<size_t>(file) >= catalog.size()) {
+      throw Error({.field = "file", .value = std::to_string(file),
+                   .rule = "no such file: this server has " + std::to_string(catalog.size())});
+    }
+    const CatalogEntry entry = catalog.entry(static_cast<size_t>(file));
+    if (!entry.loaded) throw Error({.field = "file", .value = std::to_string(file), .rule = entry.error});
+    res.set_header("X-Nfp-Path", entry.path.string());
+    const std::string& bytes = entry.loaded->uncompressed_wlf;
+    res.set_content(bytes.data(), bytes.size(), "application/octet-stream");
   }
 
   void Pick(const httplib::Request& req, httplib::Response& res) {
@@ -309,6 +331,7 @@ struct ViewerServer::State {
                res.set_content(FilesJson().dump(), "application/json");
              }));
     http.Get("/api/frame", Guard([this](const httplib::Request& q, httplib::Response& r) { Frame(q, r); }));
+    http.Get("/api/wlf", Guard([this](const httplib::Request& q, httplib::Response& r) { Wlf(q, r); }));
     http.Get("/api/pick", Guard([this](const httplib::Request& q, httplib::Response& r) { Pick(q, r); }));
     http.Get("/api/angular", Guard([this](const httplib::Request& q, httplib::Response& r) { Slice(q, r, true); }));
     http.Get("/api/spatial", Guard([this](const httplib::Request& q, httplib::Response& r) { Slice(q, r, false); }));

@@ -320,6 +320,27 @@ TEST_F(Server, IlluminanceIsTheNearFieldMap) {
   }
 }
 
+// The page's WebAssembly renderer reads the file with its sections stored
+// uncompressed: the same field as the one on disk, a damaged file refused
+// with its error, an index out of range named.
+TEST_F(Server, WlfSendsTheFileUncompressed) {
+  const std::string good = ReadFile(dir_ / "lamp.wlf", 1 << 30);
+  WriteFileAtomic(dir_ / "cut.wlf", good.substr(0, good.size() - 10));
+  httplib::Client client = Start({dir_ / "lamp.wlf", dir_ / "cut.wlf"});
+  const auto res = client.Get("/api/wlf?file=0");
+  ASSERT_TRUE(res);
+  ASSERT_EQ(res->status, 200) << res->body;
+  EXPECT_EQ(res->body, codec::SerializeWlf(field_, 0));
+  EXPECT_EQ(res->get_header_value("X-Nfp-Path"), (dir_ / "lamp.wlf").string());
+  const auto cut = client.Get("/api/wlf?file=1");
+  EXPECT_EQ(cut->status, 400);
+  EXPECT_NE(cut->body.find("cut.wlf"), std::string::npos) << cut->body;
+  EXPECT_EQ(client.Get("/api/wlf?file=2")->status, 400);
+  EXPECT_EQ(client.Get("/api/wlf")->status, 400);
+  const nlohmann::json files = nlohmann::json::parse(client.Get("/api/files")->body);
+  EXPECT_TRUE(files.contains("wasm"));
+}
+
 TEST_F(Server, FilesListsErrorsAndRereadsAChangedFile) {
   const std::string good = ReadFile(dir_ / "lamp.wlf", 1 << 30);
   WriteFileAtomic(dir_ / "cut.wlf", good.substr(0, good.size() - 10));

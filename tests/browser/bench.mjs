@@ -1,4 +1,6 @@
-// Frames per second of nfp view in headless chromium, level by level, against
+// Frames per second of nfp view in headless chromium, level by level, with
+// the page's two renderers along the same orbit in the same run (the server's
+// frames over HTTP, and the WebAssembly worker's in the page), against
 // `nfp render`'s own time for the same frames (its library render time, which
 // it prints). Usage: node bench.mjs [FILE.wlf] [FRAMES]  (scripts/viewer_bench.sh);
 // with NFP_BENCH_DOC=1 the table also replaces the block in docs/viewer.md.
@@ -51,14 +53,33 @@ try {
   const { page, errors } = await openViewer(browser.context, server.url);
   await waitIdle(page);
   const maxLevel = await page.evaluate(() => window.nfpViewer.maxLevel);
-  log(`nfp view benchmark: ${process.argv[2] ? path.relative(repo, wlf) : 'the browser tests\' 16^4 RGB field'}, ${frames} frames per level along an orbit, ${os.cpus().length} cores, load ${os.loadavg()[0].toFixed(2)}`);
-  log('level  size     fps (page: 2 in flight)  fps (1 at a time)  frame ms  fetch ms  draw ms  server render ms  nfp render ms (same frames)');
+  // The worker has the files once the page's renderer says so (a build without emscripten has none).
+  const wasm = await page.evaluate(() => fetch('/api/files').then((r) => r.json()).then((j) => j.wasm));
+  if (wasm) await page.waitForFunction(() => window.nfpViewer.renderer === 'wasm', null, { timeout: 60000 });
+  const loadAvg = () => os.loadavg().map((x) => x.toFixed(2)).join(' ');
+  log(`nfp view benchmark: ${process.argv[2] ? path.relative(repo, wlf) : 'the browser tests\' 16^4 RGB field'}, ${frames} frames per level along an orbit, ${os.cpus().length} cores, load (1, 5, 15 min) ${loadAvg()}`);
+  if (wasm) {
+    const w = await page.evaluate(() => ({ bytes: window.nfpViewer.wasmBytes, ms: window.nfpViewer.wasmLoadMs }));
+    log(`in-page renderer: /api/wlf sends ${w.bytes} bytes (the .wlf on disk: ${fs.statSync(wlf).size}); ` +
+        `parse, levels and decodes in the worker ${w.ms.toFixed(1)} ms`);
+  } else {
+    log('in-page renderer: not in this build (no emscripten): server rows only');
+  }
+  log('fps: frames per second with the next frame asked for before the one in hand is drawn (as the page does), and one at a time;');
+  log('frame, fetch (request to codes), render: medians of the one-at-a-time run, ms');
+  log('                 ---------------- server (HTTP) ----------------   ------------- in the page (WebAssembly) -------------');
+  log('level  size       fps  fps 1 at a time  frame  fetch  render       fps  fps 1 at a time  frame  fetch  render   nfp render ms (same frames)');
+  const fps = (r) => (1000 * r.length / r.reduce((a, x) => a + x.totalMs, 0)).toFixed(1);
+  const m = (r, key, width) => median(r.map((x) => x[key])).toFixed(1).padStart(width);
+  const columns = (one, ahead) => `${fps(ahead).padStart(8)}  ${fps(one).padStart(15)}  ${m(one, 'totalMs', 5)}  ${m(one, 'fetchMs', 5)}  ${m(one, 'renderMs', 6)}`;
   for (let level = 0; level <= maxLevel; ++level) {
     // One request at a time (its time split into fetch and draw), then as the
     // page asks while the camera moves: the next request out before the frame in hand is drawn.
-    const result = await page.evaluate(([l, n]) => window.nfpViewer.benchmark(l, n, 0.02, 0), [level, frames]);
-    const ahead = await page.evaluate(([l, n]) => window.nfpViewer.benchmark(l, n, 0.02, 1), [level, frames]);
-    const fps = (r) => (1000 * r.length / r.reduce((a, x) => a + x.totalMs, 0)).toFixed(1);
+    const run = (renderer, ahead) =>
+      page.evaluate(([l, n, a, r]) => window.nfpViewer.benchmark(l, n, 0.02, a, r), [level, frames, ahead, renderer]);
+    const result = await run('server', 0);
+    const ahead = await run('server', 1);
+    const wasmCols = wasm ? columns(await run('wasm', 0), await run('wasm', 1)) : ''.padStart(47);
     let cli = '';
     if (level === maxLevel) {
       // nfp render renders the full tree only: the same cameras, one process each.
@@ -72,10 +93,9 @@ try {
       cli = `${median(times).toFixed(1).padStart(13)} (${times.length})`;
     }
     const side = result[0].side;
-    const m = (key, width) => median(result.map((r) => r[key])).toFixed(1).padStart(width);
-    log(`${String(level).padEnd(6)} ${`${side}x${side}`.padEnd(8)} ${fps(ahead).padStart(23)}  ${fps(result).padStart(17)}  ` +
-      `${m('totalMs', 8)}  ${m('fetchMs', 8)}  ${m('drawMs', 7)}  ${m('renderMs', 16)}  ${cli}`);
+    log(`${String(level).padEnd(6)} ${`${side}x${side}`.padEnd(8)} ${columns(result, ahead)}    ${wasmCols}   ${cli}`);
   }
+  log(`load (1, 5, 15 min) after the runs: ${loadAvg()}`);
   if (errors.length) log(`console errors: ${errors.join('; ')}`);
   renderBench(log);
   if (process.env.NFP_BENCH_DOC) {

@@ -272,6 +272,104 @@ describe('nfp view', () => {
   });
 });
 
+// The page's WebAssembly renderer (viewer/wasm/, in a Web Worker): the
+// server's frame path compiled from the same sources. Its frames are the
+// server's codes and nfp render's PNG. CI installs emscripten
+// (scripts/setup.sh) and sets NFP_REQUIRE_WASM=1, so a build without the
+// renderer fails there instead of skipping.
+describe('in-page renderer (WebAssembly)', () => {
+  let server, available;
+  before(async () => {
+    server = await startViewer([wlf]);
+    available = JSON.parse((await get(`${server.url}api/files`)).body).wasm;
+    if (process.env.NFP_REQUIRE_WASM === '1') assert.equal(available, true, 'this nfp was built without the WebAssembly renderer');
+  });
+  after(async () => { await stopViewer(server); });
+
+  // Frames of both renderers for one camera (an orbit away from the start),
+  // at every level, in both display modes: {level, mode, max, differing}.
+  const compareRenderers = (page) => page.evaluate(async () => {
+    const v = window.nfpViewer;
+    const camera = { ...v.camera, yaw: v.camera.yaw + 0.4, pitch: v.camera.pitch - 0.2 };
+    const out = [];
+    for (const mode of ['colour', 'false']) {
+      v.mode = mode;
+      for (let level = 0; level <= v.maxLevel; ++level) {
+        const side = 512 >> (v.maxLevel - level);
+        const [a, b] = [await v.frameFor(camera, side, level, false, 'wasm'), await v.frameFor(camera, side, level, false, 'server')];
+        let max = 0, differing = 0;
+        for (let i = 0; i < a.codes.length; ++i) { const d = Math.abs(a.codes[i] - b.codes[i]); max = Math.max(max, d); differing += d > 0; }
+        out.push({ level, mode, max, differing, sizes: [a.codes.length, b.codes.length], args: [a.args, b.args] });
+      }
+    }
+    v.mode = 'colour';
+    return out;
+  });
+
+  test('frames from the worker: the server\'s codes at every level and nfp render\'s PNG', async (t) => {
+    if (!available) { t.skip('no WebAssembly renderer in this build (no emscripten)'); return; }
+    await withPage(server.url, async (page, errors) => {
+      await page.waitForFunction(() => window.nfpViewer.renderer === 'wasm', null, { timeout: 60000 });
+      await drag(page, 40, 25);
+      await waitIdle(page);
+      assert.equal(await page.evaluate(() => window.nfpViewer.frame.renderer), 'wasm');
+      assert.match(await page.locator('#timing').textContent(), /render [\d.]+ ms, frame [\d.]+ ms \(in the page: WebAssembly\)/);
+      // The same C++ on both sides, IEEE float arithmetic in both (wasm has
+      // no fused multiply-add, nor does x86-64 GCC without -march), the same
+      // camera doubles (the page's query text reads back to them): equal codes.
+      for (const r of await compareRenderers(page)) {
+        assert.deepEqual(r.sizes[0], r.sizes[1]);
+        assert.equal(r.args[0], r.args[1], 'the same nfp render arguments');
+        assert.equal(r.max, 0, `level ${r.level} ${r.mode}: ${r.differing} codes differ, by up to ${r.max}`);
+      }
+      const args = (await page.locator('#render-args').textContent()).trim().split(/\s+/);
+      const out = path.join(dir, 'wasm_view.png');
+      args[args.indexOf('-o') + 1] = out;
+      const r = nfp(args.slice(1));
+      assert.equal(r.status, 0, r.output);
+      const match = comparePictures(await viewShot(page), readPng(fs.readFileSync(out)));
+      t.diagnostic(`worker's frame vs nfp render: largest difference ${match.max} codes, ${match.differingFraction} of the values differ`);
+      assert.equal(match.max, 0, `largest difference ${match.max} codes`);
+      assert.deepEqual(errors, []);
+    });
+  });
+
+  test('bad bytes in the worker: the reader\'s message naming the file, the page goes on', async (t) => {
+    if (!available) { t.skip('no WebAssembly renderer in this build (no emscripten)'); return; }
+    await withPage(server.url, async (page, errors) => {
+      await page.waitForFunction(() => window.nfpViewer.renderer === 'wasm', null, { timeout: 60000 });
+      const tryLoad = (kind) => page.evaluate(async (k) => {
+        const raw = await (await fetch('/api/wlf?file=0')).arrayBuffer();
+        const bytes = k === 'truncated' ? raw.slice(0, Math.floor(raw.byteLength / 2)) : raw;
+        try {
+          const r = await window.nfpViewer.loadIntoNewWorker([{ name: `${k}.wlf`, bytes }]);
+          return { ok: true, maxLevel: r.maxLevel };
+        } catch (e) {
+          return { ok: false, error: e.message };
+        }
+      }, kind);
+      const good = await tryLoad('good');
+      assert.deepEqual(good, { ok: true, maxLevel: 4 });
+      const cut = await tryLoad('truncated');
+      assert.equal(cut.ok, false);
+      assert.match(cut.error, /truncated\.wlf: section (TOPO|VALS|\d+)/);
+      // The file as it is on disk has zstd sections, which the worker has no zstd for: named, not a crash.
+      const zstd = await page.evaluate(async (b64) => {
+        const bytes = Uint8Array.from(atob(b64), (c) => c.charCodeAt(0)).buffer;
+        try { await window.nfpViewer.loadIntoNewWorker([{ name: 'on_disk.wlf', bytes }]); return 'parsed'; } catch (e) { return e.message; }
+      }, fs.readFileSync(wlf).toString('base64'));
+      assert.match(zstd, /on_disk\.wlf: section (TOPO|VALS).*zstd section, which this build \(without zstd\) cannot read/);
+      // The page's own renderer still draws.
+      const frames = await page.evaluate(() => window.nfpViewer.frames);
+      await drag(page, -30, 0);
+      await page.waitForFunction((n) => window.nfpViewer.frames > n, frames);
+      await waitIdle(page);
+      assert.equal(await page.evaluate(() => window.nfpViewer.frame.renderer), 'wasm');
+      assert.deepEqual(errors, []);
+    });
+  });
+});
+
 describe('bad input', () => {
   test('a truncated .wlf: a message in the terminal and the page, then the fixed file is shown', async () => {
     const bad = path.join(dir, 'damaged.wlf');

@@ -1,5 +1,8 @@
 // nfp view's page: orbits a camera around the luminaire and shows frames the
-// server renders with the C++ codec (no evaluation of the tree here). While
+// C++ codec renders: in a Web Worker, the viewer's frame path compiled to
+// WebAssembly (render_worker.js, viewer/wasm/), when the build has it and the
+// files load there; else on the server (/api/frame). No evaluation of the
+// tree is written in JavaScript. While
 // the camera moves it asks for coarse levels of detail at fewer pixels (the
 // paper's level-by-level display, section 3.7); when it stops, the full level
 // at full size, which is what `nfp render` computes for the same arguments.
@@ -22,6 +25,8 @@ const state = {
   frame: null,                 // the last frame drawn: {level, width, height, channels, data, coverage, args}
   frames: 0, filesKey: '',
   frameBudgetMs: 33,           // a moving frame should fit 30 frames per second
+  renderer: 'server',          // 'wasm' once the worker has the files
+  worker: null, workerId: 0, wasmLoadMs: null, wasmBytes: 0,
 };
 window.nfpViewer = state;      // for tests and the benchmark script
 
@@ -167,19 +172,116 @@ function redraw() {
   if (state.spatial) drawScaled($('spatial'), state.spatial, state.spatial.exposure, false);
 }
 
-// A view frame as codes: {width, height, channels, codes, bytesPerPixel, headers}.
+// A view frame as codes: {width, height, channels, codes, bytesPerPixel,
+// level, renderMs, args (nfp render's camera arguments), autoExposure}.
 async function getFrame(url) {
   const res = await fetch(url);
   if (!res.ok) {
     const body = await res.json().catch(() => ({}));
     throw new Error(body.error || res.statusText);
   }
-  const frame = { width: +res.headers.get('X-Nfp-Width'), height: +res.headers.get('X-Nfp-Height'),
-                  channels: +res.headers.get('X-Nfp-Channels'), bytesPerPixel: +res.headers.get('X-Nfp-Bytes-Per-Pixel'),
-                  headers: res.headers };
+  const h = res.headers;
+  const frame = { width: +h.get('X-Nfp-Width'), height: +h.get('X-Nfp-Height'), channels: +h.get('X-Nfp-Channels'),
+                  bytesPerPixel: +h.get('X-Nfp-Bytes-Per-Pixel'), level: +h.get('X-Nfp-Level'),
+                  renderMs: +h.get('X-Nfp-Render-Ms'), args: h.get('X-Nfp-Render-Args'),
+                  autoExposure: +h.get('X-Nfp-Auto-Exposure') };
   frame.codes = new Uint8Array(await res.arrayBuffer());
   return frame;
 }
+
+// ------------------------------------------------- the in-page renderer
+// One call to the worker: resolves with its reply, rejects with its error.
+function workerCall(worker, message, transfer = []) {
+  const id = ++state.workerId;
+  return new Promise((resolve, reject) => {
+    worker.calls.set(id, { resolve, reject });
+    worker.postMessage({ ...message, id }, transfer);
+  });
+}
+
+// Ends a worker's pending calls with `why` (so no frame waits for ever).
+function failCalls(worker, why, superseded = false) {
+  for (const call of worker.calls.values()) call.reject(Object.assign(new Error(why), { superseded }));
+  worker.calls.clear();
+}
+
+function startWorker() {
+  const worker = new Worker('/render_worker.js');
+  worker.calls = new Map();
+  worker.onmessage = (event) => {
+    const call = worker.calls.get(event.data.id);
+    if (!call) return;
+    worker.calls.delete(event.data.id);
+    if (event.data.ok) call.resolve(event.data); else call.reject(new Error(event.data.error));
+  };
+  worker.onerror = (event) => {
+    event.preventDefault();
+    failCalls(worker, `renderer: ${event.message}`);
+  };
+  return worker;
+}
+
+function stopWasm() {
+  if (state.worker) {
+    state.worker.terminate();
+    failCalls(state.worker, 'the files changed', true);
+  }
+  state.worker = null;
+  state.renderer = 'server';
+}
+
+// Loads .wlf images (uncompressed sections, as /api/wlf sends them) into a
+// worker: {maxLevel, loadMs}, or an error naming the file.
+async function loadIntoWorker(worker, files) {
+  return workerCall(worker, { type: 'load', colourMap: state.colourMap, files }, files.map((f) => f.bytes));
+}
+state.loadIntoNewWorker = async (files) => {  // for the tests: a worker of its own
+  const worker = startWorker();
+  try { return await loadIntoWorker(worker, files); } finally { worker.terminate(); }
+};
+
+// The files read into the worker, then frames from it; the server's frames
+// until then, and for good if it fails (its message is shown).
+async function startWasm(key) {
+  stopWasm();
+  try {
+    const worker = startWorker();
+    const files = [];
+    for (const f of state.loaded) {
+      const res = await fetch(`/api/wlf?file=${f.index}`);
+      if (!res.ok) throw new Error((await res.json().catch(() => ({}))).error || res.statusText);
+      files.push({ name: f.path, bytes: await res.arrayBuffer() });
+    }
+    state.wasmBytes = files.reduce((a, f) => a + f.bytes.byteLength, 0);
+    const loaded = await loadIntoWorker(worker, files);
+    if (key !== state.filesKey) { worker.terminate(); return; }  // the files changed meanwhile
+    state.worker = worker;
+    state.wasmLoadMs = loaded.loadMs;
+    state.renderer = 'wasm';
+    state.levelMs = {};
+    changed();
+  } catch (e) {
+    showMessage(`in-page renderer: ${e.message}; frames come from the server`);
+  }
+}
+
+// A frame from the worker, as getFrame returns one from the server.
+async function getWasmFrame(camera, side, level, auto) {
+  const from = cameraFrom(camera);
+  const r = await workerCall(state.worker, { type: 'render', level, from, at: camera.at, up: camera.basis.b, fov: camera.fov,
+                                             width: side, height: side, codes: state.mode === 'false' ? 'false' : 'srgb',
+                                             exposure: auto ? 0 : exposure() });
+  return { width: r.width, height: r.height, channels: r.channels, bytesPerPixel: r.codes.length / (r.width * r.height),
+           level, renderMs: r.renderMs, autoExposure: r.exposure, codes: r.codes,
+           args: `--from ${vec(from)} --at ${vec(camera.at)} --up ${vec(camera.basis.b)} --fov-deg ${num(camera.fov)} --size ${side}x${side}` };
+}
+
+// A frame from the page's renderer: the worker's, else the server's.
+function frameFor(camera, side, level, auto, renderer = state.renderer) {
+  if (renderer === 'wasm') return getWasmFrame(camera, side, level, auto);
+  return getFrame(`/api/frame?${cameraQuery(camera, side)}&level=${level}${codesQuery(auto)}`);
+}
+state.frameFor = frameFor;  // for the tests: both renderers on one camera
 
 // The frame query's tone mapping: the display mode and the exposure, or the
 // frame's automatic one while the page has none yet.
@@ -248,16 +350,15 @@ async function fetchFrame(level, sequence) {
   try {
     const needExposure = state.baseExposure === null || state.exposureProvisional;
     const used = exposure();
-    const frame = await getFrame(`/api/frame?${cameraQuery(state.camera, side)}&level=${level}${codesQuery(needExposure)}`);
+    const renderer = state.renderer;
+    const frame = await frameFor({ ...state.camera }, side, level, needExposure, renderer);
     if (sequence < state.drawnSequence) return;  // a newer frame is on screen
     state.drawnSequence = sequence;
-    frame.level = +frame.headers.get('X-Nfp-Level');
-    frame.renderMs = +frame.headers.get('X-Nfp-Render-Ms');
-    frame.args = frame.headers.get('X-Nfp-Render-Args');
+    frame.renderer = renderer;
     frame.exposure = used;
     // The automatic exposure of the first full frame (a coarse frame's until then).
     if (needExposure) {
-      state.baseExposure = +frame.headers.get('X-Nfp-Auto-Exposure') || 1;
+      state.baseExposure = frame.autoExposure || 1;
       state.exposureProvisional = frame.level < state.maxLevel;
       frame.exposure = state.baseExposure;
       if (exposure() !== frame.exposure) state.version += 1;  // drawn at the automatic exposure alone
@@ -268,13 +369,14 @@ async function fetchFrame(level, sequence) {
     state.levelMs[level] = totalMs;
     state.frames += 1;
     $('level').textContent = `level ${frame.level} of ${state.maxLevel} (${frame.width}x${frame.height} px)`;
-    $('timing').textContent = `render ${frame.renderMs.toFixed(1)} ms, frame ${totalMs.toFixed(1)} ms`;
+    $('timing').textContent = `render ${frame.renderMs.toFixed(1)} ms, frame ${totalMs.toFixed(1)} ms ` +
+      (renderer === 'wasm' ? '(in the page: WebAssembly)' : '(on the server)');
     $('render-args').textContent = frame.level === state.maxLevel && frame.width === kViewSide
       ? `nfp render ${state.files.filter((f) => f.ok).map((f) => f.path).join(' ')} -o view.png ${frame.args} --exposure ${num(frame.exposure)}`
       : '';
     showMessage('');
   } catch (e) {
-    showMessage(`frame: ${e.message}`);
+    if (!e.superseded) showMessage(`frame: ${e.message}`);  // a superseded frame: the file list says why
   } finally {
     state.inFlight -= 1;
     setTimeout(pump, 0);  // the next frame: the camera's latest, or the full level once quiet
@@ -284,13 +386,13 @@ async function fetchFrame(level, sequence) {
 // Frames one after another along an orbit, as while dragging but at a fixed
 // level, through the same fetch and draw: for scripts/viewer_bench.sh.
 // Returns per frame {totalMs, fetchMs (request to bytes), drawMs (tone
-// mapping and canvas), renderMs (the server's), args}.
-state.benchmark = async (level, frames, yawStep, ahead = 0) => {
+// mapping and canvas), renderMs (the renderer's), args}. renderer: 'server'
+// or 'wasm' (the worker, once loaded).
+state.benchmark = async (level, frames, yawStep, ahead = 0, renderer = 'server') => {
   const side = sideForLevel(level);
-  const camera = { ...state.camera };
   const request = (i) => {
-    camera.yaw = state.camera.yaw + i * yawStep;
-    return getFrame(`/api/frame?${cameraQuery(camera, side)}&level=${level}${codesQuery(false)}`);
+    const camera = { ...state.camera, yaw: state.camera.yaw + i * yawStep };
+    return frameFor(camera, side, level, false, renderer);
   };
   // `ahead` requests go out before the frame in hand is drawn (0: one at a time).
   const pending = [];
@@ -306,7 +408,7 @@ state.benchmark = async (level, frames, yawStep, ahead = 0) => {
     await new Promise((resolve) => requestAnimationFrame(resolve));  // until it is on screen
     const end = performance.now();
     out.push({ totalMs: end - start, fetchMs: fetched - start, drawMs: drawn - fetched,
-               renderMs: +frame.headers.get('X-Nfp-Render-Ms'), args: frame.headers.get('X-Nfp-Render-Args'), side });
+               renderMs: frame.renderMs, args: frame.args, side });
     start = end;
   }
   return out;
@@ -591,6 +693,7 @@ async function loadFiles() {
   const key = JSON.stringify(list.files.map((f) => [f.ok, f.error, f.bytes, f.kept_coefficients]));
   if (key === state.filesKey) return;
   state.filesKey = key;
+  stopWasm();
   state.files = list.files;
   state.loaded = list.files.filter((f) => f.ok);
   const ul = $('files');
@@ -613,6 +716,7 @@ async function loadFiles() {
   state.units = state.loaded[0].units;
   state.levelMs = {};
   state.frame = null;
+  if (list.wasm) startWasm(key);  // frames from the server until the worker has the files
   const p = state.loaded[0].patch;
   state.home = { from: list.camera.from, at: list.camera.at, fov: list.camera.fov_deg,
                  basis: { t: p.tangent, b: list.camera.up, n: p.normal } };

@@ -25,6 +25,9 @@ struct LoadedField {
   // (16 loads a quadrilinear ray) instead of walking the tree (16 walks).
   // Empty (no data) where not decoded.
   std::vector<LightField> decoded;
+  // The file as SerializeWlf(field, 0) writes it, every section uncompressed:
+  // what the page's WebAssembly renderer reads (it has no zstd). Empty from PrepareField.
+  std::string uncompressed_wlf;
   int max_level() const { return static_cast<int>(levels.size()) - 1; }
   // The decode of level n (clamped as frames are), or null.
   const LightField* decoded_level(int level) const;
@@ -67,5 +70,8 @@ class FileCatalog {
 // one first, then from the finest down, while their decodes take at most
 // max_decode_bytes together (0: none).
 LoadedField LoadField(const std::filesystem::path& path, uint64_t max_file_bytes, uint64_t max_decode_bytes);
+// LoadField's levels and decodes of a field already parsed (the page's
+// WebAssembly renderer parses the bytes the server sends).
+LoadedField PrepareField(codec::CompressedLightField field, uint64_t max_decode_bytes);
 
 }  // namespace nfp::viewer

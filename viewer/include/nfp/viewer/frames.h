@@ -19,17 +19,10 @@
 #include "nfp/photometry/intensity.h"
 #include "nfp/render/render.h"
 #include "nfp/viewer/catalog.h"
+#include "nfp/viewer/frame_render.h"
 #include "nfp/viewer/request.h"
 
 namespace nfp::viewer {
-
-// Renders every field together (render::RenderView, as `nfp render` with
-// several inputs), each cut to request.level (clamped to the field's own
-// depth; -1: full), from the level's decode where the field has one
-// (LoadedField::decoded), else by walking its tree. The fields must have one
-// channel count (else nfp::Error).
-render::View RenderFrame(std::span<const std::shared_ptr<const LoadedField>> fields, const FrameRequest& request,
-                         int threads);
 
 struct Pick {
   size_t field = 0;                     // index into the fields given
@@ -64,16 +57,10 @@ std::vector<double> Illuminance(const photometry::NearFieldIlluminance& near_fie
 std::string ViewBytes(const render::View& view);
 
 // OpenCV's COLORMAP_INFERNO as 256 RGB triples, the table `nfp render` uses.
-const std::array<std::array<uint8_t, 3>, 256>& InfernoTable();
+const ColourTable& InfernoTable();
 
-// A view as the 8-bit codes the page shows, at `exposure` (> 0): kSrgb is
-// render::ToneMap (one byte a pixel for 1 or 2 channels, which it shows grey;
-// RGB for 3 or 4), kFalseColour the inferno colour of
-// round(255 * clamp(DisplayLuminance * exposure, 0, 1)), black where the view
-// saw no patch (3 bytes a pixel). Rows top to bottom.
+// CodeBytes (frame_render.h) with InfernoTable() as the false colours.
 std::string CodeBytes(const render::View& view, FrameRequest::Codes codes, double exposure);
-// Bytes a pixel of CodeBytes.
-int CodeBytesPerPixel(const render::View& view, FrameRequest::Codes codes);
 std::string ImageBytes(const codec::Image& image);
 
 }  // namespace nfp::viewer

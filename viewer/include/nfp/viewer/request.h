@@ -81,12 +81,15 @@ PickRequest ParsePickRequest(const Params& params);
 SliceRequest ParseSliceRequest(const Params& params, const std::string& first, const std::string& second);
 
 IlluminanceRequest ParseIlluminanceRequest(const Params& params);
+// GET /api/wlf: file=N, the index of a file given to the server.
+int ParseFileRequest(const Params& params);
 
 // The `nfp illuminance` arguments for the same receivers: "--plane
 // OX,OY,OZ,UX,UY,UZ,VX,VY,VZ --size WxH --resolution NxM", numbers as CameraArgs writes them.
 std::string IlluminanceArgs(const photometry::ReceiverPlane& plane);
 
-// The camera as render::MakeLookAtCamera builds it (throws as it does).
+// The camera as render::MakeLookAtCamera builds it (throws as it does;
+// defined in frame_render.cc, which the WebAssembly build shares).
 render::LookAtCamera MakeCamera(const CameraRequest& camera);
 
 // The `nfp render` arguments for the same view: "--from X,Y,Z --at ... --up

@@ -1,0 +1,71 @@
+// nfp view's in-page renderer: a Web Worker running the viewer's frame path
+// compiled to WebAssembly (viewer/wasm/module.cc: the server's own
+// PrepareField, RenderFrame, render::AutoExposure and CodeBytes), so a frame
+// needs no round trip to the server. Messages in:
+//   {type: 'load', id, colourMap: [[r,g,b] x 256], files: [{name, bytes: ArrayBuffer}]}
+//   {type: 'render', id, level, from, at, up, fov, width, height, codes: 'srgb'|'false', exposure (0: auto)}
+// and out: {id, ok, error} or {id, ok, maxLevel, loadMs} or {id, ok, codes, width, height, channels, exposure, renderMs}.
+'use strict';
+importScripts('/nfp_wasm.js');
+
+const ready = NfpWasm();
+
+function copyIn(m, bytes) {
+  const ptr = m._malloc(Math.max(1, bytes.byteLength));
+  m.HEAPU8.set(new Uint8Array(bytes), ptr);
+  return ptr;
+}
+
+function cString(m, text) {
+  const utf8 = new TextEncoder().encode(text);
+  const ptr = m._malloc(utf8.length + 1);
+  m.HEAPU8.set(utf8, ptr);
+  m.HEAPU8[ptr + utf8.length] = 0;
+  return ptr;
+}
+
+function load(m, msg) {
+  const start = performance.now();
+  const table = new Uint8Array(768);
+  msg.colourMap.forEach((c, i) => table.set(c, 3 * i));
+  const t = copyIn(m, table);
+  m._nfp_wasm_set_colour_map(t);
+  m._free(t);
+  m._nfp_wasm_clear();
+  for (const f of msg.files) {
+    const bytes = copyIn(m, f.bytes), name = cString(m, f.name);
+    const rc = m._nfp_wasm_add_file(bytes, f.bytes.byteLength, name);
+    m._free(bytes);
+    m._free(name);
+    if (rc !== 0) {
+      m._nfp_wasm_clear();
+      return { ok: false, error: m.UTF8ToString(m._nfp_wasm_error()) };
+    }
+  }
+  return { ok: true, maxLevel: m._nfp_wasm_max_level(), loadMs: performance.now() - start };
+}
+
+function render(m, r) {
+  const start = performance.now();
+  const rc = m._nfp_wasm_render(r.level, ...r.from, ...r.at, ...r.up, r.fov, r.width, r.height,
+                                r.codes === 'false' ? 1 : 0, r.exposure);
+  if (rc !== 0) return { ok: false, error: m.UTF8ToString(m._nfp_wasm_error()) };
+  const ptr = m._nfp_wasm_result_bytes(), size = m._nfp_wasm_result_size();
+  const codes = m.HEAPU8.slice(ptr, ptr + size);  // a copy: the module's memory may grow
+  return { ok: true, codes, width: m._nfp_wasm_result_width(), height: m._nfp_wasm_result_height(),
+           channels: m._nfp_wasm_result_channels(), exposure: m._nfp_wasm_result_exposure(),
+           renderMs: performance.now() - start };
+}
+
+self.onmessage = async (event) => {
+  const msg = event.data;
+  let reply;
+  try {
+    const m = await ready;
+    reply = msg.type === 'load' ? load(m, msg) : render(m, msg);
+  } catch (e) {
+    reply = { ok: false, error: `renderer: ${e && e.message ? e.message : e}` };
+  }
+  reply.id = msg.id;
+  self.postMessage(reply, reply.codes ? [reply.codes.buffer] : []);
+};
