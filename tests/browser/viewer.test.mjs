@@ -319,7 +319,9 @@ describe('in-page renderer (WebAssembly)', () => {
       // camera doubles (the page's query text reads back to them): equal codes.
       for (const r of await compareRenderers(page)) {
         assert.deepEqual(r.sizes[0], r.sizes[1]);
-        assert.equal(r.args[0], r.args[1], 'the same nfp render arguments');
+        // The same camera: its numbers read back to the same doubles (the server prints 17 digits, the page the shortest).
+        const numbers = (args) => args.split(/[\s,x]+/).map((w) => (/^[-\d.e]+$/.test(w) ? Number(w) : w));
+        assert.deepEqual(numbers(r.args[0]), numbers(r.args[1]), `the same nfp render arguments: ${r.args.join(' | ')}`);
         assert.equal(r.max, 0, `level ${r.level} ${r.mode}: ${r.differing} codes differ, by up to ${r.max}`);
       }
       const args = (await page.locator('#render-args').textContent()).trim().split(/\s+/);
