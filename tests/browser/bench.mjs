@@ -59,9 +59,10 @@ try {
   const loadAvg = () => os.loadavg().map((x) => x.toFixed(2)).join(' ');
   log(`nfp view benchmark: ${process.argv[2] ? path.relative(repo, wlf) : 'the browser tests\' 16^4 RGB field'}, ${frames} frames per level along an orbit, ${os.cpus().length} cores, load (1, 5, 15 min) ${loadAvg()}`);
   if (wasm) {
-    const w = await page.evaluate(() => ({ bytes: window.nfpViewer.wasmBytes, ms: window.nfpViewer.wasmLoadMs }));
-    log(`in-page renderer: /api/wlf sends ${w.bytes} bytes (the .wlf on disk: ${fs.statSync(wlf).size}); ` +
-        `parse, levels and decodes in the worker ${w.ms.toFixed(1)} ms`);
+    const w = await page.evaluate(async () => ({ bytes: window.nfpViewer.wasmBytes, ms: window.nfpViewer.wasmLoadMs,
+      workers: window.nfpViewer.workers.length, module: (await (await fetch('/nfp_wasm.wasm')).arrayBuffer()).byteLength }));
+    log(`in-page renderer: ${w.workers} workers, module ${w.module} bytes; /api/wlf sends ${w.bytes} bytes (the .wlf on disk: ` +
+        `${fs.statSync(wlf).size}); parse, levels and decodes in a worker ${w.ms.toFixed(1)} ms`);
   } else {
     log('in-page renderer: not in this build (no emscripten): server rows only');
   }

@@ -12,6 +12,9 @@ const kViewSide = 512;         // canvas pixels
 const kStillAfterMs = 120;     // no input for this long: the camera is still
 const kPollFilesMs = 2000;     // re-read the file list (the server re-reads changed files)
 const kMaxInFlight = 2;        // frame requests at a time
+// Render workers, each with its own copy of the files' decodes: two frames in
+// flight render on two cores, as the server's two threads do.
+const kWorkers = Math.max(1, Math.min(kMaxInFlight, navigator.hardwareConcurrency || 1));
 const kLuminance = [0.2126, 0.7152, 0.0722];  // Rec. 709, as render::DisplayLuminance
 
 const $ = (id) => document.getElementById(id);
@@ -26,7 +29,7 @@ const state = {
   frames: 0, filesKey: '',
   frameBudgetMs: 33,           // a moving frame should fit 30 frames per second
   renderer: 'server',          // 'wasm' once the worker has the files
-  worker: null, workerId: 0, wasmLoadMs: null, wasmBytes: 0,
+  workers: [], nextWorker: 0, workerId: 0, wasmLoadMs: null, wasmBytes: 0,
 };
 window.nfpViewer = state;      // for tests and the benchmark script
 
@@ -222,11 +225,11 @@ function startWorker() {
 }
 
 function stopWasm() {
-  if (state.worker) {
-    state.worker.terminate();
-    failCalls(state.worker, 'the files changed', true);
+  for (const worker of state.workers) {
+    worker.terminate();
+    failCalls(worker, 'the files changed', true);
   }
-  state.worker = null;
+  state.workers = [];
   state.renderer = 'server';
 }
 
@@ -244,8 +247,8 @@ state.loadIntoNewWorker = async (files) => {  // for the tests: a worker of its 
 // until then, and for good if it fails (its message is shown).
 async function startWasm(key) {
   stopWasm();
+  const workers = [];
   try {
-    const worker = startWorker();
     const files = [];
     for (const f of state.loaded) {
       const res = await fetch(`/api/wlf?file=${f.index}`);
@@ -253,14 +256,17 @@ async function startWasm(key) {
       files.push({ name: f.path, bytes: await res.arrayBuffer() });
     }
     state.wasmBytes = files.reduce((a, f) => a + f.bytes.byteLength, 0);
-    const loaded = await loadIntoWorker(worker, files);
-    if (key !== state.filesKey) { worker.terminate(); return; }  // the files changed meanwhile
-    state.worker = worker;
-    state.wasmLoadMs = loaded.loadMs;
+    for (let i = 0; i < kWorkers; ++i) workers.push(startWorker());
+    // Each worker its own copy (transferred: the bytes go to one worker only).
+    const loads = await Promise.all(workers.map((w) => loadIntoWorker(w, files.map((f) => ({ ...f, bytes: f.bytes.slice(0) })))));
+    if (key !== state.filesKey) { workers.forEach((w) => w.terminate()); return; }  // the files changed meanwhile
+    state.workers = workers;
+    state.wasmLoadMs = Math.max(...loads.map((l) => l.loadMs));
     state.renderer = 'wasm';
     state.levelMs = {};
     changed();
   } catch (e) {
+    workers.forEach((w) => w.terminate());
     showMessage(`in-page renderer: ${e.message}; frames come from the server`);
   }
 }
@@ -268,7 +274,8 @@ async function startWasm(key) {
 // A frame from the worker, as getFrame returns one from the server.
 async function getWasmFrame(camera, side, level, auto) {
   const from = cameraFrom(camera);
-  const r = await workerCall(state.worker, { type: 'render', level, from, at: camera.at, up: camera.basis.b, fov: camera.fov,
+  const worker = state.workers[state.nextWorker++ % state.workers.length];
+  const r = await workerCall(worker, { type: 'render', level, from, at: camera.at, up: camera.basis.b, fov: camera.fov,
                                              width: side, height: side, codes: state.mode === 'false' ? 'false' : 'srgb',
                                              exposure: auto ? 0 : exposure() });
   return { width: r.width, height: r.height, channels: r.channels, bytesPerPixel: r.codes.length / (r.width * r.height),
