@@ -401,7 +401,12 @@ Rgb8Image ToneMap(const View& view, double exposure) {
   const int channels = view.channels();
   for (size_t p = 0; p < static_cast<size_t>(out.width) * out.height; ++p) {
     const float* pixel = &view.radiance.data[p * channels];
-    for (int c = 0; c < 3; ++c) out.rgb[3 * p + c] = Srgb8(exposure * pixel[channels >= 3 ? c : 0]);
+    if (channels >= 3) {
+      for (int c = 0; c < 3; ++c) out.rgb[3 * p + c] = Srgb8(exposure * pixel[c]);
+    } else {
+      // Grey: one transfer function (a pow) a pixel, not three: the same codes.
+      out.rgb[3 * p] = out.rgb[3 * p + 1] = out.rgb[3 * p + 2] = Srgb8(exposure * pixel[0]);
+    }
   }
   return out;
 }
