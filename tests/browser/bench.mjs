@@ -8,6 +8,7 @@ import os from 'node:os';
 import path from 'node:path';
 import fs from 'node:fs';
 import { spawnSync } from 'node:child_process';
+import { createRequire } from 'node:module';
 import { fileURLToPath } from 'node:url';
 import { launchBrowser, makeWlf, nfp, nfpBinary, openViewer, startViewer, stopViewer, tempDir, waitIdle } from './support.mjs';
 
@@ -45,6 +46,38 @@ function renderBench(log) {
   log(`the decode alone (CompressedLightField::Decode, 1 thread): ${ms['BM_Decode/16/1']} ms`);
 }
 
+// The page's WebAssembly module run in node, one thread, on the cameras of
+// the browser's full-level frames: CPU ms a frame (process.cpuUsage), which
+// the machine's load does not inflate as it does wall time, beside
+// render_bench's CPU column. Returns medians {cpuMs, wallMs} or null.
+async function wasmCpu(serverUrl, argsList) {
+  const dir = path.join(path.dirname(nfpBinary), '..', 'viewer', 'wasm');
+  if (!fs.existsSync(path.join(dir, 'nfp_wasm.js'))) return null;
+  const NfpWasm = createRequire(import.meta.url)(path.join(dir, 'nfp_wasm.js'));
+  const m = await NfpWasm({ wasmBinary: fs.readFileSync(path.join(dir, 'nfp_wasm.wasm')) });
+  const bytes = new Uint8Array(await (await fetch(`${serverUrl}api/wlf?file=0`)).arrayBuffer());
+  const ptr = m._malloc(bytes.length);
+  m.HEAPU8.set(bytes, ptr);
+  const name = m._malloc(8);
+  m.HEAPU8.set([119, 108, 102, 0], name);  // "wlf"
+  if (m._nfp_wasm_add_file(ptr, bytes.length, name) !== 0) throw new Error(m.UTF8ToString(m._nfp_wasm_error()));
+  const level = m._nfp_wasm_max_level();
+  const cpu = [], wall = [];
+  for (const args of argsList) {
+    const a = args.split(' ');
+    const v = (flag) => a[a.indexOf(flag) + 1].split(',').map(Number);
+    const [w, h] = a[a.indexOf('--size') + 1].split('x').map(Number);
+    const c0 = process.cpuUsage(), t0 = performance.now();
+    if (m._nfp_wasm_render(level, ...v('--from'), ...v('--at'), ...v('--up'), Number(a[a.indexOf('--fov-deg') + 1]), w, h, 0, 1) !== 0) {  // sRGB codes at exposure 1, as a browser frame
+      throw new Error(m.UTF8ToString(m._nfp_wasm_error()));
+    }
+    const c = process.cpuUsage(c0);
+    wall.push(performance.now() - t0);
+    cpu.push((c.user + c.system) / 1000);
+  }
+  return { cpuMs: median(cpu), wallMs: median(wall), frames: argsList.length };
+}
+
 const lines = [];
 const log = (line) => { console.log(line); lines.push(line); };
 const server = await startViewer([wlf]);
@@ -67,12 +100,15 @@ try {
     log('in-page renderer: not in this build (no emscripten): server rows only');
   }
   log('fps: frames per second with the next frame asked for before the one in hand is drawn (as the page does), and one at a time;');
-  log('frame, fetch (request to codes), render: medians of the one-at-a-time run, ms');
-  log('                 ---------------- server (HTTP) ----------------   ------------- in the page (WebAssembly) -------------');
-  log('level  size       fps  fps 1 at a time  frame  fetch  render       fps  fps 1 at a time  frame  fetch  render   nfp render ms (same frames)');
+  log('frame (on screen to on screen), fetch (last frame on screen to these codes in hand; the next request goes out as a frame');
+  log('arrives, before it is drawn), draw (codes to canvas on the page\'s thread), render (the renderer\'s own time):');
+  log('medians of the one-at-a-time run, ms');
+  log('                 ------------------- server (HTTP) -------------------   --------------- in the page (WebAssembly) ---------------');
+  log('level  size       fps  fps 1 at a time  frame  fetch  draw  render       fps  fps 1 at a time  frame  fetch  draw  render   nfp render ms (same frames)');
   const fps = (r) => (1000 * r.length / r.reduce((a, x) => a + x.totalMs, 0)).toFixed(1);
   const m = (r, key, width) => median(r.map((x) => x[key])).toFixed(1).padStart(width);
-  const columns = (one, ahead) => `${fps(ahead).padStart(8)}  ${fps(one).padStart(15)}  ${m(one, 'totalMs', 5)}  ${m(one, 'fetchMs', 5)}  ${m(one, 'renderMs', 6)}`;
+  const columns = (one, ahead) => `${fps(ahead).padStart(8)}  ${fps(one).padStart(15)}  ${m(one, 'totalMs', 5)}  ${m(one, 'fetchMs', 5)}  ${m(one, 'drawMs', 4)}  ${m(one, 'renderMs', 6)}`;
+  let fullArgs = [];
   for (let level = 0; level <= maxLevel; ++level) {
     // One request at a time (its time split into fetch and draw), then as the
     // page asks while the camera moves: the next request out before the frame in hand is drawn.
@@ -80,7 +116,7 @@ try {
       page.evaluate(([l, n, a, r]) => window.nfpViewer.benchmark(l, n, 0.02, a, r), [level, frames, ahead, renderer]);
     const result = await run('server', 0);
     const ahead = await run('server', 1);
-    const wasmCols = wasm ? columns(await run('wasm', 0), await run('wasm', 1)) : ''.padStart(47);
+    const wasmCols = wasm ? columns(await run('wasm', 0), await run('wasm', 1)) : ''.padStart(53);
     let cli = '';
     if (level === maxLevel) {
       // nfp render renders the full tree only: the same cameras, one process each.
@@ -95,8 +131,15 @@ try {
     }
     const side = result[0].side;
     log(`${String(level).padEnd(6)} ${`${side}x${side}`.padEnd(8)} ${columns(result, ahead)}    ${wasmCols}   ${cli}`);
+    if (level === maxLevel) fullArgs = result.map((r) => r.args);
   }
   log(`load (1, 5, 15 min) after the runs: ${loadAvg()}`);
+  const cpu = wasm ? await wasmCpu(server.url, fullArgs) : null;
+  if (cpu) {
+    log('');
+    log(`the WebAssembly module in node, 1 thread, the ${cpu.frames} full-level cameras above (RenderFrame and the sRGB codes): ` +
+        `${cpu.wallMs.toFixed(1)} ms a frame (its CPU time ${cpu.cpuMs.toFixed(1)} ms), median`);
+  }
   if (errors.length) log(`console errors: ${errors.join('; ')}`);
   renderBench(log);
   if (process.env.NFP_BENCH_DOC) {

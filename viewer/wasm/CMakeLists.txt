@@ -42,6 +42,6 @@ target_compile_definitions(nfp_wasm PRIVATE NFP_WLF_NO_ZSTD XXH_INLINE_ALL)
 target_compile_options(nfp_wasm PRIVATE -O3 -fexceptions -Wall -Wextra -Werror
   -include ${CMAKE_CURRENT_SOURCE_DIR}/compat.h)
 target_link_options(nfp_wasm PRIVATE -O3 -fexceptions
-  -sMODULARIZE=1 -sEXPORT_NAME=NfpWasm -sENVIRONMENT=worker -sALLOW_MEMORY_GROWTH=1
+  -sMODULARIZE=1 -sEXPORT_NAME=NfpWasm -sENVIRONMENT=worker,node -sALLOW_MEMORY_GROWTH=1
   -sEXPORTED_FUNCTIONS=_malloc,_free,_nfp_wasm_clear,_nfp_wasm_add_file,_nfp_wasm_set_colour_map,_nfp_wasm_render,_nfp_wasm_error,_nfp_wasm_result_bytes,_nfp_wasm_result_size,_nfp_wasm_result_width,_nfp_wasm_result_height,_nfp_wasm_result_channels,_nfp_wasm_result_exposure,_nfp_wasm_max_level
   -sEXPORTED_RUNTIME_METHODS=UTF8ToString)

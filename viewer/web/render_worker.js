@@ -4,7 +4,8 @@
 // needs no round trip to the server. Messages in:
 //   {type: 'load', id, colourMap: [[r,g,b] x 256], files: [{name, bytes: ArrayBuffer}]}
 //   {type: 'render', id, level, from, at, up, fov, width, height, codes: 'srgb'|'false', exposure (0: auto)}
-// and out: {id, ok, error} or {id, ok, maxLevel, loadMs} or {id, ok, codes, width, height, channels, exposure, renderMs}.
+// and out: {id, ok, error} or {id, ok, maxLevel, loadMs} or {id, ok, codes, rgba (the canvas's pixels),
+// width, height, channels, exposure, renderMs}.
 'use strict';
 importScripts('/nfp_wasm.js');
 
@@ -52,9 +53,22 @@ function render(m, r) {
   if (rc !== 0) return { ok: false, error: m.UTF8ToString(m._nfp_wasm_error()) };
   const ptr = m._nfp_wasm_result_bytes(), size = m._nfp_wasm_result_size();
   const codes = m.HEAPU8.slice(ptr, ptr + size);  // a copy: the module's memory may grow
-  return { ok: true, codes, width: m._nfp_wasm_result_width(), height: m._nfp_wasm_result_height(),
-           channels: m._nfp_wasm_result_channels(), exposure: m._nfp_wasm_result_exposure(),
-           renderMs: performance.now() - start };
+  const renderMs = performance.now() - start;
+  // The canvas's RGBA here, not on the page's thread: the two workers expand
+  // their frames in parallel and the page only puts them on the canvas.
+  const pixels = m._nfp_wasm_result_width() * m._nfp_wasm_result_height();
+  const rgba = new Uint8ClampedArray(4 * pixels);
+  const grey = size === pixels;
+  for (let p = 0; p < pixels; ++p) {
+    if (grey) {
+      rgba[4 * p] = rgba[4 * p + 1] = rgba[4 * p + 2] = codes[p];
+    } else {
+      rgba[4 * p] = codes[3 * p]; rgba[4 * p + 1] = codes[3 * p + 1]; rgba[4 * p + 2] = codes[3 * p + 2];
+    }
+    rgba[4 * p + 3] = 255;
+  }
+  return { ok: true, codes, rgba, width: m._nfp_wasm_result_width(), height: m._nfp_wasm_result_height(),
+           channels: m._nfp_wasm_result_channels(), exposure: m._nfp_wasm_result_exposure(), renderMs };
 }
 
 self.onmessage = async (event) => {
@@ -67,5 +81,5 @@ self.onmessage = async (event) => {
     reply = { ok: false, error: `renderer: ${e && e.message ? e.message : e}` };
   }
   reply.id = msg.id;
-  self.postMessage(reply, reply.codes ? [reply.codes.buffer] : []);
+  self.postMessage(reply, reply.codes ? [reply.codes.buffer, reply.rgba.buffer] : []);
 };

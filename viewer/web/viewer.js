@@ -121,6 +121,7 @@ function toPixels(image, exposureValue) {
 // false colour) -> RGBA pixels; one byte a pixel is grey.
 function codesToPixels(frame) {
   const { width, height, codes, bytesPerPixel } = frame;
+  if (frame.rgba) return new ImageData(frame.rgba, width, height);  // a worker's frame comes expanded
   const out = new ImageData(width, height);
   const px = out.data;
   for (let p = 0; p < width * height; ++p) {
@@ -279,7 +280,7 @@ async function getWasmFrame(camera, side, level, auto) {
                                              width: side, height: side, codes: state.mode === 'false' ? 'false' : 'srgb',
                                              exposure: auto ? 0 : exposure() });
   return { width: r.width, height: r.height, channels: r.channels, bytesPerPixel: r.codes.length / (r.width * r.height),
-           level, renderMs: r.renderMs, autoExposure: r.exposure, codes: r.codes,
+           level, renderMs: r.renderMs, autoExposure: r.exposure, codes: r.codes, rgba: r.rgba,
            args: `--from ${vec(from)} --at ${vec(camera.at)} --up ${vec(camera.basis.b)} --fov-deg ${num(camera.fov)} --size ${side}x${side}` };
 }
 
