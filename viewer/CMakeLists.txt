@@ -26,10 +26,15 @@ if(wasm_on)
     execute_process(COMMAND ${wasm_env} ${NFP_EMCMAKE} ${CMAKE_COMMAND} -S ${CMAKE_CURRENT_SOURCE_DIR}/wasm -B ${wasm_dir}
                             -G Ninja -DCMAKE_BUILD_TYPE=Release
                     RESULT_VARIABLE wasm_rc OUTPUT_QUIET)
-    if(NOT wasm_rc EQUAL 0)
+    if(NOT wasm_rc EQUAL 0 AND NFP_VIEWER_WASM STREQUAL "ON")
       message(FATAL_ERROR "configuring viewer/wasm with emcmake failed (${wasm_rc})")
+    elseif(NOT wasm_rc EQUAL 0)
+      message(WARNING "configuring viewer/wasm with emcmake failed (${wasm_rc}): nfp view renders on the server only")
+      set(wasm_on OFF)
     endif()
   endif()
+endif()
+if(wasm_on)
   set(wasm_outputs ${wasm_dir}/nfp_wasm.js ${wasm_dir}/nfp_wasm.wasm)
   # The inner build tracks its own sources; this target only asks it (a no-op when up to date).
   add_custom_target(nfp_wasm_build
