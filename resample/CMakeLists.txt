@@ -3,6 +3,7 @@
 add_library(nfp_resample
   camera_response.cc
   depth.cc
+  depth_image.cc
   grid_support.cc
   engines.cc
   image_window.cc
@@ -18,7 +19,7 @@ target_link_libraries(nfp_resample
   PRIVATE nfp::io opencv_core opencv_imgproc OpenImageIO::OpenImageIO Threads::Threads nfp_warnings)
 
 nfp_add_test(resample_test
-  SOURCES grid_support_test.cc photometry_test.cc resample_test.cc shard_test.cc
+  SOURCES depth_image_test.cc grid_support_test.cc photometry_test.cc resample_test.cc shard_test.cc
   LIBS nfp::resample nfp::io OpenImageIO::OpenImageIO
   LABELS resample)
 if(NFP_BUILD_TESTS)

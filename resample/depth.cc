@@ -40,7 +40,7 @@ double Median(std::vector<double> v) {
 }
 
 // Whether px lies inside the image's bilinear lookup range.
-bool InImage(const RadianceImage& image, const Eigen::Vector2d& px) {
+bool InImage(const DepthImage& image, const Eigen::Vector2d& px) {
   return px.x() >= 0.0 && px.y() >= 0.0 && px.x() <= image.FrameWidth() - 1.0 && px.y() <= image.FrameHeight() - 1.0;
 }
 
@@ -48,19 +48,20 @@ bool InImage(const RadianceImage& image, const Eigen::Vector2d& px) {
 // outside the image or where a pixel has no usable value (NaN, which the
 // sum carries through). The sweep's inner loop: a tight form of Bilinear,
 // with the variance of the top-left pixel standing for its neighbours'.
-bool ChannelMean(const RadianceImage& image, const Eigen::Vector2d& px, float* mean, float* variance) {
+bool ChannelMean(const DepthImage& image, const Eigen::Vector2d& px, float* mean, float* variance) {
   if (!InImage(image, px)) return false;
   const int x0 = std::min(static_cast<int>(px.x()), image.FrameWidth() - 2), y0 = std::min(static_cast<int>(px.y()), image.FrameHeight() - 2);
   NFP_CHECK(image.WindowHolds(x0, y0));
   const float fx = static_cast<float>(px.x() - x0), fy = static_cast<float>(px.y() - y0);
   float sum = 0, var = 0;
   for (int c = 0; c < image.channels; ++c) {
-    const size_t o = image.FrameOffset(c, x0, y0);
-    const float* row = &image.radiance[o];
-    const float top = row[0] + fx * (row[1] - row[0]);
-    const float bottom = row[image.width] + fx * (row[image.width + 1] - row[image.width]);
+    const size_t o = image.FrameOffset(c, x0, y0), below = o + static_cast<size_t>(image.width);
+    const float r00 = image.Radiance(o), r10 = image.Radiance(o + 1), r01 = image.Radiance(below),
+                r11 = image.Radiance(below + 1);
+    const float top = r00 + fx * (r10 - r00);
+    const float bottom = r01 + fx * (r11 - r01);
     sum += top + fy * (bottom - top);
-    var += image.variance[o];
+    var += image.Variance(o);
   }
   if (std::isnan(sum)) return false;
   const float n = static_cast<float>(image.channels);
@@ -110,7 +111,7 @@ DepthSweep::DepthSweep(const acquisition::CameraIntrinsics& camera, const std::v
   window_step_m_ = kDepthWindowPixels * D / camera.fx;
 }
 
-bool DepthSweep::Sample(const CameraView& view, const RadianceImage& image, const Eigen::Vector3d& x, float* value,
+bool DepthSweep::Sample(const CameraView& view, const DepthImage& image, const Eigen::Vector3d& x, float* value,
                         float* variance) const {
   Eigen::Vector2d px;
   return Pixel(view, x, &px) && InImage(image, px) && Bilinear(image, px, value, variance);
@@ -138,7 +139,7 @@ bool DepthSweep::Pixel(const CameraView& view, const Eigen::Vector3d& x, Eigen::
 }
 
 double DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const Window& window,
-                             const std::vector<CameraView>& views, const std::vector<RadianceImage>& images) const {
+                             const std::vector<CameraView>& views, const std::vector<DepthImage>& images) const {
   const Eigen::Vector3d x = PointAt(p, d, layer);
   // The window's taps in each camera: its centre projected, the neighbours
   // by the projection's derivative along the patch (window.step), which
@@ -218,7 +219,7 @@ DepthSweep::Window DepthSweep::MakeWindow(const Eigen::Vector3d& p, const Eigen:
 
 int DepthSweep::ChooseAmong(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,
                             const std::vector<int>& candidates, const std::vector<CameraView>& views,
-                            const std::vector<RadianceImage>& images) const {
+                            const std::vector<DepthImage>& images) const {
   const Window window = MakeWindow(p, d, ids, views);
   std::vector<double> cost(static_cast<size_t>(layers()), std::numeric_limits<double>::quiet_NaN());
   for (int layer : candidates) cost[static_cast<size_t>(layer)] = LayerCost(p, d, layer, window, views, images);
@@ -226,7 +227,7 @@ int DepthSweep::ChooseAmong(const Eigen::Vector3d& p, const Eigen::Vector3d& d, 
 }
 
 int DepthSweep::ChooseLayer(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,
-                            const std::vector<CameraView>& views, const std::vector<RadianceImage>& images) const {
+                            const std::vector<CameraView>& views, const std::vector<DepthImage>& images) const {
   // The cameras count equally here: the weights say how much each camera's
   // value counts, but the depth must be one all three agree on, or the
   // nearest camera alone would decide it and say nothing.

@@ -4,6 +4,7 @@
 #include <Eigen/Core>
 #include <array>
 #include <cstdint>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <vector>
@@ -128,6 +129,52 @@ struct Visibility {
 // if any of the four pixels has no usable value. `variance` may be null.
 bool Bilinear(const RadianceImage& image, const Eigen::Vector2d& px, float* value, float* variance);
 
+// IEEE 754 binary16 (half) of a float, rounded to nearest even; infinities
+// and NaN kept, magnitudes past 65504 infinite.
+uint16_t FloatToHalf(float value);
+// The float a binary16 stands for (exact: every half is a float).
+inline float HalfToFloat(uint16_t h) {
+  const uint32_t sign = uint32_t{h & 0x8000u} << 16, exponent = (h >> 10) & 0x1fu, mantissa = h & 0x3ffu;
+  if (exponent == 0) {  // zero or subnormal: mantissa x 2^-24, exact in float
+    const float m = static_cast<float>(mantissa) * 5.9604644775390625e-8f;
+    return sign ? -m : m;
+  }
+  const uint32_t bits = sign | (exponent == 31 ? 0x7f800000u | (mantissa << 13) : ((exponent + 112u) << 23) | (mantissa << 13));
+  float out;
+  std::memcpy(&out, &bits, sizeof out);
+  return out;
+}
+
+// A frame (or its window) as the depth sweep keeps it for the whole
+// resampling: every used position's, so what its memory grows with
+// (docs/scaling.md). Radiance and variance are binary16 times a
+// power-of-two scale per image (its largest finite value under 2^15):
+// 11 significant bits, a relative rounding of at most 2^-11, far below the
+// frames' noise; NaN (no usable pixel) and infinite variance are kept.
+// The layout and frame coordinates are the RadianceImage's.
+class DepthImage {
+ public:
+  DepthImage() = default;
+  explicit DepthImage(const RadianceImage& image);
+
+  int width = 0, height = 0, channels = 0;
+  int x0 = 0, y0 = 0, frame_width = 0, frame_height = 0;  // as RadianceImage's
+
+  int FrameWidth() const { return frame_width > 0 ? frame_width : width; }
+  int FrameHeight() const { return frame_height > 0 ? frame_height : height; }
+  size_t FrameOffset(int c, int x, int y) const { return (static_cast<size_t>(c) * height + (y - y0)) * width + (x - x0); }
+  bool WindowHolds(int x, int y) const { return x >= x0 && y >= y0 && x + 1 - x0 < width && y + 1 - y0 < height; }
+  float Radiance(size_t offset) const { return HalfToFloat(radiance_[offset]) * radiance_scale_; }
+  float Variance(size_t offset) const { return HalfToFloat(variance_[offset]) * variance_scale_; }
+  size_t bytes() const { return (radiance_.size() + variance_.size()) * sizeof(uint16_t); }
+
+ private:
+  float radiance_scale_ = 1, variance_scale_ = 1;
+  std::vector<uint16_t> radiance_, variance_;
+};
+// Bilinear's lookup in a DepthImage (the same arithmetic, on the decoded values).
+bool Bilinear(const DepthImage& image, const Eigen::Vector2d& px, float* value, float* variance);
+
 // Depth-aware lookup (Method::kDepthInterpolation): a plane sweep over
 // layers parallel to the patch, behind it. For a wanted ray (P, d) and a
 // layer at depth z the ray meets X = P - z / (d . N) d; each camera of the
@@ -182,19 +229,19 @@ class DepthSweep {
   // Channel values (and variances, if not null) of `image` where camera
   // `view` sees luminaire point x through the patch; false outside the
   // patch or its image, or unusable.
-  bool Sample(const CameraView& view, const RadianceImage& image, const Eigen::Vector3d& x, float* value,
+  bool Sample(const CameraView& view, const DepthImage& image, const Eigen::Vector3d& x, float* value,
               float* variance) const;
 
   // The layer whose cameras (ids into `views` / `images`) agree best for the
   // ray leaving p in direction d (unit, luminaire frame); -1 if the window
   // is seen at no layer.
   int ChooseLayer(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,
-                  const std::vector<CameraView>& views, const std::vector<RadianceImage>& images) const;
+                  const std::vector<CameraView>& views, const std::vector<DepthImage>& images) const;
   bool aperture() const { return aperture_; }
   // The same among `candidates` alone (layers a neighbouring ray chose).
   int ChooseAmong(const Eigen::Vector3d& p, const Eigen::Vector3d& d, const SweepCameras& ids,
                   const std::vector<int>& candidates, const std::vector<CameraView>& views,
-                  const std::vector<RadianceImage>& images) const;
+                  const std::vector<DepthImage>& images) const;
 
   // The point at layer `layer` (or depth_m behind the patch plane) on the
   // ray leaving p in direction d.
@@ -220,7 +267,7 @@ class DepthSweep {
   // The cameras' disagreement at one layer, relative to the radiance there;
   // infinite where part of the window is unseen.
   double LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const Window& window,
-                   const std::vector<CameraView>& views, const std::vector<RadianceImage>& images) const;
+                   const std::vector<CameraView>& views, const std::vector<DepthImage>& images) const;
   // The shallowest layer no deeper one beats by the margin (NaN: not evaluated).
   static int Pick(const std::vector<double>& cost);
 
@@ -252,7 +299,7 @@ class Engine {
 // sweeping again: the depth is the scene's, and a draw moves each camera's
 // lookups by a fraction of a pixel, far less than a layer's parallax.
 struct DepthStore {
-  std::vector<RadianceImage> images;
+  std::vector<DepthImage> images;
   std::vector<float> depth_m;  // point * (Nk * Nl) + kl; empty until chosen
   double max_depth_m = 0;      // the sweep's range, once chosen
 };

@@ -352,7 +352,10 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
       RadianceImage image = stream.Next(i);
       saturated += image.saturated_px;
       for (auto& e : engines) e->AddPosition(static_cast<int>(i), image);
-      if (images) images->images[i] = windows.empty() ? std::move(image) : internal::CropToWindow(image, windows[i]);
+      if (images) {
+        images->images[i] = windows.empty() ? internal::DepthImage(image)
+                                            : internal::DepthImage(internal::CropToWindow(image, windows[i]));
+      }
       if (progress) progress("positions", static_cast<int64_t>(i + 1), static_cast<int64_t>(cameras.size()));
     }
     ResampledLightField out = engines[0]->Finish(progress);
