@@ -171,12 +171,15 @@ int RunResample(const ResampleArgs& a) {
                  .supports = support.finest.ToString() + " (" + pipeline::GridSupportWords(support) + ")" +
                              (finer.empty() ? "" : "; finer than that here: " + finer)};
   StagedProgress progress;
-  const resample::ResampledLightField r = resample::Resample(m, cal, patch, options, std::ref(progress));
-  progress.Finish();
   if (a.shard.empty()) {
+    const resample::ResampledLightField r = resample::Resample(m, cal, patch, options, std::ref(progress));
+    progress.Finish();
     WriteAndReport(fs::path(a.output), r, facts, a.json);
     return 0;
   }
+  // A shard holds its block's outputs only (ResampleBlock).
+  const resample::ResampledBlock r = resample::ResampleBlock(m, cal, patch, options, std::ref(progress));
+  progress.Finish();
   // Everything a shard's result depends on, which every shard of a run must
   // share: the inputs (by path: the array tasks of a run see the same
   // files), the options (not the threads: results do not depend on them).

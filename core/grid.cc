@@ -51,6 +51,13 @@ LightField::LightField(const GridShape& shape, int channels) : shape_(shape), ch
   data_.assign(static_cast<size_t>(shape.samples()) * channels, 0.0f);
 }
 
+LightField::LightField(const GridShape& shape, int channels, std::vector<float> data) : shape_(shape), channels_(channels) {
+  ValidateGridShape(shape);
+  NFP_CHECK(channels >= 1 && channels <= kMaxChannels);
+  NFP_CHECK(data.size() == static_cast<size_t>(shape.samples()) * channels);
+  data_ = std::move(data);
+}
+
 std::span<float> LightField::channel(int c) {
   NFP_CHECK(c >= 0 && c < channels_);
   return {data_.data() + c * shape_.samples(), static_cast<size_t>(shape_.samples())};

@@ -18,23 +18,29 @@ int64_t SpatialPoints(const SampleLattice& lattice) {
   return int64_t{lattice.shape.nu()} * lattice.shape.nv() * lattice.per_axis * lattice.per_axis;
 }
 
-// Fills the summary's cell counts from the coverage mask and the lattice,
-// over the spatial cells v * Nu + u in [uv_begin, uv_end) (a block) only.
-void CountCells(const SampleLattice& lattice, ResampledLightField& out, int64_t uv_begin, int64_t uv_end) {
-  const GridShape& g = lattice.shape;
+// The block's outputs, zero (uncovered).
+ResampledBlock EmptyBlock(const GridShape& g, int channels, int64_t uv_begin, int64_t uv_end) {
+  ResampledBlock out;
+  out.grid = g;
+  out.channels = channels;
+  out.uv_begin = uv_begin;
+  out.uv_end = uv_end;
+  const size_t cells = static_cast<size_t>(out.cells());
+  out.radiance.assign(cells * channels, 0.0f);
+  out.noise_variance.assign(cells * channels, 0.0f);
+  out.coverage.assign(cells, 0);
+  return out;
+}
+
+// Fills the summary's cell counts from the block's coverage and the lattice.
+void CountCells(const SampleLattice& lattice, ResampledBlock& out) {
   int64_t covered = 0, uncovered = 0, outside = 0;
-  for (int l = 0; l < g.nl(); ++l) {
-    for (int k = 0; k < g.nk(); ++k) {
-      const bool inside = lattice.disk_fraction[static_cast<size_t>(l) * g.nk() + k] > 0;
-      for (int v = 0; v < g.nv(); ++v) {
-        for (int u = 0; u < g.nu(); ++u) {
-          const int64_t uv = int64_t{v} * g.nu() + u;
-          if (uv < uv_begin || uv >= uv_end) continue;
-          if (!inside) ++outside;
-          else if (out.coverage[g.Index(u, v, k, l)]) ++covered;
-          else ++uncovered;
-        }
-      }
+  for (size_t kl = 0; kl < lattice.disk_fraction.size(); ++kl) {
+    const bool inside = lattice.disk_fraction[kl] > 0;
+    for (int64_t uv = out.uv_begin; uv < out.uv_end; ++uv) {
+      if (!inside) ++outside;
+      else if (out.coverage[static_cast<size_t>(out.Index(uv, static_cast<int64_t>(kl)))]) ++covered;
+      else ++uncovered;
     }
   }
   out.summary.covered_cells = covered;
@@ -106,15 +112,12 @@ class InterpolationEngine : public Engine {
     });
   }
 
-  ResampledLightField Finish(const ResampleProgress& progress) override {
+  ResampledBlock Finish(const ResampleProgress& progress) override {
     const GridShape& g = lattice_.shape;
     const int s = lattice_.per_axis;
     const int nkl = g.nk() * g.nl();
-    const int64_t cells = g.samples();
-    ResampledLightField out;
-    out.radiance = LightField(g, channels_);
-    out.noise_variance = LightField(g, channels_);
-    out.coverage.assign(static_cast<size_t>(cells), 0);
+    ResampledBlock out = EmptyBlock(g, channels_, uv_begin_, uv_end_);
+    const int64_t cells = out.cells();
     std::atomic<int64_t> done{0};
     std::mutex progress_mutex;
     const int64_t units = uv_end_ - uv_begin_;
@@ -279,15 +282,14 @@ class InterpolationEngine : public Engine {
         const int64_t inside = int64_t{s} * s * static_cast<int64_t>(dirs.size());
         const int64_t n = covered[static_cast<size_t>(kl)];
         if (n == 0 || static_cast<double>(n) < kMinCoveredFraction * static_cast<double>(inside)) continue;
-        const int k = kl % g.nk(), l = kl / g.nk();
-        const int64_t cell = g.Index(u, v, k, l);
+        const int64_t cell = out.Index(uv, kl);
         const double f = lattice_.disk_fraction[static_cast<size_t>(kl)];
         out.coverage[static_cast<size_t>(cell)] = 1;
         for (int c = 0; c < channels_; ++c) {
-          out.radiance.data()[static_cast<size_t>(c * cells + cell)] =
+          out.radiance[static_cast<size_t>(c * cells + cell)] =
               static_cast<float>(sum[static_cast<size_t>(kl) * channels_ + c] / static_cast<double>(n) * f);
           if (with_noise_) {
-            out.noise_variance.data()[static_cast<size_t>(c * cells + cell)] =
+            out.noise_variance[static_cast<size_t>(c * cells + cell)] =
                 static_cast<float>(var[static_cast<size_t>(kl) * channels_ + c] / (static_cast<double>(n) * static_cast<double>(n)) * f * f);
           }
         }
@@ -298,7 +300,7 @@ class InterpolationEngine : public Engine {
       undecided_total += undecided;
       if (progress) progress("cells", finished, units);
     });
-    CountCells(lattice_, out, uv_begin_, uv_end_);
+    CountCells(lattice_, out);
     if (sweep_ && !reuse_depth) {
       out.summary.depth_undecided_pairs = undecided_total;
       SummarizeDepths(layer_counts, &out.summary);
@@ -681,7 +683,7 @@ class SplatEngine : public Engine {
     });
   }
 
-  ResampledLightField Finish(const ResampleProgress& progress) override {
+  ResampledBlock Finish(const ResampleProgress& progress) override {
     const GridShape& g = lattice_.shape;
     const int64_t cells = g.samples();
     // Level 0: the kernel-weighted means.
@@ -702,10 +704,8 @@ class SplatEngine : public Engine {
     PullPush(base);
     if (progress) progress("pull-push", 1, 1);
     const std::vector<float> hull = HullCoverage(angular_, calibration_, cameras_, patch_, lattice_, threads_);
-    ResampledLightField out;
-    out.radiance = LightField(g, channels_);
-    out.noise_variance = LightField(g, channels_);
-    out.coverage.assign(static_cast<size_t>(cells), 0);
+    // The whole grid (splatting refuses blocks): the block's order is the grid's.
+    ResampledBlock out = EmptyBlock(g, channels_, 0, int64_t{g.nu()} * g.nv());
     for (int64_t i = 0; i < cells; ++i) {
       const int k = static_cast<int>((i / (int64_t{g.nu()} * g.nv())) % g.nk());
       const int l = static_cast<int>(i / (int64_t{g.nu()} * g.nv() * g.nk()));
@@ -714,11 +714,11 @@ class SplatEngine : public Engine {
       out.coverage[static_cast<size_t>(i)] = 1;
       for (int c = 0; c < channels_; ++c) {
         const size_t o = static_cast<size_t>(i) * channels_ + c;
-        out.radiance.data()[static_cast<size_t>(c * cells + i)] = static_cast<float>(base.x[o] * f);
-        out.noise_variance.data()[static_cast<size_t>(c * cells + i)] = static_cast<float>(base.var[o] * f * f);
+        out.radiance[static_cast<size_t>(c * cells + i)] = static_cast<float>(base.x[o] * f);
+        out.noise_variance[static_cast<size_t>(c * cells + i)] = static_cast<float>(base.var[o] * f * f);
       }
     }
-    CountCells(lattice_, out, 0, int64_t{g.nu()} * g.nv());
+    CountCells(lattice_, out);
     return out;
   }
 

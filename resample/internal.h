@@ -287,8 +287,8 @@ class Engine {
   // `camera` indexes the CameraView list the engine was made with.
   virtual void AddPosition(int camera, const RadianceImage& image) = 0;
   // Radiance, noise variance (if made with_noise), coverage and the summary's
-  // cell counts. calibration_variance is left empty.
-  virtual ResampledLightField Finish(const ResampleProgress& progress) = 0;
+  // cell counts, of the block the options name. calibration_variance is left empty.
+  virtual ResampledBlock Finish(const ResampleProgress& progress) = 0;
 };
 
 // What depth-aware interpolation keeps across a resampling: every used

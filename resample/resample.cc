@@ -280,6 +280,40 @@ double ReadAllPositions(const acquisition::CaptureManifest& capture, const calib
 
 ResampledLightField Resample(const acquisition::CaptureManifest& capture, const calibration::Calibration& calibration,
                              const Patch& patch, const ResampleOptions& options, const ResampleProgress& progress) {
+  ResampledBlock block = ResampleBlock(capture, calibration, patch, options, progress);
+  const GridShape& g = block.grid;
+  ResampledLightField out;
+  out.summary = block.summary;
+  if (block.cells() == g.samples()) {  // the whole grid: the block's order is the grid's
+    out.radiance = LightField(g, block.channels, std::move(block.radiance));
+    out.noise_variance = LightField(g, block.channels, std::move(block.noise_variance));
+    out.calibration_variance = LightField(g, block.channels, std::move(block.calibration_variance));
+    out.coverage = std::move(block.coverage);
+    return out;
+  }
+  // A block of the grid in the whole grid's arrays, the other cells zero.
+  out.radiance = LightField(g, block.channels);
+  out.noise_variance = LightField(g, block.channels);
+  out.calibration_variance = LightField(g, block.channels);
+  out.coverage.assign(static_cast<size_t>(g.samples()), 0);
+  const int64_t spatial = int64_t{g.nu()} * g.nv(), planes = int64_t{g.nk()} * g.nl();
+  for (int64_t c = 0; c < block.channels; ++c) {
+    for (int64_t kl = 0; kl < planes; ++kl) {
+      for (int64_t uv = block.uv_begin; uv < block.uv_end; ++uv) {
+        const size_t to = static_cast<size_t>(kl * spatial + uv), from = static_cast<size_t>(block.Index(uv, kl));
+        const size_t plane_to = static_cast<size_t>(c * g.samples()), plane_from = static_cast<size_t>(c * block.cells());
+        out.radiance.data()[plane_to + to] = block.radiance[plane_from + from];
+        out.noise_variance.data()[plane_to + to] = block.noise_variance[plane_from + from];
+        out.calibration_variance.data()[plane_to + to] = block.calibration_variance[plane_from + from];
+        if (c == 0) out.coverage[to] = block.coverage[from];
+      }
+    }
+  }
+  return out;
+}
+
+ResampledBlock ResampleBlock(const acquisition::CaptureManifest& capture, const calibration::Calibration& calibration,
+                             const Patch& patch, const ResampleOptions& options, const ResampleProgress& progress) {
   options.Validate();
   ValidatePatch(patch, "patch " + patch.name);
   const auto start = Clock::now();
@@ -358,25 +392,25 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
       }
       if (progress) progress("positions", static_cast<int64_t>(i + 1), static_cast<int64_t>(cameras.size()));
     }
-    ResampledLightField out = engines[0]->Finish(progress);
+    ResampledBlock out = engines[0]->Finish(progress);
     out.summary.read_seconds = stream.read_seconds();
-    out.calibration_variance = LightField(options.grid, channels);
+    const int64_t cells = out.cells();
+    out.calibration_variance.assign(static_cast<size_t>(cells * channels), 0.0f);
     if (engines.size() > 1) {
       // Per-cell variance over the draws in which the cell is covered
       // (Welford, in double): a draw that moves the hull's edge across a
       // cell says nothing about its radiance's uncertainty.
-      const int64_t cells = options.grid.samples();
-      const size_t n = out.radiance.data().size();
+      const size_t n = out.radiance.size();
       std::vector<double> mean(n, 0.0), m2(n, 0.0);
       std::vector<int> count(static_cast<size_t>(cells), 0);
       for (size_t d = 1; d < engines.size(); ++d) {
-        const ResampledLightField r = engines[d]->Finish({});
+        const ResampledBlock r = engines[d]->Finish({});
         for (int64_t j = 0; j < cells; ++j) {
           if (!r.coverage[static_cast<size_t>(j)]) continue;
           const int k = ++count[static_cast<size_t>(j)];
           for (int c = 0; c < channels; ++c) {
             const size_t o = static_cast<size_t>(c * cells + j);
-            const double x = r.radiance.data()[o];
+            const double x = r.radiance[o];
             const double delta = x - mean[o];
             mean[o] += delta / k;
             m2[o] += delta * (x - mean[o]);
@@ -390,7 +424,7 @@ ResampledLightField Resample(const acquisition::CaptureManifest& capture, const 
         if (!out.coverage[static_cast<size_t>(j)] || k < 2) continue;
         for (int c = 0; c < channels; ++c) {
           const size_t o = static_cast<size_t>(c * cells + j);
-          out.calibration_variance.data()[o] = static_cast<float>(m2[o] / (k - 1));
+          out.calibration_variance[o] = static_cast<float>(m2[o] / (k - 1));
         }
       }
     }

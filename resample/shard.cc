@@ -51,13 +51,6 @@ void ForBlock(const GridShape& g, int channels, UvBlock block, F&& f) {
 }
 
 template <typename T>
-std::vector<float> Extract(const GridShape& g, int channels, UvBlock block, const std::vector<T>& whole) {
-  std::vector<float> part(static_cast<size_t>(channels * (block.end - block.begin) * g.nk() * g.nl()));
-  ForBlock(g, channels, block, [&](size_t w, size_t p) { part[p] = static_cast<float>(whole[w]); });
-  return part;
-}
-
-template <typename T>
 void Insert(const GridShape& g, int channels, UvBlock block, const std::vector<float>& part, std::vector<T>& whole) {
   ForBlock(g, channels, block, [&](size_t w, size_t p) { whole[w] = static_cast<T>(part[p]); });
 }
@@ -159,11 +152,12 @@ ResampleShardManifest ParseResampleShardManifest(const std::string& text, const 
 }
 
 void WriteResampleShard(const fs::path& dir, int shard, int shards, const std::string& run,
-                        const ResampledLightField& block) {
+                        const ResampledBlock& block) {
   ResampleShardManifest m;
-  m.grid = block.radiance.shape();
-  m.channels = block.radiance.channels();
+  m.grid = block.grid;
+  m.channels = block.channels;
   m.block = ShardBlock(m.grid, shard, shards);
+  NFP_CHECK(block.uv_begin == m.block.begin && block.uv_end == m.block.end);
   const ResampleSummary& s = block.summary;
   YAML::Emitter out;
   out << YAML::BeginMap;
@@ -201,17 +195,14 @@ void WriteResampleShard(const fs::path& dir, int shard, int shards, const std::s
   }
   out << YAML::EndMap << YAML::EndMap;
 
-  const std::vector<float> radiance = Extract(m.grid, m.channels, m.block, block.radiance.data());
-  const std::vector<float> noise = Extract(m.grid, m.channels, m.block, block.noise_variance.data());
-  const std::vector<float> calibration = Extract(m.grid, m.channels, m.block, block.calibration_variance.data());
-  const std::vector<float> coverage = Extract(m.grid, 1, m.block, block.coverage);
-
+  // The block's arrays are already in the files' order (ResampledBlock).
   StagingDirectory staging(dir, "the resample shard");
   const std::vector<int64_t> shape = ArrayShape(m, true), coverage_shape = ArrayShape(m, false);
-  io::WriteNpy(staging.path() / "radiance.npy", shape, radiance);
-  io::WriteNpy(staging.path() / "noise_variance.npy", shape, noise);
-  io::WriteNpy(staging.path() / "calibration_variance.npy", shape, calibration);
-  io::WriteNpy(staging.path() / "coverage.npy", coverage_shape, coverage);
+  io::WriteNpy(staging.path() / "radiance.npy", shape, block.radiance);
+  io::WriteNpy(staging.path() / "noise_variance.npy", shape, block.noise_variance);
+  io::WriteNpy(staging.path() / "calibration_variance.npy", shape, block.calibration_variance);
+  io::WriteNpy(staging.path() / "coverage.npy", coverage_shape,
+               std::vector<float>(block.coverage.begin(), block.coverage.end()));
   WriteFileAtomic(staging.path() / kResampleShardFile, std::string(out.c_str()) + "\n");
   staging.Commit();
 }

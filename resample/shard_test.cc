@@ -91,12 +91,30 @@ ResampledLightField Sharded(const acquisition::CaptureManifest& m, const calibra
     const UvBlock block = ShardBlock(options.grid, k, shards);
     options.uv_begin = block.begin;
     options.uv_end = block.end;
-    const ResampledLightField part = Resample(m, cal, patch, options);
-    // Cells outside the block are left alone.
-    for (int64_t j = 0; j < options.grid.samples(); ++j) {
-      const int64_t uv = j % (int64_t{options.grid.nu()} * options.grid.nv());
-      if (uv < block.begin || uv >= block.end) {
-        EXPECT_EQ(part.coverage[static_cast<size_t>(j)], 0);
+    const ResampledBlock part = ResampleBlock(m, cal, patch, options);
+    // The block's outputs only.
+    const GridShape& g = options.grid;
+    EXPECT_EQ(part.cells(), (block.end - block.begin) * g.nk() * g.nl());
+    EXPECT_EQ(part.radiance.size(), static_cast<size_t>(part.cells() * part.channels));
+    EXPECT_EQ(part.coverage.size(), static_cast<size_t>(part.cells()));
+    if (k == shards - 1) {
+      // Resample of a block: the same cells in the whole grid's arrays, the others left alone.
+      const ResampledLightField whole = Resample(m, cal, patch, options);
+      const int64_t spatial = int64_t{g.nu()} * g.nv();
+      for (int64_t j = 0; j < g.samples(); ++j) {
+        const int64_t uv = j % spatial, kl = j / spatial;
+        if (uv < block.begin || uv >= block.end) {
+          EXPECT_EQ(whole.coverage[static_cast<size_t>(j)], 0);
+          continue;
+        }
+        const size_t at = static_cast<size_t>(part.Index(uv, kl));
+        EXPECT_EQ(whole.coverage[static_cast<size_t>(j)], part.coverage[at]);
+        for (int c = 0; c < part.channels; ++c) {
+          const size_t w = static_cast<size_t>(c * g.samples() + j), b = static_cast<size_t>(c * part.cells()) + at;
+          EXPECT_EQ(whole.radiance.data()[w], part.radiance[b]);
+          EXPECT_EQ(whole.noise_variance.data()[w], part.noise_variance[b]);
+          EXPECT_EQ(whole.calibration_variance.data()[w], part.calibration_variance[b]);
+        }
       }
     }
     dirs.push_back(TestRoot() / ("shard_" + tag + "_" + std::to_string(k)));
@@ -183,7 +201,7 @@ TEST(Shards, IncompleteOrMixedShardsAreRefused) {
     o.uv_end = block.end;
     dirs.push_back(TestRoot() / ("refused_" + std::to_string(k)));
     fs::remove_all(dirs.back());
-    WriteResampleShard(dirs.back(), k, 2, k == 0 ? "run a" : "run b", Resample(m, cal, patch, o));
+    WriteResampleShard(dirs.back(), k, 2, k == 0 ? "run a" : "run b", ResampleBlock(m, cal, patch, o));
   }
   auto message = [](const std::vector<fs::path>& shards) {
     try {
@@ -199,7 +217,7 @@ TEST(Shards, IncompleteOrMixedShardsAreRefused) {
 
   // A truncated array: the shape is checked before the data is used.
   fs::remove_all(dirs[1]);
-  WriteResampleShard(dirs[1], 1, 2, "run a", Resample(m, cal, patch, o));
+  WriteResampleShard(dirs[1], 1, 2, "run a", ResampleBlock(m, cal, patch, o));
   io::WriteNpy(dirs[1] / "radiance.npy", std::vector<int64_t>{1, 8, 8, 3}, std::vector<float>(192, 0.0f));
   EXPECT_NE(message(dirs).find("radiance.npy"), std::string::npos) << message(dirs);
 }

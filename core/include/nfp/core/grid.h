@@ -52,6 +52,8 @@ class LightField {
  public:
   LightField() = default;
   LightField(const GridShape& shape, int channels);  // zero-filled, validated
+  // `data` already in this layout (channel planes of shape.samples()), taken without a copy.
+  LightField(const GridShape& shape, int channels, std::vector<float> data);
 
   const GridShape& shape() const { return shape_; }
   int channels() const { return channels_; }

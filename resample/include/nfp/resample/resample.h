@@ -215,6 +215,26 @@ struct ResampledLightField {
   ResampleSummary summary;
 };
 
+// The cells of the spatial cells [uv_begin, uv_end) only, every direction
+// cell of each (ResampleBlock: a shard's share, resample/shard.h), in the
+// shard files' order: channel, then lambda, kappa, then the block's spatial
+// cells, (C, Nl, Nk, B) with B = uv_end - uv_begin. Over the whole grid this
+// is the light field's own order.
+struct ResampledBlock {
+  GridShape grid;
+  int channels = 1;
+  int64_t uv_begin = 0, uv_end = 0;
+  std::vector<float> radiance, noise_variance, calibration_variance;  // channels x cells()
+  std::vector<uint8_t> coverage;                                     // cells()
+  ResampleSummary summary;
+
+  int64_t spatial_cells() const { return uv_end - uv_begin; }
+  int64_t cells() const { return spatial_cells() * grid.nk() * grid.nl(); }
+  // Where spatial cell uv (in [uv_begin, uv_end)) and direction cell
+  // kl = l * Nk + k are.
+  int64_t Index(int64_t uv, int64_t kl) const { return kl * spatial_cells() + (uv - uv_begin); }
+};
+
 // (stage, done, total).
 using ResampleProgress = std::function<void(const std::string& stage, int64_t done, int64_t total)>;
 
@@ -223,6 +243,12 @@ using ResampleProgress = std::function<void(const std::string& stage, int64_t do
 // by the grid and a few images. Throws nfp::Error for bad options, missing or
 // unreadable frames, NaN / Inf pixels or wrong image sizes, naming the file.
 ResampledLightField Resample(const acquisition::CaptureManifest& capture, const calibration::Calibration& calibration,
+                             const Patch& patch, const ResampleOptions& options,
+                             const ResampleProgress& progress = {});
+
+// Resample's cells of options.uv_begin to uv_end alone, holding only their
+// outputs (a shard's memory is its block's, not the grid's). Throws as Resample.
+ResampledBlock ResampleBlock(const acquisition::CaptureManifest& capture, const calibration::Calibration& calibration,
                              const Patch& patch, const ResampleOptions& options,
                              const ResampleProgress& progress = {});
 

@@ -53,10 +53,10 @@ struct ResampleShardManifest {
 // do not match the layers.
 ResampleShardManifest ParseResampleShardManifest(const std::string& text, const std::string& name);
 
-// Writes `block` (a Resample with uv_begin, uv_end = ShardBlock(grid, shard,
-// shards)) as shard directory `dir`, atomically (all or nothing).
+// Writes `block` (a ResampleBlock with uv_begin, uv_end = ShardBlock(grid,
+// shard, shards)) as shard directory `dir`, atomically (all or nothing).
 void WriteResampleShard(const std::filesystem::path& dir, int shard, int shards, const std::string& run,
-                        const ResampledLightField& block);
+                        const ResampledBlock& block);
 
 // Reads shard directories of one run, in any order, and assembles the whole
 // light field with its summary (the counts added, the seconds summed over
