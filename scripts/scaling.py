@@ -350,10 +350,10 @@ def render_shards(r, cpu, when):
     out += ["", f"### 128^4 from these figures", "",
             f"CPU per cell, sharded: {1e6 * per_cell_cpu:.2f} CPU us; 128^4 has {big_cells / cells:.0f}x the "
             f"cells: {per_cell_cpu * big_cells / 3600:.1f} CPU hours in all at this capture's camera count "
-            "(the per-cell work grows with the cameras that see a point). Every shard today allocates the whole "
-            f"grid's outputs (3 float planes and a coverage byte: 13 bytes per cell, "
-            f"{13 * big_cells / GIB:.1f} GiB at 128^4, {13 * cells / 2 ** 20:.0f} MiB at {g}^4) and the merge "
-            f"holds them once ({13 * big_cells / GIB:.1f} GiB); `nfp encode` of the merged {g}^4 field (lossless) "
+            "(the per-cell work grows with the cameras that see a point). Each shard allocates its block's "
+            f"outputs only (3 float planes and a coverage byte: 13 bytes per cell of the block, "
+            f"{13 * cells / n / 2 ** 20:.0f} MiB for a 1/{n} block at {g}^4, {13 * big_cells / n / GIB:.2f} GiB "
+            f"at 128^4); the merge holds the whole grid's once ({13 * big_cells / GIB:.1f} GiB at 128^4); `nfp encode` of the merged {g}^4 field (lossless) "
             f"took {r['encode'][0]:.1f} s and {r['encode'][2]:.0f} MiB, {r['encode'][2] * 2 ** 20 / cells:.1f} "
             f"bytes per cell, so about {r['encode'][2] * 2 ** 20 / cells * big_cells / GIB:.0f} GiB at 128^4 if "
             "it grows with the cells."]
@@ -531,7 +531,7 @@ def main():
                          "choice against positions); synthetic and shards use "
                          "the pipeline table's captures in --work, simulating them if absent")
     ap.add_argument("--from-json", action="store_true",
-                    help="rewrite the blocks of --sections synthetic, shards, grid64 from the JSON an earlier run "
+                    help="rewrite the blocks of --sections stages, synthetic, shards, grid64 from the JSON an earlier run "
                          "left in --work, without running anything")
     a = ap.parse_args()
     sections = set(a.sections.split(","))
@@ -541,11 +541,12 @@ def main():
     if a.from_json:
         work, doc, cpu = Path(a.work), Path(a.doc), cpu_description()
         for name, begin, end, render_block in (
+                ("stages", BEGIN, END, lambda d, w: render(d["calibrate"], d["pipeline"], d["grid"], cpu, w)),
                 ("synthetic", SYNTHETIC_BEGIN, SYNTHETIC_END,
                  lambda d, w: render_synthetic(d, max(int(x) for x in a.positions.split(",")), cpu, w)),
                 ("shards", SHARDS_BEGIN, SHARDS_END, lambda d, w: render_shards(d, cpu, w)),
                 ("grid64", GRID64_BEGIN, GRID64_END, lambda d, w: render_grid64(d, cpu, w))):
-            f = work / f"scaling_{name}.json"
+            f = work / ("scaling.json" if name == "stages" else f"scaling_{name}.json")
             if name in sections and f.exists():
                 when = datetime.datetime.fromtimestamp(f.stat().st_mtime, datetime.timezone.utc)
                 replace_block(doc, begin, end, render_block(json.loads(f.read_text()),
