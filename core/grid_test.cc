@@ -45,5 +45,17 @@ TEST(LightField, CheckFiniteNamesTheSample) {
   }
 }
 
+TEST(LightField, TakesDataAlreadyLaidOutWithoutCopying) {
+  const GridShape shape{{2, 2, 2, 2}};
+  std::vector<float> data(16 * 2);
+  for (size_t i = 0; i < data.size(); ++i) data[i] = static_cast<float>(i);
+  const float* held = data.data();
+  const LightField f(shape, 2, std::move(data));
+  EXPECT_EQ(f.data().data(), held);  // moved, not copied
+  EXPECT_EQ(f.at(1, 0, 1, 0, 1), static_cast<float>(16 + shape.Index(1, 0, 1, 0)));
+  EXPECT_THROW(LightField(GridShape{{3, 2, 2, 2}}, 1, std::vector<float>(24)), Error);
+  EXPECT_DEATH(LightField(shape, 1, std::vector<float>(15)), "");  // a wrong size is a bug, not bad input
+}
+
 }  // namespace
 }  // namespace nfp
