@@ -38,7 +38,8 @@ namespace nfp::pipeline {
 // spatial points. 10: the depth range's pilot goes deeper where the scene
 // does. 11: depth layers spaced for 75 degrees, six sweep cameras at every
 // spacing, the lens ladder's margin sized by the residuals. 12: direction
-// cells at grazing angles take sub-samples as their span in angle asks.
+// cells at grazing angles take sub-samples as their span in angle asks;
+// the depth sweep's frames kept as binary16.
 inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 12";
 
 // The libraries a run calls: LibraryStages() gives the real ones
