@@ -12,11 +12,7 @@
 namespace nfp::photometry {
 namespace {
 
-std::filesystem::path TempDir(const char* name) {
-  const auto dir = std::filesystem::temp_directory_path() / (std::string(name) + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+using testing::TempDir;
 
 TEST(ExportLuminaire, WritesBothFilesWithTheFluxOfTheWlf) {
   const auto dir = TempDir("nfp_export_");

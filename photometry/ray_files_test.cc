@@ -24,34 +24,17 @@ namespace {
 
 constexpr double kPi = std::numbers::pi;
 
-std::filesystem::path TempDir(const char* name) {
-  const auto dir = std::filesystem::temp_directory_path() / (std::string(name) + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
-}
+using testing::ChiSquareLimit;
+using testing::TempDir;
 
 template <typename Reader>
 std::vector<float> ReadAll(Reader& reader) {
-  std::vector<float> all, chunk;
-  while (reader.Read(kRaysPerChunk, &chunk)) all.insert(all.end(), chunk.begin(), chunk.end());
-  return all;
-}
-
-// As in rays_test.cc: the chi-square bound a correct sampler exceeds with
-// probability 1e-6 (Wilson-Hilferty, z = 4.75).
-double ChiSquareLimit(double dof) {
-  constexpr double kZ = 4.75;
-  const double a = 2.0 / (9.0 * dof);
-  return dof * std::pow(1.0 - a + kZ * std::sqrt(a), 3);
-}
-
-double Radiance(double u, double v, double mx, double my) {
-  return 1000.0 * (0.2 + u) * (1.0 + 0.3 * v) * (1.0 + 0.8 * mx) * std::max(0.0, 1.0 - mx * mx - my * my + 0.1 * my);
+  return testing::ReadAllRays(reader, kRaysPerChunk);
 }
 
 TEST(ZemaxRayFile, HoldsTheTm25FilesRays) {
   const auto dir = TempDir("nfp_zemax_same_");
-  const auto field = testing::EncodeField(MakeGridShape(4, 4, 8, 8), testing::OpeningPatch(), Radiance);
+  const auto field = testing::EncodeField(MakeGridShape(4, 4, 8, 8), testing::OpeningPatch(), testing::SmoothRadiance);
   const codec::CompressedLightField* patches[] = {&field};
   const std::string names[] = {"same.wlf"};
   RayExportOptions options;
@@ -215,7 +198,7 @@ TEST(LuminousRayReader, ConvertsUnitsAndRefusesRaysWithoutLumens) {
 
 TEST(ZemaxRayFile, BadOptionsNameTheOptionAndWriteNothing) {
   const auto dir = TempDir("nfp_zemax_bad_");
-  const auto field = testing::EncodeField(MakeGridShape(2, 2, 4, 4), testing::OpeningPatch(), Radiance);
+  const auto field = testing::EncodeField(MakeGridShape(2, 2, 4, 4), testing::OpeningPatch(), testing::SmoothRadiance);
   const codec::CompressedLightField* patches[] = {&field};
   const std::string names[] = {"b.wlf"};
   auto field_of = [&](const RayExportOptions& o) {
@@ -267,7 +250,7 @@ TEST(IndependentReader, PythonReaderLoadsBothFormatsAndAgreesOnEveryColumn) {
   encode.patch = testing::OpeningPatch();
   encode.units = "cd/m^2";
   const auto rgb_field = codec::CompressedLightField::Encode(rgb, encode);
-  const auto mono_field = testing::EncodeField(MakeGridShape(4, 4, 8, 8), testing::OpeningPatch(), Radiance);
+  const auto mono_field = testing::EncodeField(MakeGridShape(4, 4, 8, 8), testing::OpeningPatch(), testing::SmoothRadiance);
   for (const auto* field : {&mono_field, &rgb_field}) {
     const codec::CompressedLightField* patches[] = {field};
     const std::string names[] = {"p.wlf"};

@@ -16,63 +16,21 @@
 namespace nfp::photometry {
 namespace {
 
-std::filesystem::path TempDir(const char* name) {
-  const auto dir = std::filesystem::temp_directory_path() / (std::string(name) + std::to_string(::getpid()));
-  std::filesystem::create_directories(dir);
-  return dir;
-}
-
-// Upper limit of a chi-square statistic with `dof` degrees of freedom that
-// a correct sampler exceeds with probability 1e-6 (Wilson-Hilferty: the
-// cube root of chi2 / dof is nearly normal; z = 4.75 is the normal's 1e-6
-// tail). A fixed seed makes each test deterministic; a wrong distribution
-// of even 1 % per cell over a thousand cells of 500 rays would exceed it.
-double ChiSquareLimit(double dof) {
-  constexpr double kZ = 4.75;
-  const double a = 2.0 / (9.0 * dof);
-  return dof * std::pow(1.0 - a + kZ * std::sqrt(a), 3);
-}
-
-// Chi-square of counts against expected counts, pooling cells expected
-// below 5 (the classic validity rule) into one; returns {statistic, dof}.
-std::pair<double, double> ChiSquare(const std::vector<double>& observed, const std::vector<double>& expected) {
-  double chi2 = 0.0, pooled_obs = 0.0, pooled_exp = 0.0;
-  int bins = 0;
-  for (size_t i = 0; i < observed.size(); ++i) {
-    if (expected[i] < 5.0) {
-      pooled_obs += observed[i];
-      pooled_exp += expected[i];
-      continue;
-    }
-    chi2 += std::pow(observed[i] - expected[i], 2) / expected[i];
-    ++bins;
-  }
-  if (pooled_exp > 0.0) {
-    chi2 += std::pow(pooled_obs - pooled_exp, 2) / pooled_exp;
-    ++bins;
-  }
-  return {chi2, bins - 1.0};
-}
+using testing::ChiSquare;
+using testing::ChiSquareLimit;
+using testing::TempDir;
 
 // Reads every ray of a file.
 std::vector<float> ReadAll(const std::filesystem::path& path, Tm25Header* header) {
   Tm25Reader reader(path);
   *header = reader.header();
-  std::vector<float> all, chunk;
-  while (reader.Read(kRaysPerChunk, &chunk)) all.insert(all.end(), chunk.begin(), chunk.end());
-  return all;
-}
-
-// A smooth, strongly non-uniform field: brighter towards +u, towards
-// mu_x > 0 and near the normal.
-double Radiance(double u, double v, double mx, double my) {
-  return 1000.0 * (0.2 + u) * (1.0 + 0.3 * v) * (1.0 + 0.8 * mx) * std::max(0.0, 1.0 - mx * mx - my * my + 0.1 * my);
+  return testing::ReadAllRays(reader, kRaysPerChunk);
 }
 
 TEST(RayFile, RayHistogramMatchesTheCellsFlux) {
   const auto dir = TempDir("nfp_rays_chi2_");
   const Patch patch = testing::OpeningPatch();
-  const auto field = testing::EncodeField(MakeGridShape(4, 4, 8, 8), patch, Radiance);
+  const auto field = testing::EncodeField(MakeGridShape(4, 4, 8, 8), patch, testing::SmoothRadiance);
   const codec::CompressedLightField* patches[] = {&field};
   const std::string names[] = {"chi2.wlf"};
   RayExportOptions options;
@@ -142,7 +100,7 @@ TEST(RayFile, LambertianRaysFollowTheCosineLawAndFillTheOpening) {
 
 TEST(RayFile, FluxSumAndDeclaredCountsAndSizes) {
   const auto dir = TempDir("nfp_rays_flux_");
-  const auto field = testing::EncodeField(MakeGridShape(4, 4, 8, 8), testing::OpeningPatch(), Radiance);
+  const auto field = testing::EncodeField(MakeGridShape(4, 4, 8, 8), testing::OpeningPatch(), testing::SmoothRadiance);
   const codec::CompressedLightField* patches[] = {&field};
   const std::string names[] = {"flux.wlf"};
   RayExportOptions options;
@@ -176,7 +134,7 @@ TEST(RayFile, FluxSumAndDeclaredCountsAndSizes) {
 
 TEST(RayFile, SameRaysForASeedWhateverTheThreadCount) {
   const auto dir = TempDir("nfp_rays_seed_");
-  const auto field = testing::EncodeField(MakeGridShape(4, 4, 8, 8), testing::OpeningPatch(), Radiance);
+  const auto field = testing::EncodeField(MakeGridShape(4, 4, 8, 8), testing::OpeningPatch(), testing::SmoothRadiance);
   const codec::CompressedLightField* patches[] = {&field};
   const std::string names[] = {"seed.wlf"};
   RayExportOptions options;

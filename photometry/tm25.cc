@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "fail.h"
+#include "ray_records.h"
 #include "nfp/core/error.h"
 
 namespace nfp::photometry {
@@ -19,10 +20,6 @@ constexpr size_t kTextChars = 1000;       // 4.7.3.x: UTF-32 code units each
 constexpr size_t kDateBytes = 28;         // 4.7.1.7
 constexpr size_t kColumnNameBytes = 512;  // 4.7.5
 constexpr size_t kSpectralPadding = 32;   // 4.7.4 ends on a multiple of 32 bytes
-// A direction's length may be off 1 by this much: float writers normalise
-// to about 1e-7, and a reader that renormalises (as LightTools' does) would
-// hide anything larger.
-constexpr double kUnitTolerance = 1e-3;
 
 void PutI32(std::string& out, int32_t v) {
   const auto u = static_cast<uint32_t>(v);
@@ -295,47 +292,29 @@ Tm25Header ParseTm25Header(std::string_view prefix, uint64_t file_bytes, const s
 }
 
 void CheckTm25Rays(const Tm25Header& h, const float* rays, size_t count, uint64_t first, const std::string& name) {
-  const int n = h.columns();
   const int lum = h.luminous_flux_column(), tri = h.tristimulus_x_column();
-  for (size_t r = 0; r < count; ++r) {
-    const float* ray = rays + r * n;
-    auto fail = [&](int column, const std::string& rule) {
-      internal::FailAt(name, "rays (offset " + std::to_string(h.ray_offset + (first + r) * h.record_bytes()) + ")",
-                       "ray " + std::to_string(first + r) + " column " + std::to_string(column),
-                       std::to_string(ray[column]), rule);
-    };
-    for (int i = 0; i < n; ++i)
-      if (!std::isfinite(ray[i])) fail(i, "must be finite");
-    const double norm = std::sqrt(double(ray[3]) * ray[3] + double(ray[4]) * ray[4] + double(ray[5]) * ray[5]);
-    if (std::abs(norm - 1.0) > kUnitTolerance) fail(3, "the direction kx, ky, kz must be a unit vector");
-    if (h.radiant_flux && ray[6] < 0.0f) fail(6, "radiant flux must be 0 or more");
-    if (lum >= 0 && ray[lum] < 0.0f) fail(lum, "luminous flux must be 0 or more");
-    if (tri >= 0 && (ray[tri] < 0.0f || ray[tri + 1] < 0.0f)) fail(tri, "tristimulus X and Z must be 0 or more");
-  }
+  internal::CheckRayRecords(rays, count, h.columns(), first, h.ray_offset + first * h.record_bytes(), name,
+                            "the direction kx, ky, kz must be a unit vector",
+                            [&](const float* ray, const internal::RayFail& fail) {
+                              if (h.radiant_flux && ray[6] < 0.0f) fail(6, "radiant flux must be 0 or more");
+                              if (lum >= 0 && ray[lum] < 0.0f) fail(lum, "luminous flux must be 0 or more");
+                              if (tri >= 0 && (ray[tri] < 0.0f || ray[tri + 1] < 0.0f))
+                                fail(tri, "tristimulus X and Z must be 0 or more");
+                            });
 }
 
 Tm25Reader::Tm25Reader(const std::filesystem::path& path) : name_(path.string()) {
-  in_.open(path, std::ios::binary);
-  if (!in_) internal::Fail(name_, "", "", "cannot open for reading");
-  in_.seekg(0, std::ios::end);
-  const std::streamoff size = in_.tellg();
-  if (size < 0) internal::Fail(name_, "", "", "cannot determine the file size");
-  in_.seekg(0);
-  std::string prefix(static_cast<size_t>(std::min<uint64_t>(static_cast<uint64_t>(size), kTm25MaxHeaderBytes)), '\0');
-  if (!in_.read(prefix.data(), static_cast<std::streamsize>(prefix.size()))) internal::Fail(name_, "", "", "read failed");
-  header_ = ParseTm25Header(prefix, static_cast<uint64_t>(size), name_);
+  uint64_t file_bytes = 0;
+  const std::string prefix = internal::OpenRayFile(path, name_, kTm25MaxHeaderBytes, &in_, &file_bytes);
+  header_ = ParseTm25Header(prefix, file_bytes, name_);
   in_.seekg(static_cast<std::streamoff>(header_.ray_offset));
 }
 
 size_t Tm25Reader::Read(size_t max_rays, std::vector<float>* rays) {
-  const size_t n = static_cast<size_t>(std::min<uint64_t>(max_rays, header_.rays - done_));
-  rays->resize(n * header_.columns());
-  if (n == 0) return 0;
-  if (!in_.read(reinterpret_cast<char*>(rays->data()), static_cast<std::streamsize>(n * header_.record_bytes())))
-    internal::Fail(name_, "rays", "", "read failed (the file shrank while being read?)");
-  CheckTm25Rays(header_, rays->data(), n, done_, name_);
-  done_ += n;
-  return n;
+  return internal::ReadRayRecords(in_, name_, header_.rays, header_.columns(), max_rays, &done_, rays,
+                                  [this](const float* r, size_t n, uint64_t first) {
+                                    CheckTm25Rays(header_, r, n, first, name_);
+                                  });
 }
 
 }  // namespace nfp::photometry

@@ -6,6 +6,7 @@
 #include <tuple>
 
 #include "fail.h"
+#include "ray_records.h"
 #include "nfp/core/error.h"
 
 namespace nfp::photometry {
@@ -18,8 +19,6 @@ constexpr size_t kAtIdentifier = 0, kAtRays = 4, kAtDescription = 8, kAtSourceFl
                  kAtWavelength = 116, kAtInclination = 120, kAtAzimuth = 128, kAtUnits = 136, kAtLocation = 140,
                  kAtRotation = 152, kAtScale = 164, kAtUnused = 176, kAtFormat = 192, kAtFluxType = 196,
                  kAtReserved = 200;
-// As in TM-25 (tm25.cc): float writers normalise to about 1e-7.
-constexpr double kUnitTolerance = 1e-3;
 
 void PutU32(std::string& out, uint32_t v) {
   for (int i = 0; i < 4; ++i) out.push_back(static_cast<char>((v >> (8 * i)) & 0xff));
@@ -138,43 +137,25 @@ ZemaxSourceHeader ParseZemaxSourceHeader(std::string_view b, uint64_t file_bytes
 void CheckZemaxSourceRays(const ZemaxSourceHeader& h, const float* rays, size_t count, uint64_t first,
                           const std::string& name) {
   const int n = h.columns();
-  for (size_t r = 0; r < count; ++r) {
-    const float* ray = rays + r * n;
-    auto fail = [&](int column, const std::string& rule) {
-      internal::FailAt(name, "rays (offset " + std::to_string(kZemaxHeaderBytes + (first + r) * h.record_bytes()) + ")",
-                       "ray " + std::to_string(first + r) + " column " + std::to_string(column),
-                       std::to_string(ray[column]), rule);
-    };
-    for (int i = 0; i < n; ++i)
-      if (!std::isfinite(ray[i])) fail(i, "must be finite");
-    const double norm = std::sqrt(double(ray[3]) * ray[3] + double(ray[4]) * ray[4] + double(ray[5]) * ray[5]);
-    if (std::abs(norm - 1.0) > kUnitTolerance) fail(3, "the direction cosines l, m, n must make a unit vector");
-    if (ray[6] < 0.0f) fail(6, "flux must be 0 or more");
-    if (n == 8 && !(ray[7] > 0.0f)) fail(7, "wavelength (um) must be positive");
-  }
+  internal::CheckRayRecords(rays, count, n, first, kZemaxHeaderBytes + first * h.record_bytes(), name,
+                            "the direction cosines l, m, n must make a unit vector",
+                            [n](const float* ray, const internal::RayFail& fail) {
+                              if (ray[6] < 0.0f) fail(6, "flux must be 0 or more");
+                              if (n == 8 && !(ray[7] > 0.0f)) fail(7, "wavelength (um) must be positive");
+                            });
 }
 
 ZemaxSourceReader::ZemaxSourceReader(const std::filesystem::path& path) : name_(path.string()) {
-  in_.open(path, std::ios::binary);
-  if (!in_) internal::Fail(name_, "", "", "cannot open for reading");
-  in_.seekg(0, std::ios::end);
-  const std::streamoff size = in_.tellg();
-  if (size < 0) internal::Fail(name_, "", "", "cannot determine the file size");
-  in_.seekg(0);
-  std::string prefix(static_cast<size_t>(std::min<uint64_t>(static_cast<uint64_t>(size), kZemaxHeaderBytes)), '\0');
-  if (!in_.read(prefix.data(), static_cast<std::streamsize>(prefix.size()))) internal::Fail(name_, "", "", "read failed");
-  header_ = ParseZemaxSourceHeader(prefix, static_cast<uint64_t>(size), name_);
+  uint64_t file_bytes = 0;
+  const std::string prefix = internal::OpenRayFile(path, name_, kZemaxHeaderBytes, &in_, &file_bytes);
+  header_ = ParseZemaxSourceHeader(prefix, file_bytes, name_);
 }
 
 size_t ZemaxSourceReader::Read(size_t max_rays, std::vector<float>* rays) {
-  const size_t n = static_cast<size_t>(std::min<uint64_t>(max_rays, header_.rays - done_));
-  rays->resize(n * header_.columns());
-  if (n == 0) return 0;
-  if (!in_.read(reinterpret_cast<char*>(rays->data()), static_cast<std::streamsize>(n * header_.record_bytes())))
-    internal::Fail(name_, "rays", "", "read failed (the file shrank while being read?)");
-  CheckZemaxSourceRays(header_, rays->data(), n, done_, name_);
-  done_ += n;
-  return n;
+  return internal::ReadRayRecords(in_, name_, header_.rays, header_.columns(), max_rays, &done_, rays,
+                                  [this](const float* r, size_t n, uint64_t first) {
+                                    CheckZemaxSourceRays(header_, r, n, first, name_);
+                                  });
 }
 
 }  // namespace nfp::photometry
