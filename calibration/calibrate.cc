@@ -25,6 +25,32 @@ std::string LinearSolverName(LinearSolver s) {
   return "?";
 }
 
+std::string DropCodeName(DropCode code) {
+  switch (code) {
+    case DropCode::kNone: return "none";
+    case DropCode::kDetection: return "detection";
+    case DropCode::kTooFewCorners: return "too_few_corners";
+    case DropCode::kGrazing: return "grazing";
+  }
+  return "?";
+}
+
+std::string DegradationCodeName(DegradationCode code) {
+  switch (code) {
+    case DegradationCode::kPositionViewsAsIntrinsics: return "position_views_as_intrinsics";
+    case DegradationCode::kNominalStart: return "nominal_start";
+    case DegradationCode::kSingleView: return "single_view";
+    case DegradationCode::kFirstLensFaults: return "first_lens_faults";
+    case DegradationCode::kDistortionFoldsBeyondCorners: return "distortion_folds_beyond_corners";
+    case DegradationCode::kGantryFaults: return "gantry_faults";
+    case DegradationCode::kCovarianceRankDeficient: return "covariance_rank_deficient";
+    case DegradationCode::kFocalUnobservable: return "focal_unobservable";
+    case DegradationCode::kPrincipalPointUnobservable: return "principal_point_unobservable";
+    case DegradationCode::kNotConverged: return "not_converged";
+  }
+  return "?";
+}
+
 LinearSolver ParseLinearSolver(const std::string& name) {
   for (LinearSolver s : {LinearSolver::kDenseSchur, LinearSolver::kSparseSchur, LinearSolver::kIterativeSchur,
                          LinearSolver::kSparseNormalCholesky}) {

@@ -20,11 +20,15 @@
 
 #include "nfp/calibration/calibrate.h"
 #include "nfp/calibration/detect.h"
+#include "real_photos_common.h"
 
 namespace nfp::calibration {
 namespace {
 
 namespace fs = std::filesystem;
+using real_photos::kNames;
+using real_photos::OpenCvCalibration;
+using real_photos::Record;
 
 const fs::path kPhotos = fs::path(NFP_CALIBRATION_TESTDATA_DIR) / "opencv_charuco";
 // The board as OpenCV's tutorial states it (-w=5 -h=7 -sl=0.04 -ml=0.02
@@ -37,13 +41,6 @@ constexpr int kInnerCorners = (kSquaresX - 1) * (kSquaresY - 1);  // 24
 // The partly covered board: a computer mouse over its lower right part.
 const char* const kOccluded = "chocclusion_original.jpg";
 
-// The figures scripts/detection_doc.py puts in docs/calibration-detection.md.
-void Record(const std::string& key, double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.9g", value);
-  testing::Test::RecordProperty(key, text);
-}
-
 acquisition::CalibrationBoard Board() {
   return acquisition::CalibrationBoard::Charuco(kSquaresX, kSquaresY, kSquare_m, kMarker_m, kDictionary);
 }
@@ -52,15 +49,6 @@ cv::Ptr<cv::aruco::CharucoBoard> OpenCvBoard() {
   return cv::aruco::CharucoBoard::create(kSquaresX, kSquaresY, static_cast<float>(kSquare_m),
                                          static_cast<float>(kMarker_m),
                                          cv::aruco::getPredefinedDictionary(cv::aruco::DICT_6X6_250));
-}
-
-std::vector<fs::path> Photos() {
-  std::vector<fs::path> out;
-  for (const auto& e : fs::directory_iterator(kPhotos)) {
-    if (e.path().extension() == ".jpg") out.push_back(e.path());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
 }
 
 // OpenCV on its own, as its calibrate_camera_charuco sample runs it with
@@ -107,7 +95,7 @@ TEST_F(RealCharucoPhotos, EveryViewOpenCvFindsIsUsedPartialBoardsIncluded) {
   // misnumbered corner (a square, 45 px here).
   constexpr double kOpenCV46Bias_px = 0.5;
   constexpr double kSameCornerTolerance_px = 0.6;
-  const std::vector<fs::path> photos = Photos();
+  const std::vector<fs::path> photos = real_photos::Photos(kPhotos);
   ASSERT_EQ(photos.size(), views_.size());
   ASSERT_EQ(photos.size(), 5u);
   int found_by_opencv = 0;
@@ -144,19 +132,8 @@ TEST_F(RealCharucoPhotos, EveryViewOpenCvFindsIsUsedPartialBoardsIncluded) {
     }
   }
   EXPECT_EQ(found_by_opencv, 5);  // the data: OpenCV finds the board in all of them
-  int used = 0, corners = 0;
-  for (const ViewObservations& v : views_) used += v.usable, corners += v.usable ? static_cast<int>(v.ids.size()) : 0;
-  Record("photos", static_cast<double>(photos.size()));
-  Record("found_by_opencv", found_by_opencv);
-  Record("used_by_nfp", used);
-  Record("corners_used", corners);
+  real_photos::RecordUse(photos.size(), found_by_opencv, views_);
 }
-
-struct OpenCvCalibration {
-  double rms_px = 0;
-  double values[9];  // fx fy cx cy k1 k2 p1 p2 k3
-  double sigmas[9];  // calibrateCameraCharuco's standard errors
-};
 
 // cv::aruco::calibrateCameraCharuco with OpenCV's default model (k1, k2,
 // p1, p2, k3), run to convergence.
@@ -168,34 +145,18 @@ OpenCvCalibration CalibrateCameraCharuco(const std::vector<OpenCvView>& views, c
   }
   cv::Mat k, d, std_intrinsics, std_extrinsics, per_view;
   std::vector<cv::Mat> rvecs, tvecs;
-  OpenCvCalibration out;
-  out.rms_px = cv::aruco::calibrateCameraCharuco(corners, ids, OpenCvBoard(), size, k, d, rvecs, tvecs,
-                                                 std_intrinsics, std_extrinsics, per_view, 0,
-                                                 cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS,
-                                                                  1000, 1e-15));
-  const double v[] = {k.at<double>(0, 0), k.at<double>(1, 1), k.at<double>(0, 2), k.at<double>(1, 2), d.at<double>(0),
-                      d.at<double>(1),    d.at<double>(2),    d.at<double>(3),    d.at<double>(4)};
-  for (int i = 0; i < 9; ++i) out.values[i] = v[i], out.sigmas[i] = std_intrinsics.at<double>(i);
-  return out;
+  const double rms = cv::aruco::calibrateCameraCharuco(
+      corners, ids, OpenCvBoard(), size, k, d, rvecs, tvecs, std_intrinsics, std_extrinsics, per_view, 0,
+      cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 1000, 1e-15));
+  return real_photos::FromOpenCv(rms, k, d, std_intrinsics);
 }
 
-const char* const kNames[] = {"fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"};
-
-// nfp's calibration with OpenCV's default lens model and a free pose per
-// view. Whether nfp calls it usable is the caller's question (see
-// ExpectUsableAsOpenCvsOwnSigmasSay).
+// nfp with OpenCV's default lens model on the ChArUco board (see
+// ExpectUsableAsOpenCvsOwnSigmasSay for whether it is usable).
 std::vector<double> NfpWithOpenCvModel(const std::vector<ViewObservations>& views, double* rms_px,
                                        CalibrateSummary* summary,
                                        double loss_scale_px = CalibrateOptions{}.robust_loss_scale_px) {
-  CalibrateOptions options;
-  options.robust_loss_scale_px = loss_scale_px;
-  options.lens = LensModel::kK1K2PK3;
-  options.rig = RigModel::kFreePoses;
-  options.holdout_folds = 0;
-  const Calibration c = Calibrate(views, nullptr, Board(), options, summary);
-  *rms_px = c.residual_rms_px;
-  return {c.camera.fx, c.camera.fy, c.camera.cx, c.camera.cy, c.camera.distortion[0], c.camera.distortion[1],
-          c.camera.distortion[2], c.camera.distortion[3], c.camera.distortion[4]};
+  return real_photos::NfpWithOpenCvModel(views, Board(), rms_px, summary, loss_scale_px);
 }
 
 // Five photos from similar directions do not pin the focal length down:
@@ -260,7 +221,7 @@ TEST_F(RealCharucoPhotos, CalibrationMatchesOpenCvsCharucoPipelineWithTheSameMod
   constexpr double kOpenCV46Bias_px = 0.5;          // acquisition/board_test.cc pins it
   std::vector<OpenCvView> theirs;
   cv::Size size;
-  for (const fs::path& p : Photos()) {
+  for (const fs::path& p : real_photos::Photos(kPhotos)) {
     const cv::Mat image = cv::imread(p.string(), cv::IMREAD_COLOR);
     size = image.size();
     OpenCvView v = OpenCvCorners(image);

@@ -17,32 +17,20 @@
 
 #include "nfp/calibration/calibrate.h"
 #include "nfp/calibration/detect.h"
+#include "real_photos_common.h"
 
 namespace nfp::calibration {
 namespace {
 
 namespace fs = std::filesystem;
+using real_photos::kNames;
+using real_photos::OpenCvCalibration;
+using real_photos::Record;
 
 const fs::path kPhotos = fs::path(NFP_CALIBRATION_TESTDATA_DIR) / "opencv_left";
 
-// The figures scripts/detection_doc.py puts in docs/calibration-detection.md
-// (gtest's --gtest_output=json carries them).
-void Record(const std::string& key, double value) {
-  char text[32];
-  std::snprintf(text, sizeof text, "%.9g", value);
-  testing::Test::RecordProperty(key, text);
-}
 const cv::Size kInnerCorners(9, 6);
 constexpr double kSquare_m = 0.025;  // unknown for these photos; scales poses only
-
-std::vector<fs::path> Photos() {
-  std::vector<fs::path> out;
-  for (const auto& e : fs::directory_iterator(kPhotos)) {
-    if (e.path().extension() == ".jpg") out.push_back(e.path());
-  }
-  std::sort(out.begin(), out.end());
-  return out;
-}
 
 // OpenCV on its own: the detectors on the photo as it is, and the corners
 // its calibration tutorial uses (classic + cornerSubPix 11 x 11), SB's where
@@ -71,7 +59,7 @@ std::vector<ViewObservations> RealPhotos::views_;
 // "saturated" once for white squares at 255). Every photo in which any
 // OpenCV detector finds the board must be used, with its corners.
 TEST_F(RealPhotos, EveryViewAnyOpenCvDetectorFindsIsUsed) {
-  const std::vector<fs::path> photos = Photos();
+  const std::vector<fs::path> photos = real_photos::Photos(kPhotos);
   ASSERT_EQ(photos.size(), views_.size());
   ASSERT_EQ(photos.size(), 13u);
   int found_by_opencv = 0;
@@ -84,19 +72,8 @@ TEST_F(RealPhotos, EveryViewAnyOpenCvDetectorFindsIsUsed) {
     EXPECT_GE(views_[i].ids.size(), 50u) << views_[i].image;  // of 54; refinement may drop a few
   }
   EXPECT_EQ(found_by_opencv, 13);  // the data: OpenCV finds the board in all of them
-  int used = 0, corners = 0;
-  for (const ViewObservations& v : views_) used += v.usable, corners += v.usable ? static_cast<int>(v.ids.size()) : 0;
-  Record("photos", static_cast<double>(photos.size()));
-  Record("found_by_opencv", found_by_opencv);
-  Record("used_by_nfp", used);
-  Record("corners_used", corners);
+  real_photos::RecordUse(photos.size(), found_by_opencv, views_);
 }
-
-struct OpenCvCalibration {
-  double rms_px = 0;
-  double values[9];  // fx fy cx cy k1 k2 p1 p2 k3
-  double sigmas[9];  // calibrateCamera's standard errors
-};
 
 // cv::calibrateCamera with its default model (k1, k2, p1, p2, k3) on the
 // corners `image` of 9 x 6 boards.
@@ -114,32 +91,20 @@ OpenCvCalibration CalibrateCamera(const std::vector<std::vector<cv::Point2f>>& i
   }
   cv::Mat k, d, std_intrinsics, std_extrinsics, per_view;
   std::vector<cv::Mat> rvecs, tvecs;
-  OpenCvCalibration out;
-  out.rms_px = cv::calibrateCamera(object, image, size, k, d, rvecs, tvecs, std_intrinsics, std_extrinsics, per_view, 0,
-                                   cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 1000, 1e-15));
-  const double v[] = {k.at<double>(0, 0), k.at<double>(1, 1), k.at<double>(0, 2), k.at<double>(1, 2), d.at<double>(0),
-                      d.at<double>(1),    d.at<double>(2),    d.at<double>(3),    d.at<double>(4)};
-  for (int i = 0; i < 9; ++i) out.values[i] = v[i], out.sigmas[i] = std_intrinsics.at<double>(i);
-  return out;
+  const double rms = cv::calibrateCamera(object, image, size, k, d, rvecs, tvecs, std_intrinsics, std_extrinsics,
+                                         per_view, 0,
+                                         cv::TermCriteria(cv::TermCriteria::COUNT + cv::TermCriteria::EPS, 1000, 1e-15));
+  return real_photos::FromOpenCv(rms, k, d, std_intrinsics);
 }
 
-const char* const kNames[] = {"fx", "fy", "cx", "cy", "k1", "k2", "p1", "p2", "k3"};
-
-// nfp's calibration with OpenCV's default lens model and a free pose per view (calibrateCamera's problem).
+// nfp with OpenCV's default lens model on the chessboard; it must be usable here.
 std::vector<double> NfpWithOpenCvModel(const std::vector<ViewObservations>& views, double* rms_px,
                                        double loss_scale_px = CalibrateOptions{}.robust_loss_scale_px) {
-  CalibrateOptions options;
-  options.robust_loss_scale_px = loss_scale_px;
-  options.lens = LensModel::kK1K2PK3;
-  options.rig = RigModel::kFreePoses;
-  options.holdout_folds = 0;
   CalibrateSummary summary;
-  const Calibration c =
-      Calibrate(views, nullptr, acquisition::CalibrationBoard::Chessboard(9, 6, kSquare_m), options, &summary);
+  const std::vector<double> out = real_photos::NfpWithOpenCvModel(
+      views, acquisition::CalibrationBoard::Chessboard(9, 6, kSquare_m), rms_px, &summary, loss_scale_px);
   EXPECT_TRUE(summary.usable) << summary.message;
-  *rms_px = c.residual_rms_px;
-  return {c.camera.fx, c.camera.fy, c.camera.cx, c.camera.cy, c.camera.distortion[0], c.camera.distortion[1],
-          c.camera.distortion[2], c.camera.distortion[3], c.camera.distortion[4]};
+  return out;
 }
 
 // The solver: nfp's corners through nfp's bundle adjustment and through
@@ -193,7 +158,7 @@ TEST_F(RealPhotos, CalibrationMatchesOpenCvsPipelineWithTheSameModel) {
   constexpr double kPipelineAgreementSigmas = 3.0;
   std::vector<std::vector<cv::Point2f>> image;
   cv::Size size;
-  for (const fs::path& p : Photos()) {
+  for (const fs::path& p : real_photos::Photos(kPhotos)) {
     const cv::Mat grey = cv::imread(p.string(), cv::IMREAD_GRAYSCALE);
     size = grey.size();
     std::vector<cv::Point2f> corners = OpenCvCorners(grey);

@@ -131,6 +131,10 @@ enum class DropCode : uint8_t {
   kGrazing,        // board tilt beyond CalibrateOptions::max_view_tilt_deg
 };
 
+// The code's stable name, as report.json writes it: "none", "detection",
+// "too_few_corners", "grazing".
+std::string DropCodeName(DropCode code);
+
 // What happened to one input view.
 struct ViewOutcome {
   std::string image;
@@ -163,6 +167,10 @@ struct Degradation {
   DegradationCode code;
   std::string text;  // in words, with the numbers
 };
+
+// The code's stable name, as report.json writes it: the enumerator's name
+// in snake case without the k ("focal_unobservable", ...).
+std::string DegradationCodeName(DegradationCode code);
 
 // OpenCV's default lens model (k1, k2, p1, p2, k3: what cv::calibrateCamera
 // fits without flags) against the model the ladder chose: the same views
