@@ -10,16 +10,11 @@
 set -euo pipefail
 nfp="$1"
 src="$2"
-work="$(mktemp -d "${TMPDIR:-/tmp}/nfp_resample_shard_test_$$_XXXXXX")"
-trap 'rm -rf "$work"' EXIT
-fail() { echo "resample_shard_test: $*" >&2; exit 1; }
+source "$(dirname "$0")/shard_lib.sh"
+shard_test_begin resample_shard_test
 
 # The default rig at test size: 12 positions, 1 intrinsics view, 160 x 120.
-sed -e 's/count: 80/count: 12/' -e 's/views: 12/views: 1/' \
-    -e 's/width_px: 640/width_px: 160/' -e 's/height_px: 480/height_px: 120/' \
-    -e 's/fx: 700/fx: 175/' -e 's/fy: 700/fy: 175/' -e 's/cx: 319.5/cx: 79.5/' -e 's/cy: 239.5/cy: 59.5/' \
-    "$src/sim_rigs/default.yaml" > "$work/rig.yaml"
-grep -q "count: 12" "$work/rig.yaml" || fail "sim_rigs/default.yaml no longer has 'count: 80'"
+test_rig "$src" 12 1 "$work/rig.yaml"
 "$nfp" simulate --rig "$work/rig.yaml" --scene lamp --no-truth --threads 2 -o "$work/capture" >/dev/null
 # The presets' method (depth, its range from the pilot sweep, 4^2 spatial
 # points) on the nominal calibration (no calibration step needed).
@@ -27,12 +22,9 @@ res=("$nfp" resample "$work/capture" --calibration nominal --method depth --grid
 
 mkdir -p "$work/one" "$work/merged" "$work/bad"
 "${res[@]}" --threads 2 -o "$work/one/field.npy" --json "$work/one.json" >/dev/null
-"${res[@]}" --threads 1 --shard 0/2 -o "$work/shard0" >/dev/null &
-worker0=$!
-"${res[@]}" --threads 2 --shard 1/2 -o "$work/shard1" >/dev/null &
-worker1=$!
-wait "$worker0" || fail "worker 0 failed"
-wait "$worker1" || fail "worker 1 failed"
+# Worker 0 with one thread, worker 1 with two: the thread count must not matter.
+worker() { "${res[@]}" --threads $(($1 + 1)) --shard "$1/2" -o "$work/shard$1" >/dev/null; }
+two_workers worker
 "$nfp" merge-shards "$work/shard1" "$work/shard0" -o "$work/merged/field.npy" --json "$work/merged.json" >/dev/null
 for f in field field_variance field_noise_variance field_calibration_variance field_coverage; do
   cmp "$work/one/$f.npy" "$work/merged/$f.npy" || fail "$f.npy differs from one process's"

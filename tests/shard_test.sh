@@ -8,25 +8,16 @@
 set -euo pipefail
 nfp="$1"
 src="$2"
-work="$(mktemp -d "${TMPDIR:-/tmp}/nfp_shard_test_$$_XXXXXX")"
-trap 'rm -rf "$work"' EXIT
-fail() { echo "shard_test: $*" >&2; exit 1; }
+source "$(dirname "$0")/shard_lib.sh"
+shard_test_begin shard_test
 
 # The default rig at test size: 5 positions, 3 intrinsics views, 160 x 120.
-sed -e 's/count: 80/count: 5/' -e 's/views: 12/views: 3/' \
-    -e 's/width_px: 640/width_px: 160/' -e 's/height_px: 480/height_px: 120/' \
-    -e 's/fx: 700/fx: 175/' -e 's/fy: 700/fy: 175/' -e 's/cx: 319.5/cx: 79.5/' -e 's/cy: 239.5/cy: 59.5/' \
-    "$src/sim_rigs/default.yaml" > "$work/rig.yaml"
-grep -q "count: 5" "$work/rig.yaml" || fail "sim_rigs/default.yaml no longer has 'count: 80'"
+test_rig "$src" 5 3 "$work/rig.yaml"
 sim=("$nfp" simulate --rig "$work/rig.yaml" --scene lamp --no-truth --threads 1)
+worker() { "${sim[@]}" --shard "$1/2" -o "$work/shard$1" >/dev/null; }
 
 "${sim[@]}" -o "$work/one" >/dev/null
-"${sim[@]}" --shard 0/2 -o "$work/shard0" >/dev/null &
-worker0=$!
-"${sim[@]}" --shard 1/2 -o "$work/shard1" >/dev/null &
-worker1=$!
-wait "$worker0" || fail "worker 0 failed"
-wait "$worker1" || fail "worker 1 failed"
+two_workers worker
 [ ! -e "$work/shard1/intrinsics" ] || fail "shard 1 rendered the intrinsics views (shard 0's)"
 "$nfp" merge-shards "$work/shard1" "$work/shard0" -o "$work/merged"
 diff -r "$work/one" "$work/merged" || fail "the merged capture differs from one process's"
