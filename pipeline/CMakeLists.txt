@@ -1,16 +1,20 @@
 # nfp::pipeline: nfp process (stages with a content-hashed cache), its
 # configuration, the error budget and the report (issue 6).
 add_library(nfp_pipeline
+  calibrate_stage.cc
   config.cc
   encode_options.cc
+  encode_stage.cc
   error_budget.cc
   far_field.cc
   held_out.cc
   library_stages.cc
   photometric_calibration.cc
   pipeline.cc
+  reference_stage.cc
   report.cc
   report_build.cc
+  resample_stage.cc
   stage_cache.cc)
 add_library(nfp::pipeline ALIAS nfp_pipeline)
 target_include_directories(nfp_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

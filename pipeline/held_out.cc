@@ -205,6 +205,7 @@ class HeldOutCheck {
     const int count = std::min<int>(config_.held_out_positions, static_cast<int>(facing.size()) - 3);
     if (count <= 0) {
       return {{"positions", positions}, {"mean_relative_rms", nullptr}, {"patches", json::object()},
+              {"status", config_.held_out_positions ? "too_few_positions" : "not_asked_for"},
               {"note", config_.held_out_positions ? "too few positions to hold one out" : "not asked for"}};
     }
     resample::ResampleOptions options = config_.MakeResampleOptions();
@@ -342,7 +343,7 @@ class HeldOutCheck {
           {"spacing_ratio", std::sqrt(factor2)}};
     }
     return {{"positions", positions}, {"mean_relative_rms", sum_rel / count}, {"patches", sampling},
-            {"note", "each position resampled out and predicted from the compressed light field"}};
+            {"status", "measured"}, {"note", "each position resampled out and predicted from the compressed light field"}};
   }
 
   std::optional<Figure> figure_;

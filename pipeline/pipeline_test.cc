@@ -108,6 +108,12 @@ class Runner : public testing::Test {
                            .cx_change_px = 0.25, .cy_change_px = -0.5, .fx_change_sigmas = 2.0,
                            .cx_change_sigmas = std::nan(""), .cy_change_sigmas = -1.0,
                            .text = "the ladder chose k1, not OpenCV's default"};
+      // One stated degradation and one dropped view, each with its code.
+      s->message = "started from the nominal camera";
+      s->degradations = {{calibration::DegradationCode::kNominalStart, s->message}};
+      s->views = {{.image = "intrinsics/0000.png", .used = false, .reason = "board not found",
+                   .drop = calibration::DropCode::kDetection}};
+      s->views_dropped = 1;
       return calibration::KnownCalibration(r.true_camera, r.true_camera_from_luminaire, r.angles);
     };
     o.stages.resample = [resamplings](const acquisition::CaptureManifest& m, const calibration::Calibration&,
@@ -163,6 +169,16 @@ TEST_F(Runner, WritesEveryOutputAndTheBudgetAddsUp) {
   EXPECT_EQ(opencv["fx_change_px"].get<double>(), kStandInFxChange_px);
   EXPECT_TRUE(opencv["cx_change_sigmas"].is_null());  // no standard error: null, not NaN
   EXPECT_EQ(opencv["text"], "the ladder chose k1, not OpenCV's default");
+  // Codes beside the words: the calibrate stage's degradation and dropped view, the held-out check's status.
+  const json& degradations = report["calibration"]["degradations"];
+  ASSERT_EQ(degradations.size(), 1u);
+  EXPECT_EQ(degradations[0]["code"], "nominal_start");
+  const json& dropped = report["calibration"]["dropped_views"];
+  ASSERT_EQ(dropped.size(), 1u);
+  EXPECT_EQ(dropped[0]["code"], "detection");
+  EXPECT_EQ(dropped[0]["image"], "intrinsics/0000.png");
+  EXPECT_TRUE(dropped[0]["position"].is_null());  // an intrinsics view
+  EXPECT_EQ(report["held_out"]["status"], "not_asked_for");  // report.held_out_positions: 0
   const json& t = report["patches"][0]["budget"]["truth"];
   ASSERT_TRUE(t.is_object());
   // The stand-in adds exactly kStandInNoise of the (noisy field's) RMS.
@@ -307,13 +323,35 @@ TEST_F(Runner, ReusesUnchangedStagesAndRedoesChangedOnes) {
   EXPECT_EQ(calibrations, 1);
   EXPECT_EQ(resamplings, 3);
   for (const StageOutcome& s : again.stages) EXPECT_TRUE(s.reused) << s.name;
+  EXPECT_EQ(again.stages.size(), 5u);  // each stage once, the reused report too
+  EXPECT_EQ(again.report["stages"].size(), 5u);
   EXPECT_NE(ReadFile(out / "log.txt", 1 << 20).find("stage resample: reused"), std::string::npos);
+
+  // A calibrate record and a report.json from before the codes were
+  // recorded are made again; the keys are unchanged, so resample, encode
+  // and reference are reused.
+  json record = json::parse(ReadFile(out / ".stages/calibrate.json", 1 << 20));
+  ASSERT_TRUE(record["summary"].contains("degradations"));
+  record["summary"].erase("degradations");
+  WriteFileAtomic(out / ".stages/calibrate.json", record.dump());
+  json old_report = json::parse(ReadFile(out / "report.json", 64 << 20));
+  old_report["calibration"].erase("degradations");
+  WriteFileAtomic(out / "report.json", old_report.dump());
+  const ProcessResult stale = Process(*root_ / "capture", Config(), out, StandIns(&calibrations, &resamplings));
+  EXPECT_EQ(calibrations, 2);
+  EXPECT_EQ(resamplings, 3);
+  std::map<std::string, bool> stale_reused;
+  for (const StageOutcome& s : stale.stages) stale_reused[s.name] = s.reused;
+  EXPECT_FALSE(stale_reused["calibrate"]);
+  EXPECT_TRUE(stale_reused["resample"]);
+  EXPECT_FALSE(stale_reused["report"]);
+  EXPECT_EQ(stale.report["calibration"]["degradations"][0]["code"], "nominal_start");
 
   // A new encode budget redoes encode and report only.
   PipelineConfig c = Config();
   c.budget.value = 0.1;
   const ProcessResult changed = Process(*root_ / "capture", c, out, StandIns(&calibrations, &resamplings));
-  EXPECT_EQ(calibrations, 1);
+  EXPECT_EQ(calibrations, 2);
   EXPECT_EQ(resamplings, 3);
   std::map<std::string, bool> reused;
   for (const StageOutcome& s : changed.stages) reused[s.name] = s.reused;
@@ -326,7 +364,7 @@ TEST_F(Runner, ReusesUnchangedStagesAndRedoesChangedOnes) {
   // A new grid redoes resampling (estimated and reference) but not calibration.
   c.grid = GridShape{{4, 4, 4, 4}};
   Process(*root_ / "capture", c, out, StandIns(&calibrations, &resamplings));
-  EXPECT_EQ(calibrations, 1);
+  EXPECT_EQ(calibrations, 2);  // the one above, for the stale record
   EXPECT_EQ(resamplings, 6);
 }
 

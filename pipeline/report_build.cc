@@ -78,6 +78,9 @@ json CalibrationJson(const calibration::Calibration& c, const json& summary,
   auto num = [](double x) { return std::isfinite(x) ? json(x) : json(nullptr); };
   json j = {{"usable", summary.value("usable", true)},
             {"message", summary.value("message", "")},
+            // The message's degradations and the dropped views, each with its code.
+            {"degradations", summary.value("degradations", json::array())},
+            {"dropped_views", summary.value("dropped_views", json::array())},
             {"views_used", summary.value("views_used", 0)},
             {"views_dropped", summary.value("views_dropped", 0)},
             {"lens_model", calibration::LensModelName(c.lens_model)},
@@ -416,6 +419,31 @@ class ReportBuilder {
 }  // namespace
 
 BuiltReport BuildReport(const ReportInputs& inputs) { return ReportBuilder(inputs).Build(); }
+
+bool ReportHasCodes(const nlohmann::json& report) {
+  const json calibration = report.value("calibration", json::object()), held_out = report.value("held_out", json::object());
+  return calibration.contains("degradations") && calibration.contains("dropped_views") && held_out.contains("status");
+}
+
+StageKey ReportStageKey(const ReportKeyInputs& in) {
+  StageKey key("report");
+  key.Add("version", kPipelineVersion);
+  key.Add("calibrate", in.calibrate_key);
+  key.Add("resample", in.resample_key);
+  key.Add("encode", in.encode_key);
+  key.Add("reference", in.reference_key);
+  key.AddJson("config", in.config.SectionJson("report"));
+  key.Add("error_budget", in.with_truth ? "truth" : "predicted");
+  if (in.with_truth) {
+    for (const PatchData& p : in.patches) {
+      const std::string& n = p.patch.name;
+      key.AddFile("truth/lightfield_" + n + ".npy", TruthFile(in.manifest.directory, n));
+      const fs::path noise = TruthNoiseFile(in.manifest.directory, n);
+      if (fs::exists(noise)) key.AddFile("truth/lightfield_" + n + "_noise_variance.npy", noise);
+    }
+  }
+  return key;
+}
 
 fs::path TruthFile(const fs::path& capture_dir, const std::string& patch) {
   return capture_dir / "truth" / ("lightfield_" + patch + ".npy");

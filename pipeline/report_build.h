@@ -1,8 +1,8 @@
 // The report stage's content (docs/pipeline.md, "The report"): report.json
 // (the capture, configuration, calibration, held-out check, per patch the
 // error budget, flux, rate-distortion and views, the far field) and the
-// figures report.html shows, computed from the stages' products. The runner
-// keys, reuses and writes it. Internal to the pipeline library.
+// figures report.html shows, computed from the stages' products, and the
+// stage's key. The runner reuses and writes it. Internal to the pipeline library.
 #pragma once
 
 #include <filesystem>
@@ -20,6 +20,7 @@
 #include "nfp/core/patch.h"
 #include "nfp/pipeline/config.h"
 #include "nfp/pipeline/report.h"
+#include "nfp/pipeline/stage_cache.h"
 #include "nfp/resample/resample.h"
 #include "pipeline/held_out.h"
 
@@ -55,6 +56,22 @@ struct BuiltReport {
 };
 
 BuiltReport BuildReport(const ReportInputs& inputs);
+
+// Whether a report.json holds the codes this version writes beside its
+// words (calibration.degradations and dropped_views, held_out.status): one
+// written before them is built again.
+bool ReportHasCodes(const nlohmann::json& report);
+
+// The report stage's key: every stage's key before it, `report:`, and with
+// the truth comparison the truth's light field and noise files.
+struct ReportKeyInputs {
+  const acquisition::CaptureManifest& manifest;
+  const PipelineConfig& config;
+  bool with_truth = false;  // truth/ exists and `report.error_budget` is on
+  const std::vector<PatchData>& patches;
+  std::string calibrate_key, resample_key, encode_key, reference_key;  // reference: "" when it did not run
+};
+StageKey ReportStageKey(const ReportKeyInputs& inputs);
 
 // The simulator's true light field of a patch and its noise variance.
 std::filesystem::path TruthFile(const std::filesystem::path& capture_dir, const std::string& patch);
