@@ -2,7 +2,7 @@
 """Compares two `nfp demo` (or `nfp process`) output directories: the same
 .wlf bytes and the same report.json, timings aside.
 
-    scripts/compare_demo.py BEFORE_DIR AFTER_DIR
+    scripts/compare_demo.py BEFORE_DIR AFTER_DIR [--added KEY.PATH ...]
 
 A refactor that must not change what the pipeline computes runs the demo
 before and after and passes both directories here. What may differ between
@@ -13,6 +13,10 @@ its process id). Every other value in report.json must be equal (numbers to
 the bit, as JSON prints them), and every .wlf file byte for byte. Exit status
 0 when they agree, 1 with the differences listed, 2 on bad arguments.
 
+--added names a key of report.json that the change under test adds (a dotted
+path such as calibration.degradations): it must be absent before and present
+after, and is then left out of the comparison; nothing else may be added.
+
 Run both sides single-threaded (nfp process --threads 1, or `threads: 1` in
 the configuration): with several threads Ceres adds the bundle adjustment's
 terms in an order that depends on scheduling, so two runs of one binary
@@ -21,6 +25,7 @@ report.json and the .wlf bytes, relative differences near 1e-14, between two
 --threads 2 runs of the same build on one capture). Single-threaded, the
 same binary gives the same bytes.
 """
+import argparse
 import json
 import sys
 from pathlib import Path
@@ -66,11 +71,26 @@ def differences(a, b, path="report.json"):
     return [] if a == b else [f"{path}: {json.dumps(a)[:80]} != {json.dumps(b)[:80]}"]
 
 
+def take_added(report, dotted):
+    """Removes report's key at the dotted path; False when it is not there."""
+    *parents, last = dotted.split(".")
+    node = report
+    for k in parents:
+        node = node.get(k) if isinstance(node, dict) else None
+    if not isinstance(node, dict) or last not in node:
+        return False
+    del node[last]
+    return True
+
+
 def main(argv):
-    if len(argv) != 3:
-        print(__doc__.strip().splitlines()[2].strip(), file=sys.stderr)
-        return 2
-    before, after = Path(argv[1]), Path(argv[2])
+    parser = argparse.ArgumentParser(description=__doc__.strip().splitlines()[0])
+    parser.add_argument("before", type=Path)
+    parser.add_argument("after", type=Path)
+    parser.add_argument("--added", action="append", default=[], metavar="KEY.PATH",
+                        help="a report.json key the change adds (absent before, present after)")
+    args = parser.parse_args(argv[1:])
+    before, after = args.before, args.after
     problems = []
     for d in (before, after):
         if not (d / "report.json").is_file():
@@ -82,12 +102,18 @@ def main(argv):
     for name in wlf:
         if (after / name).is_file() and (before / name).read_bytes() != (after / name).read_bytes():
             problems.append(f"{name}: the bytes differ")
-    reports = [strip_run_specific(json.loads((d / "report.json").read_text())) for d in (before, after)]
-    problems += differences(*reports)
+    reports = [json.loads((d / "report.json").read_text()) for d in (before, after)]
+    for key in args.added:
+        if take_added(reports[0], key):
+            problems.append(f"report.json.{key}: --added, but already there before")
+        if not take_added(reports[1], key):
+            problems.append(f"report.json.{key}: --added, but not there after")
+    problems += differences(*(strip_run_specific(r) for r in reports))
     for p in problems:
         print(p)
+    added = f", {len(args.added)} added key(s) aside" if args.added else ""
     print(f"{'DIFFERENT' if problems else 'SAME'}: {len(wlf)} .wlf file(s) and report.json "
-          f"(timings and capture.directory aside), {before} against {after}")
+          f"(timings and capture.directory aside{added}), {before} against {after}")
     return 1 if problems else 0
 
 
