@@ -207,13 +207,15 @@ class Runner {
   void Report(const StageKey& key) {
     // report.json is not among the hashed outputs: without it, or with one
     // written before the codes were, the stage cannot be reused.
+    // One that does not parse is rewritten, not reused.
     std::optional<json> existing;
-    if (fs::exists(ws_.dir() / "report.json")) existing = json::parse(ReadFile(ws_.dir() / "report.json", 64 << 20));
-    if (!existing || !internal::ReportHasCodes(*existing)) ws_.Forget("report");
+    if (fs::exists(ws_.dir() / "report.json")) {
+      existing = json::parse(ReadFile(ws_.dir() / "report.json", 64 << 20), nullptr, /*allow_exceptions=*/false);
+    }
+    if (!existing || existing->is_discarded() || !internal::ReportHasCodes(*existing)) ws_.Forget("report");
     const bool reused = ws_.Reusable("report", key).has_value();
     if (reused) {
       log_("stage report: reused (key " + key.hex() + ")");
-      result_.stages.push_back({"report", true, 0.0, key.hex()});
     } else {
       ws_.Forget("report");
       log_("stage report: running (key " + key.hex() + ")");
@@ -239,13 +241,14 @@ class Runner {
     }
     json stages = json::array();
     for (const StageOutcome& s : result_.stages) {
-      if (s.name == "report") continue;
       stages.push_back({{"name", s.name}, {"reused", s.reused}, {"seconds", s.seconds}, {"key", s.key}});
     }
     stages.push_back({{"name", "report"}, {"reused", reused}, {"seconds", SecondsSince(start)}, {"key", key.hex()}});
     report["stages"] = stages;
     WriteFileAtomic(ws_.dir() / "report.json", report.dump(2) + "\n");
-    if (!reused) {
+    if (reused) {
+      result_.stages.push_back({"report", true, 0.0, key.hex()});
+    } else {
       WriteReportHtml(ws_.dir() / "report.html", report, figures);
       std::vector<std::string> outputs = {"report.html"};
       for (const Figure& f : figures) outputs.push_back("figures/" + f.file_name());

@@ -200,6 +200,11 @@ TEST_P(Scenes, BudgetFluxAndReport) {
   const json schema = json::parse(ReadFile(fs::path(NFP_SOURCE_DIR) / "docs/report-schema.json", 1 << 20));
   const std::vector<std::string> errors = testing_support::JsonSchemaErrors(schema, report);
   EXPECT_TRUE(errors.empty()) << errors.size() << " schema errors; first: " << errors.front();
+  // Every dropped view is listed with its code (the schema holds the codes to
+  // calibration's DropCode names), as many as the count says.
+  const json& cal = report["calibration"];
+  EXPECT_EQ(cal["dropped_views"].size(), cal["views_dropped"].get<size_t>());
+  EXPECT_EQ(report["held_out"]["status"], "measured");  // the test's configuration holds positions out
 
   // The measured total against the parts in quadrature, for the chosen
   // budget and for every point of the rate-distortion curve.
