@@ -56,17 +56,17 @@ inline size_t ReadRayRecords(std::ifstream& in, const std::string& name, uint64_
 
 // Checks `count` records of `columns` floats, the first being ray number
 // `first` at byte `first_offset`: every value finite, columns 3 to 5 a unit
-// direction (`direction` names them in the message), then the format's own
-// rules, `rules(ray, fail)`, where fail(column, rule) throws nfp::Error
-// naming the ray, its offset and the column.
-using RayFail = std::function<void(int column, const std::string& rule)>;
-inline void CheckRayRecords(const float* rays, size_t count, int columns, uint64_t first, uint64_t first_offset,
-                            const std::string& name, const std::string& unit_rule,
-                            const std::function<void(const float* ray, const RayFail& fail)>& rules) {
+// direction (else `unit_rule`), then the format's own rules,
+// `rules(ray, fail)`, where fail(column, rule) throws nfp::Error naming the
+// ray, its offset and the column. A template, not std::function: it runs
+// once per ray of files of millions.
+template <typename Rules>
+void CheckRayRecords(const float* rays, size_t count, int columns, uint64_t first, uint64_t first_offset,
+                     const std::string& name, const char* unit_rule, const Rules& rules) {
   const uint64_t record_bytes = 4 * static_cast<uint64_t>(columns);
   for (size_t r = 0; r < count; ++r) {
     const float* ray = rays + r * static_cast<size_t>(columns);
-    const RayFail fail = [&](int column, const std::string& rule) {
+    const auto fail = [&](int column, const std::string& rule) {
       FailAt(name, "rays (offset " + std::to_string(first_offset + r * record_bytes) + ")",
              "ray " + std::to_string(first + r) + " column " + std::to_string(column), std::to_string(ray[column]),
              rule);

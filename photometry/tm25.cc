@@ -295,7 +295,7 @@ void CheckTm25Rays(const Tm25Header& h, const float* rays, size_t count, uint64_
   const int lum = h.luminous_flux_column(), tri = h.tristimulus_x_column();
   internal::CheckRayRecords(rays, count, h.columns(), first, h.ray_offset + first * h.record_bytes(), name,
                             "the direction kx, ky, kz must be a unit vector",
-                            [&](const float* ray, const internal::RayFail& fail) {
+                            [&](const float* ray, const auto& fail) {
                               if (h.radiant_flux && ray[6] < 0.0f) fail(6, "radiant flux must be 0 or more");
                               if (lum >= 0 && ray[lum] < 0.0f) fail(lum, "luminous flux must be 0 or more");
                               if (tri >= 0 && (ray[tri] < 0.0f || ray[tri + 1] < 0.0f))

@@ -139,7 +139,7 @@ void CheckZemaxSourceRays(const ZemaxSourceHeader& h, const float* rays, size_t 
   const int n = h.columns();
   internal::CheckRayRecords(rays, count, n, first, kZemaxHeaderBytes + first * h.record_bytes(), name,
                             "the direction cosines l, m, n must make a unit vector",
-                            [n](const float* ray, const internal::RayFail& fail) {
+                            [n](const float* ray, const auto& fail) {
                               if (ray[6] < 0.0f) fail(6, "flux must be 0 or more");
                               if (n == 8 && !(ray[7] > 0.0f)) fail(7, "wavelength (um) must be positive");
                             });
