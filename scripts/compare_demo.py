@@ -23,7 +23,12 @@ terms in an order that depends on scheduling, so two runs of one binary
 differ in the last bits from the calibration on (measured: 118 values of
 report.json and the .wlf bytes, relative differences near 1e-14, between two
 --threads 2 runs of the same build on one capture). Single-threaded, the
-same binary gives the same bytes.
+same binary gives the same bytes but for one block: with the lens ladder on
+(`calibrate.lens: auto`), calibration.opencv_default (the comparison
+calibration with OpenCV's default lens) still flips between two results in
+the last bits (measured: 7 values, relative differences 1e-11 to 1e-8, two
+--threads 1 runs of main's build on the 80-position default-rig capture);
+the .wlf and every other value agree.
 """
 import argparse
 import json
