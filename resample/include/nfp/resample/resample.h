@@ -96,8 +96,9 @@ struct ResampleOptions {
   // times more at 75 degrees than on the normal, so with a fixed count the
   // rim cells' averages rest on directions several degrees apart, as far
   // apart as the cameras. Such a cell takes subsamples_per_axis times its
-  // span over dmu sub-samples per axis, up to this cap. Measured in
-  // docs/resample.md ("Direction sub-samples at grazing angles").
+  // span over dmu sub-samples per axis, up to this cap. docs/resample.md:
+  // "Cell averages, rim cells, coverage"; measured in the depth sweep's
+  // table, column "2 x 2 directions everywhere" (the cap at 2).
   int grazing_subsamples_per_axis = kDefaultGrazingSubsamples;
   int calibration_draws = 0;       // > 0: also the calibration's share of the uncertainty, by this many re-resamplings
   uint64_t seed = 1;
