@@ -76,28 +76,8 @@ DepthImage::DepthImage(const RadianceImage& image)
 }
 
 bool Bilinear(const DepthImage& image, const Eigen::Vector2d& px, float* value, float* variance) {
-  // Bilinear(const RadianceImage&, ...)'s arithmetic on the decoded values.
-  const int w = image.FrameWidth(), h = image.FrameHeight();
-  const int x0 = std::clamp(static_cast<int>(std::floor(px.x())), 0, std::max(w - 2, 0));
-  const int y0 = std::clamp(static_cast<int>(std::floor(px.y())), 0, std::max(h - 2, 0));
-  const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
-  NFP_CHECK(w < 2 || h < 2 || image.WindowHolds(x0, y0));
-  const double fx = std::clamp(px.x() - x0, 0.0, 1.0), fy = std::clamp(px.y() - y0, 0.0, 1.0);
-  const double wts[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
-  const int xs[4] = {x0, x1, x0, x1}, ys[4] = {y0, y0, y1, y1};
-  for (int c = 0; c < image.channels; ++c) {
-    double v = 0, var = 0;
-    for (int i = 0; i < 4; ++i) {
-      const size_t o = image.FrameOffset(c, xs[i], ys[i]);
-      const float r = image.Radiance(o);
-      if (std::isnan(r)) return false;
-      v += wts[i] * r;
-      if (variance) var += wts[i] * wts[i] * image.Variance(o);
-    }
-    value[c] = static_cast<float>(v);
-    if (variance) variance[c] = static_cast<float>(var);
-  }
-  return true;
+  return BilinearLookup(image, px, [&](size_t o) { return image.Radiance(o); },
+                        [&](size_t o) { return image.Variance(o); }, value, variance);
 }
 
 }  // namespace nfp::resample::internal

@@ -2,13 +2,16 @@
 #pragma once
 
 #include <Eigen/Core>
+#include <algorithm>
 #include <array>
+#include <cmath>
 #include <cstdint>
 #include <cstring>
 #include <functional>
 #include <memory>
 #include <vector>
 
+#include "nfp/core/error.h"
 #include "nfp/resample/photometry.h"
 #include "nfp/resample/resample.h"
 
@@ -134,6 +137,35 @@ struct Visibility {
 // Bilinear lookup of every channel at `px` (inside the lookup range); false
 // if any of the four pixels has no usable value. `variance` may be null.
 bool Bilinear(const RadianceImage& image, const Eigen::Vector2d& px, float* value, float* variance);
+
+// The arithmetic of both Bilinear overloads, for any frame with
+// FrameWidth/FrameHeight, WindowHolds, FrameOffset and channels, whose
+// values at an offset `radiance_at(o)` and `variance_at(o)` give.
+template <class Image, class RadianceAt, class VarianceAt>
+bool BilinearLookup(const Image& image, const Eigen::Vector2d& px, const RadianceAt& radiance_at,
+                    const VarianceAt& variance_at, float* value, float* variance) {
+  const int w = image.FrameWidth(), h = image.FrameHeight();
+  const int x0 = std::clamp(static_cast<int>(std::floor(px.x())), 0, std::max(w - 2, 0));
+  const int y0 = std::clamp(static_cast<int>(std::floor(px.y())), 0, std::max(h - 2, 0));
+  const int x1 = std::min(x0 + 1, w - 1), y1 = std::min(y0 + 1, h - 1);
+  NFP_CHECK(w < 2 || h < 2 || image.WindowHolds(x0, y0));
+  const double fx = std::clamp(px.x() - x0, 0.0, 1.0), fy = std::clamp(px.y() - y0, 0.0, 1.0);
+  const double wts[4] = {(1 - fx) * (1 - fy), fx * (1 - fy), (1 - fx) * fy, fx * fy};
+  const int xs[4] = {x0, x1, x0, x1}, ys[4] = {y0, y0, y1, y1};
+  for (int c = 0; c < image.channels; ++c) {
+    double v = 0, var = 0;
+    for (int i = 0; i < 4; ++i) {
+      const size_t o = image.FrameOffset(c, xs[i], ys[i]);
+      const float r = radiance_at(o);
+      if (std::isnan(r)) return false;
+      v += wts[i] * r;
+      if (variance) var += wts[i] * wts[i] * variance_at(o);
+    }
+    value[c] = static_cast<float>(v);
+    if (variance) variance[c] = static_cast<float>(var);
+  }
+  return true;
+}
 
 // IEEE 754 binary16 (half) of a float, rounded to nearest even; infinities
 // and NaN kept, magnitudes past 65504 infinite.
