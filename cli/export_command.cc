@@ -76,16 +76,6 @@ Eigen::Vector3d ParseVector(const std::string& text, const std::string& option) 
   throw Error(info);
 }
 
-// sqrt(sum (a - b)^2 / sum b^2) over the pairs.
-double RelativeRms(const std::vector<double>& a, const std::vector<double>& b) {
-  double sq = 0.0, err = 0.0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    sq += b[i] * b[i];
-    err += (a[i] - b[i]) * (a[i] - b[i]);
-  }
-  return sq > 0.0 ? std::sqrt(err / sq) : 0.0;
-}
-
 // Is `step` a whole multiple of `base` (to the decimal steps' rounding)?
 bool MultipleOf(double step, double base) {
   const double k = step / base;
@@ -130,7 +120,7 @@ nlohmann::json CompareRays(const ExportArgs& a, const photometry::IntensityTable
     std::vector<double> wlf_at;
     for (const auto& [c, g] : truth_nodes) wlf_at.push_back(wlf_table.Interpolate(c, g));
     f["truth_directions"] = truth.size();
-    f["wlf_relative_rms"] = RelativeRms(wlf_at, truth);
+    f["wlf_relative_rms"] = photometry::RelativeRms(wlf_at, truth);
     f["true_flux_lm"] = true_flux;
   }
   nlohmann::json list = nlohmann::json::array();
@@ -150,11 +140,11 @@ nlohmann::json CompareRays(const ExportArgs& a, const photometry::IntensityTable
     r["bytes"] = std::filesystem::file_size(path);
     r["table_flux_lm"] = photometry::TableFlux(binned);
     r["max_candela"] = binned.MaxCandela();
-    r["wlf_relative_difference_rms"] = RelativeRms(ray_values, wlf_values);
+    r["wlf_relative_difference_rms"] = photometry::RelativeRms(ray_values, wlf_values);
     if (!truth.empty()) {
       std::vector<double> at;
       for (const auto& [c, g] : truth_nodes) at.push_back(binned.Interpolate(c, g));
-      r["relative_rms"] = RelativeRms(at, truth);
+      r["relative_rms"] = photometry::RelativeRms(at, truth);
     }
     list.push_back(r);
   }

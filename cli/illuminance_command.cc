@@ -100,15 +100,6 @@ void WritePlot(const std::string& path, const photometry::ReceiverPlane& plane, 
   WriteFileAtomic(path, svg);
 }
 
-double RelativeRms(const std::vector<double>& a, const std::vector<double>& truth) {
-  double sq = 0.0, err = 0.0;
-  for (size_t i = 0; i < a.size(); ++i) {
-    sq += truth[i] * truth[i];
-    err += (a[i] - truth[i]) * (a[i] - truth[i]);
-  }
-  return sq > 0.0 ? std::sqrt(err / sq) : 0.0;
-}
-
 int RunIlluminance(const IlluminanceArgs& a) {
   photometry::ReceiverPlane plane;
   const std::vector<double> p = Numbers(a.plane, ',', 9, "--plane");
@@ -180,8 +171,8 @@ int RunIlluminance(const IlluminanceArgs& a) {
     sampling.threads = a.threads;
     const std::vector<Eigen::Vector3d> normals(points.size(), plane.normal());
     truth = photometry::TrueIlluminance(scene, geometry, points, normals, sampling);
-    j["wlf_relative_rms"] = RelativeRms(lux, truth);
-    j["inverse_square_relative_rms"] = RelativeRms(far, truth);
+    j["wlf_relative_rms"] = photometry::RelativeRms(lux, truth);
+    j["inverse_square_relative_rms"] = photometry::RelativeRms(far, truth);
   }
   // Ray files: the receivers binned as a ray tracer would, beside the rest.
   nlohmann::json ray_files = nlohmann::json::array();
@@ -198,8 +189,8 @@ int RunIlluminance(const IlluminanceArgs& a) {
     double ray_mean = 0.0;
     for (double e : binned) ray_mean += e / static_cast<double>(binned.size());
     r["mean_lx"] = ray_mean;
-    if (!truth.empty()) r["relative_rms"] = RelativeRms(binned, truth);
-    r["wlf_relative_difference_rms"] = RelativeRms(binned, lux);
+    if (!truth.empty()) r["relative_rms"] = photometry::RelativeRms(binned, truth);
+    r["wlf_relative_difference_rms"] = photometry::RelativeRms(binned, lux);
     ray_files.push_back(r);
   }
   if (!a.tm25.empty()) j["tm25"] = ray_files;

@@ -1,6 +1,7 @@
 #include "nfp/photometry/truth.h"
 
 #include <algorithm>
+#include <cmath>
 
 #include "nfp/core/error.h"
 #include "nfp/core/grid.h"
@@ -126,6 +127,15 @@ std::vector<double> TrueIlluminance(const acquisition::Scene& scene, std::span<c
     });
   });
   return out;
+}
+
+double RelativeRms(std::span<const double> a, std::span<const double> reference) {
+  double sq = 0.0, err = 0.0;
+  for (size_t i = 0; i < a.size(); ++i) {
+    sq += reference[i] * reference[i];
+    err += (a[i] - reference[i]) * (a[i] - reference[i]);
+  }
+  return sq > 0.0 ? std::sqrt(err / sq) : 0.0;
 }
 
 }  // namespace nfp::photometry

@@ -47,4 +47,8 @@ std::vector<double> TrueIlluminance(const acquisition::Scene& scene, std::span<c
                                     std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals,
                                     const TruthSampling& sampling);
 
+// sqrt(sum (a - reference)^2 / sum reference^2) over the pairs (0 if the
+// reference is all zero): how the commands compare a table with the truth.
+double RelativeRms(std::span<const double> a, std::span<const double> reference);
+
 }  // namespace nfp::photometry
