@@ -25,22 +25,43 @@ struct DistortionTerms {
 //   f  = (1 + k1 r2 + k2 r2^2 + k3 r2^3) / (1 + k4 r2 + k5 r2^2 + k6 r2^3)
 //   xd = x f + 2 p1 x y + p2 (r2 + 2 x^2) + s1 r2 + s2 r2^2
 //   yd = y f + p1 (r2 + 2 y^2) + 2 p2 x y + s3 r2 + s4 r2^2
+
+// The rational radial factor f at u, with r2 and f's numerator and
+// denominator (Evaluate's Jacobian needs them).
+struct Radial {
+  double r2, num, den, f;
+};
+Radial RadialAt(const std::array<double, kDistortionCoefficients>& d, const Eigen::Vector2d& u) {
+  const double k1 = d[0], k2 = d[1], k3 = d[4], k4 = d[5], k5 = d[6], k6 = d[7];
+  Radial r;
+  r.r2 = u.x() * u.x() + u.y() * u.y();
+  r.num = 1 + r.r2 * (k1 + r.r2 * (k2 + r.r2 * k3));
+  r.den = 1 + r.r2 * (k4 + r.r2 * (k5 + r.r2 * k6));
+  r.f = r.num / r.den;
+  return r;
+}
+
+// The distorted point (xd, yd) above.
+Eigen::Vector2d DistortedAt(const std::array<double, kDistortionCoefficients>& d, const Eigen::Vector2d& u,
+                            const Radial& radial) {
+  const double p1 = d[2], p2 = d[3], s1 = d[8], s2 = d[9], s3 = d[10], s4 = d[11];
+  const double x = u.x(), y = u.y(), r2 = radial.r2, f = radial.f;
+  return {x * f + 2 * p1 * x * y + p2 * (r2 + 2 * x * x) + s1 * r2 + s2 * r2 * r2,
+          y * f + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y + s3 * r2 + s4 * r2 * r2};
+}
+
 DistortionTerms Evaluate(const std::array<double, kDistortionCoefficients>& d, const Eigen::Vector2d& u) {
   const double k1 = d[0], k2 = d[1], p1 = d[2], p2 = d[3], k3 = d[4], k4 = d[5], k5 = d[6], k6 = d[7];
   const double s1 = d[8], s2 = d[9], s3 = d[10], s4 = d[11];
-  const double x = u.x(), y = u.y();
-  const double r2 = x * x + y * y;
-  const double num = 1 + r2 * (k1 + r2 * (k2 + r2 * k3));
-  const double den = 1 + r2 * (k4 + r2 * (k5 + r2 * k6));
-  const double f = num / den;
+  const Radial radial = RadialAt(d, u);
+  const double x = u.x(), y = u.y(), r2 = radial.r2, num = radial.num, den = radial.den, f = radial.f;
   const double dnum = k1 + r2 * (2 * k2 + r2 * 3 * k3);
   const double dden = k4 + r2 * (2 * k5 + r2 * 3 * k6);
   const double df_dr2 = (dnum * den - num * dden) / (den * den);
   const double prism_x = s1 + 2 * s2 * r2;  // d(s1 r2 + s2 r2^2) / d r2
   const double prism_y = s3 + 2 * s4 * r2;
   DistortionTerms t;
-  t.value = {x * f + 2 * p1 * x * y + p2 * (r2 + 2 * x * x) + s1 * r2 + s2 * r2 * r2,
-             y * f + p1 * (r2 + 2 * y * y) + 2 * p2 * x * y + s3 * r2 + s4 * r2 * r2};
+  t.value = DistortedAt(d, u, radial);
   t.jacobian(0, 0) = f + 2 * x * x * df_dr2 + 2 * p1 * y + 6 * p2 * x + 2 * x * prism_x;
   t.jacobian(0, 1) = 2 * x * y * df_dr2 + 2 * p1 * x + 2 * p2 * y + 2 * y * prism_x;
   t.jacobian(1, 0) = 2 * x * y * df_dr2 + 2 * p1 * x + 2 * p2 * y + 2 * x * prism_y;
@@ -100,7 +121,10 @@ std::string PointText(const Eigen::Vector2d& p) {
 }  // namespace
 
 Eigen::Vector2d CameraIntrinsics::Distort(const Eigen::Vector2d& undistorted) const {
-  return Evaluate(distortion, undistorted).value;
+  // Evaluate's value alone, by the same functions (so the same bits): every
+  // projection (the resampler's depth sweep above all) comes here, and the
+  // Jacobian with its division would double the cost.
+  return DistortedAt(distortion, undistorted, RadialAt(distortion, undistorted));
 }
 
 Eigen::Vector2d CameraIntrinsics::Project(const Eigen::Vector3d& p_in_camera) const {
