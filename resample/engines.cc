@@ -70,6 +70,7 @@ class InterpolationEngine : public Engine {
     const GridShape& g = lattice.shape;
     uv_begin_ = options.uv_begin;
     uv_end_ = options.uv_end > 0 ? options.uv_end : int64_t{g.nu()} * g.nv();
+    cell_mask_ = options.cell_mask;
     KeepPoints(options.method == Method::kDepthInterpolation && options.depth_max_m <= 0);
     const size_t n = kept_.size() * channels_ * cameras_.size();
     value_.assign(n, kNaN);
@@ -141,6 +142,11 @@ class InterpolationEngine : public Engine {
     ParallelFor(units, threads_, [&](int64_t unit) {
       const int64_t uv = uv_begin_ + unit;
       const int u = static_cast<int>(uv % g.nu()), v = static_cast<int>(uv / g.nu());
+      // Direction cells left out (ResampleOptions::cell_mask) are neither swept nor interpolated.
+      auto skipped = [&](int kl) {
+        return lattice_.directions[static_cast<size_t>(kl)].empty() ||
+               (!cell_mask_.empty() && !cell_mask_[static_cast<size_t>(kl * int64_t{g.nu()} * g.nv() + uv)]);
+      };
       std::vector<double> sum(static_cast<size_t>(nkl) * channels_, 0.0), var(sum.size(), 0.0);
       std::vector<int64_t> covered(static_cast<size_t>(nkl), 0);
       std::vector<Eigen::Vector2d> mu;
@@ -181,7 +187,7 @@ class InterpolationEngine : public Engine {
         // patch plane's.
         if (sweep_) {
           for (int kl = 0; kl < nkl; ++kl) {
-            if (lattice_.directions[static_cast<size_t>(kl)].empty()) continue;
+            if (skipped(kl)) continue;
             const int64_t slot = Slot(p) * nkl + kl;
             if (reuse_depth) {
               cell_depth[static_cast<size_t>(kl)] = depth_->depth_m[static_cast<size_t>(slot)];
@@ -203,7 +209,7 @@ class InterpolationEngine : public Engine {
           if (!reuse_depth) {
             for (int kl = 0; kl < nkl; ++kl) {
               int layer = cell_layer[static_cast<size_t>(kl)];
-              if (layer == kOutsideHull || lattice_.directions[static_cast<size_t>(kl)].empty()) continue;
+              if (layer == kOutsideHull || skipped(kl)) continue;
               if (layer == kAmbiguous) {
                 layer = fill_depths_ ? NearestDecidedLayer(kl, cell_layer) : 0;
                 ++undecided;
@@ -217,8 +223,8 @@ class InterpolationEngine : public Engine {
           }
         }
         for (int kl = 0; kl < nkl; ++kl) {
+          if (skipped(kl)) continue;
           const auto& dirs = lattice_.directions[static_cast<size_t>(kl)];
-          if (dirs.empty()) continue;
           share.clear();
           const double depth = sweep_ ? cell_depth[static_cast<size_t>(kl)] : 0.0;
           for (const Eigen::Vector2d& q : dirs) {
@@ -555,6 +561,7 @@ class InterpolationEngine : public Engine {
   // plus the pilot sweep's outside them (it spans the whole patch), and
   // slot_ gives each lattice point's place among kept_ (-1: not kept).
   int64_t uv_begin_ = 0, uv_end_ = 0;
+  std::vector<uint8_t> cell_mask_;  // ResampleOptions::cell_mask: empty, or 0 for the cells left out
   std::vector<int64_t> kept_, slot_;
   // Per camera and kept point: the radiance and variance per channel (NaN:
   // not seen or no usable pixel), and the direction's cosines.

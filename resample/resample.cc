@@ -94,6 +94,15 @@ void ResampleOptions::Validate() const {
     throw Error({.field = "uv_end", .value = std::to_string(uv_end),
                  .rule = "must be 0 (to the last) or in (uv_begin, " + std::to_string(spatial_cells) + "]"});
   }
+  if (!cell_mask.empty() && static_cast<int64_t>(cell_mask.size()) != grid.samples()) {
+    throw Error({.field = "cell_mask", .value = std::to_string(cell_mask.size()) + " cells",
+                 .rule = "must be empty (every cell) or hold one byte per grid cell (" +
+                         std::to_string(grid.samples()) + ")"});
+  }
+  if (method == Method::kSplat && !cell_mask.empty()) {
+    throw Error({.field = "method", .value = "splat",
+                 .rule = "cannot resample a subset of cells (cell_mask): its pull-push fills every cell from the whole grid"});
+  }
   if (method == Method::kSplat && (uv_begin != 0 || (uv_end != 0 && uv_end != spatial_cells))) {
     throw Error({.field = "method", .value = "splat",
                  .rule = "cannot resample a block of the grid: its pull-push fills every cell from the whole grid "

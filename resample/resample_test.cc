@@ -428,6 +428,49 @@ TEST(Resample, ResultsDoNotDependOnTheThreadCount) {
   }
 }
 
+// ResampleOptions::cell_mask: the marked cells are the whole resampling's,
+// bit for bit, for every method but splat (the depth sweep's fill is off: it
+// may take a layer from a cell left out, the documented exception); the
+// others are left zero and uncovered, and counted so.
+TEST(Resample, ACellMaskResamplesTheMarkedCellsAsTheWholeGridDoes) {
+  const SceneCase s = Scene("lamp");
+  const fs::path dir = SimulatedCapture(s.spec, s.positions);
+  const GridShape& g = kGrid;
+  // A scattered mask: every third cell along a diagonal of (u, k, l), so
+  // that marked and unmarked cells neighbour each other on every axis.
+  std::vector<uint8_t> mask(static_cast<size_t>(g.samples()), 0);
+  for (int l = 0; l < g.nl(); ++l)
+    for (int k = 0; k < g.nk(); ++k)
+      for (int v = 0; v < g.nv(); ++v)
+        for (int u = 0; u < g.nu(); ++u) mask[static_cast<size_t>(g.Index(u, v, k, l))] = (u + k + l) % 3 != 0;
+  for (Method method : {Method::kNearestCamera, Method::kDirectionInterpolation, Method::kDepthInterpolation}) {
+    ResampleOptions all;
+    all.depth_fill = false;
+    all.spatial_subsamples_per_axis = 4;  // the depth sweep's propagation from head points, as the pipeline runs it
+    ResampleOptions some = all;
+    some.cell_mask = mask;
+    const ResampledLightField a = ResampleCapture(dir, s.patch, method, all);
+    const ResampledLightField b = ResampleCapture(dir, s.patch, method, some);
+    int64_t marked_covered = 0, mismatched = 0, unmarked_set = 0;
+    for (int64_t i = 0; i < g.samples(); ++i) {
+      const size_t j = static_cast<size_t>(i);
+      if (!mask[j]) {
+        unmarked_set += b.coverage[j] != 0 || b.radiance.data()[j] != 0.0f || b.noise_variance.data()[j] != 0.0f;
+        continue;
+      }
+      marked_covered += a.coverage[j];
+      mismatched += a.coverage[j] != b.coverage[j] || a.radiance.data()[j] != b.radiance.data()[j] ||
+                    a.noise_variance.data()[j] != b.noise_variance.data()[j];
+    }
+    EXPECT_GT(marked_covered, g.samples() / 4) << MethodName(method);
+    EXPECT_EQ(mismatched, 0) << MethodName(method);
+    EXPECT_EQ(unmarked_set, 0) << MethodName(method);
+    EXPECT_EQ(b.summary.covered_cells + b.summary.uncovered_cells, a.summary.covered_cells + a.summary.uncovered_cells)
+        << MethodName(method);
+    EXPECT_EQ(b.summary.covered_cells, marked_covered) << MethodName(method);
+  }
+}
+
 // A camera missing from the ring: the lowest ring's first camera left out of
 // the calibration. The hull recedes where it stood and the triangles across
 // the gap grow; nothing breaks.
@@ -735,6 +778,13 @@ TEST(Options, BadOptionsAndCalibrationsAreErrorsNamingTheField) {
     o.grazing_subsamples_per_axis = bad;
     EXPECT_EQ(field_of([&] { o.Validate(); }), "grazing_subsamples_per_axis") << bad;
   }
+  o = {};
+  o.cell_mask.assign(7, 1);
+  EXPECT_EQ(field_of([&] { o.Validate(); }), "cell_mask");
+  o.cell_mask.assign(static_cast<size_t>(o.grid.samples()), 1);
+  EXPECT_EQ(field_of([&] { o.Validate(); }), "(accepted)");
+  o.method = Method::kSplat;
+  EXPECT_EQ(field_of([&] { o.Validate(); }), "method");
   EXPECT_EQ(field_of([] { ParseMethod("bilinear"); }), "method");
   EXPECT_EQ(ParseMethod("splat"), Method::kSplat);
   EXPECT_EQ(ParseMethod("depth"), Method::kDepthInterpolation);

@@ -162,6 +162,15 @@ struct ResampleOptions {
   // uncovered, and the summary's cell and depth counts are the block's. Not
   // for splat, whose pull-push fills every cell from the whole grid.
   int64_t uv_begin = 0, uv_end = 0;
+  // Resample only the cells marked here, one byte per grid cell in the grid's
+  // order (GridShape::Index; empty: every cell). The others are left zero and
+  // uncovered (and counted so), and no depth is swept for them: a check that
+  // reads a few cells (the pipeline's held-out views, a few percent of the
+  // grid) pays for those alone. A marked cell is the whole resampling's, bit
+  // for bit, but where the depth fill (depth_fill) took its layer from a
+  // direction cell left out: the fill then takes the nearest marked one.
+  // Not for splat.
+  std::vector<uint8_t> cell_mask;
   void Validate() const;           // throws nfp::Error naming the field
 };
 
