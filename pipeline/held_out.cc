@@ -27,7 +27,7 @@ class HeldOutCheck {
  public:
   HeldOutCheck(const HeldOutInputs& in)
       : manifest_(in.manifest), calibration_(in.calibration), patches_(in.patches), config_(in.config),
-        resample_(in.resample), encode_options_(in.encode_options), log_(in.log), progress_(in.progress) {}
+        resample_(in.resample), log_(in.log), progress_(in.progress) {}
 
   // Per cell a held-out view sees: pixel count and sums of observed,
   // predicted and variance (means over channels).
@@ -41,18 +41,15 @@ class HeldOutCheck {
     int64_t pixels = 0;
     std::vector<std::unordered_map<int64_t, CellSums>> cells;  // per patch
   };
-  // Renders position i's view from `fields` (one per patch) and compares it
-  // with its radiance image wherever a patch is seen in a covered cell.
-  // With `kept`, the fields are the patches' own (all positions, before
-  // compression), with the held-out fields' coverage so that the same cells count.
-  ViewComparison CompareView(const std::vector<const codec::CompressedLightField*>& fields,
+  // Renders position i's view from `fields` (one dense field per patch) and
+  // compares it with its radiance image wherever a patch is seen in a cell
+  // `coverage` marks covered (the held-out fields', for the kept view too, so
+  // that the same cells count).
+  ViewComparison CompareView(const std::vector<const LightField*>& fields,
                              const std::vector<const std::vector<uint8_t>*>& coverage, int i,
-                             const resample::RadianceImage& observed, bool kept = false) const {
+                             const resample::RadianceImage& observed) const {
     std::vector<render::PatchField> pf;
-    for (size_t k = 0; k < patches_.size(); ++k) {
-      pf.push_back(kept ? render::PatchField{&patches_[k].patch, nullptr, &patches_[k].resampled.radiance}
-                        : render::PatchField{&patches_[k].patch, fields[k], nullptr});
-    }
+    for (size_t k = 0; k < patches_.size(); ++k) pf.push_back(render::PatchField{&patches_[k].patch, nullptr, fields[k]});
     render::RenderOptions ro;
     ro.threads = config_.threads;
     const acquisition::Pose& pose = calibration_.positions[i].camera_from_luminaire;
@@ -104,6 +101,35 @@ class HeldOutCheck {
       }
     }
     return r;
+  }
+
+  // The cells of patch p that position i's view reads: those its pixels'
+  // rays meet, and their neighbours on every axis (a quadrilinear lookup
+  // blends the cells around its point). The held-out resampling computes
+  // these alone (ResampleOptions::cell_mask), a few percent of the grid.
+  std::vector<uint8_t> CellsSeen(const Patch& patch, const GridShape& g, int i) const {
+    std::vector<uint8_t> mask(static_cast<size_t>(g.samples()), 0);
+    const acquisition::Pose& pose = calibration_.positions[i].camera_from_luminaire;
+    const Eigen::Vector3d centre = pose.Inverse().translation;
+    const acquisition::CameraIntrinsics& camera = calibration_.camera;
+    for (int y = 0; y < camera.height_px; ++y) {
+      for (int x = 0; x < camera.width_px; ++x) {
+        const Eigen::Vector3d ray = pose.rotation.transpose() * camera.Unproject({double(x), double(y)});
+        const render::PatchHit hit = render::IntersectPatch(patch, centre, ray);
+        if (!hit.front) continue;
+        std::array<int, 4> lo{}, hi{};
+        for (int a = 0; a < 4; ++a) {
+          const int c = std::min(g.size[a] - 1, static_cast<int>(hit.q[a] * g.size[a]));
+          lo[a] = std::max(0, c - 1);
+          hi[a] = std::min(g.size[a] - 1, c + 1);
+        }
+        for (int l = lo[3]; l <= hi[3]; ++l)
+          for (int k = lo[2]; k <= hi[2]; ++k)
+            for (int v = lo[1]; v <= hi[1]; ++v)
+              for (int u = lo[0]; u <= hi[0]; ++u) mask[static_cast<size_t>(g.Index(u, v, k, l))] = 1;
+      }
+    }
+    return mask;
   }
 
   // The direction from the patch's centre to a position's camera.
@@ -180,10 +206,12 @@ class HeldOutCheck {
   }
 
   // Leave-one-position-out (issue 6, item 3, without truth): for a few used
-  // positions spread over the gantry, resample and encode without that
-  // position, render its view from the compressed field with its calibrated
-  // camera (nfp::render), and compare with its own radiance image, pixel by
-  // pixel where a patch is seen in a covered cell. The observed image has its
+  // positions spread over the gantry, resample without that position (only
+  // the cells its view reads), render its view from that field with its
+  // calibrated camera (nfp::render), and compare with its own radiance image,
+  // pixel by pixel where a patch is seen in a covered cell. Compression is
+  // left out: it is the budget's own, exact term (equation 5), and a field
+  // of a few percent of the cells would not compress as the whole does. The observed image has its
   // own noise, reported beside the difference (noise_relative_rms); the part
   // above it (excess) is the light field's error in that view.
   json Run(const fs::path& work) {
@@ -223,42 +251,40 @@ class HeldOutCheck {
     std::vector<double> kept_excess(np, 0.0);       // pooled d2 - var with the position kept
     std::vector<double> held_out_angle2(np, 0.0);   // squared angle to the nearest other camera
 
-    // Resamples and encodes every patch without the positions in `out`.
-    auto fields_without = [&](const std::vector<int>& out, int i, const char* what) {
+    double marked_fraction_sum = 0;  // of the grids' cells resampled, over the held-out positions
+    // Resamples every patch without position i, the cells its view reads alone.
+    auto fields_without = [&](int i) {
       calibration::Calibration without = calibration_;
-      for (int o : out) {
-        without.positions[o].used = false;
-        without.positions[o].reason = "held out";
-      }
-      std::vector<codec::CompressedLightField> fields;
+      without.positions[i].used = false;
+      without.positions[i].reason = "held out";
+      std::vector<LightField> fields;
       std::vector<std::vector<uint8_t>> coverage;
+      int64_t marked = 0, cells = 0;
       for (const HeldOutPatch& p : patches_) {
-        const resample::ResampledLightField r = resample_(
-            manifest_, without, p.patch, options, [this, i, what](const std::string& stage, int64_t done, int64_t total) {
-              Progress(std::string(what) + " " + std::to_string(i) + ": " + stage, done, total);
+        resample::ResampleOptions o = options;
+        o.cell_mask = CellsSeen(p.patch, o.grid, i);
+        marked += std::count(o.cell_mask.begin(), o.cell_mask.end(), uint8_t{1});
+        cells += static_cast<int64_t>(o.cell_mask.size());
+        resample::ResampledLightField r = resample_(
+            manifest_, without, p.patch, o, [this, i](const std::string& stage, int64_t done, int64_t total) {
+              Progress("held out " + std::to_string(i) + ": " + stage, done, total);
             });
-        json chosen;
-        const double m = Quadrature({RmsOfVariance(r.noise_variance), RmsOfVariance(r.calibration_variance)});
-        fields.push_back(codec::CompressedLightField::Encode(
-            r.radiance, encode_options_(p.patch, m, &chosen)));
-        coverage.push_back(r.coverage);
+        fields.push_back(std::move(r.radiance));
+        coverage.push_back(std::move(r.coverage));
       }
+      marked_fraction_sum += cells > 0 ? static_cast<double>(marked) / static_cast<double>(cells) : 0.0;
       return std::make_pair(std::move(fields), std::move(coverage));
     };
-    auto pointers = [](const auto& fields, const auto& coverage) {
-      std::vector<const codec::CompressedLightField*> f;
-      std::vector<const std::vector<uint8_t>*> c;
-      for (size_t k = 0; k < fields.size(); ++k) {
-        f.push_back(&fields[k]);
-        c.push_back(&coverage[k]);
-      }
-      return std::make_pair(f, c);
-    };
-
     for (int j = 0; j < count; ++j) {
       const int i = facing[static_cast<size_t>((j + 0.5) * static_cast<double>(facing.size()) / count)];
-      const auto [fields, coverage] = fields_without({i}, i, "held out");
-      const auto [field_ptrs, coverage_ptrs] = pointers(fields, coverage);
+      const auto [fields, coverage] = fields_without(i);
+      std::vector<const LightField*> field_ptrs, kept_ptrs;
+      std::vector<const std::vector<uint8_t>*> coverage_ptrs;
+      for (size_t k = 0; k < np; ++k) {
+        field_ptrs.push_back(&fields[k]);
+        kept_ptrs.push_back(&patches_[k].resampled.radiance);
+        coverage_ptrs.push_back(&coverage[k]);
+      }
       const resample::RadianceImage observed = photometry.ReadPosition(manifest_.positions[i]);
       const ViewComparison cmp_view = CompareView(field_ptrs, coverage_ptrs, i, observed);
       const render::View& view = cmp_view.view;
@@ -270,7 +296,7 @@ class HeldOutCheck {
       // a camera looks is the detail within a cell that one pixel's direction
       // sees and a cell's box average (the truth's too) does not hold.
       const acquisition::Pose& pose_i = calibration_.positions[i].camera_from_luminaire;
-      const ViewComparison kept = CompareView(field_ptrs, coverage_ptrs, i, observed, /*dense=*/true);
+      const ViewComparison kept = CompareView(kept_ptrs, coverage_ptrs, i, observed);
       const double n = std::max<double>(1, double(pixels) * observed.channels);
       const double obs_rms = std::sqrt(o2 / n);
       const double rel = obs_rms > 0 ? std::sqrt(d2 / n) / obs_rms : 0;
@@ -315,7 +341,7 @@ class HeldOutCheck {
                    .title = "Held-out position " + std::to_string(manifest_.positions[i].index) +
                             ": observed | predicted | difference",
                    .caption = "The radiance image of a position left out of resampling, beside its view rendered "
-                              "from the light field compressed without it, and |dY| in false colour; compared "
+                              "from the light field resampled without it, and |dY| in false colour; compared "
                               "where a patch is seen in a covered cell (black elsewhere in the first panel).",
                    .png = ReadFile(png, 64 << 20)};
       }
@@ -343,7 +369,8 @@ class HeldOutCheck {
           {"spacing_ratio", std::sqrt(factor2)}};
     }
     return {{"positions", positions}, {"mean_relative_rms", sum_rel / count}, {"patches", sampling},
-            {"status", "measured"}, {"note", "each position resampled out and predicted from the compressed light field"}};
+            {"status", "measured"}, {"note", "each position resampled out and predicted from the light field resampled without it"},
+            {"cells_resampled_fraction", marked_fraction_sum / count}};
   }
 
   std::optional<Figure> figure_;
@@ -358,7 +385,6 @@ class HeldOutCheck {
   const std::vector<HeldOutPatch>& patches_;
   const PipelineConfig& config_;
   const decltype(StageFunctions::resample)& resample_;
-  const std::function<codec::EncodeOptions(const Patch&, double, json*)>& encode_options_;
   const std::function<void(const std::string&)>& log_;
   const ProcessProgress& progress_;
 };

@@ -1,7 +1,7 @@
 // The held-out check of nfp process (docs/pipeline.md, "The held-out
 // check"): for a few used positions in front of a patch, the capture is
-// resampled and encoded without that position, its view rendered from the
-// compressed field and compared with its own radiance image; the pooled
+// resampled without that position (the cells its view reads alone), its view
+// rendered from that field and compared with its own radiance image; the pooled
 // residual, scaled by the spacing ratio, is the predicted budget's sampling
 // part. Internal to the pipeline library.
 #pragma once
@@ -37,9 +37,6 @@ struct HeldOutInputs {
   const PipelineConfig& config;
   // The run's resample stage (StageFunctions::resample).
   decltype(StageFunctions::resample) resample;
-  // The codec's options for a patch whose measurement RMS (noise and
-  // calibration, units of L) is m; fills `chosen` as the encode stage does.
-  std::function<codec::EncodeOptions(const Patch&, double m, nlohmann::json* chosen)> encode_options;
   std::function<void(const std::string&)> log;
   ProcessProgress progress;
 };

@@ -267,9 +267,6 @@ class Runner {
           .patches = {},
           .config = config_,
           .resample = options_.stages.resample,
-          .encode_options = [this](const Patch& patch, double m, json* chosen) {
-            return internal::EncodeOptionsFor(config_, config_.budget, patch, m, 0, chosen);
-          },
           .log = [this](const std::string& line) { log_(line); },
           .progress = options_.progress};
       for (const PatchData& p : patches_) in.patches.push_back({p.patch, p.resampled});

@@ -40,7 +40,7 @@ namespace nfp::pipeline {
 // spacing, the lens ladder's margin sized by the residuals. 12: direction
 // cells at grazing angles take sub-samples as their span in angle asks;
 // the depth sweep's frames kept as binary16.
-inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 12";
+inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 13";
 
 // The libraries a run calls: LibraryStages() gives the real ones
 // (calibration::CalibrateCapture, resample::Resample); tests may put in
