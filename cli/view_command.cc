@@ -12,7 +12,9 @@
 #include <vector>
 
 #include "cli/commands.h"
+#include "nfp/core/file_io.h"
 #include "nfp/viewer/server.h"
+#include "nfp/viewer/standalone.h"
 
 namespace nfp::cli {
 namespace {
@@ -24,6 +26,7 @@ struct ViewArgs {
   double max_decode_mb = 1024.0;
   int threads = 0;
   bool log_requests = false;
+  std::string html;  // write the standalone page here instead of serving
 };
 
 int RunView(const ViewArgs& a) {
@@ -34,6 +37,12 @@ int RunView(const ViewArgs& a) {
   options.threads = a.threads;
   options.log_requests = a.log_requests;
   std::vector<std::filesystem::path> files(a.inputs.begin(), a.inputs.end());
+  if (!a.html.empty()) {
+    const std::string page = viewer::StandalonePage(files, options.max_file_bytes);
+    WriteFileAtomic(a.html, page);
+    std::printf("nfp view: wrote %s (%zu bytes): open it in a browser, no server needed\n", a.html.c_str(), page.size());
+    return 0;
+  }
   viewer::ViewerServer server(std::move(files), options);
 
   // SIGINT and SIGTERM are taken by this thread alone (sigwait), so the
@@ -71,6 +80,9 @@ void SetupView(CLI::App& app, Run& run) {
       ->capture_default_str()->check(CLI::Range(0.0, 65536.0));
   app.add_option("--threads", a->threads, "rendering threads (0: all cores)")->check(CLI::NonNegativeNumber);
   app.add_flag("--log-requests", a->log_requests, "print one line per HTTP request");
+  app.add_option("--html", a->html,
+                 "write the viewer as one self-contained page here (the files, the page and its WebAssembly "
+                 "renderer inlined; frames in the browser from file://, no server) and exit");
   app.callback([&run, a] { run = [a] { return RunView(*a); }; });
 }
 

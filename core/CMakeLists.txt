@@ -1,4 +1,5 @@
 add_library(nfp_core
+  base64.cc
   error.cc
   file_io.cc
   format.cc
@@ -15,6 +16,6 @@ add_library(nfp::synthetic ALIAS nfp_synthetic)
 target_link_libraries(nfp_synthetic PUBLIC nfp::core PRIVATE nfp_warnings)
 
 nfp_add_test(core_test
-  SOURCES grid_test.cc patch_test.cc file_io_test.cc format_test.cc
+  SOURCES base64_test.cc grid_test.cc patch_test.cc file_io_test.cc format_test.cc
   LIBS nfp::core
   LABELS core)

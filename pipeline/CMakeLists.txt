@@ -21,7 +21,7 @@ target_include_directories(nfp_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_include_directories(nfp_pipeline PRIVATE ${PROJECT_SOURCE_DIR})  # the internal pipeline/*.h
 target_link_libraries(nfp_pipeline
   PUBLIC nfp::core nfp::codec nfp::acquisition nfp::calibration nfp::resample nlohmann_json::nlohmann_json
-  PRIVATE nfp::render nfp::photometry
+  PRIVATE nfp::render nfp::photometry nfp::viewer
   PRIVATE nfp::io PkgConfig::XXHASH nfp_warnings)
 
 nfp_add_test(pipeline_test

@@ -9,13 +9,17 @@
 #include <algorithm>
 #include <cerrno>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
 #include <fstream>
 #include <sstream>
 
+#include "nfp/core/base64.h"
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
+#include "nfp/core/format.h"
+#include "nfp/viewer/standalone.h"
 
 extern char** environ;
 
@@ -23,6 +27,11 @@ namespace nfp::pipeline {
 namespace {
 
 namespace fs = std::filesystem;
+
+// The most bytes report.html inlines for its interactive view (the module,
+// about 0.45 MB in base64, and the files uncompressed): a report stays a file
+// to mail; larger luminaires get the nfp view command instead.
+constexpr uint64_t kMaxInlinedViewerBytes = uint64_t{32} << 20;
 
 constexpr uint64_t kMaxSvgBytes = 64 << 20;   // a plot; embedded images make it a few hundred kB at most
 constexpr uint64_t kMaxStderrBytes = 1 << 20;
@@ -76,19 +85,6 @@ std::string Percent(const nlohmann::json& j, const char* key) {
 }
 
 }  // namespace
-
-std::string Base64(const std::string& bytes) {
-  static constexpr char kAlphabet[] = "ABCDEFGHIJKLMNOPQRSTUVWXYZabcdefghijklmnopqrstuvwxyz0123456789+/";
-  std::string out;
-  out.reserve((bytes.size() + 2) / 3 * 4);
-  for (size_t i = 0; i < bytes.size(); i += 3) {
-    const size_t n = std::min<size_t>(3, bytes.size() - i);
-    uint32_t chunk = 0;
-    for (size_t j = 0; j < 3; ++j) chunk = (chunk << 8) | (j < n ? static_cast<uint8_t>(bytes[i + j]) : 0u);
-    for (size_t j = 0; j < 4; ++j) out += j <= n ? kAlphabet[(chunk >> (18 - 6 * j)) & 63] : '=';
-  }
-  return out;
-}
 
 std::string RunGnuplot(const std::string& script, const fs::path& workdir, int width_px, int height_px) {
   fs::create_directories(workdir);
@@ -276,6 +272,51 @@ std::string PolarCurvesSvg(const nlohmann::json& polar) {
   return s.str();
 }
 
+namespace {
+
+// The interactive view: `nfp view`'s page with the patches' files inlined
+// (viewer/standalone.h), in an iframe so that its styles and ids stay apart
+// from the report's; it orbits from file:// with no server. Without the
+// WebAssembly renderer in this build, or for files too large to inline, the
+// command that serves them. docs/viewer.md says why the report embeds it.
+std::string ViewerSection(const fs::path& dir, const nlohmann::json& report) {
+  std::vector<fs::path> files;
+  std::vector<std::string> names;
+  std::string command = "nfp view";
+  for (const nlohmann::json& p : report["patches"]) {
+    names.push_back(p["encode"].value("file", ""));
+    files.push_back(dir / names.back());
+    command += " " + names.back();
+  }
+  std::ostringstream h;
+  h << "<h2>Interactive view</h2>\n";
+  const std::string served = "<code>" + Html(command) + "</code> in this folder serves the full viewer (docs/viewer.md)";
+  std::string why;
+  if (!viewer::HasStandalonePage()) {
+    why = "this build has no WebAssembly renderer (viewer/wasm needs emscripten)";
+  } else {
+    try {
+      const std::string page = viewer::StandalonePage(files, kMaxInlinedViewerBytes, names);
+      if (page.size() <= kMaxInlinedViewerBytes) {
+        h << "<p>Drag to orbit, shift-drag to pan, wheel to zoom: the luminaire rendered in this page from the "
+          << ".wlf files inlined here (" << page.size() << " bytes with the renderer), the same pixels as "
+          << "<code>nfp render</code>. Slices and the receiver map need the server: " << served << ".</p>\n"
+          << "<iframe id=\"viewer\" title=\"interactive view\" style=\"width:100%;height:1180px;border:1px solid #ddd\" "
+          << "srcdoc=\"" << Html(page) << "\"></iframe>\n";
+        return h.str();
+      }
+      why = "the files inlined would make a " + std::to_string(page.size()) + "-byte page, above the report's " +
+            std::to_string(kMaxInlinedViewerBytes) + "-byte limit";
+    } catch (const Error& e) {
+      why = e.what();
+    }
+  }
+  h << "<p>To look around the luminaire interactively: " << served << ". (Not embedded here: " << Html(why) << ".)</p>\n";
+  return h.str();
+}
+
+}  // namespace
+
 void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const std::vector<Figure>& figures) {
   using nlohmann::json;
   std::ostringstream h;
@@ -429,9 +470,7 @@ void WriteReportHtml(const fs::path& path, const nlohmann::json& report, const s
       h << "</table>\n";
     }
   }
-  h << "<p>To look around the luminaire interactively: <code>nfp view";
-  for (const json& p : report["patches"]) h << " " << Html(p["encode"].value("file", ""));
-  h << "</code> in this folder (docs/viewer.md).</p>\n";
+  h << ViewerSection(path.parent_path(), report);
   h << "<h2>Figures</h2>\n<div class=\"figs\">\n";
   for (const Figure& f : figures) {
     h << "<div class=\"fig\" id=\"" << Html(f.id) << "\"><h3>" << Html(f.title) << "</h3>\n";

@@ -11,6 +11,7 @@
 #include "nfp/core/error.h"
 #include "nfp/core/file_io.h"
 #include "nfp/core/format.h"
+#include "nfp/viewer/standalone.h"
 #include "nfp/io/npy.h"
 #include "nfp/pipeline/error_budget.h"
 #include "nfp/render/render.h"
@@ -428,6 +429,9 @@ bool ReportHasCodes(const nlohmann::json& report) {
 StageKey ReportStageKey(const ReportKeyInputs& in) {
   StageKey key("report");
   key.Add("version", kPipelineVersion);
+  // report.html's own layout, apart from the pipeline's version (which would
+  // run every stage again): 2 embeds the viewer, where the build has it.
+  key.Add("page", viewer::HasStandalonePage() ? "2 viewer embedded" : "2 viewer linked");
   key.Add("calibrate", in.calibrate_key);
   key.Add("resample", in.resample_key);
   key.Add("encode", in.encode_key);

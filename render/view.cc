@@ -88,6 +88,42 @@ void EvalField(const PatchField& field, codec::Interpolation interpolation, RowH
   }
 }
 
+// IntersectPatch for many rays from one eye: what depends only on the patch
+// and the eye (the bitangent, the eye's distance along the normal) once, not
+// once a ray (IntersectPatch was 40 % of a view's time: perf,
+// bench/render_bench). The same operations in the same order: the same bits.
+class PatchFromEye {
+ public:
+  PatchFromEye(const Patch& patch, const Eigen::Vector3d& origin)
+      : patch_(patch), origin_(origin), bitangent_(patch.bitangent()),
+        normal_offset_((patch.origin - origin).dot(patch.normal)) {}
+
+  PatchHit Intersect(const Eigen::Vector3d& direction) const {
+    PatchHit hit;
+    const double along_normal = direction.dot(patch_.normal);
+    if (!(std::abs(along_normal) > kGrazingCosine)) return hit;
+    const double t = normal_offset_ / along_normal;
+    if (!(t > 0.0)) return hit;
+    const Eigen::Vector3d offset = origin_ + t * direction - patch_.origin;
+    const double u = offset.dot(patch_.tangent) / patch_.width_m;
+    const double v = offset.dot(bitangent_) / patch_.height_m;
+    if (!(u >= 0.0 && u <= 1.0 && v >= 0.0 && v <= 1.0)) return hit;
+    hit.hit = true;
+    hit.front = along_normal < 0.0;
+    hit.distance_m = t;
+    // d = -direction leaves the patch; clamp only against rounding at |mu| = 1.
+    hit.q = {u, v, std::clamp(KappaFromMu(-direction.dot(patch_.tangent)), 0.0, 1.0),
+             std::clamp(KappaFromMu(-direction.dot(bitangent_)), 0.0, 1.0)};
+    return hit;
+  }
+
+ private:
+  const Patch& patch_;
+  Eigen::Vector3d origin_;
+  Eigen::Vector3d bitangent_;
+  double normal_offset_;
+};
+
 }  // namespace
 
 void RenderOptions::Validate() const {
@@ -108,23 +144,7 @@ bool DecodePays(const codec::CompressedLightField& field, int64_t rays, const Re
 }
 
 PatchHit IntersectPatch(const Patch& patch, const Eigen::Vector3d& origin, const Eigen::Vector3d& direction) {
-  PatchHit hit;
-  const double along_normal = direction.dot(patch.normal);
-  if (!(std::abs(along_normal) > kGrazingCosine)) return hit;
-  const double t = (patch.origin - origin).dot(patch.normal) / along_normal;
-  if (!(t > 0.0)) return hit;
-  const Eigen::Vector3d offset = origin + t * direction - patch.origin;
-  const Eigen::Vector3d bitangent = patch.bitangent();
-  const double u = offset.dot(patch.tangent) / patch.width_m;
-  const double v = offset.dot(bitangent) / patch.height_m;
-  if (!(u >= 0.0 && u <= 1.0 && v >= 0.0 && v <= 1.0)) return hit;
-  hit.hit = true;
-  hit.front = along_normal < 0.0;
-  hit.distance_m = t;
-  // d = -direction leaves the patch; clamp only against rounding at |mu| = 1.
-  hit.q = {u, v, std::clamp(KappaFromMu(-direction.dot(patch.tangent)), 0.0, 1.0),
-           std::clamp(KappaFromMu(-direction.dot(bitangent)), 0.0, 1.0)};
-  return hit;
+  return PatchFromEye(patch, origin).Intersect(direction);
 }
 
 void EvalDense(const LightField& field, const std::array<double, 4>& q, codec::Interpolation interpolation,
@@ -207,6 +227,9 @@ View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& came
     return (a * rotation.col(0) + b * rotation.col(1) + rotation.col(2)) * (1.0 / std::sqrt(a * a + b * b + 1.0));
   };
 
+  std::vector<PatchFromEye> from_eye;
+  for (const PatchField& field : fields) from_eye.emplace_back(*field.patch, eye);
+
   std::atomic<int> next_row{0};
   std::exception_ptr failure;
   std::mutex failure_mutex;
@@ -229,7 +252,7 @@ View RenderView(std::span<const PatchField> fields, const CameraIntrinsics& came
               int best = -1;
               PatchHit best_hit;
               for (size_t f = 0; f < fields.size(); ++f) {
-                const PatchHit hit = IntersectPatch(*fields[f].patch, eye, ray);
+                const PatchHit hit = from_eye[f].Intersect(ray);
                 if (hit.front && (best < 0 || hit.distance_m < best_hit.distance_m)) {
                   best = static_cast<int>(f);
                   best_hit = hit;
@@ -387,7 +410,12 @@ namespace {
 uint8_t Srgb8(double linear) {
   const double v = std::clamp(linear, 0.0, 1.0);
   const double encoded = v <= 0.0031308 ? 12.92 * v : 1.055 * std::pow(v, 1.0 / 2.4) - 0.055;
-  return static_cast<uint8_t>(std::lround(encoded * 255.0));
+  // std::lround for the non-negative x here, without its libm call (a tenth
+  // of a WebAssembly frame): x - floor(x) is exact below 2^52, ties round up.
+  const double x = encoded * 255.0;
+  if (!(x >= 0.0)) return 0;  // NaN radiance: what lround's cast gives on x86-64
+  const double whole = std::floor(x);
+  return static_cast<uint8_t>(whole + (x - whole >= 0.5 ? 1.0 : 0.0));
 }
 
 }  // namespace

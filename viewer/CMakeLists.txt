@@ -56,14 +56,17 @@ add_library(nfp_viewer
   frame_render.cc
   frames.cc
   levels.cc
+  page_json.cc
   request.cc
   server.cc
+  standalone.cc
   ${NFP_VIEWER_ASSETS})
 add_library(nfp::viewer ALIAS nfp_viewer)
 if(wasm_on)
   add_dependencies(nfp_viewer nfp_wasm_build)
 endif()
 target_include_directories(nfp_viewer PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_include_directories(nfp_viewer PRIVATE ${PROJECT_SOURCE_DIR})  # the internal viewer/*.h
 target_link_libraries(nfp_viewer
   PUBLIC nfp::render nfp::photometry nfp::codec nfp::core
   PRIVATE PkgConfig::HTTPLIB nlohmann_json::nlohmann_json opencv_core opencv_imgproc Threads::Threads nfp_warnings)

@@ -14,6 +14,7 @@
 #include "nfp/viewer/assets.h"
 #include "nfp/viewer/catalog.h"
 #include "nfp/viewer/frames.h"
+#include "viewer/page_json.h"
 
 // Last: <resolv.h>, which it includes, defines a macro `_res` that breaks
 // Eigen's headers when they come after it.
@@ -28,7 +29,6 @@ namespace {
 
 constexpr const char* kLoopback = "127.0.0.1";
 
-json VectorJson(const Eigen::Vector3d& v) { return json::array({v.x(), v.y(), v.z()}); }
 
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
@@ -95,36 +95,7 @@ struct ViewerServer::State {
 
   json FilesJson() {
     Refresh();
-    json files = json::array();
-    json camera;
-    for (size_t i = 0; i < catalog.size(); ++i) {
-      const CatalogEntry e = catalog.entry(i);
-      json f = {{"index", i}, {"path", e.path.string()}, {"ok", e.loaded != nullptr}};
-      if (!e.loaded) {
-        f["error"] = e.error;
-      } else {
-        const codec::CompressedLightField& field = e.loaded->field;
-        const Patch& p = field.patch();
-        f["shape"] = field.shape().size;
-        f["channels"] = field.channels();
-        f["units"] = field.units();
-        f["levels"] = e.loaded->max_level();
-        f["bytes"] = field.stats().file_bytes;
-        f["kept_coefficients"] = field.stats().kept_coefficients;
-        f["patch"] = {{"name", p.name},           {"origin", VectorJson(p.origin)},
-                      {"tangent", VectorJson(p.tangent)}, {"normal", VectorJson(p.normal)},
-                      {"bitangent", VectorJson(p.bitangent())}, {"width_m", p.width_m},
-                      {"height_m", p.height_m}};
-        if (camera.is_null()) {
-          // `nfp render`'s default camera: the first patch head on, three diagonals away.
-          const render::LookAtCamera base = render::MakePatchCamera(p, 0.0, 0.0, 40.0, 512, 512);
-          camera = {{"from", VectorJson(base.camera_from_luminaire.Inverse().translation)},
-                    {"at", VectorJson(p.PointAt(0.5, 0.5))}, {"up", VectorJson(p.bitangent())}, {"fov_deg", 40.0}};
-        }
-      }
-      files.push_back(f);
-    }
-    return {{"files", files}, {"camera", camera}, {"wasm", HasWasmRenderer()}};
+    return internal::FilesJson(catalog, HasWasmRenderer());
   }
 
   void Frame(const httplib::Request& req, httplib::Response& res) {
@@ -225,34 +196,9 @@ struct ViewerServer::State {
     std::vector<std::string> names;
     const auto fields = LoadedWithNames(names);
     const auto start = std::chrono::steady_clock::now();
-    photometry::IntensityTable table;
-    try {
-      table = FarField(fields, names);
-    } catch (const Error& e) {
-      // Files without photometric units have no far field: a fact about
-      // them for the page to show (status 200), not a bad request.
-      res.set_content(json{{"available", false}, {"error", e.what()}}.dump(), "application/json");
-      return;
-    }
-    json planes = json::object();
-    for (size_t c = 0; c < table.c_deg.size(); ++c) {
-      const double deg = table.c_deg[c];
-      if (deg != 0 && deg != 90 && deg != 180 && deg != 270) continue;
-      json values = json::array();
-      for (size_t g = 0; g < table.gamma_deg.size(); ++g) values.push_back(table.at(c, g));
-      planes[std::to_string(static_cast<int>(deg))] = values;
-    }
-    const photometry::PhotometricFrame frame;
-    res.set_content(json{{"available", true},
-                         {"gamma_deg", table.gamma_deg},
-                         {"planes", planes},
-                         {"max_candela", table.MaxCandela()},
-                         {"table_flux_lm", photometry::TableFlux(table)},
-                         {"nadir", VectorJson(frame.nadir)},
-                         {"c0", VectorJson(frame.c0)},
-                         {"ms", MillisecondsSince(start)}}
-                        .dump(),
-                    "application/json");
+    json out = internal::FarFieldJson(fields, names);
+    if (out["available"]) out["ms"] = MillisecondsSince(start);
+    res.set_content(out.dump(), "application/json");
   }
 
   void IlluminanceMap(const httplib::Request& req, httplib::Response& res) {

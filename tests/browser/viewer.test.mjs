@@ -30,8 +30,8 @@ after(async () => {
 });
 
 // The canvas as the screen shows it (its CSS box is 512 x 512 at whole pixels).
-async function viewShot(page) {
-  const box = await page.locator('#view').boundingBox();
+async function viewShot(page, frame = page) {
+  const box = await frame.locator('#view').boundingBox();
   assert.ok(Number.isInteger(box.x) && Number.isInteger(box.y), `canvas at whole pixels: ${JSON.stringify(box)}`);
   return readPng(await page.screenshot({ clip: box }));
 }
@@ -46,8 +46,8 @@ async function withPage(url, fn) {
   }
 }
 
-async function drag(page, dx, dy, steps = 12) {
-  const box = await page.locator('#view').boundingBox();
+async function drag(page, dx, dy, steps = 12, frame = page) {
+  const box = await frame.locator('#view').boundingBox();
   const x = box.x + box.width / 2, y = box.y + box.height / 2;
   await page.mouse.move(x, y);
   await page.mouse.down();
@@ -369,6 +369,73 @@ describe('in-page renderer (WebAssembly)', () => {
       assert.equal(await page.evaluate(() => window.nfpViewer.frame.renderer), 'wasm');
       assert.deepEqual(errors, []);
     });
+  });
+});
+
+// The viewer as one file (nfp view --html; report.html holds the same page
+// in an iframe's srcdoc, which pipeline_test checks): opened from file://,
+// no server anywhere, frames from the page's workers.
+describe('standalone page (no server)', () => {
+  let available;
+  before(async () => {
+    const r = nfp(['view', wlf, '--html', path.join(dir, 'standalone.html')]);
+    available = r.status === 0;
+    if (!available) assert.match(r.output, /not in this build/, r.output);  // a build without emscripten says so
+    if (process.env.NFP_REQUIRE_WASM === '1') assert.equal(available, true, r.output);
+  });
+
+  // Loads `file`, finds the viewer (in the iframe `frameId`, or the page
+  // itself), orbits, and checks the frame against nfp render's PNG.
+  async function orbitMatchesRender(t, file, frameId) {
+    const page = await browser.context.newPage();
+    const errors = [];
+    page.on('console', (m) => { if (m.type() === 'error') errors.push(`console: ${m.text()}`); });
+    page.on('pageerror', (e) => errors.push(`page: ${e.message}`));
+    try {
+      await page.goto(`file://${file}`);
+      const frame = frameId ? await (await page.waitForSelector(`#${frameId}`)).contentFrame() : page;
+      await frame.waitForFunction(() => window.nfpViewer && window.nfpViewer.renderer === 'wasm', null, { timeout: 60000 });
+      assert.equal(await frame.evaluate(() => window.nfpViewer.embedded), true);
+      await waitIdle(frame);
+      const before = await viewShot(page, frame);
+      await drag(page, 50, -30, 12, frame);
+      await waitIdle(frame);
+      const after = await viewShot(page, frame);
+      assert.ok(comparePictures(before, after).differingFraction > kMinChangedFraction, 'the orbit changed the view');
+      assert.equal(await frame.evaluate(() => window.nfpViewer.frame.renderer), 'wasm');
+      const args = (await frame.locator('#render-args').textContent()).trim().split(/\s+/);
+      const out = path.join(dir, 'standalone_view.png');
+      args[args.indexOf('-o') + 1] = out;
+      const r = nfp(args.slice(1));
+      assert.equal(r.status, 0, r.output);
+      const match = comparePictures(after, readPng(fs.readFileSync(out)));
+      t.diagnostic(`standalone page vs nfp render: largest difference ${match.max} codes`);
+      assert.equal(match.max, 0, `largest difference ${match.max} codes`);
+      // The far field travels with the page; slices need the server, and say so.
+      assert.match(await frame.locator('#polar-caption').textContent(), /far-field intensity \(nfp export's table\)/);
+      const box = await frame.locator('#view').boundingBox();
+      await page.mouse.click(box.x + box.width / 2, box.y + box.height / 2);
+      await frame.waitForFunction(() => /needs nfp view's server/.test(document.getElementById('messages').textContent));
+      assert.match(await frame.locator('#illuminance-caption').textContent(), /needs nfp view's server/);
+      assert.deepEqual(errors, []);
+    } finally {
+      await page.close();
+    }
+  }
+
+  test('from file://: orbits with the workers\' frames, nfp render\'s pixels, no console errors', async (t) => {
+    if (!available) { t.skip('no WebAssembly renderer in this build (no emscripten)'); return; }
+    await orbitMatchesRender(t, path.join(dir, 'standalone.html'));
+  });
+
+  test('inside an iframe\'s srcdoc from file://, as report.html holds it', async (t) => {
+    if (!available) { t.skip('no WebAssembly renderer in this build (no emscripten)'); return; }
+    const page = fs.readFileSync(path.join(dir, 'standalone.html'), 'utf8');
+    const escaped = page.replace(/&/g, '&amp;').replace(/</g, '&lt;').replace(/>/g, '&gt;').replace(/"/g, '&quot;');
+    const file = path.join(dir, 'report_like.html');
+    // At the page's corner, so that the canvas lies on whole pixels for the screenshot.
+    fs.writeFileSync(file, `<!DOCTYPE html><html><body style="margin:0"><iframe id="viewer" style="border:0;width:1200px;height:1180px" srcdoc="${escaped}"></iframe></body></html>`);
+    await orbitMatchesRender(t, file, 'viewer');
   });
 });
 

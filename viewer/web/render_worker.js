@@ -7,9 +7,12 @@
 // and out: {id, ok, error} or {id, ok, maxLevel, loadMs} or {id, ok, codes, rgba (the canvas's pixels),
 // width, height, channels, exposure, renderMs}.
 'use strict';
-importScripts('/nfp_wasm.js');
+// A standalone page's worker (nfp view --html, report.html) comes with the
+// module's script before this one and its bytes in self.nfpWasmBase64.
+if (typeof NfpWasm === 'undefined') importScripts('/nfp_wasm.js');
 
-const ready = NfpWasm();
+const ready = NfpWasm(self.nfpWasmBase64
+  ? { wasmBinary: Uint8Array.from(atob(self.nfpWasmBase64), (c) => c.charCodeAt(0)) } : {});
 
 function copyIn(m, bytes) {
   const ptr = m._malloc(Math.max(1, bytes.byteLength));

@@ -33,6 +33,17 @@ const state = {
 };
 window.nfpViewer = state;      // for tests and the benchmark script
 
+// A standalone page (nfp view --html; report.html embeds one) carries what the
+// server would send: the file list, colour map, far field, the files' bytes,
+// the worker and its module (viewer/standalone.cc). Frames come from the
+// workers alone; what only the server computes says so.
+const embedded = (() => {
+  const e = document.getElementById('nfp-embedded');
+  return e ? JSON.parse(e.textContent) : null;
+})();
+state.embedded = embedded !== null;
+const kNeedsServer = 'needs nfp view\'s server (this page is a file): run nfp view with these files';
+
 // ------------------------------------------------------------ vector helpers
 const add = (a, b) => a.map((x, i) => x + b[i]);
 const scale = (a, s) => a.map((x) => x * s);
@@ -46,6 +57,12 @@ function showMessage(text) {
 }
 
 async function getJson(url) {
+  if (embedded) {
+    const answer = { '/api/files': embedded.files, '/api/colormap': embedded.colormap,
+                     '/api/farfield': embedded.farfield }[url];
+    if (answer === undefined) throw new Error(kNeedsServer);
+    return answer;
+  }
   const res = await fetch(url);
   const body = await res.json();
   if (!res.ok) throw new Error(body.error || res.statusText);
@@ -54,6 +71,7 @@ async function getJson(url) {
 
 // A float image from the server (a slice, a receiver map): {width, height, channels, data, headers}.
 async function getImage(url) {
+  if (embedded) throw new Error(kNeedsServer);
   const res = await fetch(url);
   if (!res.ok) {
     const body = await res.json().catch(() => ({}));
@@ -209,8 +227,23 @@ function failCalls(worker, why, superseded = false) {
   worker.calls.clear();
 }
 
+// The standalone page's worker: the module's script, its bytes and render_worker.js, from a blob.
+let embeddedWorkerUrl = null;
+function workerUrl() {
+  if (!embedded) return '/render_worker.js';
+  if (!embeddedWorkerUrl) {
+    embeddedWorkerUrl = URL.createObjectURL(new Blob([`self.nfpWasmBase64 = '${embedded.module}';\n`, embedded.worker],
+                                                     { type: 'text/javascript' }));
+  }
+  return embeddedWorkerUrl;
+}
+
+function fromBase64(text) {
+  return Uint8Array.from(atob(text), (c) => c.charCodeAt(0)).buffer;
+}
+
 function startWorker() {
-  const worker = new Worker('/render_worker.js');
+  const worker = new Worker(workerUrl());
   worker.calls = new Map();
   worker.onmessage = (event) => {
     const call = worker.calls.get(event.data.id);
@@ -252,6 +285,7 @@ async function startWasm(key) {
   try {
     const files = [];
     for (const f of state.loaded) {
+      if (embedded) { files.push({ name: f.path, bytes: fromBase64(embedded.wlf[f.index]) }); continue; }
       const res = await fetch(`/api/wlf?file=${f.index}`);
       if (!res.ok) throw new Error((await res.json().catch(() => ({}))).error || res.statusText);
       files.push({ name: f.path, bytes: await res.arrayBuffer() });
@@ -332,6 +366,7 @@ function requestFrame() {
 // a frame older than the one on screen is dropped.
 function pump() {
   if (!state.camera || state.loaded.length === 0) return;
+  if (embedded && state.renderer !== 'wasm') return;  // no server: the workers' frames only
   const quietMs = performance.now() - state.lastInput;
   const still = quietMs >= kStillAfterMs;
   const last = state.requested;  // {version, level} of the newest request
@@ -742,8 +777,11 @@ async function main() {
   } catch (e) {
     showMessage(`colour map: ${e.message}`);
   }
+  if (embedded) {
+    for (const id of ['angular-caption', 'spatial-caption']) $(id).textContent += `: ${kNeedsServer}`;
+  }
   await loadFiles();
-  setInterval(loadFiles, kPollFilesMs);
+  if (!embedded) setInterval(loadFiles, kPollFilesMs);  // a standalone page's files never change
 }
 
 main();

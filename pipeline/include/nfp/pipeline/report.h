@@ -60,9 +60,6 @@ struct Figure {
 // report.json photometry.polar_cd does. Plain SVG, no gnuplot.
 std::string PolarCurvesSvg(const nlohmann::json& polar_cd);
 
-// RFC 4648 base64 of `bytes` (for data: URIs).
-std::string Base64(const std::string& bytes);
-
 // The page: a summary table from `report` (report.json's content), the error
 // budget per patch, then every figure with its caption. Atomic write.
 void WriteReportHtml(const std::filesystem::path& path, const nlohmann::json& report,

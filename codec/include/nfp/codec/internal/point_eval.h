@@ -53,17 +53,26 @@ void EvalPoint(const GridShape& grid, int channels, const std::array<double, 4>&
     lo[a] = std::clamp(i0, 0, grid.size[a] - 1);
     hi[a] = std::clamp(i0 + 1, 0, grid.size[a] - 1);
   }
+  // Corner c's weight is ((w_0 w_1) w_2) w_3, w_a = t_a where bit a of c is
+  // set, else 1 - t_a: built axis by axis, each product shared by the corners
+  // that extend it (28 multiplications, not 64; same operands in the same
+  // order, so the same bits as a product per corner).
+  std::array<double, 16> weight{};
+  weight[0] = 1.0 - t[0];
+  weight[1] = t[0];
+  for (int a = 1, n = 2; a < kNumAxes; ++a, n *= 2) {
+    for (int c = 0; c < n; ++c) {
+      weight[n + c] = weight[c] * t[a];
+      weight[c] = weight[c] * (1.0 - t[a]);
+    }
+  }
   double acc[kMaxChannels] = {0.0, 0.0, 0.0, 0.0};
   float corner_value[kMaxChannels];
   for (unsigned corner = 0; corner < 16; ++corner) {
-    double w = 1.0;
-    std::array<int, 4> index{};
-    for (int a = 0; a < kNumAxes; ++a) {
-      const bool up = (corner >> a) & 1u;
-      w *= up ? t[a] : 1.0 - t[a];
-      index[a] = up ? hi[a] : lo[a];
-    }
+    const double w = weight[corner];
     if (w == 0.0) continue;
+    std::array<int, 4> index{};
+    for (int a = 0; a < kNumAxes; ++a) index[a] = (corner >> a) & 1u ? hi[a] : lo[a];
     sample(index, corner_value);
     for (int c = 0; c < channels; ++c) acc[c] += w * corner_value[c];
   }
