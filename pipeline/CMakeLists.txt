@@ -26,7 +26,7 @@ target_link_libraries(nfp_pipeline
 
 nfp_add_test(pipeline_test
   SOURCES config_test.cc error_budget_test.cc pipeline_test.cc stage_cache_test.cc
-  LIBS nfp::pipeline nfp::photometry nfp::io
+  LIBS nfp::pipeline nfp::photometry nfp::io nfp::viewer
   LABELS pipeline)
 if(TARGET pipeline_test)
   target_compile_definitions(pipeline_test PRIVATE NFP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs"

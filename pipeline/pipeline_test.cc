@@ -16,6 +16,8 @@
 #include <map>
 #include <random>
 #include <string>
+#include <string_view>
+#include <utility>
 
 #include "nfp/acquisition/capture.h"
 #include "nfp/acquisition/poses_yaml.h"
@@ -27,6 +29,7 @@
 #include "nfp/pipeline/error_budget.h"
 #include "nfp/photometry/luminaire_files.h"
 #include "nfp/photometry/tm25.h"
+#include "nfp/viewer/standalone.h"
 #include "nfp/pipeline/report.h"
 #include "nfp/resample/grid_support.h"
 #include "tests/json_schema_check.h"
@@ -192,10 +195,40 @@ TEST_F(Runner, WritesEveryOutputAndTheBudgetAddsUp) {
   EXPECT_NE(html.find("<svg"), std::string::npos);
   EXPECT_NE(html.find("<p>vs OpenCV: the ladder chose k1, not OpenCV's default</p>"), std::string::npos);
   EXPECT_NE(html.find("data:image/png;base64,"), std::string::npos);
-  EXPECT_EQ(html.find("<script"), std::string::npos);  // nothing to fetch, nothing to run
-  // The interactive view is a command away: `nfp view` with the report's own .wlf files.
+  // The full viewer is a command away: `nfp view` with the report's own .wlf files.
   EXPECT_NE(html.find("<code>nfp view opening.wlf</code> in this folder"), std::string::npos);
-  EXPECT_EQ(html.find("http://"), html.find("http://www.w3.org"));  // only SVG namespaces
+  // The interactive view is nfp view's standalone page for those files, in an
+  // iframe's srcdoc (one viewer, not a second one); the report's own
+  // document runs nothing and fetches nothing.
+  std::string report_alone = html;
+  if (viewer::HasStandalonePage()) {
+    const std::string attribute = "srcdoc=\"";
+    const size_t frame = html.find("<iframe id=\"viewer\"");
+    ASSERT_NE(frame, std::string::npos);
+    const size_t begin = html.find(attribute, frame) + attribute.size(), end = html.find('"', begin);
+    ASSERT_NE(end, std::string::npos);
+    // The attribute's text unescaped (the report escapes & < > " in it).
+    std::string page;
+    for (size_t i = begin; i < end; ++i) {
+      bool entity = false;
+      for (const auto& [name, c] : {std::pair{"&quot;", '"'}, {"&lt;", '<'}, {"&gt;", '>'}, {"&amp;", '&'}}) {
+        const std::string_view e(name);
+        if (html.compare(i, e.size(), e) == 0) {
+          page += c;
+          i += e.size() - 1;
+          entity = true;
+          break;
+        }
+      }
+      if (!entity) page += html[i];
+    }
+    EXPECT_EQ(page, viewer::StandalonePage({out / "opening.wlf"}, uint64_t{32} << 20, {"opening.wlf"}));
+    report_alone.erase(begin, end - begin);
+  } else {
+    EXPECT_NE(html.find("Not embedded here: this build has no WebAssembly renderer"), std::string::npos);
+  }
+  EXPECT_EQ(report_alone.find("<script"), std::string::npos);
+  EXPECT_EQ(report_alone.find("http://"), report_alone.find("http://www.w3.org"));  // only SVG namespaces
 }
 
 // grid: auto resolves to the capped finest grid of resample/grid_support.h
