@@ -50,8 +50,7 @@ function renderBench(log) {
 // the browser's full-level frames: CPU ms a frame (process.cpuUsage), which
 // the machine's load does not inflate as it does wall time, beside
 // render_bench's CPU column. Returns medians {cpuMs, wallMs} or null.
-async function wasmCpu(serverUrl, argsList) {
-  const dir = path.join(path.dirname(nfpBinary), '..', 'viewer', 'wasm');
+async function wasmCpu(serverUrl, argsList, dir = path.join(path.dirname(nfpBinary), '..', 'viewer', 'wasm')) {
   if (!fs.existsSync(path.join(dir, 'nfp_wasm.js'))) return null;
   const NfpWasm = createRequire(import.meta.url)(path.join(dir, 'nfp_wasm.js'));
   const m = await NfpWasm({ wasmBinary: fs.readFileSync(path.join(dir, 'nfp_wasm.wasm')) });
@@ -62,7 +61,7 @@ async function wasmCpu(serverUrl, argsList) {
   m.HEAPU8.set([119, 108, 102, 0], name);  // "wlf"
   if (m._nfp_wasm_add_file(ptr, bytes.length, name) !== 0) throw new Error(m.UTF8ToString(m._nfp_wasm_error()));
   const level = m._nfp_wasm_max_level();
-  const cpu = [], wall = [];
+  const cpu = [], wall = [], evalMs = [], codesMs = [], hashes = [];
   for (const args of argsList) {
     const a = args.split(' ');
     const v = (flag) => a[a.indexOf(flag) + 1].split(',').map(Number);
@@ -74,8 +73,48 @@ async function wasmCpu(serverUrl, argsList) {
     const c = process.cpuUsage(c0);
     wall.push(performance.now() - t0);
     cpu.push((c.user + c.system) / 1000);
+    // (A module from before these timings has none: NaN.)
+    evalMs.push(m._nfp_wasm_result_eval_ms ? m._nfp_wasm_result_eval_ms() : NaN);
+    codesMs.push(m._nfp_wasm_result_codes_ms ? m._nfp_wasm_result_codes_ms() : NaN);
+    // FNV-1a of every code: two builds' frames compared byte for byte.
+    const codes = m.HEAPU8.subarray(m._nfp_wasm_result_bytes(), m._nfp_wasm_result_bytes() + m._nfp_wasm_result_size());
+    let hash = 0x811c9dc5;
+    for (const b of codes) hash = Math.imul(hash ^ b, 0x01000193) >>> 0;
+    hashes.push(hash);
   }
-  return { cpuMs: median(cpu), wallMs: median(wall), frames: argsList.length };
+  return { cpuMs: median(cpu), wallMs: median(wall), evalMs: median(evalMs), codesMs: median(codesMs),
+           frames: argsList.length, hashes };
+}
+
+// NFP_BENCH_SIMD=1: the module built again with WebAssembly SIMD
+// (-msimd128, LLVM's auto-vectorisation; build/viewer/wasm_simd), for
+// wasmCpu on the same cameras. Returns its folder, or null if it failed.
+function buildSimdModule(log) {
+  const dir = path.join(path.dirname(nfpBinary), '..', 'viewer', 'wasm_simd');
+  const env = { ...process.env, NODE_PATH: '/usr/share/nodejs' };
+  const steps = [['emcmake', ['cmake', '-S', path.join(repo, 'viewer', 'wasm'), '-B', dir, '-G', 'Ninja', '-DCMAKE_BUILD_TYPE=Release',
+                              '-DCMAKE_CXX_FLAGS=-msimd128', '-DCMAKE_EXE_LINKER_FLAGS=-msimd128']],
+                 ['cmake', ['--build', dir]]];
+  for (const [cmd, args] of steps) {
+    const r = spawnSync(cmd, args, { env, encoding: 'utf8', maxBuffer: 1 << 24 });
+    if (r.status !== 0) { log(`(the SIMD module did not build: ${r.stderr || r.error})`); return null; }
+  }
+  return dir;
+}
+
+// What `nfp view --html` writes for this file, the page report.html embeds
+// (in an iframe's srcdoc: & < > " escaped): its bytes, and what they are.
+function standaloneSizes(log) {
+  const out = path.join(dir, 'standalone.html');
+  const r = nfp(['view', wlf, '--html', out]);
+  if (r.status !== 0) { log(`standalone page: not written (${r.output.trim()})`); return; }
+  const page = fs.readFileSync(out, 'utf8');
+  const data = JSON.parse(page.match(/<script id="nfp-embedded" type="application\/json">([^]*?)<\/script>/)[1].replace(/<\\\//g, '</'));
+  const escaped = page.replace(/[&<>"]/g, (c) => ({ '&': '&amp;', '<': '&lt;', '>': '&gt;', '"': '&quot;' })[c]);
+  const files = data.wlf.reduce((a, b) => a + b.length, 0);
+  log(`standalone page (nfp view --html, what report.html embeds): ${page.length} bytes: the module in base64 ${data.module.length}, ` +
+      `the file's uncompressed sections in base64 ${files}, the worker's scripts ${data.worker.length}, the page, styles and viewer.js ` +
+      `${page.length - data.module.length - files - data.worker.length}; in report.html's srcdoc (escaped) ${escaped.length} bytes`);
 }
 
 const lines = [];
@@ -108,7 +147,7 @@ try {
   const fps = (r) => (1000 * r.length / r.reduce((a, x) => a + x.totalMs, 0)).toFixed(1);
   const m = (r, key, width) => median(r.map((x) => x[key])).toFixed(1).padStart(width);
   const columns = (one, ahead) => `${fps(ahead).padStart(8)}  ${fps(one).padStart(15)}  ${m(one, 'totalMs', 5)}  ${m(one, 'fetchMs', 5)}  ${m(one, 'drawMs', 4)}  ${m(one, 'renderMs', 6)}`;
-  let fullArgs = [];
+  let fullArgs = [], wasmFull = null;
   for (let level = 0; level <= maxLevel; ++level) {
     // One request at a time (its time split into fetch and draw), then as the
     // page asks while the camera moves: the next request out before the frame in hand is drawn.
@@ -116,7 +155,9 @@ try {
       page.evaluate(([l, n, a, r]) => window.nfpViewer.benchmark(l, n, 0.02, a, r), [level, frames, ahead, renderer]);
     const result = await run('server', 0);
     const ahead = await run('server', 1);
-    const wasmCols = wasm ? columns(await run('wasm', 0), await run('wasm', 1)) : ''.padStart(53);
+    const wasmOne = wasm ? await run('wasm', 0) : null;
+    const wasmCols = wasm ? columns(wasmOne, await run('wasm', 1)) : ''.padStart(53);
+    if (level === maxLevel) wasmFull = wasmOne;
     let cli = '';
     if (level === maxLevel) {
       // nfp render renders the full tree only: the same cameras, one process each.
@@ -134,12 +175,33 @@ try {
     if (level === maxLevel) fullArgs = result.map((r) => r.args);
   }
   log(`load (1, 5, 15 min) after the runs: ${loadAvg()}`);
+  if (wasmFull && wasmFull[0].split) {
+    const md = (f) => median(wasmFull.map(f)).toFixed(1);
+    log(`where a full-level frame's time goes in the page (WebAssembly, one at a time, medians, ms): in the worker ` +
+        `${md((x) => x.workerMs)} (RenderView ${md((x) => x.split.evalMs)}, ` +
+        `exposure, codes and RGBA ${md((x) => x.split.codesMs)}, copies out of the module ${md((x) => x.split.copyMs)}); ` +
+        `the message to it ${md((x) => x.latency.toWorkerMs)} and back (the pixels transferred, not copied) ` +
+        `${md((x) => x.latency.fromWorkerMs)}; putImageData ${md((x) => x.drawMs)}`);
+  }
   const cpu = wasm ? await wasmCpu(server.url, fullArgs) : null;
   if (cpu) {
     log('');
     log(`the WebAssembly module in node, 1 thread, the ${cpu.frames} full-level cameras above (RenderFrame and the sRGB codes): ` +
-        `${cpu.wallMs.toFixed(1)} ms a frame (its CPU time ${cpu.cpuMs.toFixed(1)} ms), median`);
+        `${cpu.wallMs.toFixed(1)} ms a frame (its CPU time ${cpu.cpuMs.toFixed(1)} ms; RenderView ${cpu.evalMs.toFixed(1)} ms, ` +
+        `exposure, codes and RGBA ${cpu.codesMs.toFixed(1)} ms, wall), median`);
+    const simdDir = process.env.NFP_BENCH_SIMD ? buildSimdModule(log) : null;
+    const simd = simdDir ? await wasmCpu(server.url, fullArgs, simdDir) : null;
+    if (simd) {
+      const same = simd.hashes.every((h, i) => h === cpu.hashes[i]);
+      log(`the same built with WebAssembly SIMD (-msimd128): ${simd.wallMs.toFixed(1)} ms a frame (its CPU time ` +
+          `${simd.cpuMs.toFixed(1)} ms), median; its codes ${same ? 'equal the scalar module\'s in every frame' : 'DIFFER from the scalar module\'s'}`);
+    }
+    // A frame's CPU time, here where the load does not inflate it, against the 33 ms a
+    // 30 fps frame may take: what two idle cores would allow (one frame a core, two in flight).
+    log(`on two idle cores, at this CPU time a frame and two frames in flight (one a worker), at most ` +
+        `${(2 * 1000 / cpu.cpuMs).toFixed(0)} frames a second by the render alone (computed, not measured)`);
   }
+  standaloneSizes(log);
   if (errors.length) log(`console errors: ${errors.join('; ')}`);
   renderBench(log);
   if (process.env.NFP_BENCH_DOC) {

@@ -43,5 +43,5 @@ target_compile_options(nfp_wasm PRIVATE -O3 -fexceptions -Wall -Wextra -Werror
   -include ${CMAKE_CURRENT_SOURCE_DIR}/compat.h)
 target_link_options(nfp_wasm PRIVATE -O3 -fexceptions
   -sMODULARIZE=1 -sEXPORT_NAME=NfpWasm -sENVIRONMENT=worker,node -sALLOW_MEMORY_GROWTH=1
-  -sEXPORTED_FUNCTIONS=_malloc,_free,_nfp_wasm_clear,_nfp_wasm_add_file,_nfp_wasm_set_colour_map,_nfp_wasm_render,_nfp_wasm_error,_nfp_wasm_result_bytes,_nfp_wasm_result_size,_nfp_wasm_result_width,_nfp_wasm_result_height,_nfp_wasm_result_channels,_nfp_wasm_result_exposure,_nfp_wasm_max_level
+  -sEXPORTED_FUNCTIONS=_malloc,_free,_nfp_wasm_clear,_nfp_wasm_add_file,_nfp_wasm_set_colour_map,_nfp_wasm_render,_nfp_wasm_error,_nfp_wasm_result_bytes,_nfp_wasm_result_rgba,_nfp_wasm_result_size,_nfp_wasm_result_width,_nfp_wasm_result_height,_nfp_wasm_result_channels,_nfp_wasm_result_exposure,_nfp_wasm_result_eval_ms,_nfp_wasm_result_codes_ms,_nfp_wasm_max_level
   -sEXPORTED_RUNTIME_METHODS=UTF8ToString)

@@ -24,8 +24,10 @@ struct Module {
   nfp::viewer::ColourTable false_colour{};
   std::string error;
   std::string codes;
+  std::vector<unsigned char> rgba;  // the codes as the canvas's pixels (grey: R = G = B), opaque
   int width = 0, height = 0, channels = 0;
   double exposure = 0.0;
+  double eval_ms = 0.0, codes_ms = 0.0;  // the last frame's RenderFrame, and its exposure and codes
 };
 Module& M() {
   static Module m;
@@ -80,10 +82,23 @@ EMSCRIPTEN_KEEPALIVE int nfp_wasm_render(int level, double fx, double fy, double
                       .width_px = width, .height_px = height};
     request.level = level;
     request.codes = codes == 1 ? nfp::viewer::FrameRequest::Codes::kFalseColour : nfp::viewer::FrameRequest::Codes::kSrgb;
+    const double start = emscripten_get_now();
     const nfp::render::View view = nfp::viewer::RenderFrame(M().fields, request, 1);
+    const double rendered = emscripten_get_now();
     Module& m = M();
     m.exposure = exposure > 0.0 ? exposure : nfp::render::AutoExposure(view);
     m.codes = nfp::viewer::CodeBytes(view, request.codes, m.exposure, m.false_colour);
+    // Expanded here, not in the worker's JavaScript: that loop took 3 to 7 ms
+    // a 512^2 frame on a loaded machine, this one a fraction of it (viewer_bench).
+    const size_t pixels = static_cast<size_t>(view.width()) * view.height();
+    const bool grey = m.codes.size() == pixels;
+    m.rgba.resize(4 * pixels);
+    for (size_t p = 0; p < pixels; ++p) {
+      for (int k = 0; k < 3; ++k) m.rgba[4 * p + k] = static_cast<unsigned char>(m.codes[grey ? p : 3 * p + k]);
+      m.rgba[4 * p + 3] = 255;
+    }
+    m.eval_ms = rendered - start;
+    m.codes_ms = emscripten_get_now() - rendered;
     m.width = view.width();
     m.height = view.height();
     m.channels = view.channels();
@@ -101,5 +116,9 @@ EMSCRIPTEN_KEEPALIVE int nfp_wasm_result_width() { return M().width; }
 EMSCRIPTEN_KEEPALIVE int nfp_wasm_result_height() { return M().height; }
 EMSCRIPTEN_KEEPALIVE int nfp_wasm_result_channels() { return M().channels; }
 EMSCRIPTEN_KEEPALIVE double nfp_wasm_result_exposure() { return M().exposure; }
+EMSCRIPTEN_KEEPALIVE const unsigned char* nfp_wasm_result_rgba() { return M().rgba.data(); }
+// Where the last frame's time went (ms): render::RenderView, then the exposure, the codes and their RGBA.
+EMSCRIPTEN_KEEPALIVE double nfp_wasm_result_eval_ms() { return M().eval_ms; }
+EMSCRIPTEN_KEEPALIVE double nfp_wasm_result_codes_ms() { return M().codes_ms; }
 
 }  // extern "C"

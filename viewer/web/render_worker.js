@@ -5,7 +5,7 @@
 //   {type: 'load', id, colourMap: [[r,g,b] x 256], files: [{name, bytes: ArrayBuffer}]}
 //   {type: 'render', id, level, from, at, up, fov, width, height, codes: 'srgb'|'false', exposure (0: auto)}
 // and out: {id, ok, error} or {id, ok, maxLevel, loadMs} or {id, ok, codes, rgba (the canvas's pixels),
-// width, height, channels, exposure, renderMs}.
+//   width, height, channels, exposure, renderMs, workerMs, split: {evalMs, codesMs, copyMs}, startedAt, doneAt}.
 'use strict';
 // A standalone page's worker (nfp view --html, report.html) comes with the
 // module's script before this one and its bytes in self.nfpWasmBase64.
@@ -56,26 +56,23 @@ function render(m, r) {
   if (rc !== 0) return { ok: false, error: m.UTF8ToString(m._nfp_wasm_error()) };
   const ptr = m._nfp_wasm_result_bytes(), size = m._nfp_wasm_result_size();
   const codes = m.HEAPU8.slice(ptr, ptr + size);  // a copy: the module's memory may grow
+  // The canvas's RGBA, expanded by the module: the two workers make their
+  // frames' pixels in parallel and the page only puts them on the canvas.
+  const pixels = m._nfp_wasm_result_width() * m._nfp_wasm_result_height(), rgbaPtr = m._nfp_wasm_result_rgba();
+  const rgba = new Uint8ClampedArray(m.HEAPU8.slice(rgbaPtr, rgbaPtr + 4 * pixels).buffer);
   const renderMs = performance.now() - start;
-  // The canvas's RGBA here, not on the page's thread: the two workers expand
-  // their frames in parallel and the page only puts them on the canvas.
-  const pixels = m._nfp_wasm_result_width() * m._nfp_wasm_result_height();
-  const rgba = new Uint8ClampedArray(4 * pixels);
-  const grey = size === pixels;
-  for (let p = 0; p < pixels; ++p) {
-    if (grey) {
-      rgba[4 * p] = rgba[4 * p + 1] = rgba[4 * p + 2] = codes[p];
-    } else {
-      rgba[4 * p] = codes[3 * p]; rgba[4 * p + 1] = codes[3 * p + 1]; rgba[4 * p + 2] = codes[3 * p + 2];
-    }
-    rgba[4 * p + 3] = 255;
-  }
+  // Where the time went, for the benchmark: the evaluation, the exposure,
+  // codes and RGBA, and the copies out of the module's memory.
+  const evalMs = m._nfp_wasm_result_eval_ms(), codesMs = m._nfp_wasm_result_codes_ms();
+  const split = { evalMs, codesMs, copyMs: renderMs - evalMs - codesMs };
   return { ok: true, codes, rgba, width: m._nfp_wasm_result_width(), height: m._nfp_wasm_result_height(),
-           channels: m._nfp_wasm_result_channels(), exposure: m._nfp_wasm_result_exposure(), renderMs };
+           channels: m._nfp_wasm_result_channels(), exposure: m._nfp_wasm_result_exposure(), renderMs, split,
+           workerMs: performance.now() - start };
 }
 
 self.onmessage = async (event) => {
   const msg = event.data;
+  const startedAt = performance.timeOrigin + performance.now();  // on the page's clock too: the message's latency
   let reply;
   try {
     const m = await ready;
@@ -84,5 +81,7 @@ self.onmessage = async (event) => {
     reply = { ok: false, error: `renderer: ${e && e.message ? e.message : e}` };
   }
   reply.id = msg.id;
+  reply.startedAt = startedAt;
+  reply.doneAt = performance.timeOrigin + performance.now();
   self.postMessage(reply, reply.codes ? [reply.codes.buffer, reply.rgba.buffer] : []);
 };

@@ -216,7 +216,7 @@ async function getFrame(url) {
 function workerCall(worker, message, transfer = []) {
   const id = ++state.workerId;
   return new Promise((resolve, reject) => {
-    worker.calls.set(id, { resolve, reject });
+    worker.calls.set(id, { resolve, reject, sentAt: performance.timeOrigin + performance.now() });
     worker.postMessage({ ...message, id }, transfer);
   });
 }
@@ -249,7 +249,10 @@ function startWorker() {
     const call = worker.calls.get(event.data.id);
     if (!call) return;
     worker.calls.delete(event.data.id);
-    if (event.data.ok) call.resolve(event.data); else call.reject(new Error(event.data.error));
+    // The two messages' times (absolute clocks, the worker's and the page's), for the benchmark.
+    const latency = { toWorkerMs: event.data.startedAt - call.sentAt,
+                      fromWorkerMs: performance.timeOrigin + performance.now() - event.data.doneAt };
+    if (event.data.ok) call.resolve({ ...event.data, latency }); else call.reject(new Error(event.data.error));
   };
   worker.onerror = (event) => {
     event.preventDefault();
@@ -314,7 +317,7 @@ async function getWasmFrame(camera, side, level, auto) {
                                              width: side, height: side, codes: state.mode === 'false' ? 'false' : 'srgb',
                                              exposure: auto ? 0 : exposure() });
   return { width: r.width, height: r.height, channels: r.channels, bytesPerPixel: r.codes.length / (r.width * r.height),
-           level, renderMs: r.renderMs, autoExposure: r.exposure, codes: r.codes, rgba: r.rgba,
+           level, renderMs: r.renderMs, workerMs: r.workerMs, split: r.split, latency: r.latency, autoExposure: r.exposure, codes: r.codes, rgba: r.rgba,
            args: `--from ${vec(from)} --at ${vec(camera.at)} --up ${vec(camera.basis.b)} --fov-deg ${num(camera.fov)} --size ${side}x${side}` };
 }
 
@@ -451,7 +454,7 @@ state.benchmark = async (level, frames, yawStep, ahead = 0, renderer = 'server')
     await new Promise((resolve) => requestAnimationFrame(resolve));  // until it is on screen
     const end = performance.now();
     out.push({ totalMs: end - start, fetchMs: fetched - start, drawMs: drawn - fetched,
-               renderMs: frame.renderMs, args: frame.args, side });
+               renderMs: frame.renderMs, workerMs: frame.workerMs, split: frame.split, latency: frame.latency, args: frame.args, side });
     start = end;
   }
   return out;
