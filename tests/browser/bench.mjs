@@ -10,11 +10,11 @@ import fs from 'node:fs';
 import { spawnSync } from 'node:child_process';
 import { createRequire } from 'node:module';
 import { fileURLToPath } from 'node:url';
-import { launchBrowser, makeWlf, nfp, nfpBinary, openViewer, startViewer, stopViewer, tempDir, waitIdle } from './support.mjs';
+import { launchBrowser, makeDemoGridWlf, nfp, nfpBinary, openViewer, startViewer, stopViewer, tempDir, waitIdle } from './support.mjs';
 
 const repo = path.join(path.dirname(fileURLToPath(import.meta.url)), '..', '..');
 const dir = tempDir('bench');
-const wlf = process.argv[2] ? path.resolve(process.argv[2]) : makeWlf(dir);
+const wlf = process.argv[2] ? path.resolve(process.argv[2]) : makeDemoGridWlf(dir);
 const frames = Number(process.argv[3] || 30);
 const median = (xs) => { const s = [...xs].sort((a, b) => a - b); return s[Math.floor(s.length / 2)]; };
 
@@ -62,7 +62,8 @@ async function wasmCpu(serverUrl, argsList, dir = path.join(path.dirname(nfpBina
   if (m._nfp_wasm_add_file(ptr, bytes.length, name) !== 0) throw new Error(m.UTF8ToString(m._nfp_wasm_error()));
   const level = m._nfp_wasm_max_level();
   const cpu = [], wall = [], evalMs = [], codesMs = [], hashes = [];
-  for (const args of argsList) {
+  let warm = 3;  // the first frames also compile the module's optimised tier: not timed
+  for (const args of [...argsList.slice(0, warm), ...argsList]) {
     const a = args.split(' ');
     const v = (flag) => a[a.indexOf(flag) + 1].split(',').map(Number);
     const [w, h] = a[a.indexOf('--size') + 1].split('x').map(Number);
@@ -71,6 +72,7 @@ async function wasmCpu(serverUrl, argsList, dir = path.join(path.dirname(nfpBina
       throw new Error(m.UTF8ToString(m._nfp_wasm_error()));
     }
     const c = process.cpuUsage(c0);
+    if (warm > 0) { --warm; continue; }
     wall.push(performance.now() - t0);
     cpu.push((c.user + c.system) / 1000);
     // (A module from before these timings has none: NaN.)
@@ -129,7 +131,7 @@ try {
   const wasm = await page.evaluate(() => fetch('/api/files').then((r) => r.json()).then((j) => j.wasm));
   if (wasm) await page.waitForFunction(() => window.nfpViewer.renderer === 'wasm', null, { timeout: 60000 });
   const loadAvg = () => os.loadavg().map((x) => x.toFixed(2)).join(' ');
-  log(`nfp view benchmark: ${process.argv[2] ? path.relative(repo, wlf) : 'the browser tests\' 16^4 RGB field'}, ${frames} frames per level along an orbit, ${os.cpus().length} cores, load (1, 5, 15 min) ${loadAvg()}`);
+  log(`nfp view benchmark: ${process.argv[2] ? path.relative(repo, wlf) : 'the browser tests\' analytic field at the demo\'s grid (16x16x32x32, one channel)'}, ${frames} frames per level along an orbit, ${os.cpus().length} cores, load (1, 5, 15 min) ${loadAvg()}`);
   if (wasm) {
     const w = await page.evaluate(async () => ({ bytes: window.nfpViewer.wasmBytes, ms: window.nfpViewer.wasmLoadMs,
       workers: window.nfpViewer.workers.length, module: (await (await fetch('/nfp_wasm.wasm')).arrayBuffer()).byteLength }));
@@ -183,18 +185,27 @@ try {
         `the message to it ${md((x) => x.latency.toWorkerMs)} and back (the pixels transferred, not copied) ` +
         `${md((x) => x.latency.fromWorkerMs)}; putImageData ${md((x) => x.drawMs)}`);
   }
-  const cpu = wasm ? await wasmCpu(server.url, fullArgs) : null;
+  // Scalar and SIMD modules in turn, 5 rounds, each round's median, then the
+  // median of those: the load changes from second to second.
+  const simdDir = wasm && process.env.NFP_BENCH_SIMD ? buildSimdModule(log) : null;
+  const rounds = { scalar: [], simd: [] };
+  for (let r = 0; wasm && r < 5; ++r) {
+    rounds.scalar.push(await wasmCpu(server.url, fullArgs));
+    if (simdDir) rounds.simd.push(await wasmCpu(server.url, fullArgs, simdDir));
+  }
+  const overRounds = (list) => list.length === 0 ? null : {
+    ...list[0], cpuMs: median(list.map((x) => x.cpuMs)), wallMs: median(list.map((x) => x.wallMs)),
+    evalMs: median(list.map((x) => x.evalMs)), codesMs: median(list.map((x) => x.codesMs)) };
+  const cpu = overRounds(rounds.scalar), simd = overRounds(rounds.simd);
   if (cpu) {
     log('');
-    log(`the WebAssembly module in node, 1 thread, the ${cpu.frames} full-level cameras above (RenderFrame and the sRGB codes): ` +
+    log(`the WebAssembly module in node, 1 thread, the ${cpu.frames} full-level cameras above (RenderFrame and the sRGB codes), 5 rounds: ` +
         `${cpu.wallMs.toFixed(1)} ms a frame (its CPU time ${cpu.cpuMs.toFixed(1)} ms; RenderView ${cpu.evalMs.toFixed(1)} ms, ` +
-        `exposure, codes and RGBA ${cpu.codesMs.toFixed(1)} ms, wall), median`);
-    const simdDir = process.env.NFP_BENCH_SIMD ? buildSimdModule(log) : null;
-    const simd = simdDir ? await wasmCpu(server.url, fullArgs, simdDir) : null;
+        `exposure, codes and RGBA ${cpu.codesMs.toFixed(1)} ms, wall), median of the rounds' medians`);
     if (simd) {
       const same = simd.hashes.every((h, i) => h === cpu.hashes[i]);
       log(`the same built with WebAssembly SIMD (-msimd128): ${simd.wallMs.toFixed(1)} ms a frame (its CPU time ` +
-          `${simd.cpuMs.toFixed(1)} ms), median; its codes ${same ? 'equal the scalar module\'s in every frame' : 'DIFFER from the scalar module\'s'}`);
+          `${simd.cpuMs.toFixed(1)} ms, ${(simd.cpuMs / cpu.cpuMs).toFixed(2)}x the scalar module's), median of the rounds' medians; its codes ${same ? 'equal the scalar module\'s in every frame' : 'DIFFER from the scalar module\'s'}`);
     }
     // A frame's CPU time, here where the load does not inflate it, against the 33 ms a
     // 30 fps frame may take: what two idle cores would allow (one frame a core, two in flight).

@@ -19,22 +19,23 @@ export function tempDir(name) {
 // A .npy light field (Nl, Nk, Nv, Nu, 3) of float32: spatial stripes and a
 // forward-peaked angular lobe, colour varying across the patch, zero outside
 // the direction disk. Analytic, so the test needs no capture.
-export function writeFieldNpy(file, n = 16) {
-  const channels = 3;
-  const data = new Float32Array(n * n * n * n * channels);
+// n^2 positions by nk^2 directions (default n^4); one channel: the green one.
+export function writeFieldNpy(file, n = 16, nk = n, channels = 3) {
+  const data = new Float32Array(n * n * nk * nk * channels);
   let i = 0;
-  for (let l = 0; l < n; ++l) for (let k = 0; k < n; ++k) for (let v = 0; v < n; ++v) for (let u = 0; u < n; ++u) {
-    const mx = 2 * (k + 0.5) / n - 1, my = 2 * (l + 0.5) / n - 1;
+  for (let l = 0; l < nk; ++l) for (let k = 0; k < nk; ++k) for (let v = 0; v < n; ++v) for (let u = 0; u < n; ++u) {
+    const mx = 2 * (k + 0.5) / nk - 1, my = 2 * (l + 0.5) / nk - 1;
     const r2 = mx * mx + my * my;
     const lobe = r2 < 1 ? Math.pow(1 - r2, 2) * (1 + 0.5 * mx) : 0;
     const stripes = 0.6 + 0.4 * Math.cos(2 * Math.PI * 3 * (v + 0.5) / n);
     const x = (u + 0.5) / n;
     const radiance = 1000 * lobe * stripes;
+    if (channels === 1) { data[i++] = radiance; continue; }
     data[i++] = radiance * (0.5 + x);
     data[i++] = radiance;
     data[i++] = radiance * (1.5 - x);
   }
-  let header = `{'descr': '<f4', 'fortran_order': False, 'shape': (${n}, ${n}, ${n}, ${n}, ${channels}), }`;
+  let header = `{'descr': '<f4', 'fortran_order': False, 'shape': (${nk}, ${nk}, ${n}, ${n}, ${channels}), }`;
   while ((10 + header.length + 1) % 64 !== 0) header += ' ';
   header += '\n';
   const prefix = Buffer.alloc(10);
@@ -56,6 +57,17 @@ export function makeWlf(dir, name = 'field.wlf') {
   writeFieldNpy(npy);
   const wlf = path.join(dir, name);
   const r = nfp(['encode', npy, '-o', wlf, '--patch-size', '0.6', '0.3', '--rel-rms', '0.02']);
+  if (r.status !== 0) throw new Error(`nfp encode failed: ${r.output}`);
+  return wlf;
+}
+
+// The same field at the demo's grid (16x16x32x32, one channel), encoded to
+// about the demo's opening.wlf size: the benchmark's default file.
+export function makeDemoGridWlf(dir, name = 'demo_grid.wlf') {
+  const npy = path.join(dir, 'demo_grid.npy');
+  writeFieldNpy(npy, 16, 32, 1);
+  const wlf = path.join(dir, name);
+  const r = nfp(['encode', npy, '-o', wlf, '--patch-size', '0.6', '0.3', '--rel-rms', '0.004']);
   if (r.status !== 0) throw new Error(`nfp encode failed: ${r.output}`);
   return wlf;
 }

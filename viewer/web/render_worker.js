@@ -4,7 +4,7 @@
 // needs no round trip to the server. Messages in:
 //   {type: 'load', id, colourMap: [[r,g,b] x 256], files: [{name, bytes: ArrayBuffer}]}
 //   {type: 'render', id, level, from, at, up, fov, width, height, codes: 'srgb'|'false', exposure (0: auto)}
-// and out: {id, ok, error} or {id, ok, maxLevel, loadMs} or {id, ok, codes, rgba (the canvas's pixels),
+// and out: {id, ok, error} or {id, ok, maxLevel, loadMs} or {id, ok, bytesPerPixel (of the codes), rgba (the canvas's pixels),
 //   width, height, channels, exposure, renderMs, workerMs, split: {evalMs, codesMs, copyMs}, startedAt, doneAt}.
 'use strict';
 // A standalone page's worker (nfp view --html, report.html) comes with the
@@ -54,18 +54,19 @@ function render(m, r) {
   const rc = m._nfp_wasm_render(r.level, ...r.from, ...r.at, ...r.up, r.fov, r.width, r.height,
                                 r.codes === 'false' ? 1 : 0, r.exposure);
   if (rc !== 0) return { ok: false, error: m.UTF8ToString(m._nfp_wasm_error()) };
-  const ptr = m._nfp_wasm_result_bytes(), size = m._nfp_wasm_result_size();
-  const codes = m.HEAPU8.slice(ptr, ptr + size);  // a copy: the module's memory may grow
   // The canvas's RGBA, expanded by the module: the two workers make their
-  // frames' pixels in parallel and the page only puts them on the canvas.
+  // frames' pixels in parallel and the page only puts them on the canvas. A
+  // copy (the module's memory may grow), the frame's only one: the codes are
+  // in it (R, G, B), and the page reads them from there.
   const pixels = m._nfp_wasm_result_width() * m._nfp_wasm_result_height(), rgbaPtr = m._nfp_wasm_result_rgba();
   const rgba = new Uint8ClampedArray(m.HEAPU8.slice(rgbaPtr, rgbaPtr + 4 * pixels).buffer);
+  const bytesPerPixel = m._nfp_wasm_result_size() / pixels;
   const renderMs = performance.now() - start;
   // Where the time went, for the benchmark: the evaluation, the exposure,
   // codes and RGBA, and the copies out of the module's memory.
   const evalMs = m._nfp_wasm_result_eval_ms(), codesMs = m._nfp_wasm_result_codes_ms();
   const split = { evalMs, codesMs, copyMs: renderMs - evalMs - codesMs };
-  return { ok: true, codes, rgba, width: m._nfp_wasm_result_width(), height: m._nfp_wasm_result_height(),
+  return { ok: true, bytesPerPixel, rgba, width: m._nfp_wasm_result_width(), height: m._nfp_wasm_result_height(),
            channels: m._nfp_wasm_result_channels(), exposure: m._nfp_wasm_result_exposure(), renderMs, split,
            workerMs: performance.now() - start };
 }
@@ -83,5 +84,5 @@ self.onmessage = async (event) => {
   reply.id = msg.id;
   reply.startedAt = startedAt;
   reply.doneAt = performance.timeOrigin + performance.now();
-  self.postMessage(reply, reply.codes ? [reply.codes.buffer, reply.rgba.buffer] : []);
+  self.postMessage(reply, reply.rgba ? [reply.rgba.buffer] : []);
 };

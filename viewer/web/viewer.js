@@ -316,9 +316,20 @@ async function getWasmFrame(camera, side, level, auto) {
   const r = await workerCall(worker, { type: 'render', level, from, at: camera.at, up: camera.basis.b, fov: camera.fov,
                                              width: side, height: side, codes: state.mode === 'false' ? 'false' : 'srgb',
                                              exposure: auto ? 0 : exposure() });
-  return { width: r.width, height: r.height, channels: r.channels, bytesPerPixel: r.codes.length / (r.width * r.height),
-           level, renderMs: r.renderMs, workerMs: r.workerMs, split: r.split, latency: r.latency, autoExposure: r.exposure, codes: r.codes, rgba: r.rgba,
+  const frame = { width: r.width, height: r.height, channels: r.channels, bytesPerPixel: r.bytesPerPixel,
+           level, renderMs: r.renderMs, workerMs: r.workerMs, split: r.split, latency: r.latency, autoExposure: r.exposure, rgba: r.rgba,
            args: `--from ${vec(from)} --at ${vec(camera.at)} --up ${vec(camera.basis.b)} --fov-deg ${num(camera.fov)} --size ${side}x${side}` };
+  // The codes as the server sends them (1 or 3 bytes a pixel), read back from
+  // the RGBA once, when asked for (the tests compare them).
+  let codes = null;
+  Object.defineProperty(frame, 'codes', { get: () => {
+    if (codes) return codes;
+    const n = r.width * r.height;
+    codes = new Uint8Array(n * r.bytesPerPixel);
+    for (let p = 0; p < n; ++p) for (let k = 0; k < r.bytesPerPixel; ++k) codes[p * r.bytesPerPixel + k] = r.rgba[4 * p + k];
+    return codes;
+  } });
+  return frame;
 }
 
 // A frame from the page's renderer: the worker's, else the server's.
