@@ -792,7 +792,8 @@ async function main() {
     showMessage(`colour map: ${e.message}`);
   }
   if (embedded) {
-    for (const id of ['angular-caption', 'spatial-caption']) $(id).textContent += `: ${kNeedsServer}`;
+    $('angular-caption').textContent = `angular image: ${kNeedsServer}`;
+    $('spatial-caption').textContent = `spatial image: ${kNeedsServer}`;
   }
   await loadFiles();
   if (!embedded) setInterval(loadFiles, kPollFilesMs);  // a standalone page's files never change
