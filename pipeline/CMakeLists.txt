@@ -21,12 +21,12 @@ target_include_directories(nfp_pipeline PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/inclu
 target_include_directories(nfp_pipeline PRIVATE ${PROJECT_SOURCE_DIR})  # the internal pipeline/*.h
 target_link_libraries(nfp_pipeline
   PUBLIC nfp::core nfp::codec nfp::acquisition nfp::calibration nfp::resample nlohmann_json::nlohmann_json
-  PRIVATE nfp::render nfp::photometry
+  PRIVATE nfp::render nfp::photometry nfp::viewer
   PRIVATE nfp::io PkgConfig::XXHASH nfp_warnings)
 
 nfp_add_test(pipeline_test
   SOURCES config_test.cc error_budget_test.cc pipeline_test.cc stage_cache_test.cc
-  LIBS nfp::pipeline nfp::photometry nfp::io
+  LIBS nfp::pipeline nfp::photometry nfp::io nfp::viewer
   LABELS pipeline)
 if(TARGET pipeline_test)
   target_compile_definitions(pipeline_test PRIVATE NFP_CONFIGS_DIR="${PROJECT_SOURCE_DIR}/configs"

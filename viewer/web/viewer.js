@@ -33,6 +33,17 @@ const state = {
 };
 window.nfpViewer = state;      // for tests and the benchmark script
 
+// A standalone page (nfp view --html; report.html embeds one) carries what the
+// server would send: the file list, colour map, far field, the files' bytes,
+// the worker and its module (viewer/standalone.cc). Frames come from the
+// workers alone; what only the server computes says so.
+const embedded = (() => {
+  const e = document.getElementById('nfp-embedded');
+  return e ? JSON.parse(e.textContent) : null;
+})();
+state.embedded = embedded !== null;
+const kNeedsServer = 'needs nfp view\'s server (this page is a file): run nfp view with these files';
+
 // ------------------------------------------------------------ vector helpers
 const add = (a, b) => a.map((x, i) => x + b[i]);
 const scale = (a, s) => a.map((x) => x * s);
@@ -46,6 +57,12 @@ function showMessage(text) {
 }
 
 async function getJson(url) {
+  if (embedded) {
+    const answer = { '/api/files': embedded.files, '/api/colormap': embedded.colormap,
+                     '/api/farfield': embedded.farfield }[url];
+    if (answer === undefined) throw new Error(kNeedsServer);
+    return answer;
+  }
   const res = await fetch(url);
   const body = await res.json();
   if (!res.ok) throw new Error(body.error || res.statusText);
@@ -54,6 +71,7 @@ async function getJson(url) {
 
 // A float image from the server (a slice, a receiver map): {width, height, channels, data, headers}.
 async function getImage(url) {
+  if (embedded) throw new Error(kNeedsServer);
   const res = await fetch(url);
   if (!res.ok) {
     const body = await res.json().catch(() => ({}));
@@ -198,7 +216,7 @@ async function getFrame(url) {
 function workerCall(worker, message, transfer = []) {
   const id = ++state.workerId;
   return new Promise((resolve, reject) => {
-    worker.calls.set(id, { resolve, reject });
+    worker.calls.set(id, { resolve, reject, sentAt: performance.timeOrigin + performance.now() });
     worker.postMessage({ ...message, id }, transfer);
   });
 }
@@ -209,14 +227,32 @@ function failCalls(worker, why, superseded = false) {
   worker.calls.clear();
 }
 
+// The standalone page's worker: the module's script, its bytes and render_worker.js, from a blob.
+let embeddedWorkerUrl = null;
+function workerUrl() {
+  if (!embedded) return '/render_worker.js';
+  if (!embeddedWorkerUrl) {
+    embeddedWorkerUrl = URL.createObjectURL(new Blob([`self.nfpWasmBase64 = '${embedded.module}';\n`, embedded.worker],
+                                                     { type: 'text/javascript' }));
+  }
+  return embeddedWorkerUrl;
+}
+
+function fromBase64(text) {
+  return Uint8Array.from(atob(text), (c) => c.charCodeAt(0)).buffer;
+}
+
 function startWorker() {
-  const worker = new Worker('/render_worker.js');
+  const worker = new Worker(workerUrl());
   worker.calls = new Map();
   worker.onmessage = (event) => {
     const call = worker.calls.get(event.data.id);
     if (!call) return;
     worker.calls.delete(event.data.id);
-    if (event.data.ok) call.resolve(event.data); else call.reject(new Error(event.data.error));
+    // The two messages' times (absolute clocks, the worker's and the page's), for the benchmark.
+    const latency = { toWorkerMs: event.data.startedAt - call.sentAt,
+                      fromWorkerMs: performance.timeOrigin + performance.now() - event.data.doneAt };
+    if (event.data.ok) call.resolve({ ...event.data, latency }); else call.reject(new Error(event.data.error));
   };
   worker.onerror = (event) => {
     event.preventDefault();
@@ -252,6 +288,7 @@ async function startWasm(key) {
   try {
     const files = [];
     for (const f of state.loaded) {
+      if (embedded) { files.push({ name: f.path, bytes: fromBase64(embedded.wlf[f.index]) }); continue; }
       const res = await fetch(`/api/wlf?file=${f.index}`);
       if (!res.ok) throw new Error((await res.json().catch(() => ({}))).error || res.statusText);
       files.push({ name: f.path, bytes: await res.arrayBuffer() });
@@ -279,9 +316,20 @@ async function getWasmFrame(camera, side, level, auto) {
   const r = await workerCall(worker, { type: 'render', level, from, at: camera.at, up: camera.basis.b, fov: camera.fov,
                                              width: side, height: side, codes: state.mode === 'false' ? 'false' : 'srgb',
                                              exposure: auto ? 0 : exposure() });
-  return { width: r.width, height: r.height, channels: r.channels, bytesPerPixel: r.codes.length / (r.width * r.height),
-           level, renderMs: r.renderMs, autoExposure: r.exposure, codes: r.codes, rgba: r.rgba,
+  const frame = { width: r.width, height: r.height, channels: r.channels, bytesPerPixel: r.bytesPerPixel,
+           level, renderMs: r.renderMs, workerMs: r.workerMs, split: r.split, latency: r.latency, autoExposure: r.exposure, rgba: r.rgba,
            args: `--from ${vec(from)} --at ${vec(camera.at)} --up ${vec(camera.basis.b)} --fov-deg ${num(camera.fov)} --size ${side}x${side}` };
+  // The codes as the server sends them (1 or 3 bytes a pixel), read back from
+  // the RGBA once, when asked for (the tests compare them).
+  let codes = null;
+  Object.defineProperty(frame, 'codes', { get: () => {
+    if (codes) return codes;
+    const n = r.width * r.height;
+    codes = new Uint8Array(n * r.bytesPerPixel);
+    for (let p = 0; p < n; ++p) for (let k = 0; k < r.bytesPerPixel; ++k) codes[p * r.bytesPerPixel + k] = r.rgba[4 * p + k];
+    return codes;
+  } });
+  return frame;
 }
 
 // A frame from the page's renderer: the worker's, else the server's.
@@ -332,6 +380,7 @@ function requestFrame() {
 // a frame older than the one on screen is dropped.
 function pump() {
   if (!state.camera || state.loaded.length === 0) return;
+  if (embedded && state.renderer !== 'wasm') return;  // no server: the workers' frames only
   const quietMs = performance.now() - state.lastInput;
   const still = quietMs >= kStillAfterMs;
   const last = state.requested;  // {version, level} of the newest request
@@ -416,7 +465,7 @@ state.benchmark = async (level, frames, yawStep, ahead = 0, renderer = 'server')
     await new Promise((resolve) => requestAnimationFrame(resolve));  // until it is on screen
     const end = performance.now();
     out.push({ totalMs: end - start, fetchMs: fetched - start, drawMs: drawn - fetched,
-               renderMs: frame.renderMs, args: frame.args, side });
+               renderMs: frame.renderMs, workerMs: frame.workerMs, split: frame.split, latency: frame.latency, args: frame.args, side });
     start = end;
   }
   return out;
@@ -742,8 +791,12 @@ async function main() {
   } catch (e) {
     showMessage(`colour map: ${e.message}`);
   }
+  if (embedded) {
+    $('angular-caption').textContent = `angular image: ${kNeedsServer}`;
+    $('spatial-caption').textContent = `spatial image: ${kNeedsServer}`;
+  }
   await loadFiles();
-  setInterval(loadFiles, kPollFilesMs);
+  if (!embedded) setInterval(loadFiles, kPollFilesMs);  // a standalone page's files never change
 }
 
 main();
