@@ -26,3 +26,7 @@ target_link_libraries(photometry_bench PRIVATE nfp::photometry nfp::render bench
 # render::RenderView walking the tree against reading its dense decode (docs/viewer.md).
 add_executable(render_bench render_bench.cc)
 target_link_libraries(render_bench PRIVATE nfp::render nfp::synthetic benchmark::benchmark_main nfp_warnings)
+
+# The blockwise encode against the whole-grid encode: time, memory, same bytes (docs/scaling.md).
+add_executable(blockwise_encode blockwise_encode.cc)
+target_link_libraries(blockwise_encode PRIVATE nfp::codec nfp::io nfp_warnings)

@@ -1,4 +1,5 @@
 add_library(nfp_codec
+  blockwise.cc
   codec.cc
   haar.cc
   photometry.cc
@@ -11,7 +12,7 @@ target_link_libraries(nfp_codec PUBLIC nfp::core PRIVATE ${NFP_ZSTD} PkgConfig::
 
 # wlf_test.cc uses wlf_testing.h (XXH64) and parses fuzz/regressions/ and the seeds in fuzz/corpus/.
 nfp_add_test(codec_test
-  SOURCES codec_test.cc haar_test.cc photometry_test.cc slice_test.cc tree_test.cc wlf_test.cc
+  SOURCES blockwise_test.cc codec_test.cc haar_test.cc photometry_test.cc slice_test.cc tree_test.cc wlf_test.cc
   LIBS nfp::codec nfp::synthetic PkgConfig::XXHASH
   LABELS codec)
 if(TARGET codec_test)

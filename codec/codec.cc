@@ -6,13 +6,15 @@
 #include <numeric>
 #include <thread>
 
+#include "encode_internal.h"
 #include "nfp/codec/wlf.h"
 #include "nfp/core/error.h"
 
 namespace nfp::codec {
 namespace {
 
-using Basis = std::array<std::array<double, kMaxChannels>, kMaxChannels>;
+using internal::Basis;
+using internal::Candidate;
 
 Basis Identity() {
   Basis m{};
@@ -20,35 +22,12 @@ Basis Identity() {
   return m;
 }
 
-ColourMode EffectiveColourMode(ColourMode requested, int channels) {
-  if (requested == ColourMode::kLumaOpponent && channels != 3) return ColourMode::kSeparate;
-  if (requested == ColourMode::kJointOpponent && channels != 3) return ColourMode::kJoint;
-  return requested;
-}
-
-// Coefficient planes of one encoding, in coded colours, and how they were chosen.
+// Coefficient planes of one encoding, in coded colours.
 struct Coefficients {
   GridShape shape;
   int channels = 0;
   std::vector<float> planes;  // channels x samples, in-place Haar layout
 };
-
-// A candidate for keeping: one scalar (separate trees) or one slot of all
-// channels (joint tree), ranked by weighted magnitude.
-struct Candidate {
-  float key;
-  uint32_t plane;   // channel, or 0 for a joint slot
-  int64_t index;    // position in the plane
-};
-
-// Largest (weighted) magnitudes first; ties by position so the order is deterministic.
-void Rank(std::vector<Candidate>& candidates) {
-  std::sort(candidates.begin(), candidates.end(), [](const Candidate& a, const Candidate& b) {
-    if (a.key != b.key) return a.key > b.key;
-    if (a.index != b.index) return a.index < b.index;
-    return a.plane < b.plane;
-  });
-}
 
 double CandidateEnergy(const Coefficients& c, bool joint, const Candidate& k) {
   const int64_t s = c.shape.samples();
@@ -219,15 +198,109 @@ void EncodeOptions::Validate() const {
   ValidatePatch(patch);
 }
 
+
+namespace internal {
+
+ColourMode EffectiveColourMode(ColourMode requested, int channels) {
+  if (requested == ColourMode::kLumaOpponent && channels != 3) return ColourMode::kSeparate;
+  if (requested == ColourMode::kJointOpponent && channels != 3) return ColourMode::kJoint;
+  return requested;
+}
+
+Basis CodedFromInput(ColourMode mode) {
+  Basis m = Identity();
+  if (IsOpponent(mode)) {
+    const auto b = LumaOpponentBasis();
+    for (int j = 0; j < 3; ++j)
+      for (int i = 0; i < 3; ++i) m[j][i] = b[j][i];
+  }
+  return m;
+}
+
+std::vector<double> CellEnergies(const LightField& field) {
+  const GridShape& shape = field.shape();
+  const int64_t cells = int64_t{shape.nu()} * shape.nv();
+  std::vector<double> energy(static_cast<size_t>(cells), 0.0);
+  const std::vector<float>& data = field.data();
+  for (size_t i = 0; i < data.size(); ++i) energy[i % cells] += double{data[i]} * data[i];
+  return energy;
+}
+
+double SpatialTreeSum(std::vector<double> values, int nu, int nv) {
+  NFP_CHECK_EQ(static_cast<int64_t>(values.size()), int64_t{nu} * nv);
+  while (nu > 1 || nv > 1) {
+    const int su = nu > 1 ? 2 : 1, sv = nv > 1 ? 2 : 1;
+    const int pu = nu / su, pv = nv / sv;
+    std::vector<double> parent(static_cast<size_t>(int64_t{pu} * pv), 0.0);
+    for (int y = 0; y < pv; ++y)
+      for (int x = 0; x < pu; ++x) {
+        double sum = 0.0;
+        for (int dy = 0; dy < sv; ++dy)
+          for (int dx = 0; dx < su; ++dx) sum += values[static_cast<size_t>(int64_t{sv * y + dy} * nu + su * x + dx)];
+        parent[static_cast<size_t>(int64_t{y} * pu + x)] = sum;
+      }
+    values = std::move(parent);
+    nu = pu;
+    nv = pv;
+  }
+  return values[0];
+}
+
+void CodedHaar(const GridShape& shape, int channels, ColourMode mode, std::span<float> planes) {
+  const int64_t samples = shape.samples();
+  NFP_CHECK_EQ(static_cast<int64_t>(planes.size()), channels * samples);
+  if (IsOpponent(mode)) {
+    const Basis coded = CodedFromInput(mode);
+    double in[kMaxChannels];
+    for (int64_t i = 0; i < samples; ++i) {
+      for (int c = 0; c < channels; ++c) in[c] = planes[c * samples + i];
+      for (int j = 0; j < channels; ++j) {
+        double y = 0.0;
+        for (int c = 0; c < channels; ++c) y += coded[j][c] * in[c];
+        planes[j * samples + i] = static_cast<float>(y);
+      }
+    }
+  }
+  for (int c = 0; c < channels; ++c) ForwardHaar(shape, planes.subspan(c * samples, samples));
+  for (float x : planes) {
+    if (!std::isfinite(x)) {
+      throw Error({.file = "input light field",
+                   .rule = "wavelet coefficients overflow float32: the samples are too large"});
+    }
+  }
+}
+
+}  // namespace internal
+
 CompressedLightField CompressedLightField::Encode(const LightField& field,
                                                   const EncodeOptions& options) {
   options.Validate();
   field.CheckFinite("input light field");
-  const GridShape& shape = field.shape();
-  const int channels = field.channels();
+  internal::RankedCoefficients ranked;
+  ranked.shape = field.shape();
+  ranked.channels = field.channels();
+  ranked.colour = internal::EffectiveColourMode(options.colour, field.channels());
+  ranked.data_energy = internal::SpatialTreeSum(internal::CellEnergies(field), field.shape().nu(), field.shape().nv());
+  ranked.planes = field.data();
+  internal::CodedHaar(ranked.shape, ranked.channels, ranked.colour, ranked.planes);
+  const int64_t samples = ranked.shape.samples();
+  for (int64_t i = 0; i < samples; ++i) {
+    internal::AddCandidates(ranked.planes, samples, i, i, ranked.channels, IsJoint(ranked.colour),
+                            options.channel_weights, ranked.ranked, ranked.nonzero);
+  }
+  std::sort(ranked.ranked.begin(), ranked.ranked.end(), internal::RanksBefore);
+  return FromRanked(std::move(ranked), options);
+}
+
+CompressedLightField CompressedLightField::FromRanked(internal::RankedCoefficients&& ranked,
+                                                      const EncodeOptions& options) {
+  options.Validate();
+  const GridShape shape = ranked.shape;
+  const int channels = ranked.channels;
   const int64_t samples = shape.samples();
-  const ColourMode mode = EffectiveColourMode(options.colour, channels);
+  const ColourMode mode = ranked.colour;
   const bool joint = IsJoint(mode);
+  NFP_CHECK_EQ(static_cast<int64_t>(ranked.planes.size()), channels * samples);
 
   CompressedLightField out;
   out.shape_ = shape;
@@ -237,55 +310,10 @@ CompressedLightField CompressedLightField::Encode(const LightField& field,
   out.units_ = options.units;
   out.SetColourBasis();
 
-  // Coded colours, then the transform.
-  Coefficients coef{shape, channels, std::vector<float>(field.data().size())};
-  double data_energy = 0.0;
-  for (float x : field.data()) data_energy += double{x} * x;
-  if (IsOpponent(mode)) {
-    for (int64_t i = 0; i < samples; ++i)
-      for (int j = 0; j < channels; ++j) {
-        double y = 0.0;
-        for (int c = 0; c < channels; ++c) y += out.coded_from_input_[j][c] * field.data()[c * samples + i];
-        coef.planes[j * samples + i] = static_cast<float>(y);
-      }
-  } else {
-    coef.planes = field.data();
-  }
-  for (int c = 0; c < channels; ++c) {
-    ForwardHaar(shape, std::span<float>(coef.planes).subspan(c * samples, samples));
-  }
-  for (float x : coef.planes) {
-    if (!std::isfinite(x)) {
-      throw Error({.file = "input light field",
-                   .rule = "wavelet coefficients overflow float32: the samples are too large"});
-    }
-  }
-
-  // Rank every non-zero candidate.
-  std::vector<Candidate> candidates;
-  int64_t nonzero = 0;
-  for (int64_t i = 0; i < samples; ++i) {
-    if (joint) {
-      double key2 = 0.0;
-      bool any = false;
-      for (int c = 0; c < channels; ++c) {
-        const double x = coef.planes[c * samples + i] * options.channel_weights[c];
-        key2 += x * x;
-        any |= (coef.planes[c * samples + i] != 0.0f);
-        nonzero += (coef.planes[c * samples + i] != 0.0f);
-      }
-      if (any) candidates.push_back({static_cast<float>(std::sqrt(key2)), 0, i});
-    } else {
-      for (int c = 0; c < channels; ++c) {
-        const float x = coef.planes[c * samples + i];
-        if (x == 0.0f) continue;
-        ++nonzero;
-        candidates.push_back({static_cast<float>(std::abs(x) * options.channel_weights[c]),
-                              static_cast<uint32_t>(c), i});
-      }
-    }
-  }
-  Rank(candidates);
+  const Coefficients coef{shape, channels, std::move(ranked.planes)};
+  const std::vector<Candidate> candidates = std::move(ranked.ranked);
+  const int64_t nonzero = ranked.nonzero;
+  const double data_energy = ranked.data_energy;
   // tail[k] = energy of candidates k.. (the error of keeping the first k).
   std::vector<double> tail(candidates.size() + 1, 0.0);
   for (size_t k = candidates.size(); k-- > 0;) tail[k] = tail[k + 1] + CandidateEnergy(coef, joint, candidates[k]);

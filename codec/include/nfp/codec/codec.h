@@ -20,6 +20,10 @@
 
 namespace nfp::codec {
 
+namespace internal {
+struct RankedCoefficients;  // codec/encode_internal.h
+}
+
 // How colour channels map to trees.
 enum class ColourMode : uint8_t {
   kSeparate = 0,      // one tree per channel
@@ -109,6 +113,13 @@ class CompressedLightField {
   // non-finite samples, invalid options, a budget that cannot be met (a byte
   // budget below the smallest file), or coefficients that overflow float.
   static CompressedLightField Encode(const LightField& field, const EncodeOptions& options);
+
+  // Encode's second half, from the coefficients already transformed and
+  // ranked: the selection by budget, quantization and trees. Encode and the
+  // blockwise assembly (blockwise.h) both end here, so that they select the
+  // same coefficients. Consumes `ranked`.
+  static CompressedLightField FromRanked(internal::RankedCoefficients&& ranked,
+                                         const EncodeOptions& options);
 
   // Assembles a compressed light field from parts, as a file reader does.
   // Throws nfp::Error (section `section`) if the parts do not fit together.
