@@ -46,7 +46,7 @@ int64_t StartPhase() {
   return StatusKiB("VmRSS");
 }
 
-double PeakMiB(int64_t start_kib) { return (StatusKiB("VmHWM") - start_kib) / 1024.0; }
+double PeakMiB(int64_t start_kib) { return static_cast<double>(StatusKiB("VmHWM") - start_kib) / 1024.0; }
 
 double Seconds(std::chrono::steady_clock::time_point t0) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
@@ -68,7 +68,7 @@ int Run(int argc, char** argv) {
     throw Error({.field = "BUDGET", .value = budget, .rule = "must be lossless or rel_rms:F"});
   }
   std::printf("grid=%s channels=%d field_mib=%.1f", field.shape().ToString().c_str(), field.channels(),
-              field.data().size() * 4 / 1048576.0);
+              static_cast<double>(field.data().size()) * 4 / 1048576.0);
   // Encode sums the data energy along the spatial tree (encode_internal.h);
   // before the blockwise encode it summed the samples in memory order. How
   // far apart the two RMS are:
@@ -102,7 +102,7 @@ int Run(int argc, char** argv) {
     block_peak_max = std::max(block_peak_max, PeakMiB(start));
     block_s_max = std::max(block_s_max, seconds);
     block_s_sum += seconds;
-    parts_mib += parts.back().bytes() / 1048576.0;
+    parts_mib += static_cast<double>(parts.back().bytes()) / 1048576.0;
   }
   const int64_t start = StartPhase();
   const auto t0 = std::chrono::steady_clock::now();

@@ -10,7 +10,7 @@
 namespace nfp::codec {
 namespace {
 
-using internal::Candidate;
+using encoding::Candidate;
 
 // Where a tile's in-place coefficients sit in the whole grid's layout. A
 // tile-local coefficient at level L_t (the finest level any axis places it
@@ -68,7 +68,7 @@ std::vector<Candidate> MergeRanked(const std::vector<const std::vector<Candidate
   merged.reserve(total);
   using Head = std::pair<size_t, size_t>;  // run, position
   auto after = [&](const Head& a, const Head& b) {
-    return internal::RanksBefore((*runs[b.first])[b.second], (*runs[a.first])[a.second]);
+    return encoding::RanksBefore((*runs[b.first])[b.second], (*runs[a.first])[a.second]);
   };
   std::priority_queue<Head, std::vector<Head>, decltype(after)> heads(after);
   for (size_t r = 0; r < runs.size(); ++r)
@@ -139,7 +139,7 @@ BlockCoefficients TransformBlock(const SpatialBlocks& blocks, int64_t block, con
   }
   block_field.CheckFinite("input light field");
   const int channels = block_field.channels();
-  const ColourMode mode = internal::EffectiveColourMode(options.colour, channels);
+  const ColourMode mode = encoding::EffectiveColourMode(options.colour, channels);
   const bool joint = IsJoint(mode);
   const GridShape tile{blocks.tile()};
   const int64_t ts = tile.samples(), block_samples = bs.samples();
@@ -151,7 +151,7 @@ BlockCoefficients TransformBlock(const SpatialBlocks& blocks, int64_t block, con
   BlockCoefficients out;
   out.block = block;
   out.channels = channels;
-  out.energy = internal::SpatialTreeSum(internal::CellEnergies(block_field), bs.nu(), bs.nv());
+  out.energy = encoding::SpatialTreeSum(encoding::CellEnergies(block_field), bs.nu(), bs.nv());
   out.tiles.resize(static_cast<size_t>(channels * block_samples));
   std::vector<float> buffer(static_cast<size_t>(channels * ts));
   for (int tl = 0; tl < cl; ++tl)
@@ -163,17 +163,17 @@ BlockCoefficients TransformBlock(const SpatialBlocks& blocks, int64_t block, con
               const float* row = &block_field.channel(c)[bs.Index(0, v, tk * tile.nk() + k, tl * tile.nl() + l)];
               std::copy(row, row + tile.nu(), &buffer[c * ts + tile.Index(0, v, k, l)]);
             }
-      internal::CodedHaar(tile, channels, mode, buffer);
+      encoding::CodedHaar(tile, channels, mode, buffer);
       const int64_t first = (int64_t{tl} * ck + tk) * ts;
       for (int c = 0; c < channels; ++c)
         std::copy(buffer.begin() + c * ts, buffer.begin() + (c + 1) * ts, out.tiles.begin() + c * block_samples + first);
       // The tile's smooth coefficient (position 0) goes on to the coarse grid.
       for (int64_t i = 1; i < ts; ++i) {
         const int64_t global = map.Global({at[0], at[1], tk, tl}, Unravel(tile, i));
-        internal::AddCandidates(buffer, ts, i, global, channels, joint, options.channel_weights, out.ranked, out.nonzero);
+        encoding::AddCandidates(buffer, ts, i, global, channels, joint, options.channel_weights, out.ranked, out.nonzero);
       }
     }
-  std::sort(out.ranked.begin(), out.ranked.end(), internal::RanksBefore);
+  std::sort(out.ranked.begin(), out.ranked.end(), encoding::RanksBefore);
   return out;
 }
 
@@ -200,10 +200,10 @@ CompressedLightField AssembleBlocks(const SpatialBlocks& blocks, std::vector<Blo
     }
   }
 
-  internal::RankedCoefficients ranked;
+  encoding::RankedCoefficients ranked;
   ranked.shape = shape;
   ranked.channels = channels;
-  ranked.colour = internal::EffectiveColourMode(options.colour, channels);
+  ranked.colour = encoding::EffectiveColourMode(options.colour, channels);
   ranked.planes.assign(static_cast<size_t>(channels * samples), 0.0f);
   std::vector<float> smooth(static_cast<size_t>(channels * coarse_samples), 0.0f);
   std::vector<double> energy(static_cast<size_t>(blocks.count()), 0.0);
@@ -223,21 +223,21 @@ CompressedLightField AssembleBlocks(const SpatialBlocks& blocks, std::vector<Blo
     ranked.nonzero += p.nonzero;
   }
   // The coarsest J - j levels, already in coded colours.
-  internal::CodedHaar(coarse, channels, ColourMode::kSeparate, smooth);
+  encoding::CodedHaar(coarse, channels, ColourMode::kSeparate, smooth);
   std::vector<Candidate> coarse_ranked;
   for (int64_t i = 0; i < coarse_samples; ++i) {
     const std::array<int, 4> q = Unravel(coarse, i);
     const int64_t global = shape.Index(q[0], q[1], q[2], q[3]);
     for (int c = 0; c < channels; ++c) ranked.planes[c * samples + global] = smooth[c * coarse_samples + i];
-    internal::AddCandidates(smooth, coarse_samples, i, global, channels, IsJoint(ranked.colour),
+    encoding::AddCandidates(smooth, coarse_samples, i, global, channels, IsJoint(ranked.colour),
                             options.channel_weights, coarse_ranked, ranked.nonzero);
   }
-  std::sort(coarse_ranked.begin(), coarse_ranked.end(), internal::RanksBefore);
+  std::sort(coarse_ranked.begin(), coarse_ranked.end(), encoding::RanksBefore);
   std::vector<const std::vector<Candidate>*> runs = {&coarse_ranked};
   for (const BlockCoefficients& p : parts) runs.push_back(&p.ranked);
   ranked.ranked = MergeRanked(runs);
   parts.clear();
-  ranked.data_energy = internal::SpatialTreeSum(std::move(energy), coarse.nu(), coarse.nv());
+  ranked.data_energy = encoding::SpatialTreeSum(std::move(energy), coarse.nu(), coarse.nv());
   return CompressedLightField::FromRanked(std::move(ranked), options);
 }
 

@@ -23,7 +23,7 @@ LightField Ties(const GridShape& shape) {
   for (int l = 0; l < shape.nl(); ++l)
     for (int k = 0; k < shape.nk(); ++k)
       for (int v = 0; v < shape.nv(); ++v)
-        for (int u = 0; u < shape.nu(); ++u) f.at(0, u, v, k, l) = static_cast<float>((u + 2 * v + k + l) % 3);
+        for (int u = 0; u < shape.nu(); ++u) f.at(u, v, k, l) = static_cast<float>((u + 2 * v + k + l) % 3);
   return f;
 }
 
@@ -101,11 +101,13 @@ TEST(Blockwise, ByteBudgetSearchesTheSameFiles) {
 }
 
 TEST(Blockwise, SpatialTreeSumOfBlockSumsIsTheWholeSum) {
-  // Values spanning many decades, so that another order of additions would round differently.
+  // One and many halves of its last bit: added to 1 one by one each rounds
+  // away (ties to even), added to each other first they count, so the order
+  // of the additions shows in the sum.
   const int nu = 16, nv = 4;
-  std::vector<double> cells(nu * nv);
-  for (int i = 0; i < nu * nv; ++i) cells[i] = std::ldexp(1.0 + 0.37 * i, (i * 7) % 40 - 20);
-  const double whole = internal::SpatialTreeSum(cells, nu, nv);
+  std::vector<double> cells(nu * nv, 0x1p-53);
+  cells[0] = 1.0;
+  const double whole = encoding::SpatialTreeSum(cells, nu, nv);
   for (int side_log2 = 0; side_log2 <= 4; ++side_log2) {
     const int bu = std::min(nu, 1 << side_log2), bv = std::min(nv, 1 << side_log2);
     std::vector<double> block_sums;
@@ -114,9 +116,9 @@ TEST(Blockwise, SpatialTreeSumOfBlockSumsIsTheWholeSum) {
         std::vector<double> block;
         for (int v = 0; v < bv; ++v)
           for (int u = 0; u < bu; ++u) block.push_back(cells[(by * bv + v) * nu + bx * bu + u]);
-        block_sums.push_back(internal::SpatialTreeSum(block, bu, bv));
+        block_sums.push_back(encoding::SpatialTreeSum(block, bu, bv));
       }
-    EXPECT_EQ(internal::SpatialTreeSum(block_sums, nu / bu, nv / bv), whole) << "side 2^" << side_log2;
+    EXPECT_EQ(encoding::SpatialTreeSum(block_sums, nu / bu, nv / bv), whole) << "side 2^" << side_log2;
   }
   double sequential = 0.0;
   for (double x : cells) sequential += x;

@@ -13,8 +13,8 @@
 namespace nfp::codec {
 namespace {
 
-using internal::Basis;
-using internal::Candidate;
+using encoding::Basis;
+using encoding::Candidate;
 
 Basis Identity() {
   Basis m{};
@@ -199,7 +199,7 @@ void EncodeOptions::Validate() const {
 }
 
 
-namespace internal {
+namespace encoding {
 
 ColourMode EffectiveColourMode(ColourMode requested, int channels) {
   if (requested == ColourMode::kLumaOpponent && channels != 3) return ColourMode::kSeparate;
@@ -270,29 +270,29 @@ void CodedHaar(const GridShape& shape, int channels, ColourMode mode, std::span<
   }
 }
 
-}  // namespace internal
+}  // namespace encoding
 
 CompressedLightField CompressedLightField::Encode(const LightField& field,
                                                   const EncodeOptions& options) {
   options.Validate();
   field.CheckFinite("input light field");
-  internal::RankedCoefficients ranked;
+  encoding::RankedCoefficients ranked;
   ranked.shape = field.shape();
   ranked.channels = field.channels();
-  ranked.colour = internal::EffectiveColourMode(options.colour, field.channels());
-  ranked.data_energy = internal::SpatialTreeSum(internal::CellEnergies(field), field.shape().nu(), field.shape().nv());
+  ranked.colour = encoding::EffectiveColourMode(options.colour, field.channels());
+  ranked.data_energy = encoding::SpatialTreeSum(encoding::CellEnergies(field), field.shape().nu(), field.shape().nv());
   ranked.planes = field.data();
-  internal::CodedHaar(ranked.shape, ranked.channels, ranked.colour, ranked.planes);
+  encoding::CodedHaar(ranked.shape, ranked.channels, ranked.colour, ranked.planes);
   const int64_t samples = ranked.shape.samples();
   for (int64_t i = 0; i < samples; ++i) {
-    internal::AddCandidates(ranked.planes, samples, i, i, ranked.channels, IsJoint(ranked.colour),
+    encoding::AddCandidates(ranked.planes, samples, i, i, ranked.channels, IsJoint(ranked.colour),
                             options.channel_weights, ranked.ranked, ranked.nonzero);
   }
-  std::sort(ranked.ranked.begin(), ranked.ranked.end(), internal::RanksBefore);
+  std::sort(ranked.ranked.begin(), ranked.ranked.end(), encoding::RanksBefore);
   return FromRanked(std::move(ranked), options);
 }
 
-CompressedLightField CompressedLightField::FromRanked(internal::RankedCoefficients&& ranked,
+CompressedLightField CompressedLightField::FromRanked(encoding::RankedCoefficients&& ranked,
                                                       const EncodeOptions& options) {
   options.Validate();
   const GridShape shape = ranked.shape;

@@ -11,7 +11,7 @@
 
 #include "nfp/codec/codec.h"
 
-namespace nfp::codec::internal {
+namespace nfp::codec::encoding {
 
 using Basis = std::array<std::array<double, kMaxChannels>, kMaxChannels>;
 
@@ -91,4 +91,4 @@ struct RankedCoefficients {
 // nfp::Error if a coefficient overflows float.
 void CodedHaar(const GridShape& shape, int channels, ColourMode mode, std::span<float> planes);
 
-}  // namespace nfp::codec::internal
+}  // namespace nfp::codec::encoding

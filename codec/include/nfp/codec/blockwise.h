@@ -36,7 +36,7 @@
 
 namespace nfp::codec {
 
-namespace internal {
+namespace encoding {
 struct Candidate;
 }
 
@@ -73,7 +73,7 @@ struct BlockCoefficients {
   // after tile (direction tiles in lambda, kappa order), in coded colours.
   std::vector<float> tiles;
   // The block's non-zero candidates, whole-grid positions, ranked.
-  std::vector<internal::Candidate> ranked;
+  std::vector<encoding::Candidate> ranked;
   int64_t nonzero = 0;
   double energy = 0.0;  // the block's data energy, its node of the spatial tree
   size_t bytes() const;  // what it holds: coefficients and candidates

@@ -20,7 +20,7 @@
 
 namespace nfp::codec {
 
-namespace internal {
+namespace encoding {
 struct RankedCoefficients;  // codec/encode_internal.h
 }
 
@@ -118,7 +118,7 @@ class CompressedLightField {
   // ranked: the selection by budget, quantization and trees. Encode and the
   // blockwise assembly (blockwise.h) both end here, so that they select the
   // same coefficients. Consumes `ranked`.
-  static CompressedLightField FromRanked(internal::RankedCoefficients&& ranked,
+  static CompressedLightField FromRanked(encoding::RankedCoefficients&& ranked,
                                          const EncodeOptions& options);
 
   // Assembles a compressed light field from parts, as a file reader does.
