@@ -487,10 +487,14 @@ def render_blocks(r, cpu, when):
                    f"{float(x['assemble_s']):.1f} / {float(x['assemble_peak_mib']):.0f} | {same} |")
     all_same = all(x["identical"] == "1" for x in rows)
     diffs = sorted({abs(float(x["data_rms_rel_diff"])) for x in rows})
+    ratios = sorted((float(x["block_s_sum"]) + float(x["assemble_s"])) / float(x["whole_s"]) for x in rows)
     out += ["", ("Every assembled .wlf is byte-identical to the whole-grid encode's." if all_same else
-                 "Some assembled .wlf files DIFFER from the whole-grid encode's."),
-            f"The data RMS now summed along the spatial tree differs from the memory-order sum by at most "
-            f"{diffs[-1]:.2g} of itself on this field."]
+                 "Some assembled .wlf files DIFFER from the whole-grid encode's.") +
+            " The data RMS now summed along the spatial tree differs from the memory-order sum by at most "
+            f"{diffs[-1]:.2g} of itself on this field. The blocks one after another plus the assembly take "
+            f"{ratios[0]:.2f}x to {ratios[-1]:.2f}x the whole-grid encode's time (median "
+            f"{ratios[len(ratios) // 2]:.2f}x): the blocks are cheap and would run in parallel, the assembly "
+            "as built still merges the ranking, quantizes and builds the tree over the whole grid."]
     # Per cell: what step 4 must remove (the assembly) and what a block costs.
     big = 128
     for x in rows:
@@ -502,8 +506,8 @@ def render_blocks(r, cpu, when):
         per_assembly_cell = float(x["assemble_peak_mib"]) * 2 ** 20 / cells
         per_whole_cell = float(x["whole_peak_mib"]) * 2 ** 20 / cells
         big_block = (2 ** side) ** 2 * big * big
-        out += ["", f"Block side 2^{side}, lossless: one block's working memory {per_block_cell:.1f} bytes per cell "
-                    f"of the block, the whole-grid encode's {per_whole_cell:.1f} bytes per cell of the grid, the "
+        out += ["", f"Block side 2^{side}, lossless: one block's memory, its output included, {per_block_cell:.1f} "
+                    f"bytes per cell of the block; the whole-grid encode's {per_whole_cell:.1f} bytes per cell of the grid, the "
                     f"assembly's {per_assembly_cell:.1f} (besides the blocks' outputs, "
                     f"{float(x['parts_mib']) * 2 ** 20 / cells:.1f} bytes per cell). At {big}^4 a 2^{side} block "
                     f"has {big_block} cells: about {per_block_cell * big_block / 2 ** 20:.0f} MiB per block, while "
