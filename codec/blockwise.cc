@@ -173,7 +173,7 @@ BlockCoefficients TransformBlock(const SpatialBlocks& blocks, int64_t block, con
         encoding::AddCandidates(buffer, ts, i, global, channels, joint, options.channel_weights, out.ranked, out.nonzero);
       }
     }
-  std::sort(out.ranked.begin(), out.ranked.end(), encoding::RanksBefore);
+  std::sort(out.ranked.begin(), out.ranked.end(), [](const Candidate& a, const Candidate& b) { return encoding::RanksBefore(a, b); });
   return out;
 }
 
@@ -232,7 +232,7 @@ CompressedLightField AssembleBlocks(const SpatialBlocks& blocks, std::vector<Blo
     encoding::AddCandidates(smooth, coarse_samples, i, global, channels, IsJoint(ranked.colour),
                             options.channel_weights, coarse_ranked, ranked.nonzero);
   }
-  std::sort(coarse_ranked.begin(), coarse_ranked.end(), encoding::RanksBefore);
+  std::sort(coarse_ranked.begin(), coarse_ranked.end(), [](const Candidate& a, const Candidate& b) { return encoding::RanksBefore(a, b); });
   std::vector<const std::vector<Candidate>*> runs = {&coarse_ranked};
   for (const BlockCoefficients& p : parts) runs.push_back(&p.ranked);
   ranked.ranked = MergeRanked(runs);

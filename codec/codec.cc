@@ -288,7 +288,8 @@ CompressedLightField CompressedLightField::Encode(const LightField& field,
     encoding::AddCandidates(ranked.planes, samples, i, i, ranked.channels, IsJoint(ranked.colour),
                             options.channel_weights, ranked.ranked, ranked.nonzero);
   }
-  std::sort(ranked.ranked.begin(), ranked.ranked.end(), encoding::RanksBefore);
+  std::sort(ranked.ranked.begin(), ranked.ranked.end(),
+            [](const encoding::Candidate& a, const encoding::Candidate& b) { return encoding::RanksBefore(a, b); });
   return FromRanked(std::move(ranked), options);
 }
 
