@@ -26,6 +26,16 @@ constexpr double kDeeperLayerMargin = 0.02;
 // Floor of the agreement's denominator, relative to the brightest tap: keeps
 // a window of dark pixels (noise only) from looking inconsistent by division.
 constexpr double kRelativeFloor = 1e-3;
+// A second floor, relative to the brightest layer compared along the ray: a dark layer's
+// disagreement is weighed against the light the ray could take, not against
+// its own darkness. Relative to the layer alone, one camera of six catching a
+// sphere's edge in one tap of an otherwise dark window costs more (5) than
+// half of them seeing the sphere (1), so rays beside a glowing sphere took
+// its light (spheres, 80 positions: flux 1.018, 8.64 % relative RMS; 0.05
+// measured 1.009 and 7.81 %, 0.25: 1.006, 7.68 %, 1: 1.004, 8.03 %), while
+// an absolute cost lets a dim housing's small disagreements beat a bright
+// tube's (lamp, 80 positions, 7.92 % at 0 and 0.05, 8.04 % at 0.25, 8.34 % at 1).
+constexpr double kRayLightFloor = 0.1;
 // The cameras' disagreement counts only beyond this many times what image
 // noise alone would give it (a chi-square of 10 degrees of freedom for three
 // cameras and five taps: 3 times its mean is 4.5 standard deviations above).
@@ -138,7 +148,7 @@ bool DepthSweep::Pixel(const CameraView& view, const Eigen::Vector3d& x, Eigen::
   return ThroughPatch(view, x) && visibility_.Project(view, x, px);
 }
 
-double DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const Window& window,
+DepthSweep::Agreement DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const Window& window,
                              const std::vector<CameraView>& views, const std::vector<DepthImage>& images) const {
   const Eigen::Vector3d x = PointAt(p, d, layer);
   // The window's taps in each camera: its centre projected, the neighbours
@@ -164,7 +174,7 @@ double DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d,
   for (int t = 0; t < kDepthWindowTaps; ++t) {
     // Part of the window unseen by all but one camera: no verdict at this layer.
     const int n = valid[t];
-    if (n < std::min(min_seen_, window.cameras.count)) return std::numeric_limits<double>::infinity();
+    if (n < std::min(min_seen_, window.cameras.count)) return Agreement{std::numeric_limits<double>::infinity(), 0.0};
     double mean = 0, mean_var = 0;
     for (int i = 0; i < n; ++i) {
       mean += s[t][i];
@@ -178,19 +188,24 @@ double DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d,
     peak = std::max(peak, std::abs(mean));
   }
   const double floor = kRelativeFloor * peak;
-  const double denominator = den + kDepthWindowTaps * floor * floor;
   // Disagreement within the noise is agreement: layers the noise cannot tell
   // apart tie at zero, and the tie goes to the shallower one.
-  const double excess = std::max(0.0, num - kNoiseAllowance * noise);
-  return denominator > 0 ? excess / denominator : 0.0;  // all dark: they agree
+  return Agreement{std::max(0.0, num - kNoiseAllowance * noise), den + kDepthWindowTaps * floor * floor};
 }
 
-int DepthSweep::Pick(const std::vector<double>& cost) {
+int DepthSweep::Pick(const std::vector<Agreement>& agreement) {
+  double brightest = 0;
+  for (const Agreement& a : agreement) {
+    if (std::isfinite(a.excess)) brightest = std::max(brightest, a.energy);
+  }
   int best = -1;
   double best_cost = std::numeric_limits<double>::infinity();
-  for (size_t layer = 0; layer < cost.size(); ++layer) {
-    const double c = cost[layer];
-    if (std::isnan(c)) continue;
+  for (size_t layer = 0; layer < agreement.size(); ++layer) {
+    const Agreement& a = agreement[layer];
+    if (std::isnan(a.excess)) continue;
+    const double denominator = a.energy + kRayLightFloor * brightest;
+    double c = a.excess;  // infinite: unseen
+    if (std::isfinite(c)) c = denominator > 0 ? c / denominator : 0.0;  // all dark: they agree
     if (c < best_cost * (1.0 - kDeeperLayerMargin) || (std::isinf(best_cost) && c < best_cost)) {
       best_cost = c;
       best = static_cast<int>(layer);
@@ -221,7 +236,7 @@ int DepthSweep::ChooseAmong(const Eigen::Vector3d& p, const Eigen::Vector3d& d, 
                             const std::vector<int>& candidates, const std::vector<CameraView>& views,
                             const std::vector<DepthImage>& images) const {
   const Window window = MakeWindow(p, d, ids, views);
-  std::vector<double> cost(static_cast<size_t>(layers()), std::numeric_limits<double>::quiet_NaN());
+  std::vector<Agreement> cost(static_cast<size_t>(layers()));
   for (int layer : candidates) cost[static_cast<size_t>(layer)] = LayerCost(p, d, layer, window, views, images);
   return Pick(cost);
 }
@@ -235,9 +250,9 @@ int DepthSweep::ChooseLayer(const Eigen::Vector3d& p, const Eigen::Vector3d& d, 
   // Coarse to fine: every kCoarseStride-th layer, then the layers around the
   // best of those; the cost is smooth in depth over a stride (a pixel or two
   // of parallax per layer) everywhere but at the window's own edges.
-  std::vector<double> cost(static_cast<size_t>(layers()), std::numeric_limits<double>::quiet_NaN());
+  std::vector<Agreement> cost(static_cast<size_t>(layers()));
   auto evaluate = [&](int layer) {
-    if (!std::isnan(cost[static_cast<size_t>(layer)])) return;
+    if (!std::isnan(cost[static_cast<size_t>(layer)].excess)) return;
     cost[static_cast<size_t>(layer)] = LayerCost(p, d, layer, window, views, images);
   };
   for (int layer = 0; layer < layers(); layer += kCoarseStride) evaluate(layer);

@@ -220,8 +220,9 @@ bool Bilinear(const DepthImage& image, const Eigen::Vector2d& px, float* value, 
 // not where it sees P: the Lumigraph's depth correction (Gortler et al. 1996)
 // with depth from photo-consistency (plane-sweep stereo). The layer chosen is
 // the one whose cameras agree best over a small window of parallel rays
-// around (P, d) (kDepthWindowTaps), relative to the radiance there; ties go
-// to the shallower layer (a nearer surface occludes a farther one).
+// around (P, d) (kDepthWindowTaps), relative to the radiance there and to
+// the brightest layer along the ray; ties go to the shallower layer (a
+// nearer surface occludes a farther one).
 // The cameras whose agreement decides a ray's depth: its direction
 // triangle's three first, then the next nearest in direction. More than the
 // three whose values are blended: cameras at several baselines do not all
@@ -302,12 +303,20 @@ class DepthSweep {
                     const std::vector<CameraView>& views) const;
   // Where camera `view` sees luminaire point x through the patch (before the image bounds).
   bool Pixel(const CameraView& view, const Eigen::Vector3d& x, Eigen::Vector2d* px) const;
-  // The cameras' disagreement at one layer, relative to the radiance there;
-  // infinite where part of the window is unseen.
-  double LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const Window& window,
+  // The cameras' disagreement at one layer beyond what image noise gives it
+  // (infinite where part of the window is unseen, NaN: not evaluated), and
+  // the window's light there (its taps' squared means), which Pick weighs it
+  // against.
+  struct Agreement {
+    double excess = std::numeric_limits<double>::quiet_NaN();
+    double energy = 0;
+  };
+  Agreement LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const Window& window,
                    const std::vector<CameraView>& views, const std::vector<DepthImage>& images) const;
-  // The shallowest layer no deeper one beats by the margin (NaN: not evaluated).
-  static int Pick(const std::vector<double>& cost);
+  // The shallowest layer no deeper one beats by the margin, each layer's
+  // disagreement relative to its light plus a share of the ray's brightest
+  // layer's (kRayLightFloor); -1 if none was seen.
+  static int Pick(const std::vector<Agreement>& agreement);
 
   Visibility visibility_;
   const Patch* patch_;

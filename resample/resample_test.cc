@@ -345,6 +345,57 @@ TEST(DepthSweep, FindsAPlaneBehindThePatchAndBeatsThePatchPlane) {
   EXPECT_LT(depth_rms, kMaxRatio * plane_rms);
 }
 
+// Rays that pass beside a glowing sphere into the dark stay dark. With each
+// layer's disagreement measured against its own light alone, a dark layer
+// where one camera of the sweep catches a sphere's edge in one tap cost more
+// than the patch plane where half of them see the sphere, and the dark rays
+// took the spheres' light: the flux came out high, the excess in the cells
+// that are dark in the truth (docs/resample.md, "Known limits").
+TEST(DepthSweep, RaysBesideTheSpheresStayDark) {
+  // Measured on this capture: flux 1.0198 and 0.0070 of it added to the dark
+  // cells before the ray's light floor (kRayLightFloor), 1.0088 and 0.0048
+  // after; the bounds lie between.
+  constexpr double kMaxFluxRatio = 1.015;
+  constexpr double kFluxExcessBefore = 0.0198;  // what the bound catches
+  constexpr double kMaxDarkGain = 0.006;  // of the true flux, in cells below kDarkCell
+  constexpr double kDarkCell = 0.02;      // of the mean covered cell: the truth holds no sphere there
+  const SceneCase s = Scene("spheres");
+  const fs::path dir = SimulatedCapture(s.spec, s.positions);
+  ResampleOptions options;
+  options.spatial_subsamples_per_axis = 4;  // as the balanced preset
+  const ResampledLightField r = ResampleCapture(dir, s.patch, Method::kDepthInterpolation, options);
+  const LightField truth = TruthFor(dir, s.patch, 1);
+  const LightField truth_var = io::ReadLightFieldNpy(dir / "truth" / ("lightfield_" + s.patch + "_noise_variance.npy"));
+  double true_flux = 0, flux = 0, covered = 0, flux_var = 0;
+  for (int64_t i = 0; i < truth.samples(); ++i) {
+    if (!r.coverage[static_cast<size_t>(i)]) continue;
+    true_flux += truth.channel(0)[static_cast<size_t>(i)];
+    flux += r.radiance.channel(0)[static_cast<size_t>(i)];
+    ++covered;
+    // Y's variance, bounded above as if the channels' noise were fully correlated.
+    double sigma = 0;
+    for (int c = 0; c < truth_var.channels(); ++c) {
+      sigma += (truth_var.channels() == 3 ? kLuminanceWeights[static_cast<size_t>(c)] : 1.0) *
+               std::sqrt(truth_var.channel(c)[static_cast<size_t>(i)]);
+    }
+    flux_var += sigma * sigma;
+  }
+  ASSERT_GT(true_flux, 0.0);
+  const double dark_below = kDarkCell * true_flux / covered;
+  double dark_gain = 0;
+  for (int64_t i = 0; i < truth.samples(); ++i) {
+    const double t = truth.channel(0)[static_cast<size_t>(i)];
+    if (r.coverage[static_cast<size_t>(i)] && t < dark_below) dark_gain += r.radiance.channel(0)[static_cast<size_t>(i)] - t;
+  }
+  const double truth_flux_noise = std::sqrt(flux_var) / true_flux;
+  std::cout << "spheres, depth: flux " << flux / true_flux << " of the truth's (its noise " << truth_flux_noise
+            << "), dark cells gain " << dark_gain / true_flux << " of it\n";
+  // The truth's own flux noise (0.0013) is below a fifth of the excess caught.
+  ASSERT_LT(5 * truth_flux_noise, kFluxExcessBefore);
+  EXPECT_LT(flux / true_flux, kMaxFluxRatio);
+  EXPECT_LT(dark_gain / true_flux, kMaxDarkGain);
+}
+
 // The sweep's cameras: as asked, or the automatic choice, and what a
 // resample reports it used.
 TEST(DepthSweep, CamerasPerSweepAsAskedOrAutomatic) {
