@@ -26,16 +26,22 @@ constexpr double kDeeperLayerMargin = 0.02;
 // Floor of the agreement's denominator, relative to the brightest tap: keeps
 // a window of dark pixels (noise only) from looking inconsistent by division.
 constexpr double kRelativeFloor = 1e-3;
-// A second floor, relative to the brightest layer compared along the ray: a dark layer's
-// disagreement is weighed against the light the ray could take, not against
-// its own darkness. Relative to the layer alone, one camera of six catching a
-// sphere's edge in one tap of an otherwise dark window costs more (5) than
-// half of them seeing the sphere (1), so rays beside a glowing sphere took
-// its light (spheres, 80 positions: flux 1.018, 8.64 % relative RMS; 0.05
-// measured 1.009 and 7.81 %, 0.25: 1.006, 7.68 %, 1: 1.004, 8.03 %), while
-// an absolute cost lets a dim housing's small disagreements beat a bright
-// tube's (lamp, 80 positions, 7.92 % at 0 and 0.05, 8.04 % at 0.25, 8.34 % at 1).
-constexpr double kRayLightFloor = 0.1;
+// Where no layer along a ray is photo-consistent (the best one's variance
+// over its squared mean above kConsistentCost: the cameras' spread above
+// about 30 % of their mean), a second floor, kRayLightFloor of the brightest
+// layer compared along the ray: a dark layer's disagreement is then weighed
+// against the light the ray could take, not against its own darkness.
+// Relative to the layer alone, one camera of six catching a sphere's edge in
+// one tap of an otherwise dark window costs more (5) than half of them seeing
+// the sphere (1), so rays beside a glowing sphere took its light. Where some
+// layer is consistent (a tube, a lamp in the room) the cost stays relative:
+// the floor everywhere let a dim housing's or wall's small disagreements beat
+// a bright source's (true calibration, 16x16x32x32, one run each: the floor
+// everywhere at 0.1 took the room at 160 positions from 12.17 % to 12.87 %,
+// its flux from 0.999 to 0.989; gated, at 0.25, 12.15 % and 0.998, while the
+// spheres at 80 went from 8.64 % and flux 1.018 to 7.60 % and 1.007).
+constexpr double kConsistentCost = 0.1;
+constexpr double kRayLightFloor = 0.25;
 // The cameras' disagreement counts only beyond this many times what image
 // noise alone would give it (a chi-square of 10 degrees of freedom for three
 // cameras and five taps: 3 times its mean is 4.5 standard deviations above).
@@ -194,16 +200,19 @@ DepthSweep::Agreement DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eige
 }
 
 int DepthSweep::Pick(const std::vector<Agreement>& agreement) {
-  double brightest = 0;
+  double brightest = 0, best_relative = std::numeric_limits<double>::infinity();
   for (const Agreement& a : agreement) {
-    if (std::isfinite(a.excess)) brightest = std::max(brightest, a.energy);
+    if (!std::isfinite(a.excess)) continue;
+    brightest = std::max(brightest, a.energy);
+    best_relative = std::min(best_relative, a.energy > 0 ? a.excess / a.energy : 0.0);
   }
+  const double floor = best_relative > kConsistentCost ? kRayLightFloor * brightest : 0.0;
   int best = -1;
   double best_cost = std::numeric_limits<double>::infinity();
   for (size_t layer = 0; layer < agreement.size(); ++layer) {
     const Agreement& a = agreement[layer];
     if (std::isnan(a.excess)) continue;
-    const double denominator = a.energy + kRayLightFloor * brightest;
+    const double denominator = a.energy + floor;
     double c = a.excess;  // infinite: unseen
     if (std::isfinite(c)) c = denominator > 0 ? c / denominator : 0.0;  // all dark: they agree
     if (c < best_cost * (1.0 - kDeeperLayerMargin) || (std::isinf(best_cost) && c < best_cost)) {

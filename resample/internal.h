@@ -220,9 +220,9 @@ bool Bilinear(const DepthImage& image, const Eigen::Vector2d& px, float* value, 
 // not where it sees P: the Lumigraph's depth correction (Gortler et al. 1996)
 // with depth from photo-consistency (plane-sweep stereo). The layer chosen is
 // the one whose cameras agree best over a small window of parallel rays
-// around (P, d) (kDepthWindowTaps), relative to the radiance there and to
-// the brightest layer along the ray; ties go to the shallower layer (a
-// nearer surface occludes a farther one).
+// around (P, d) (kDepthWindowTaps), relative to the radiance there (and,
+// where no layer is consistent, to the brightest layer along the ray); ties
+// go to the shallower layer (a nearer surface occludes a farther one).
 // The cameras whose agreement decides a ray's depth: its direction
 // triangle's three first, then the next nearest in direction. More than the
 // three whose values are blended: cameras at several baselines do not all
@@ -314,8 +314,9 @@ class DepthSweep {
   Agreement LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const Window& window,
                    const std::vector<CameraView>& views, const std::vector<DepthImage>& images) const;
   // The shallowest layer no deeper one beats by the margin, each layer's
-  // disagreement relative to its light plus a share of the ray's brightest
-  // layer's (kRayLightFloor); -1 if none was seen.
+  // disagreement relative to its light, plus a share of the brightest
+  // compared layer's where none is consistent (kRayLightFloor); -1 if none
+  // was seen.
   static int Pick(const std::vector<Agreement>& agreement);
 
   Visibility visibility_;

@@ -353,8 +353,8 @@ TEST(DepthSweep, FindsAPlaneBehindThePatchAndBeatsThePatchPlane) {
 // that are dark in the truth (docs/resample.md, "Known limits").
 TEST(DepthSweep, RaysBesideTheSpheresStayDark) {
   // Measured on this capture: flux 1.0198 and 0.0070 of it added to the dark
-  // cells before the ray's light floor (kRayLightFloor), 1.0088 and 0.0048
-  // after; the bounds lie between.
+  // cells before the ray's light floor (depth.cc, kRayLightFloor), 1.0117
+  // and 0.0048 after; the bounds lie between.
   constexpr double kMaxFluxRatio = 1.015;
   constexpr double kFluxExcessBefore = 0.0198;  // what the bound catches
   constexpr double kMaxDarkGain = 0.006;  // of the true flux, in cells below kDarkCell
