@@ -39,10 +39,10 @@ namespace nfp::pipeline {
 // does. 11: depth layers spaced for 75 degrees, six sweep cameras at every
 // spacing, the lens ladder's margin sized by the residuals. 12: direction
 // cells at grazing angles take sub-samples as their span in angle asks;
-// the depth sweep's frames kept as binary16. 13: where no depth layer is
+// the depth sweep's frames kept as binary16. 14: where no depth layer is
 // photo-consistent, the sweep weighs disagreement against the ray's
 // brightest layer too.
-inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 13";
+inline constexpr const char* kPipelineVersion = "nfp 0.1.0 pipeline 14";
 
 // The libraries a run calls: LibraryStages() gives the real ones
 // (calibration::CalibrateCapture, resample::Resample); tests may put in
