@@ -26,6 +26,22 @@ constexpr double kDeeperLayerMargin = 0.02;
 // Floor of the agreement's denominator, relative to the brightest tap: keeps
 // a window of dark pixels (noise only) from looking inconsistent by division.
 constexpr double kRelativeFloor = 1e-3;
+// Where no layer along a ray is photo-consistent (the best one's variance
+// over its squared mean above kConsistentCost: the cameras' spread above
+// about 30 % of their mean), a second floor, kRayLightFloor of the brightest
+// layer compared along the ray: a dark layer's disagreement is then weighed
+// against the light the ray could take, not against its own darkness.
+// Relative to the layer alone, one camera of six catching a sphere's edge in
+// one tap of an otherwise dark window costs more (5) than half of them seeing
+// the sphere (1), so rays beside a glowing sphere took its light. Where some
+// layer is consistent (a tube, a lamp in the room) the cost stays relative:
+// the floor everywhere let a dim housing's or wall's small disagreements beat
+// a bright source's (true calibration, 16x16x32x32, one run each: the floor
+// everywhere at 0.1 took the room at 160 positions from 12.17 % to 12.87 %,
+// its flux from 0.999 to 0.989; gated, at 0.25, 12.15 % and 0.998, while the
+// spheres at 80 went from 8.64 % and flux 1.018 to 7.60 % and 1.007).
+constexpr double kConsistentCost = 0.1;
+constexpr double kRayLightFloor = 0.25;
 // The cameras' disagreement counts only beyond this many times what image
 // noise alone would give it (a chi-square of 10 degrees of freedom for three
 // cameras and five taps: 3 times its mean is 4.5 standard deviations above).
@@ -138,7 +154,7 @@ bool DepthSweep::Pixel(const CameraView& view, const Eigen::Vector3d& x, Eigen::
   return ThroughPatch(view, x) && visibility_.Project(view, x, px);
 }
 
-double DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const Window& window,
+DepthSweep::Agreement DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d, int layer, const Window& window,
                              const std::vector<CameraView>& views, const std::vector<DepthImage>& images) const {
   const Eigen::Vector3d x = PointAt(p, d, layer);
   // The window's taps in each camera: its centre projected, the neighbours
@@ -164,7 +180,7 @@ double DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d,
   for (int t = 0; t < kDepthWindowTaps; ++t) {
     // Part of the window unseen by all but one camera: no verdict at this layer.
     const int n = valid[t];
-    if (n < std::min(min_seen_, window.cameras.count)) return std::numeric_limits<double>::infinity();
+    if (n < std::min(min_seen_, window.cameras.count)) return Agreement{std::numeric_limits<double>::infinity(), 0.0};
     double mean = 0, mean_var = 0;
     for (int i = 0; i < n; ++i) {
       mean += s[t][i];
@@ -178,19 +194,27 @@ double DepthSweep::LayerCost(const Eigen::Vector3d& p, const Eigen::Vector3d& d,
     peak = std::max(peak, std::abs(mean));
   }
   const double floor = kRelativeFloor * peak;
-  const double denominator = den + kDepthWindowTaps * floor * floor;
   // Disagreement within the noise is agreement: layers the noise cannot tell
   // apart tie at zero, and the tie goes to the shallower one.
-  const double excess = std::max(0.0, num - kNoiseAllowance * noise);
-  return denominator > 0 ? excess / denominator : 0.0;  // all dark: they agree
+  return Agreement{std::max(0.0, num - kNoiseAllowance * noise), den + kDepthWindowTaps * floor * floor};
 }
 
-int DepthSweep::Pick(const std::vector<double>& cost) {
+int DepthSweep::Pick(const std::vector<Agreement>& agreement) {
+  double brightest = 0, best_relative = std::numeric_limits<double>::infinity();
+  for (const Agreement& a : agreement) {
+    if (!std::isfinite(a.excess)) continue;
+    brightest = std::max(brightest, a.energy);
+    best_relative = std::min(best_relative, a.energy > 0 ? a.excess / a.energy : 0.0);
+  }
+  const double floor = best_relative > kConsistentCost ? kRayLightFloor * brightest : 0.0;
   int best = -1;
   double best_cost = std::numeric_limits<double>::infinity();
-  for (size_t layer = 0; layer < cost.size(); ++layer) {
-    const double c = cost[layer];
-    if (std::isnan(c)) continue;
+  for (size_t layer = 0; layer < agreement.size(); ++layer) {
+    const Agreement& a = agreement[layer];
+    if (std::isnan(a.excess)) continue;
+    const double denominator = a.energy + floor;
+    double c = a.excess;  // infinite: unseen
+    if (std::isfinite(c)) c = denominator > 0 ? c / denominator : 0.0;  // all dark: they agree
     if (c < best_cost * (1.0 - kDeeperLayerMargin) || (std::isinf(best_cost) && c < best_cost)) {
       best_cost = c;
       best = static_cast<int>(layer);
@@ -221,7 +245,7 @@ int DepthSweep::ChooseAmong(const Eigen::Vector3d& p, const Eigen::Vector3d& d, 
                             const std::vector<int>& candidates, const std::vector<CameraView>& views,
                             const std::vector<DepthImage>& images) const {
   const Window window = MakeWindow(p, d, ids, views);
-  std::vector<double> cost(static_cast<size_t>(layers()), std::numeric_limits<double>::quiet_NaN());
+  std::vector<Agreement> cost(static_cast<size_t>(layers()));
   for (int layer : candidates) cost[static_cast<size_t>(layer)] = LayerCost(p, d, layer, window, views, images);
   return Pick(cost);
 }
@@ -235,9 +259,9 @@ int DepthSweep::ChooseLayer(const Eigen::Vector3d& p, const Eigen::Vector3d& d, 
   // Coarse to fine: every kCoarseStride-th layer, then the layers around the
   // best of those; the cost is smooth in depth over a stride (a pixel or two
   // of parallax per layer) everywhere but at the window's own edges.
-  std::vector<double> cost(static_cast<size_t>(layers()), std::numeric_limits<double>::quiet_NaN());
+  std::vector<Agreement> cost(static_cast<size_t>(layers()));
   auto evaluate = [&](int layer) {
-    if (!std::isnan(cost[static_cast<size_t>(layer)])) return;
+    if (!std::isnan(cost[static_cast<size_t>(layer)].excess)) return;
     cost[static_cast<size_t>(layer)] = LayerCost(p, d, layer, window, views, images);
   };
   for (int layer = 0; layer < layers(); layer += kCoarseStride) evaluate(layer);
