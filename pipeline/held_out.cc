@@ -23,6 +23,13 @@ using nlohmann::json;
 // noise (read noise over a few pixels) would dominate the cell-level residual.
 constexpr int64_t kMinHeldOutCellPixels = 4;
 
+// The cell of grid g that q in [0, 1]^4 falls in (1.0 in the last one).
+std::array<int, 4> CellAt(const GridShape& g, const std::array<double, 4>& q) {
+  std::array<int, 4> cell{};
+  for (int a = 0; a < 4; ++a) cell[a] = std::min(g.size[a] - 1, static_cast<int>(q[a] * g.size[a]));
+  return cell;
+}
+
 class HeldOutCheck {
  public:
   HeldOutCheck(const HeldOutInputs& in)
@@ -74,8 +81,7 @@ class HeldOutCheck {
           if (!hit.front || hit.distance_m >= best) continue;
           best = hit.distance_m;
           const GridShape& g = patches_[k].resampled.radiance.shape();
-          std::array<int, 4> cell{};
-          for (int a = 0; a < 4; ++a) cell[a] = std::min(g.size[a] - 1, static_cast<int>(hit.q[a] * g.size[a]));
+          const std::array<int, 4> cell = CellAt(g, hit.q);
           seen_patch = k;
           seen_cell = g.Index(cell[0], cell[1], cell[2], cell[3]);
           covered = (*coverage[k])[static_cast<size_t>(seen_cell)] != 0;
@@ -103,33 +109,38 @@ class HeldOutCheck {
     return r;
   }
 
-  // The cells of patch p that position i's view reads: those its pixels'
-  // rays meet, and their neighbours on every axis (a quadrilinear lookup
-  // blends the cells around its point). The held-out resampling computes
-  // these alone (ResampleOptions::cell_mask), a few percent of the grid.
-  std::vector<uint8_t> CellsSeen(const Patch& patch, const GridShape& g, int i) const {
-    std::vector<uint8_t> mask(static_cast<size_t>(g.samples()), 0);
+  // Per patch, the cells position i's view reads: those its pixels' rays
+  // meet, and their neighbours on every axis (a quadrilinear lookup blends
+  // the cells around its point). The held-out resampling computes these
+  // alone (ResampleOptions::cell_mask), a few percent of the grid. One pass
+  // over the pixels serves every patch.
+  std::vector<std::vector<uint8_t>> CellsSeen(int i) const {
+    std::vector<std::vector<uint8_t>> masks;
+    for (const HeldOutPatch& p : patches_) masks.emplace_back(static_cast<size_t>(p.resampled.radiance.shape().samples()), 0);
     const acquisition::Pose& pose = calibration_.positions[i].camera_from_luminaire;
     const Eigen::Vector3d centre = pose.Inverse().translation;
     const acquisition::CameraIntrinsics& camera = calibration_.camera;
     for (int y = 0; y < camera.height_px; ++y) {
       for (int x = 0; x < camera.width_px; ++x) {
         const Eigen::Vector3d ray = pose.rotation.transpose() * camera.Unproject({double(x), double(y)});
-        const render::PatchHit hit = render::IntersectPatch(patch, centre, ray);
-        if (!hit.front) continue;
-        std::array<int, 4> lo{}, hi{};
-        for (int a = 0; a < 4; ++a) {
-          const int c = std::min(g.size[a] - 1, static_cast<int>(hit.q[a] * g.size[a]));
-          lo[a] = std::max(0, c - 1);
-          hi[a] = std::min(g.size[a] - 1, c + 1);
+        for (size_t k = 0; k < patches_.size(); ++k) {
+          const render::PatchHit hit = render::IntersectPatch(patches_[k].patch, centre, ray);
+          if (!hit.front) continue;
+          const GridShape& g = patches_[k].resampled.radiance.shape();
+          const std::array<int, 4> c = CellAt(g, hit.q);
+          std::array<int, 4> lo{}, hi{};
+          for (int a = 0; a < 4; ++a) {
+            lo[a] = std::max(0, c[a] - 1);
+            hi[a] = std::min(g.size[a] - 1, c[a] + 1);
+          }
+          for (int l = lo[3]; l <= hi[3]; ++l)
+            for (int kk = lo[2]; kk <= hi[2]; ++kk)
+              for (int v = lo[1]; v <= hi[1]; ++v)
+                for (int u = lo[0]; u <= hi[0]; ++u) masks[k][static_cast<size_t>(g.Index(u, v, kk, l))] = 1;
         }
-        for (int l = lo[3]; l <= hi[3]; ++l)
-          for (int k = lo[2]; k <= hi[2]; ++k)
-            for (int v = lo[1]; v <= hi[1]; ++v)
-              for (int u = lo[0]; u <= hi[0]; ++u) mask[static_cast<size_t>(g.Index(u, v, k, l))] = 1;
       }
     }
-    return mask;
+    return masks;
   }
 
   // The direction from the patch's centre to a position's camera.
@@ -260,9 +271,11 @@ class HeldOutCheck {
       std::vector<LightField> fields;
       std::vector<std::vector<uint8_t>> coverage;
       int64_t marked = 0, cells = 0;
-      for (const HeldOutPatch& p : patches_) {
+      std::vector<std::vector<uint8_t>> masks = CellsSeen(i);
+      for (size_t k = 0; k < np; ++k) {
+        const HeldOutPatch& p = patches_[k];
         resample::ResampleOptions o = options;
-        o.cell_mask = CellsSeen(p.patch, o.grid, i);
+        o.cell_mask = std::move(masks[k]);
         marked += std::count(o.cell_mask.begin(), o.cell_mask.end(), uint8_t{1});
         cells += static_cast<int64_t>(o.cell_mask.size());
         resample::ResampledLightField r = resample_(
