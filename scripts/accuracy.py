@@ -90,22 +90,29 @@ def compare(truth, field_path):
     return rel, sum(y) / sum(truth.values)
 
 
-def patch_size(capture, patch):
-    """(width, height) in metres of a patch of a capture directory, read from
-    the capture.yaml the simulator writes (block style, one key a line)."""
+def patch_keys(capture, patch):
+    """A patch's keys and their values as text (origin_m: "[-0.3, 0.15, 0]"),
+    read from the capture.yaml the simulator writes (block style, one key a line)."""
     text = (Path(capture) / "capture.yaml").read_text().splitlines()
     for i, line in enumerate(text):
         if line.strip() == f"- name: {patch}":
-            size = {}
+            keys = {}
             for nxt in text[i + 1:]:
-                key = nxt.strip().split(":")[0]
                 if nxt.strip().startswith("- ") or not nxt.startswith("    "):
                     break
-                if key in ("width_m", "height_m"):
-                    size[key] = float(nxt.split(":", 1)[1])
-            if len(size) == 2:
-                return size["width_m"], size["height_m"]
-    fail(f"{capture}/capture.yaml: patch {patch}: no width_m and height_m")
+                key, _, value = nxt.strip().partition(":")
+                keys[key] = value.strip()
+            return keys
+    fail(f"{capture}/capture.yaml: no patch {patch}")
+
+
+def patch_size(capture, patch):
+    """(width, height) in metres of a patch of a capture directory."""
+    keys = patch_keys(capture, patch)
+    try:
+        return float(keys["width_m"]), float(keys["height_m"])
+    except (KeyError, ValueError):
+        fail(f"{capture}/capture.yaml: patch {patch}: no width_m and height_m")
 
 
 def ensure_capture(nfp, work, scene, positions, script="accuracy.py"):

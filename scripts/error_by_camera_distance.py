@@ -39,22 +39,13 @@ def numbers(text):
 
 
 def patch_frame(capture, patch):
-    """origin, tangent, normal, width, height of a patch in capture.yaml (the simulator's block style)."""
-    lines = (Path(capture) / "capture.yaml").read_text().splitlines()
-    for i, line in enumerate(lines):
-        if line.strip() == f"- name: {patch}":
-            keys = {}
-            for nxt in lines[i + 1:]:
-                if nxt.strip().startswith("- ") or not nxt.startswith("    "):
-                    break
-                key, _, value = nxt.strip().partition(":")
-                keys[key] = value.strip()
-            try:
-                vec = {k: numbers(keys[k].strip("[]")) for k in ("origin_m", "tangent", "normal")}
-                return vec["origin_m"], vec["tangent"], vec["normal"], float(keys["width_m"]), float(keys["height_m"])
-            except (KeyError, ValueError) as e:
-                fail(f"{capture}/capture.yaml: patch {patch}: {e}")
-    fail(f"{capture}/capture.yaml: no patch {patch}")
+    """origin, tangent, normal, width, height of a patch in capture.yaml."""
+    keys = accuracy.patch_keys(capture, patch)
+    try:
+        vec = {k: numbers(keys[k].strip("[]")) for k in ("origin_m", "tangent", "normal")}
+        return vec["origin_m"], vec["tangent"], vec["normal"], float(keys["width_m"]), float(keys["height_m"])
+    except (KeyError, ValueError) as e:
+        fail(f"{capture}/capture.yaml: patch {patch}: {e}")
 
 
 def rotation(rvec):
