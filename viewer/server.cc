@@ -29,7 +29,6 @@ namespace {
 
 constexpr const char* kLoopback = "127.0.0.1";
 
-
 double MillisecondsSince(std::chrono::steady_clock::time_point start) {
   return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - start).count();
 }
